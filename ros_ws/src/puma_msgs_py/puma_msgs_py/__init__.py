@@ -1,0 +1,1 @@
+"""Contract of the PUMA 560 node graph: topics, QoS profiles, hardware-word codecs."""

@@ -1,0 +1,1 @@
+"""PUMA 560 plant (chapter 2 model) and interface-board emulation (chapter 8)."""

@@ -1,0 +1,1 @@
+"""Upper level: kinematics and trajectory planning (chapter 3), setpoint download, CLI."""

@@ -1,0 +1,48 @@
+"""Argument parsing shared by every ``puma`` subcommand: one-line errors, exit code 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+Handler = Callable[[argparse.Namespace], int]
+
+
+class CliError(Exception):
+    """A bad argument or input: printed as one line on stderr, exit code 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors raise :class:`CliError` instead of printing usage."""
+
+    def error(self, message: str) -> NoReturn:
+        raise CliError(f"{self.prog}: {message}")
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite float ("nan", "inf" and non-numbers are refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    value = finite_float(text)
+    if value <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def print_json(document: Any) -> None:
+    """Write ``document`` as one JSON object on stdout (NaN is not valid JSON: refused)."""
+    json.dump(document, sys.stdout, allow_nan=False)
+    sys.stdout.write("\n")
