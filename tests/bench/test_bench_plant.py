@@ -1,0 +1,45 @@
+"""Plant benchmarks (``make bench``). Goals (issue 2): one RK4 step of one arm ≤ 100 µs;
+1 s of one arm at h = 5 ms ≤ 25 ms; 1000 arms × 1 s ≤ 1 s. No timing is asserted here."""
+
+from __future__ import annotations
+
+import numpy as np
+from pytest_benchmark.fixture import BenchmarkFixture
+
+from puma_sim.model.parameters import load_parameters
+from puma_sim.model.plant import Plant
+
+PARAMS = load_parameters()
+VOLTS = np.array([5.0, -3.0, 2.0])
+
+
+def test_bench_one_rk4_step_of_one_arm(benchmark: BenchmarkFixture) -> None:
+    plant = Plant(PARAMS)
+    benchmark(plant.step, VOLTS, 0.005)
+
+
+def test_bench_one_simulated_second_of_one_arm(benchmark: BenchmarkFixture) -> None:
+    def second() -> None:
+        plant = Plant(PARAMS)
+        for _ in range(200):
+            plant.step(VOLTS, 0.005)
+
+    benchmark(second)
+
+
+def test_bench_one_simulated_second_of_1000_arms(benchmark: BenchmarkFixture) -> None:
+    def second() -> None:
+        plant = Plant(PARAMS, arms=1000)
+        for _ in range(200):
+            plant.step(VOLTS, 0.005)
+
+    benchmark.pedantic(second, rounds=3, iterations=1)
+
+
+def test_bench_anchor_robotics_toolbox_puma560_accel(benchmark: BenchmarkFixture) -> None:
+    """The issue's anchor, measured in the same run: rtb's 6-joint forward dynamics call."""
+    import roboticstoolbox as rtb  # noqa: PLC0415  (test-only oracle, slow to import)
+
+    robot = rtb.models.DH.Puma560()
+    q, qd, tau = np.full(6, 0.1), np.zeros(6), np.zeros(6)
+    benchmark(robot.accel, q, qd, tau)
