@@ -53,7 +53,9 @@ def test_openloop_json_and_plot(capsys: pytest.CaptureFixture[str], tmp_path: Pa
 
 def test_openloop_hold_keeps_the_arm_at_rest(capsys: pytest.CaptureFixture[str]) -> None:
     document = run_json(capsys, ["openloop", "--hold", "--duration", "0.5", "--json"])
-    assert max(abs(v) for v in document["final_q"]) < 1e-9  # type: ignore[union-attr]
+    final_q = document["final_q"]
+    assert isinstance(final_q, list)
+    assert max(abs(v) for v in final_q) < 1e-9
 
 
 @pytest.mark.parametrize(

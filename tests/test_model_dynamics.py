@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from lagrangian import LagrangianModel
 from numpy.testing import assert_allclose
 
+from lagrangian import LagrangianModel
 from puma_sim.model.dynamics import Dynamics, ModelVariant, Payload
 from puma_sim.model.parameters import ParameterError, load_parameters
 

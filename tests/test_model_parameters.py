@@ -45,7 +45,7 @@ def test_bad_parameter_files_are_refused_naming_the_key(text: str, message: str)
 def test_a_missing_key_is_named() -> None:
     document = yaml.safe_load(TEXT)
     del document["links"]["a3"]
-    with pytest.raises(ParameterError, match="missing parameter key links.a3"):
+    with pytest.raises(ParameterError, match=r"missing parameter key links\.a3"):
         parse_parameters(yaml.safe_dump(document))
 
 

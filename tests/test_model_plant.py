@@ -7,9 +7,9 @@ import dataclasses
 
 import numpy as np
 import pytest
-from lagrangian import LagrangianModel
 from numpy.testing import assert_allclose
 
+from lagrangian import LagrangianModel
 from puma_sim.model.dynamics import Dynamics
 from puma_sim.model.linear import holding_voltages
 from puma_sim.model.openloop import open_loop
@@ -168,16 +168,18 @@ def thesis_form_derivative(params: PlantParameters, x: np.ndarray, v: np.ndarray
     emf, friction = np.asarray(m.emf_constant) * np.asarray(m.gear_ratio), np.asarray(m.friction)
 
     def torque_without_inertia(qq: np.ndarray, ww: np.ndarray, aa: np.ndarray) -> np.ndarray:
-        return dyn.inertia(qq) @ aa + dyn.coriolis(qq, ww) + dyn.gravity(qq)
+        torque: np.ndarray = dyn.inertia(qq) @ aa + dyn.coriolis(qq, ww) + dyn.gravity(qq)
+        return torque
 
     delta = 1e-6
     ahead = torque_without_inertia(q + delta * qd, qd + delta * qdd, qdd)
     behind = torque_without_inertia(q - delta * qd, qd - delta * qdd, qdd)
     rate = (ahead - behind) / (2 * delta)  # Ḋ q̈ + ċ + Ġ
     force = dyn.inverse(q, qd, qdd)
-    jerk = np.linalg.solve(dyn.inertia(q, with_actuators=True),
+    jerk: np.ndarray = np.linalg.solve(dyn.inertia(q, with_actuators=True),
                            kt / L * (v - emf * qd) - R / L * force - rate - friction * qdd)
-    return np.concatenate([qd, qdd, jerk])
+    derivative: np.ndarray = np.concatenate([qd, qdd, jerk])
+    return derivative
 
 
 def test_current_form_equals_the_thesis_third_order_form() -> None:

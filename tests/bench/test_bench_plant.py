@@ -33,7 +33,7 @@ def test_bench_one_simulated_second_of_1000_arms(benchmark: BenchmarkFixture) ->
         for _ in range(200):
             plant.step(VOLTS, 0.005)
 
-    benchmark.pedantic(second, rounds=3, iterations=1)
+    benchmark(second)
 
 
 def test_bench_anchor_robotics_toolbox_puma560_accel(benchmark: BenchmarkFixture) -> None:

@@ -61,6 +61,5 @@ def open_loop(
     for k in range(steps):
         plant.step(applied, h)
         states[k + 1] = plant.state[0]
-    return OpenLoopRun(
-        t=np.arange(steps + 1) * h, q=states[:, 0:3], qd=states[:, 3:6], volts=applied
-    )
+    t = np.asarray(np.arange(steps + 1) * h, dtype=np.float64)
+    return OpenLoopRun(t=t, q=states[:, 0:3], qd=states[:, 3:6], volts=applied)

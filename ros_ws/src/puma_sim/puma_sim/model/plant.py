@@ -324,4 +324,5 @@ def _require_finite(name: str, array: NDArray[np.float64], fields: Sequence[str]
     bad = np.argwhere(~np.isfinite(array))
     if bad.size:
         arm, column = (int(i) for i in bad[0])
-        raise PlantInputError(f"{name}[arm {arm}, {fields[column]}] is {float(array[arm, column])!r}")
+        value = float(array[arm, column])
+        raise PlantInputError(f"{name}[arm {arm}, {fields[column]}] is {value!r}")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
 from puma_sim.model.linear import holding_voltages, linear_models
 from puma_sim.model.openloop import open_loop
@@ -48,27 +47,23 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _linear(args: argparse.Namespace) -> int:
-    joints = []
-    for model in linear_models(load_parameters()):
-        zoh = model.zoh(args.h)
-        joints.append({
-            "joint": model.joint, "b": model.b, "a1": model.a1, "a2": model.a2,
-            "zoh": {"gain": zoh.gain, "zeros": list(zoh.zeros), "poles": list(zoh.poles),
-                    "num": list(zoh.num), "den": list(zoh.den)},
-        })
+    models = [(model, model.zoh(args.h)) for model in linear_models(load_parameters())]
     if args.json:
-        print_json({"h": args.h, "joints": joints})
+        print_json({"h": args.h, "joints": [
+            {"joint": m.joint, "b": m.b, "a1": m.a1, "a2": m.a2,
+             "zoh": {"gain": z.gain, "zeros": list(z.zeros), "poles": list(z.poles),
+                     "num": list(z.num), "den": list(z.den)}}
+            for m, z in models
+        ]})
         return 0
     print(f"decoupled joint models Q/V = b/(s^3 + a1 s^2 + a2 s); ZOH at h = {args.h} s")
-    for j in joints:
-        z: dict[str, Any] = j["zoh"]
-        print(f"joint {j['joint']}: b = {j['b']:.4f}  a1 = {j['a1']:.4f}  a2 = {j['a2']:.4f}")
-        print(f"  G(z) = {z['gain']:.6g} * (z - {_roots(z['zeros'])}) / "
-              f"(z - {_roots(z['poles'])})")
+    for m, z in models:
+        print(f"joint {m.joint}: b = {m.b:.4f}  a1 = {m.a1:.4f}  a2 = {m.a2:.4f}")
+        print(f"  G(z) = {z.gain:.6g} * (z - {_roots(z.zeros)}) / (z - {_roots(z.poles)})")
     return 0
 
 
-def _roots(values: list[float]) -> str:
+def _roots(values: tuple[float, ...]) -> str:
     return ")(z - ".join(f"{v:.5f}" for v in values)
 
 
