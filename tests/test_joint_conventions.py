@@ -1,0 +1,21 @@
+"""Kinematics (Lee's DH frames, Fig 3.1) and dynamics (Bejczy) use the same joint angles."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from puma_sim.model.openloop import open_loop
+from puma_sim.model.parameters import load_parameters
+from puma_upper.kinematics import wrist_position
+
+
+def test_the_arm_falling_under_gravity_in_the_dynamics_lowers_the_wrist_in_the_kinematics() -> None:
+    # Test 2a: from q = 0 with 0 V the dynamics let q2 grow (positive q2 lowers the arm).
+    # The kinematics must agree that the same joint motion moves the wrist centre down,
+    # and the forearm, still pointing up along z at q2 = q3 = 0, keeps the wrist above the
+    # elbow (z0 up along joint 1's axis in both models).
+    run = open_loop(load_parameters(), (0.0, 0.0, 0.0), duration=0.5)
+    start, end = wrist_position(run.q[0]), wrist_position(run.q[-1])
+    assert run.q[-1, 1] > 0.1
+    assert end[2] < start[2] - 0.02
+    assert np.isclose(start[2], 0.43307, atol=1e-9)  # d4 above the shoulder at q = 0
