@@ -1,0 +1,442 @@
+"""Messages ↔ plain values: JointState hardware words, motor volts, setpoint tables.
+
+Imports the standard message classes (sensor_msgs, trajectory_msgs, builtin_interfaces), never
+an rclpy node. Every decode checks the layout the contract fixes (names in order, field
+lengths, integer words in range) and raises a :class:`~puma_msgs_py.errors.ContractError`
+subclass naming the fault; a node catches it, drops the sample and reports it.
+
+Hardware words (thesis §8.2) travel in ``sensor_msgs/JointState``: ``name`` names each word
+(``joint{j}/encoder_count`` …), ``position`` holds its value as an exact integer in float64,
+``header.stamp`` = the step's time. Motor volts travel in ``effort`` (names ``joint1..3``).
+"""
+
+from __future__ import annotations
+
+import math
+from array import array
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+from builtin_interfaces.msg import Duration, Time
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from puma_msgs_py.codecs._words import as_word
+from puma_msgs_py.codecs.dac_adc import ADC_BITS, DAC_BITS
+from puma_msgs_py.codecs.encoder import ENCODER_BITS
+from puma_msgs_py.codecs.stamps import NS_PER_S, ns_to_sec_nanosec, stamp_to_ns
+from puma_msgs_py.errors import JointError, MessageLayoutError, NonFiniteError, TrajectoryError
+from puma_msgs_py.topics import JOINT_NAMES, JOINTS, command_word_names, sensor_word_names
+
+_ENCODER_MAX = (1 << ENCODER_BITS) - 1
+_ADC_MAX = (1 << ADC_BITS) - 1
+_DAC_MIN = -(1 << (DAC_BITS - 1))
+_DAC_MAX = (1 << (DAC_BITS - 1)) - 1
+_SENSOR_NAMES = {j: sensor_word_names(j) for j in JOINTS}
+_COMMAND_NAMES = {j: command_word_names(j) for j in JOINTS}
+
+
+# --- stamps ---------------------------------------------------------------------------------
+
+
+def make_time(ns: int) -> Any:
+    """``builtin_interfaces/Time`` for ``ns`` nanoseconds (0 … int32 seconds)."""
+    sec, nanosec = ns_to_sec_nanosec(ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def make_duration(ns: int) -> Any:
+    """``builtin_interfaces/Duration`` for a non-negative ``ns`` nanoseconds."""
+    sec, nanosec = ns_to_sec_nanosec(ns)
+    return Duration(sec=sec, nanosec=nanosec)
+
+
+def make_header(stamp_ns: int, frame_id: str = "") -> Any:
+    """``std_msgs/Header`` stamped ``stamp_ns``."""
+    return Header(stamp=make_time(stamp_ns), frame_id=frame_id)
+
+
+# --- JointState, generic --------------------------------------------------------------------
+
+
+class JointStateArrays(NamedTuple):
+    """A decoded JointState: stamp (ns), names, and the three value arrays (empty if absent)."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    position: npt.NDArray[np.float64]
+    velocity: npt.NDArray[np.float64]
+    effort: npt.NDArray[np.float64]
+
+
+def _float_array(
+    values: Sequence[float] | npt.NDArray[np.float64], field: str, n: int
+) -> array[float]:
+    data = array("d", values)
+    if data and len(data) != n:
+        raise MessageLayoutError(f"{field} has {len(data)} values for {n} names")
+    return data
+
+
+def joint_state_to_msg(
+    stamp_ns: int,
+    names: Sequence[str],
+    position: Sequence[float] | npt.NDArray[np.float64] = (),
+    velocity: Sequence[float] | npt.NDArray[np.float64] = (),
+    effort: Sequence[float] | npt.NDArray[np.float64] = (),
+) -> Any:
+    """``sensor_msgs/JointState`` stamped ``stamp_ns``; each value field empty or one per name."""
+    n = len(names)
+    sec, nanosec = ns_to_sec_nanosec(stamp_ns)
+    msg = JointState()
+    stamp = msg.header.stamp  # fill the default Header in place: 2 µs cheaper than a new one
+    stamp.sec = sec
+    stamp.nanosec = nanosec
+    if not all(isinstance(name, str) for name in names):
+        raise MessageLayoutError(f"JointState names {list(names)} are not all strings")
+    msg.name = list(names)
+    msg.position = _float_array(position, "position", n)
+    msg.velocity = _float_array(velocity, "velocity", n)
+    msg.effort = _float_array(effort, "effort", n)
+    return msg
+
+
+def _check_names(got: Sequence[str], expected: Sequence[str], what: str) -> None:
+    if tuple(got) != tuple(expected):
+        raise MessageLayoutError(
+            f"{what} names {list(got)} do not match the expected {list(expected)}"
+        )
+
+
+def joint_state_from_msg(msg: Any, expected_names: Sequence[str] | None = None) -> JointStateArrays:
+    """Decode a JointState; with ``expected_names``, the names must be exactly those, in order."""
+    names = tuple(msg.name)
+    if expected_names is not None:
+        _check_names(names, expected_names, "JointState")
+    fields = []
+    for field in ("position", "velocity", "effort"):
+        values = np.array(getattr(msg, field), dtype=np.float64)
+        if values.size and values.size != len(names):
+            raise MessageLayoutError(
+                f"JointState {field} has {values.size} values for {len(names)} names"
+            )
+        fields.append(values)
+    return JointStateArrays(stamp_to_ns(msg.header.stamp), names, *fields)
+
+
+# --- hardware words: board → DSP ------------------------------------------------------------
+
+
+class SensorWords(NamedTuple):
+    """One joint's interface-card reading for one step (thesis §8.2).
+
+    ``encoder_count``: the 16-bit up/down counter word, 0 … 65535 (wrapped; unwrap in the DSP).
+    ``pot_adc``: potentiometer through the 12-bit ADC, 0 … 4095.
+    ``index_pulse`` (word ``joint{j}/index``): an index pulse occurred since the previous
+    sample (latched by the board; named so as not to shadow ``tuple.index``).
+    ``armed``: ARMED STATUS, true while the reset circuit waits for the next index pulse.
+    ``brake_release``: the shared BRAKE RELEASE ENABLE line (true = brakes released).
+    """
+
+    stamp_ns: int
+    encoder_count: int
+    pot_adc: int
+    index_pulse: bool
+    armed: bool
+    brake_release: bool
+
+
+def _names_of(table: dict[int, tuple[str, ...]], joint: int) -> tuple[str, ...]:
+    try:
+        return table[joint]
+    except (KeyError, TypeError):
+        raise JointError(f"joint {joint!r} is not one of 1, 2, 3") from None
+
+
+def _flag(value: object, what: str) -> bool:
+    return bool(as_word(value, 0, 1, what))
+
+
+def sensors_to_msg(joint: int, words: SensorWords) -> Any:
+    """The ``/board/joint{j}/sensors`` JointState of ``words`` (values checked against ranges)."""
+    names = _names_of(_SENSOR_NAMES, joint)
+    values = (
+        as_word(words.encoder_count, 0, _ENCODER_MAX, names[0]),
+        as_word(words.pot_adc, 0, _ADC_MAX, names[1]),
+        int(bool(words.index_pulse)),
+        int(bool(words.armed)),
+        int(bool(words.brake_release)),
+    )
+    return joint_state_to_msg(words.stamp_ns, names, position=values)
+
+
+def sensors_from_msg(joint: int, msg: Any) -> SensorWords:
+    """Decode a ``/board/joint{j}/sensors`` message (names, length, integer ranges checked)."""
+    names = _names_of(_SENSOR_NAMES, joint)
+    _check_names(msg.name, names, f"joint {joint} sensor")
+    p = msg.position
+    if len(p) != len(names):
+        raise MessageLayoutError(
+            f"joint {joint} sensor position has {len(p)} values, expected {len(names)}"
+        )
+    stamp = msg.header.stamp
+    return SensorWords(
+        stamp.sec * NS_PER_S + stamp.nanosec,
+        as_word(p[0], 0, _ENCODER_MAX, names[0]),
+        as_word(p[1], 0, _ADC_MAX, names[1]),
+        _flag(p[2], names[2]),
+        _flag(p[3], names[3]),
+        _flag(p[4], names[4]),
+    )
+
+
+# --- hardware words: DSP → board ------------------------------------------------------------
+
+
+class CommandWords(NamedTuple):
+    """One joint's DSP output for one step.
+
+    ``dac_word``: signed 12-bit DAC word, −2048 … 2047 (0 = 0 V; see ``codecs.dac_adc``).
+    ``arm_reset``: ARM RESET (thesis §8.2.4); the board arms the index-reset circuit on 0 → 1.
+    """
+
+    stamp_ns: int
+    dac_word: int
+    arm_reset: bool
+
+
+def command_to_msg(joint: int, words: CommandWords) -> Any:
+    """The ``/board/joint{j}/command`` JointState of ``words``."""
+    names = _names_of(_COMMAND_NAMES, joint)
+    values = (as_word(words.dac_word, _DAC_MIN, _DAC_MAX, names[0]), int(bool(words.arm_reset)))
+    return joint_state_to_msg(words.stamp_ns, names, position=values)
+
+
+def command_from_msg(joint: int, msg: Any) -> CommandWords:
+    """Decode a ``/board/joint{j}/command`` message (names, length, integer ranges checked)."""
+    names = _names_of(_COMMAND_NAMES, joint)
+    _check_names(msg.name, names, f"joint {joint} command")
+    p = msg.position
+    if len(p) != len(names):
+        raise MessageLayoutError(
+            f"joint {joint} command position has {len(p)} values, expected {len(names)}"
+        )
+    stamp = msg.header.stamp
+    return CommandWords(
+        stamp.sec * NS_PER_S + stamp.nanosec,
+        as_word(p[0], _DAC_MIN, _DAC_MAX, names[0]),
+        _flag(p[1], names[1]),
+    )
+
+
+# --- motor volts: board → plant -------------------------------------------------------------
+
+
+def motor_volts_to_msg(stamp_ns: int, volts: Sequence[float]) -> Any:
+    """``/plant/motor_volts``: names joint1..3, ``effort`` = motor terminal volts (V)."""
+    if len(volts) != len(JOINT_NAMES):
+        raise MessageLayoutError(f"{len(volts)} motor voltages given for {len(JOINT_NAMES)} joints")
+    for name, v in zip(JOINT_NAMES, volts, strict=True):
+        if not math.isfinite(v):
+            raise NonFiniteError(f"motor voltage of {name} {v!r} V is not finite")
+    return joint_state_to_msg(stamp_ns, JOINT_NAMES, effort=volts)
+
+
+def motor_volts_from_msg(msg: Any) -> tuple[int, tuple[float, ...]]:
+    """Decode ``/plant/motor_volts`` into (stamp ns, volts per joint)."""
+    _check_names(msg.name, JOINT_NAMES, "motor volts")
+    effort = msg.effort
+    if len(effort) != len(JOINT_NAMES):
+        raise MessageLayoutError(f"motor volts effort has {len(effort)} values, expected 3")
+    volts = tuple(float(v) for v in effort)
+    for name, v in zip(JOINT_NAMES, volts, strict=True):
+        if not math.isfinite(v):
+            raise NonFiniteError(f"motor voltage of {name} {v!r} V is not finite")
+    return stamp_to_ns(msg.header.stamp), volts
+
+
+# --- JointTrajectory ↔ arrays ---------------------------------------------------------------
+
+
+class TrajectoryArrays(NamedTuple):
+    """A decoded JointTrajectory: start stamp, joint names, times and samples.
+
+    ``t_ns`` (n,) int64, time_from_start of each point; ``q``, ``qd``, ``qdd`` (n, m) in rad,
+    rad/s, rad/s² (``qd`` / ``qdd`` ``None`` when the message has none).
+    """
+
+    start_ns: int
+    joint_names: tuple[str, ...]
+    t_ns: npt.NDArray[np.int64]
+    q: npt.NDArray[np.float64]
+    qd: npt.NDArray[np.float64] | None
+    qdd: npt.NDArray[np.float64] | None
+
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """time_from_start of each point in seconds."""
+        return self.t_ns.astype(np.float64) / NS_PER_S
+
+
+def _check_increasing(t_ns: npt.NDArray[np.int64]) -> None:
+    if t_ns.size and t_ns[0] < 0:
+        raise TrajectoryError(f"time_from_start of point 0 is negative ({int(t_ns[0])} ns)")
+    bad = np.flatnonzero(np.diff(t_ns) <= 0)
+    if bad.size:
+        i = int(bad[0])
+        raise TrajectoryError(
+            f"Time between points {i} and {i + 1} is not strictly increasing "
+            f"({int(t_ns[i]) / NS_PER_S!r} s, {int(t_ns[i + 1]) / NS_PER_S!r} s)"
+        )
+
+
+def _check_names_unique(names: tuple[str, ...]) -> None:
+    if not names:
+        raise TrajectoryError("trajectory has no joint names")
+    if len(set(names)) != len(names):
+        raise TrajectoryError(f"joint names {list(names)} are not unique")
+
+
+def _samples(
+    values: npt.ArrayLike, shape: tuple[int, int], what: str, names: tuple[str, ...]
+) -> npt.NDArray[np.float64]:
+    a = np.asarray(values, dtype=np.float64)
+    if a.shape != shape:
+        raise TrajectoryError(f"{what} has shape {a.shape}, expected {shape} (points, joints)")
+    finite = np.isfinite(a)
+    if not np.all(finite):
+        i, j = (int(k) for k in np.argwhere(~finite)[0])
+        raise TrajectoryError(
+            f"{what} of {names[j]} at point {i} is {float(a[i, j])!r}, not finite"
+        )
+    return a
+
+
+def trajectory_to_msg(
+    start_ns: int,
+    joint_names: Sequence[str],
+    t: npt.ArrayLike,
+    q: npt.ArrayLike,
+    qd: npt.ArrayLike | None = None,
+    qdd: npt.ArrayLike | None = None,
+) -> Any:
+    """``trajectory_msgs/JointTrajectory`` of a sampled move or a list of knots.
+
+    ``start_ns``: header.stamp, the time of point 0 (ns). ``t`` (n,): time_from_start of each
+    point (s), rounded to whole ns, strictly increasing from ≥ 0. ``q`` (n, m) positions (rad),
+    optional ``qd`` (rad/s) and ``qdd`` (rad/s²) of the same shape. Raises
+    :class:`TrajectoryError` naming the fault.
+    """
+    names = tuple(joint_names)
+    if not all(isinstance(name, str) for name in names):
+        raise TrajectoryError(f"joint names {list(names)} are not all strings")
+    _check_names_unique(names)
+    times = np.asarray(t, dtype=np.float64)
+    if times.ndim != 1 or times.size == 0:
+        raise TrajectoryError(f"t has shape {times.shape}, expected (n,) with n >= 1")
+    if not np.all(np.isfinite(times)):
+        bad = float(times[~np.isfinite(times)][0])
+        raise TrajectoryError(f"time_from_start {bad!r} s is not finite")
+    t_ns = np.rint(times * NS_PER_S).astype(np.int64)
+    _check_increasing(t_ns)
+    shape = (times.size, len(names))
+    positions = _samples(q, shape, "position", names)
+    velocities = None if qd is None else _samples(qd, shape, "velocity", names)
+    accelerations = None if qdd is None else _samples(qdd, shape, "acceleration", names)
+
+    msg = JointTrajectory()
+    msg.header = make_header(start_ns)
+    msg.joint_names = list(names)
+    q_rows = positions.tolist()
+    qd_rows = velocities.tolist() if velocities is not None else None
+    qdd_rows = accelerations.tolist() if accelerations is not None else None
+    points = []
+    for i, ns in enumerate(t_ns.tolist()):
+        point = JointTrajectoryPoint()
+        point.positions = array("d", q_rows[i])
+        if qd_rows is not None:
+            point.velocities = array("d", qd_rows[i])
+        if qdd_rows is not None:
+            point.accelerations = array("d", qdd_rows[i])
+        duration = point.time_from_start
+        duration.sec, duration.nanosec = ns_to_sec_nanosec(ns)
+        points.append(point)
+    msg.points = points
+    return msg
+
+
+_SINGULAR = {"positions": "position", "velocities": "velocity", "accelerations": "acceleration"}
+
+
+def _point_values(
+    points: Sequence[Any], field: str, m: int, names: tuple[str, ...], alternative: str = ""
+) -> npt.NDArray[np.float64]:
+    for i, p in enumerate(points):
+        n = len(getattr(p, field))
+        if n != m:
+            raise TrajectoryError(
+                f"point {i} has {n} {field} for {m} joints (every point needs {m}{alternative})"
+            )
+    values = np.array([getattr(p, field) for p in points], dtype=np.float64)
+    return _samples(values, (len(points), m), _SINGULAR[field], names)
+
+
+def _optional_point_values(
+    points: Sequence[Any], field: str, m: int, names: tuple[str, ...]
+) -> npt.NDArray[np.float64] | None:
+    if not any(len(getattr(p, field)) for p in points):
+        return None
+    return _point_values(points, field, m, names, " or every point none")
+
+
+def trajectory_from_msg(
+    msg: Any, expected_joints: Sequence[str] | None = None
+) -> TrajectoryArrays:
+    """Decode and check a JointTrajectory (names, point layout, increasing times, finite values).
+
+    With ``expected_joints``, the joint names must be exactly those, in order.
+    """
+    names = tuple(msg.joint_names)
+    _check_names_unique(names)
+    if expected_joints is not None and names != tuple(expected_joints):
+        raise TrajectoryError(
+            f"Incoming joints {list(names)} don't match the expected {list(expected_joints)}"
+        )
+    points = list(msg.points)
+    if not points:
+        raise TrajectoryError("trajectory has no points")
+    t_ns = np.array([stamp_to_ns(p.time_from_start) for p in points], dtype=np.int64)
+    _check_increasing(t_ns)
+    m = len(names)
+    return TrajectoryArrays(
+        start_ns=stamp_to_ns(msg.header.stamp),
+        joint_names=names,
+        t_ns=t_ns,
+        q=_point_values(points, "positions", m, names),
+        qd=_optional_point_values(points, "velocities", m, names),
+        qdd=_optional_point_values(points, "accelerations", m, names),
+    )
+
+
+__all__ = [
+    "CommandWords",
+    "JointStateArrays",
+    "SensorWords",
+    "TrajectoryArrays",
+    "command_from_msg",
+    "command_to_msg",
+    "joint_state_from_msg",
+    "joint_state_to_msg",
+    "make_duration",
+    "make_header",
+    "make_time",
+    "motor_volts_from_msg",
+    "motor_volts_to_msg",
+    "sensors_from_msg",
+    "sensors_to_msg",
+    "trajectory_from_msg",
+    "trajectory_to_msg",
+]

@@ -1,0 +1,229 @@
+"""Topic names, joint names, hardware-word names and the standard message type of each topic.
+
+The contract of the node graph (see ``README`` "Contract"): standard interfaces only, no
+custom IDL. Importing this module needs no ROS package; :meth:`TopicSpec.msg_class` imports
+the message class when asked.
+
+Roles (who publishes / subscribes): ``plant`` (ground truth, ``/clock``), ``board`` (the
+interface card, thesis §8.2), ``dsp1`` … ``dsp3`` (one lower-level controller per joint,
+200 Hz), ``upper`` (PC level: planning, setpoint download), ``recorder`` (every topic),
+``operator`` (the ``puma`` CLI or a user).
+
+Every message of the control loop carries the step it belongs to in ``header.stamp``
+(= k·h, see :mod:`puma_msgs_py.codecs.stamps`).
+"""
+
+from __future__ import annotations
+
+import importlib
+import operator
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Final
+
+from puma_msgs_py import qos
+from puma_msgs_py.errors import JointError
+from puma_msgs_py.qos import QosSpec
+
+#: Joint indices of the three primary joints, as the thesis numbers them.
+JOINTS: Final = (1, 2, 3)
+#: Joint names in ``/joint_states``, ``/plant/motor_volts`` and the trajectories.
+JOINT_NAMES: Final = ("joint1", "joint2", "joint3")
+
+CLOCK: Final = "/clock"
+JOINT_STATES: Final = "/joint_states"
+MOTOR_VOLTS: Final = "/plant/motor_volts"
+PAYLOAD: Final = "/plant/payload"
+PLANT_BRAKE_RELEASE: Final = "/plant/brake_release"
+BOARD_BRAKE_RELEASE: Final = "/board/brake_release"
+SETPOINTS: Final = "/upper/setpoints"
+GOAL: Final = "/upper/goal"
+STATUS: Final = "/upper/status"
+DIAGNOSTICS: Final = "/diagnostics"
+
+#: Word names, in message order, of the board → DSP sensor message (suffixes after ``joint{j}/``).
+SENSOR_WORDS: Final = ("encoder_count", "pot_adc", "index", "armed", "brake_release")
+#: Word names, in message order, of the DSP → board command message.
+COMMAND_WORDS: Final = ("dac_word", "arm_reset")
+
+
+def check_joint(joint: int) -> int:
+    """Return ``joint`` if it is 1, 2 or 3; raise :class:`JointError` otherwise."""
+    try:
+        index = operator.index(joint)
+    except TypeError:
+        index = 0
+    if isinstance(joint, bool) or index not in JOINTS:
+        raise JointError(f"joint {joint!r} is not one of {', '.join(map(str, JOINTS))}")
+    return index
+
+
+def joint_name(joint: int) -> str:
+    """``joint1`` … ``joint3`` for joint index 1 … 3."""
+    return JOINT_NAMES[check_joint(joint) - 1]
+
+
+def joint_index(name: str) -> int:
+    """1 … 3 for ``joint1`` … ``joint3``; :class:`JointError` for any other name."""
+    try:
+        return JOINT_NAMES.index(name) + 1
+    except ValueError:
+        raise JointError(f"joint name {name!r} is not one of {', '.join(JOINT_NAMES)}") from None
+
+
+def sensors_topic(joint: int) -> str:
+    """Board → DSP hardware words of one joint: ``/board/joint{j}/sensors``."""
+    return f"/board/joint{check_joint(joint)}/sensors"
+
+
+def command_topic(joint: int) -> str:
+    """DSP → board hardware words of one joint: ``/board/joint{j}/command``."""
+    return f"/board/joint{check_joint(joint)}/command"
+
+
+def sensor_word_names(joint: int) -> tuple[str, ...]:
+    """``JointState.name`` of a sensor message: ``joint{j}/encoder_count`` … (fixed order)."""
+    j = check_joint(joint)
+    return tuple(f"joint{j}/{word}" for word in SENSOR_WORDS)
+
+
+def command_word_names(joint: int) -> tuple[str, ...]:
+    """``JointState.name`` of a command message: ``joint{j}/dac_word``, ``joint{j}/arm_reset``."""
+    j = check_joint(joint)
+    return tuple(f"joint{j}/{word}" for word in COMMAND_WORDS)
+
+
+@dataclass(frozen=True, slots=True)
+class TopicSpec:
+    """One topic of the graph: name, standard type, QoS and who talks on it."""
+
+    name: str
+    type_name: str  #: full ROS type, e.g. ``sensor_msgs/msg/JointState``
+    qos: QosSpec  #: the profile publishers offer and subscribers request
+    publishers: tuple[str, ...]
+    subscribers: tuple[str, ...]
+    meaning: str  #: what the fields hold, with units
+
+    def msg_class(self) -> Any:
+        """The Python message class (``sensor_msgs.msg.JointState`` …), imported on demand."""
+        package, _, type_ = self.type_name.split("/")
+        return getattr(importlib.import_module(f"{package}.msg"), type_)
+
+
+_DSPS: Final = ("dsp1", "dsp2", "dsp3")
+_JOINT_STATE: Final = "sensor_msgs/msg/JointState"
+
+
+def _table() -> dict[str, TopicSpec]:
+    specs = [
+        TopicSpec(
+            CLOCK, "rosgraph_msgs/msg/Clock", qos.CLOCK_PUBLISHER, ("plant",),
+            ("board", *_DSPS, "upper", "recorder"),
+            "clock = simulated time of step k, k·h (sim mode only; absent in wall mode)",
+        ),
+        TopicSpec(
+            JOINT_STATES, _JOINT_STATE, qos.LOOP, ("plant",), ("board", "recorder"),
+            "ground truth of step k; name joint1..3, position q (rad), velocity q̇ (rad/s), "
+            "effort = motor torque referred to the joint, kt·i (N·m); stamp = k·h",
+        ),
+        TopicSpec(
+            MOTOR_VOLTS, _JOINT_STATE, qos.LOOP, ("board",), ("plant", "recorder"),
+            "amplifier output of step k; name joint1..3, effort = motor terminal volts (V, "
+            "after ×4 gain and ±40 V saturation), position and velocity empty; stamp = k·h",
+        ),
+        TopicSpec(
+            PAYLOAD, "std_msgs/msg/Float64", qos.LATCHED, ("operator", "upper"),
+            ("plant", "recorder"),
+            "data = payload point mass at the wrist centre (kg); applied from the plant's "
+            "next step (schedule deterministic changes with the plant's parameters)",
+        ),
+        TopicSpec(
+            BOARD_BRAKE_RELEASE, "std_msgs/msg/Bool", qos.LATCHED, ("upper", "operator"),
+            ("board", "recorder"),
+            "data = BRAKE RELEASE ENABLE line (thesis §8.2.4): true releases all brakes",
+        ),
+        TopicSpec(
+            PLANT_BRAKE_RELEASE, "std_msgs/msg/Bool", qos.LATCHED, ("board",),
+            ("plant", "recorder"),
+            "data = the board's BRAKE RELEASE ENABLE output to the MFU: true = brakes off",
+        ),
+        TopicSpec(
+            SETPOINTS, "trajectory_msgs/msg/JointTrajectory", qos.SETPOINTS, ("upper",),
+            (*_DSPS, "recorder"),
+            "setpoint table of one move, sampled every h; header.stamp = time of point 0; "
+            "joint_names joint1..3; positions (rad), velocities (rad/s), accelerations "
+            "(rad/s²); time_from_start = k·h",
+        ),
+        TopicSpec(
+            GOAL, "trajectory_msgs/msg/JointTrajectory", qos.COMMAND, ("operator",),
+            ("upper", "recorder"),
+            "knots of a joint-space move; header.stamp = requested start (0 = at once); "
+            "positions (rad) at each knot's time_from_start; velocities/accelerations optional",
+        ),
+        TopicSpec(
+            STATUS, "diagnostic_msgs/msg/DiagnosticStatus", qos.LATCHED, ("upper",),
+            ("operator", "recorder"),
+            "state of the upper level: level OK/WARN/ERROR, name 'upper', message = one "
+            "sentence, values = key/value strings (e.g. state=idle|running|done|rejected)",
+        ),
+        TopicSpec(
+            DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS,
+            ("plant", "board", *_DSPS, "upper"), ("operator", "recorder"),
+            "per-node status: overruns, jitter, faults, saturation counts; header.stamp = now",
+        ),
+    ]
+    for j, dsp in zip(JOINTS, _DSPS, strict=True):
+        specs.append(TopicSpec(
+            sensors_topic(j), _JOINT_STATE, qos.LOOP, ("board",), (dsp, "recorder"),
+            f"hardware words of step k (thesis §8.2); name = {', '.join(sensor_word_names(j))}; "
+            "position = each word as an exact integer: 16-bit counter 0..65535, 12-bit pot "
+            "ADC 0..4095, index pulse seen since last step 0/1, ARMED STATUS 0/1, brake "
+            "line 0/1; stamp = k·h",
+        ))
+        specs.append(TopicSpec(
+            command_topic(j), _JOINT_STATE, qos.LOOP, (dsp,), ("board", "recorder"),
+            f"DSP output for step k; name = {', '.join(command_word_names(j))}; position = "
+            "12-bit DAC word −2048..2047 (signed, 0 = 0 V), ARM RESET 0/1 (the board arms on "
+            "0→1); stamp = k·h of the sensor sample it answers",
+        ))
+    return {spec.name: spec for spec in specs}
+
+
+#: Every topic of the graph: name → :class:`TopicSpec` (read-only).
+TOPICS: Final[Mapping[str, TopicSpec]] = MappingProxyType(_table())
+
+
+def topic_spec(name: str) -> TopicSpec:
+    """The :class:`TopicSpec` of ``name``; ``KeyError`` naming it if it is not in the graph."""
+    try:
+        return TOPICS[name]
+    except KeyError:
+        raise KeyError(f"topic {name!r} is not part of the PUMA 560 graph") from None
+
+
+__all__ = [
+    "BOARD_BRAKE_RELEASE",
+    "CLOCK",
+    "COMMAND_WORDS",
+    "DIAGNOSTICS",
+    "GOAL",
+    "JOINTS",
+    "JOINT_NAMES",
+    "JOINT_STATES",
+    "MOTOR_VOLTS",
+    "PAYLOAD",
+    "PLANT_BRAKE_RELEASE",
+    "SENSOR_WORDS",
+    "SETPOINTS",
+    "STATUS",
+    "TOPICS",
+    "TopicSpec",
+    "check_joint",
+    "command_topic",
+    "command_word_names",
+    "joint_index",
+    "joint_name",
+    "sensor_word_names",
+    "sensors_topic",
+]
