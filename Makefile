@@ -38,7 +38,7 @@ lint: venv
 	$(BIN)/mypy
 
 bench: venv
-	$(BIN)/python -m pytest tests/bench -p no:cacheprovider --benchmark-only --benchmark-columns=median,mean,min,max,rounds
+	$(BIN)/python -m pytest tests/bench -p no:cacheprovider --benchmark-enable --benchmark-only --benchmark-columns=median,mean,min,max,rounds
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache

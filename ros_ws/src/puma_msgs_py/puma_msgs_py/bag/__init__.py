@@ -1,0 +1,57 @@
+"""MCAP recording and reading in rosbag2's own layout (Jazzy), as a plain library.
+
+No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` yields them.
+:func:`deserialize` / :func:`serialize` import rclpy when called.
+
+- :mod:`.schema`: rosbag2's concatenated ``ros2msg`` definitions and ``RIHS01`` type hashes.
+- :mod:`.qos`: the ``offered_qos_profiles`` YAML of a topic.
+- :mod:`.metadata`: the ``rosbag2`` / ``serialized_metadata`` record (BagMetadata version 9).
+- :mod:`.writer`: :class:`BagWriter`.
+- :mod:`.reader`: :class:`BagReader`, also for files cut short by a killed recorder.
+"""
+
+from .errors import (
+    BagClosedError,
+    BagError,
+    CorruptBagError,
+    DefinitionNotFoundError,
+    InvalidQosError,
+    InvalidTimestampError,
+    NotMcapError,
+    OutputExistsError,
+    TopicConflictError,
+    TypeNameError,
+    UnknownTopicError,
+)
+from .qos import offered_qos_yaml, parse_offered_qos, qos_profile_dict
+from .reader import BagMessage, BagReader, TopicInfo
+from .schema import MessageDefinition, message_definition, schema_text, type_hash
+from .serialization import deserialize, serialize
+from .writer import BagWriter
+
+__all__ = [
+    "BagClosedError",
+    "BagError",
+    "BagMessage",
+    "BagReader",
+    "BagWriter",
+    "CorruptBagError",
+    "DefinitionNotFoundError",
+    "InvalidQosError",
+    "InvalidTimestampError",
+    "MessageDefinition",
+    "NotMcapError",
+    "OutputExistsError",
+    "TopicConflictError",
+    "TopicInfo",
+    "TypeNameError",
+    "UnknownTopicError",
+    "deserialize",
+    "message_definition",
+    "offered_qos_yaml",
+    "parse_offered_qos",
+    "qos_profile_dict",
+    "schema_text",
+    "serialize",
+    "type_hash",
+]
