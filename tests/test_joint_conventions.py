@@ -19,3 +19,13 @@ def test_the_arm_falling_under_gravity_in_the_dynamics_lowers_the_wrist_in_the_k
     assert run.q[-1, 1] > 0.1
     assert end[2] < start[2] - 0.02
     assert np.isclose(start[2], 0.43307, atol=1e-9)  # d4 above the shoulder at q = 0
+
+
+def test_kinematics_and_plant_files_give_the_same_ranges_for_joints_1_to_3() -> None:
+    # Fig 3.1: −160..160°, −225..45°, −45..225°, kept in both data files.
+    from puma_upper.kinematics import default_model  # noqa: PLC0415
+
+    plant = np.asarray(load_parameters().joint_limits)
+    kinematic = np.array([(r.lower, r.upper) for r in default_model().ranges[:3]])
+    assert np.allclose(plant, kinematic, rtol=0, atol=1e-12)
+    assert np.allclose(np.degrees(plant), [(-160, 160), (-225, 45), (-45, 225)])

@@ -11,10 +11,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from puma_upper.cli import model
+from puma_upper.cli import kinematics, model, plan
 from puma_upper.cli.parser import CliError, Parser
 
-SUBCOMMAND_MODULES = (model,)
+SUBCOMMAND_MODULES = (model, kinematics, plan)
 
 
 def build_parser() -> argparse.ArgumentParser:

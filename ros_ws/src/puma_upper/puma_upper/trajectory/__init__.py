@@ -1,0 +1,94 @@
+"""Joint-interpolated trajectory planning (thesis §3.2): 4-3-4, 3-5-3 and 5-cubic.
+
+Plain library, no ROS. Typical use::
+
+    from puma_upper.trajectory import Knots, plan, sample
+    knots = Knots.of(initial=q0, lift_off=q1, set_down=q2, final=qf)   # rad, shape (n,) each
+    trajectory = plan("5cubic", knots, (1.0, 2.0, 1.0))                # segment times, s
+    table = sample(trajectory, 0.005, until=6.0)                       # SetpointTable
+
+or one named scenario: ``scenario("standard").setpoints()``.
+"""
+
+from puma_upper.trajectory.errors import (
+    JointCountError,
+    JointNameError,
+    JointRangeError,
+    KnotError,
+    LimitError,
+    NonFiniteError,
+    SamplingError,
+    SegmentTimeError,
+    TimeOrderError,
+    TimingError,
+    TrajectoryError,
+    UnknownScenarioError,
+)
+from puma_upper.trajectory.five_cubic import plan_5cubic
+from puma_upper.trajectory.four_three_four import plan_434
+from puma_upper.trajectory.knots import KNOT_NAMES, Durations, Knots, Trajectory
+from puma_upper.trajectory.planning import METHODS, plan
+from puma_upper.trajectory.polynomials import PiecewisePolynomial
+from puma_upper.trajectory.scenarios import (
+    PUMA560_JOINT_RANGES,
+    SCENARIO_NAMES,
+    Payload,
+    Scenario,
+    pick_and_place_durations,
+    pick_and_place_knots,
+    scenario,
+    standard_move,
+)
+from puma_upper.trajectory.setpoints import SetpointTable, sample
+from puma_upper.trajectory.three_five_three import plan_353
+from puma_upper.trajectory.timing import durations_for_limits
+from puma_upper.trajectory.validation import (
+    validate_joint_names,
+    validate_joint_ranges,
+    validate_knots,
+    validate_points,
+    validate_table,
+    validate_trajectory,
+)
+
+__all__ = [
+    "KNOT_NAMES",
+    "METHODS",
+    "PUMA560_JOINT_RANGES",
+    "SCENARIO_NAMES",
+    "Durations",
+    "JointCountError",
+    "JointNameError",
+    "JointRangeError",
+    "KnotError",
+    "Knots",
+    "LimitError",
+    "NonFiniteError",
+    "Payload",
+    "PiecewisePolynomial",
+    "SamplingError",
+    "Scenario",
+    "SegmentTimeError",
+    "SetpointTable",
+    "TimeOrderError",
+    "TimingError",
+    "Trajectory",
+    "TrajectoryError",
+    "UnknownScenarioError",
+    "durations_for_limits",
+    "pick_and_place_durations",
+    "pick_and_place_knots",
+    "plan",
+    "plan_5cubic",
+    "plan_353",
+    "plan_434",
+    "sample",
+    "scenario",
+    "standard_move",
+    "validate_joint_names",
+    "validate_joint_ranges",
+    "validate_knots",
+    "validate_points",
+    "validate_table",
+    "validate_trajectory",
+]
