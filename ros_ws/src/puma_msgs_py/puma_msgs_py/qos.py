@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 from puma_msgs_py.errors import SpecError
+from puma_msgs_py.yamlfmt import dump
 
 #: rmw's ``RMW_DURATION_INFINITE`` as rosbag2 writes it (sec, nsec).
 INFINITE_DURATION: Final = (9223372036, 854775807)
@@ -223,12 +224,6 @@ def offered_qos_profiles(
     ]
 
 
-def _scalar_text(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return str(value)
-
-
 def offered_qos_profiles_yaml(profiles: QosSpec | Sequence[QosSpec], version: int = 9) -> str:
     """The YAML text rosbag2 stores in an MCAP channel's ``offered_qos_profiles`` metadata.
 
@@ -236,20 +231,7 @@ def offered_qos_profiles_yaml(profiles: QosSpec | Sequence[QosSpec], version: in
     indents, no trailing newline); ``yaml.safe_load`` of the text equals
     :func:`offered_qos_profiles`. An empty list is ``[]``.
     """
-    maps = offered_qos_profiles(profiles, version)
-    if not maps:
-        return "[]"
-    lines: list[str] = []
-    for entry in maps:
-        prefix = "- "
-        for key, value in entry.items():
-            if isinstance(value, dict):
-                lines.append(f"{prefix}{key}:")
-                lines.extend(f"    {k}: {_scalar_text(v)}" for k, v in value.items())
-            else:
-                lines.append(f"{prefix}{key}: {_scalar_text(value)}")
-            prefix = "  "
-    return "\n".join(lines)
+    return dump(offered_qos_profiles(profiles, version))
 
 
 __all__ = [

@@ -18,8 +18,9 @@ from typing import Any
 
 import yaml
 
+from puma_msgs_py.yamlfmt import dump
+
 from .qos import parse_offered_qos
-from .yamlfmt import dump
 
 #: ``BagMetadata::version`` in Jazzy.
 METADATA_VERSION = 9

@@ -27,8 +27,9 @@ from typing import Any
 
 import yaml
 
+from puma_msgs_py.yamlfmt import dump
+
 from .errors import InvalidQosError
-from .yamlfmt import dump
 
 #: Keys of one profile, in the order rosbag2 writes them.
 QOS_KEYS = (

@@ -173,18 +173,22 @@ def sensors_to_msg(joint: int, words: SensorWords) -> Any:
     return joint_state_to_msg(words.stamp_ns, names, position=values)
 
 
+def _words_of(msg: Any, names: tuple[str, ...], what: str) -> tuple[int, Any]:
+    """The stamp (ns) and word values of a hardware-word JointState, its layout checked."""
+    _check_names(msg.name, names, what)
+    p = msg.position
+    if len(p) != len(names):
+        raise MessageLayoutError(f"{what} position has {len(p)} values, expected {len(names)}")
+    stamp = msg.header.stamp
+    return stamp.sec * NS_PER_S + stamp.nanosec, p
+
+
 def sensors_from_msg(joint: int, msg: Any) -> SensorWords:
     """Decode a ``/board/joint{j}/sensors`` message (names, length, integer ranges checked)."""
     names = _names_of(_SENSOR_NAMES, joint)
-    _check_names(msg.name, names, f"joint {joint} sensor")
-    p = msg.position
-    if len(p) != len(names):
-        raise MessageLayoutError(
-            f"joint {joint} sensor position has {len(p)} values, expected {len(names)}"
-        )
-    stamp = msg.header.stamp
+    stamp_ns, p = _words_of(msg, names, f"joint {joint} sensor")
     return SensorWords(
-        stamp.sec * NS_PER_S + stamp.nanosec,
+        stamp_ns,
         as_word(p[0], 0, _ENCODER_MAX, names[0]),
         as_word(p[1], 0, _ADC_MAX, names[1]),
         _flag(p[2], names[2]),
@@ -218,15 +222,9 @@ def command_to_msg(joint: int, words: CommandWords) -> Any:
 def command_from_msg(joint: int, msg: Any) -> CommandWords:
     """Decode a ``/board/joint{j}/command`` message (names, length, integer ranges checked)."""
     names = _names_of(_COMMAND_NAMES, joint)
-    _check_names(msg.name, names, f"joint {joint} command")
-    p = msg.position
-    if len(p) != len(names):
-        raise MessageLayoutError(
-            f"joint {joint} command position has {len(p)} values, expected {len(names)}"
-        )
-    stamp = msg.header.stamp
+    stamp_ns, p = _words_of(msg, names, f"joint {joint} command")
     return CommandWords(
-        stamp.sec * NS_PER_S + stamp.nanosec,
+        stamp_ns,
         as_word(p[0], _DAC_MIN, _DAC_MAX, names[0]),
         _flag(p[1], names[1]),
     )
