@@ -6,7 +6,7 @@ import numpy as np
 
 from puma_sim.model.openloop import open_loop
 from puma_sim.model.parameters import load_parameters
-from puma_upper.kinematics import wrist_position
+from puma_upper.kinematics import default_model, wrist_position
 
 
 def test_the_arm_falling_under_gravity_in_the_dynamics_lowers_the_wrist_in_the_kinematics() -> None:
@@ -23,8 +23,6 @@ def test_the_arm_falling_under_gravity_in_the_dynamics_lowers_the_wrist_in_the_k
 
 def test_kinematics_and_plant_files_give_the_same_ranges_for_joints_1_to_3() -> None:
     # Fig 3.1: −160..160°, −225..45°, −45..225°, kept in both data files.
-    from puma_upper.kinematics import default_model  # noqa: PLC0415
-
     plant = np.asarray(load_parameters().joint_limits)
     kinematic = np.array([(r.lower, r.upper) for r in default_model().ranges[:3]])
     assert np.allclose(plant, kinematic, rtol=0, atol=1e-12)

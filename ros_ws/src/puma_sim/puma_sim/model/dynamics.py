@@ -208,7 +208,7 @@ def inertia_terms(k: DynamicsConstants, t: Trig) -> Inertia:
     d12 = k.p9 * t.s2 + d13
     d23 = k.p15 + k.p13 * t.c3 + k.p14 * t.s3
     d22 = k.p12 + 2.0 * (d23 - k.p15)
-    return Inertia(d11, d12, d13, d22, d23, k.p15 + 0.0 * t.c3)
+    return Inertia(d11, d12, d13, d22, d23, k.p15)
 
 
 def coriolis_terms(
@@ -244,7 +244,7 @@ def gravity_terms(k: DynamicsConstants, t: Trig) -> tuple[Num, Num, Num]:
     """G(q) (N·m), eq. 2.16-2.18 (G2's m2 sign corrected); G1 = 0 by the PUMA's geometry."""
     g3 = -(k.g2 * t.c23 + k.g3 * t.s23)
     g2 = g3 - k.g1 * t.c2
-    return 0.0 * t.c2, g2, g3
+    return 0.0, g2, g3
 
 
 def solve_symmetric(m: Inertia, r1: Num, r2: Num, r3: Num) -> tuple[Num, Num, Num]:
