@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import importlib
 import operator
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Final
@@ -202,12 +202,26 @@ def topic_spec(name: str) -> TopicSpec:
         raise KeyError(f"topic {name!r} is not part of the PUMA 560 graph") from None
 
 
+#: Every role of a full graph run (``puma run`` with recording).
+GRAPH_ROLES: Final = ("plant", "board", *_DSPS, "upper", "recorder")
+
+
+def expected_subscribers(topic: str, roles: Sequence[str]) -> int:
+    """How many of the ``roles`` present in a run subscribe to ``topic`` (``operator`` aside).
+
+    A node waits until each of its publishers has matched this many subscriptions before it
+    takes part in a run, so that no message of the loop is published into the void.
+    """
+    return sum(1 for role in topic_spec(topic).subscribers if role in roles)
+
+
 __all__ = [
     "BOARD_BRAKE_RELEASE",
     "CLOCK",
     "COMMAND_WORDS",
     "DIAGNOSTICS",
     "GOAL",
+    "GRAPH_ROLES",
     "JOINTS",
     "JOINT_NAMES",
     "JOINT_STATES",
@@ -222,6 +236,7 @@ __all__ = [
     "check_joint",
     "command_topic",
     "command_word_names",
+    "expected_subscribers",
     "joint_index",
     "joint_name",
     "sensor_word_names",

@@ -1,0 +1,50 @@
+"""Build a joint's :class:`~puma_dsp.controller.JointController` from names and the data files.
+
+The DSP node and the offline loop both call :func:`joint_controller`, so the graph and the
+offline run hold identical laws, calibrations and codecs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from puma_dsp.controller import JointController
+from puma_dsp.homing import HomingSettings
+from puma_dsp.laws import make_law
+from puma_sim.board import BoardSpec, load_board_spec
+from puma_sim.model.parameters import PlantParameters, load_parameters
+
+
+def joint_range(params: PlantParameters, joint: int) -> tuple[float, float]:
+    """(lower, upper) range of ``joint`` (1..3), rad, from the plant's parameter file."""
+    lower, upper = params.joint_limits[joint - 1]
+    return float(lower), float(upper)
+
+
+def joint_controller(
+    joint: int,
+    law: str,
+    h: float = 0.005,
+    homing: HomingSettings | None = None,
+    gains: Mapping[str, float] | None = None,
+    board: BoardSpec | None = None,
+    params: PlantParameters | None = None,
+) -> JointController:
+    """The controller of ``joint`` (1..3) running ``law`` every ``h`` s.
+
+    ``homing`` None: counters preset; ``gains`` override the law's presets; ``board`` and
+    ``params`` default to the shipped data files. Raises the laws' errors for a bad name or gain.
+    """
+    spec = board if board is not None else load_board_spec()
+    plant = params if params is not None else load_parameters()
+    return JointController(
+        make_law(law, joint, h, gains),
+        spec.joints[joint - 1],
+        spec.dac,
+        spec.adc,
+        joint_range(plant, joint),
+        homing,
+    )
+
+
+__all__ = ["joint_controller", "joint_range"]

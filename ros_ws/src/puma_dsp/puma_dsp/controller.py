@@ -1,0 +1,210 @@
+"""One DSP's control loop, in hardware words: counts → angle → law → volts → DAC word.
+
+This is everything the thesis's µPD77230 board does each sample period (§8.3), as a plain
+object the DSP node calls from its timer and the offline loop calls directly, so both run the
+same code. Time is an input (``now_ns``, the DSP's clock); nothing here reads a clock or
+raises inside :meth:`JointController.step`: a non-finite law output is replaced by the last
+good DAC word and reported in :attr:`JointController.fault`.
+
+The reference the law follows:
+
+* brakes applied (the board's brake line low): 0 V, the law reset;
+* with homing (:mod:`puma_dsp.homing`): the homing ramp, then a hold at the homed position
+  until ``budget_s`` after homing began, then a quintic approach to the move's first point;
+* then the downloaded move (:class:`~puma_dsp.setpoints.JointTable`): its first point before it
+  starts, each sample during it, its last point after it;
+* with no move downloaded yet: the angle of the first sample.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from puma_dsp.homing import Homing, HomingPhase, HomingSettings
+from puma_dsp.laws import ControlLaw, Reference
+from puma_dsp.setpoints import JointTable
+from puma_msgs_py.codecs.dac_adc import AdcSpec, DacSpec, volts_to_dac_word
+from puma_msgs_py.codecs.encoder import unwrap
+from puma_msgs_py.codecs.messages import CommandWords, SensorWords
+from puma_sim.board import JointCalibration
+
+
+@dataclass(frozen=True, slots=True)
+class Approach:
+    """Rest-to-rest quintic from ``q_from`` to ``q_to`` (rad) over [start_ns, start_ns + T]."""
+
+    q_from: float
+    q_to: float
+    start_ns: int
+    duration_s: float
+
+    def at(self, now_ns: int) -> Reference:
+        """Minimum-jerk blend s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ of the two positions (τ = t/T)."""
+        tau = min(max((now_ns - self.start_ns) * 1e-9 / self.duration_s, 0.0), 1.0)
+        dq = self.q_to - self.q_from
+        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+        ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration_s
+        dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.duration_s**2
+        return Reference(self.q_from + dq * s, dq * ds, dq * dds)
+
+    @property
+    def end_ns(self) -> int:
+        """When the approach arrives (ns)."""
+        return self.start_ns + round(self.duration_s * 1e9)
+
+
+def preset_count(word: int, counts_per_rad: float, joint_range: tuple[float, float]) -> int:
+    """The unwrapped count a preset counter holds: the one ≡ ``word`` (mod 2¹⁶) in the range.
+
+    The 16-bit counter holds each joint's whole range (joint 2 with ≈ 850 counts to spare),
+    so the count is the one whose angle lies in the window centred on the range.
+    """
+    lower = joint_range[0] * counts_per_rad
+    upper = joint_range[1] * counts_per_rad
+    low = math.floor(0.5 * (lower + upper)) - 32768
+    return low + (word - low) % 65536
+
+
+class JointController:
+    """The control loop of one joint's DSP board.
+
+    Parameters
+    ----------
+    law
+        The control law (built by :func:`puma_dsp.laws.make_law` for this joint and h).
+    calibration
+        The joint's encoder, pot and index calibration (the robot's data, as the real DSP
+        software holds it).
+    dac
+        DAC word coding and the amplifier behind it.
+    adc
+        The pot's ADC (used by homing).
+    joint_range
+        (lower, upper) joint angle, rad.
+    homing
+        ``None``: counters preset (count 0 at q = 0, as after calibration); otherwise the
+        startup homing runs first.
+    """
+
+    def __init__(
+        self,
+        law: ControlLaw,
+        calibration: JointCalibration,
+        dac: DacSpec,
+        adc: AdcSpec,
+        joint_range: tuple[float, float],
+        homing: HomingSettings | None = None,
+    ) -> None:
+        self.law = law
+        self._cal = calibration
+        self._dac = dac
+        self._range = joint_range
+        self._settings = homing
+        self._homing = (
+            Homing(calibration, adc, joint_range, homing) if homing is not None else None
+        )
+        self._table: JointTable | None = None
+        self._approach: Approach | None = None
+        self._count: int | None = None
+        self._start_ns: int | None = None  # first sample with the brakes released
+        self._hold_q = 0.0
+        self._last_word = 0
+        self.angle = math.nan  #: joint angle of the last sample (rad)
+        self.reference = Reference(math.nan)  #: reference of the last sample
+        self.volts = 0.0  #: law output of the last sample (V)
+        self.faults = 0  #: samples whose law output was not finite
+        self.fault = ""  #: the last fault, one sentence ("" if none)
+
+    # -- setpoints ------------------------------------------------------------------------
+    def set_table(self, table: JointTable) -> None:
+        """Take a downloaded move; it replaces (preempts) the previous one."""
+        self._table = table
+
+    @property
+    def table(self) -> JointTable | None:
+        """The move in use, if any."""
+        return self._table
+
+    @property
+    def homed(self) -> bool:
+        """True when the angle is absolute: preset counters, or homing has found the index."""
+        return self._homing is None or self._homing.phase is HomingPhase.FOUND
+
+    # -- the loop -------------------------------------------------------------------------
+    def _angle(self, words: SensorWords) -> float:
+        if self._homing is not None:
+            if self._count is None:
+                self._count = 0
+                return self._homing.start(words)
+            return self._homing.angle_of(words.encoder_count)
+        if self._count is None:
+            self._count = preset_count(
+                words.encoder_count, self._cal.encoder.counts_per_rad, self._range
+            )
+        else:
+            self._count = unwrap(self._count, words.encoder_count)
+        return self._count * self._cal.encoder.rad_per_count
+
+    def _reference_at(self, now_ns: int, start_ns: int) -> Reference:
+        homing, settings = self._homing, self._settings
+        if homing is not None and settings is not None:
+            if homing.phase is not HomingPhase.FOUND:
+                if now_ns >= start_ns + round(settings.budget_s * 1e9) and not self.fault:
+                    self.fault = f"no index pulse found within {settings.budget_s!r} s of homing"
+                return Reference(homing.reference(now_ns))
+            if self._approach is None:
+                if self._table is None or now_ns < start_ns + round(settings.budget_s * 1e9):
+                    return Reference(homing.hold_q)
+                self._approach = Approach(
+                    homing.hold_q, self._table.q[0], now_ns, settings.approach_s
+                )
+            if now_ns < self._approach.end_ns:
+                return self._approach.at(now_ns)
+        if self._table is None:
+            return Reference(self._hold_q)
+        return self._table.at(now_ns)
+
+    def control(self, now_ns: int, angle: float, brakes_released: bool) -> float:
+        """The law's volts for ``angle`` (rad) at ``now_ns``; 0 V with the law reset if braked."""
+        if not brakes_released:
+            self.law.reset()
+            self.volts = 0.0
+            return 0.0
+        if self._start_ns is None:
+            self._start_ns = now_ns
+            self._hold_q = angle
+        self.reference = self._reference_at(now_ns, self._start_ns)
+        self.volts = self.law.step(angle, self.reference)
+        return self.volts
+
+    def step(self, now_ns: int, words: SensorWords) -> CommandWords:
+        """One sample period in hardware words; the reply carries the sample's stamp."""
+        angle = self._angle(words)
+        if self._homing is not None:
+            angle = self._homing.update(now_ns, words, angle)
+        self.angle = angle
+        volts = self.control(now_ns, angle, words.brake_release)
+        if math.isfinite(volts):
+            self._last_word = volts_to_dac_word(volts, self._dac)
+        else:
+            self.faults += 1
+            self.fault = (
+                f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s "
+                f"(angle {angle!r} rad); holding DAC word {self._last_word}"
+            )
+        arm = self._homing is not None and self._homing.arm_reset
+        return CommandWords(words.stamp_ns, self._last_word, arm)
+
+    def step_ideal(self, now_ns: int, angle: float) -> float:
+        """The thesis's simulation: exact angle in, continuous volts out (0 V if not finite)."""
+        self.angle = angle
+        volts = self.control(now_ns, angle, True)
+        if math.isfinite(volts):
+            return volts
+        self.faults += 1
+        self.fault = f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s"
+        return 0.0
+
+
+__all__ = ["Approach", "JointController", "preset_count"]

@@ -1,0 +1,182 @@
+"""The control-law registry: names, thesis sections, gains classes, presets and a factory.
+
+Each law of the thesis's comparison (Table 7.2) is one :class:`LawInfo` in ``_REGISTERED``;
+adding a law means adding its entry there and its presets to ``puma_dsp/data/gains.yaml``.
+The presets are loaded once, strictly: every registered law must have an entry, every entry a
+list of three values (joints 1-3) per gain, and every value must pass the gains class's checks.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from importlib import resources
+from typing import Any, Generic, TypeVar
+
+import yaml
+
+from puma_dsp.laws.base import ControlLaw, GainError, Gains, LawError, UnknownLawError
+from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, PdGains, PdLaw, PidGains, PidLaw
+
+JOINTS = (1, 2, 3)
+"""The primary joints a law can be built for."""
+
+G = TypeVar("G", bound=Gains)
+
+
+@dataclass(frozen=True)
+class LawInfo(Generic[G]):
+    """One registered control law.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (``"pid"``).
+    title : str
+        Human-readable name (``"Fixed-gain PID"``).
+    section : str
+        The thesis section that derives it (``"4.1.2"``).
+    gains : type[Gains]
+        Its gains class (a frozen dataclass, validated on construction).
+    factory : Callable[[G, float, float], ControlLaw]
+        Builds the law from (gains, h in s, u_limit in V).
+    """
+
+    name: str
+    title: str
+    section: str
+    gains: type[G]
+    factory: Callable[[G, float, float], ControlLaw]
+
+
+_REGISTERED: tuple[LawInfo[Any], ...] = (
+    LawInfo("pd", "Fixed-gain PD", "4.1.1", PdGains, PdLaw),
+    LawInfo("pid", "Fixed-gain PID (velocity form)", "4.1.2", PidGains, PidLaw),
+)
+_LAWS: dict[str, LawInfo[Any]] = {info.name: info for info in _REGISTERED}
+
+
+def law_names() -> tuple[str, ...]:
+    """The registered law names, in registration order."""
+    return tuple(_LAWS)
+
+
+def law_info(name: str) -> LawInfo[Any]:
+    """The registry entry of ``name``; :class:`UnknownLawError` lists the valid names."""
+    try:
+        return _LAWS[name]
+    except (KeyError, TypeError):
+        raise UnknownLawError(
+            f"unknown control law {name!r}; the valid names are {', '.join(_LAWS)}"
+        ) from None
+
+
+def _check_joint(joint: object) -> int:
+    if isinstance(joint, bool) or not isinstance(joint, int) or joint not in JOINTS:
+        raise LawError(f"joint {joint!r} is not a primary joint; it must be 1, 2 or 3")
+    return joint
+
+
+def parse_presets(text: str) -> dict[str, tuple[Gains, ...]]:
+    """Parse and validate a presets document (YAML text) into law → gains of joints 1-3.
+
+    Raises
+    ------
+    GainError
+        Invalid YAML, an unknown or missing law or gain key, a list that is not three values,
+        or a value outside the gain's range; the message names it (and the joint).
+    """
+    try:
+        document = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise GainError(f"gain presets are not valid YAML: {error}") from None
+    if not isinstance(document, dict):
+        raise GainError(f"gain presets must be a mapping of law names, got {document!r}")
+    for law in document:
+        if law not in _LAWS:
+            raise GainError(
+                f"gain presets name unknown control law {law!r}; "
+                f"the valid names are {', '.join(_LAWS)}"
+            )
+    presets: dict[str, tuple[Gains, ...]] = {}
+    for name, info in _LAWS.items():
+        if name not in document:
+            raise GainError(f"gain presets have no entry for control law {name!r}")
+        entry = document[name]
+        if not isinstance(entry, dict):
+            raise GainError(f"{name} presets must be a mapping of gains, got {entry!r}")
+        info.gains.check_keys(entry)
+        for key, values in entry.items():
+            if not isinstance(values, list) or len(values) != len(JOINTS):
+                raise GainError(
+                    f"{name} preset {key} must be a list of {len(JOINTS)} numbers "
+                    f"(joints 1-3), got {values!r}"
+                )
+        presets[name] = tuple(
+            info.gains.from_mapping({key: values[j - 1] for key, values in entry.items()}, j)
+            for j in JOINTS
+        )
+    return presets
+
+
+@functools.cache
+def _shipped_presets() -> dict[str, tuple[Gains, ...]]:
+    text = resources.files("puma_dsp").joinpath("data/gains.yaml").read_text("utf-8")
+    return parse_presets(text)
+
+
+def preset_gains(name: str, joint: int) -> dict[str, float]:
+    """The shipped preset gains of law ``name`` for ``joint`` (1-3), as a fresh dict."""
+    law_info(name)
+    return _shipped_presets()[name][_check_joint(joint) - 1].as_dict()
+
+
+def make_law(
+    name: str,
+    joint: int,
+    h: float = DEFAULT_H,
+    gains: Mapping[str, float] | None = None,
+    u_limit: float = DEFAULT_U_LIMIT,
+) -> ControlLaw:
+    """Build law ``name`` for ``joint`` (1-3), in its zero state.
+
+    Parameters
+    ----------
+    name : str
+        A registry name (:func:`law_names`).
+    joint : int
+        The primary joint, 1, 2 or 3: selects the preset gains.
+    h : float
+        Sampling interval (s), > 0; the thesis's 5 ms by default.
+    gains : Mapping[str, float] or None
+        Gains overriding the joint's preset, key by key (units as the gains class states);
+        None uses the preset unchanged.
+    u_limit : float
+        Output clamp (V), > 0; the amplifier's ±40 V by default.
+
+    Raises
+    ------
+    UnknownLawError
+        ``name`` is not registered.
+    LawError
+        ``joint`` is not 1, 2 or 3.
+    GainError
+        An unknown gain key (the message lists the valid ones) or a bad gain, h or u_limit.
+    """
+    info = law_info(name)
+    values = preset_gains(name, joint)
+    if gains is not None:
+        values.update(gains)  # an unknown key is refused by from_mapping, naming it
+    return info.factory(info.gains.from_mapping(values, joint), h, u_limit)
+
+
+__all__ = [
+    "JOINTS",
+    "LawInfo",
+    "law_info",
+    "law_names",
+    "make_law",
+    "parse_presets",
+    "preset_gains",
+]

@@ -1,0 +1,204 @@
+"""The DSP node: one joint's µPD77230 board (thesis §8.1) as an rclpy node.
+
+A timer every h (200 Hz) runs :meth:`puma_dsp.controller.JointController.step` on the latest
+``/board/joint{j}/sensors`` sample and publishes the DAC word on ``/board/joint{j}/command``,
+stamped with the sample it answers. In simulated time a tick is *deferred until the sample
+stamped with the current time has arrived* (the executor may run the timer before the
+sample's callback), so every step uses its own sample: the lockstep graph equals the offline
+loop. With ``wait_for_setpoints`` (default in simulated time) the DSP also waits for the
+move's download before its first reply.
+
+Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
+``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings.
+Diagnostics every wall second: ticks, missed periods, period jitter, compute time, faults.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from puma_dsp.build import joint_controller, joint_range
+from puma_dsp.controller import JointController
+from puma_dsp.homing import HomingSettings
+from puma_dsp.laws import LawError, law_names, make_law, preset_gains
+from puma_dsp.loopstats import LoopStats
+from puma_dsp.setpoints import SetpointError, joint_table
+from puma_msgs_py import topics
+from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.messages import (
+    SensorWords,
+    command_to_msg,
+    sensors_from_msg,
+    trajectory_from_msg,
+)
+from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.errors import ContractError
+from puma_msgs_py.runtime import declare, publisher, run_node, steady_ns, subscription
+from puma_sim.model.parameters import load_parameters
+
+
+class DspNode(Node):
+    """One joint's lower-level controller; see the module docstring."""
+
+    def __init__(self, node_name: str = "dsp", **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.joint = topics.check_joint(declare(self, "joint", 1, "joint 1..3", read_only=True))
+        law = declare(self, "law", "pid", f"control law: {', '.join(law_names())}")
+        self._h = float(declare(self, "h", 0.005, "sample period (s)", read_only=True))
+        homing = declare(self, "homing", False, "home at startup (else counters preset)")
+        speed = declare(self, "homing_speed_rev_s", 1.0, "search speed (motor rev/s)")
+        budget = declare(self, "homing_budget_s", 2.0, "s allowed for homing")
+        approach = declare(self, "homing_approach_s", 2.0, "s of the approach to the start")
+        sim = bool(self.get_parameter("use_sim_time").value)
+        self._wait_for_setpoints = declare(
+            self, "wait_for_setpoints", sim, "first reply only once a move is downloaded"
+        )
+        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        gains = self._declare_gains(law)
+        self._params = load_parameters()
+        settings = HomingSettings(speed, budget, approach) if homing else None
+        self.controller: JointController = joint_controller(
+            self.joint, law, self._h, settings, gains, params=self._params
+        )
+        self._sim = sim
+        self._h_ns = seconds_to_ns(self._h)
+        self._sample: SensorWords | None = None
+        self._answered: int | None = None  # stamp of the last sample answered
+        self._stats = LoopStats(self._h_ns)
+        self._rejected = 0
+        self._last_rejection = ""
+
+        self._command_pub = publisher(self, topics.command_topic(self.joint))
+        self._diag_pub = publisher(self, topics.DIAGNOSTICS)
+        self._expected = topics.expected_subscribers(topics.command_topic(self.joint), roles)
+        subscription(self, topics.sensors_topic(self.joint), self._on_sensors)
+        subscription(self, topics.SETPOINTS, self._on_setpoints)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.create_timer(self._h, self._on_timer)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+
+    # -- parameters ---------------------------------------------------------------------
+    def _declare_gains(self, law: str) -> dict[str, float]:
+        """Declare ``gains.<key>`` for each of the law's gains; a bad law raises LawError."""
+        presets = preset_gains(law, self.joint)
+        return {
+            key: float(declare(self, f"gains.{key}", value, f"{law} gain {key} (SI units)"))
+            for key, value in presets.items()
+        }
+
+    def _check_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Refuse a bad law name or gain with the reason; switch law or gains when valid."""
+        law = self.controller.law.name
+        gains: dict[str, float] = {}
+        for p in parameters:
+            if p.name == "law":
+                law = str(p.value)
+            elif p.name.startswith("gains."):
+                gains[p.name.removeprefix("gains.")] = float(p.value)
+        if law == self.controller.law.name and not gains:
+            return SetParametersResult(successful=True)
+        try:
+            if law != self.controller.law.name:
+                gains = {**preset_gains(law, self.joint), **gains}
+            else:
+                gains = {**self._current_gains(), **gains}
+            new_law = make_law(law, self.joint, self._h, gains)
+        except LawError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        self.controller.law = new_law
+        self.get_logger().info(f"law {law} with gains {gains} from the next tick")
+        return SetParametersResult(successful=True)
+
+    def _current_gains(self) -> dict[str, float]:
+        names = self.get_parameters_by_prefix("gains")
+        return {name: float(self.get_parameter(f"gains.{name}").value) for name in names}
+
+    # -- inputs -------------------------------------------------------------------------
+    def _on_setpoints(self, msg: Any) -> None:
+        name = topics.joint_name(self.joint)
+        try:
+            arrays = trajectory_from_msg(msg)
+            table = joint_table(arrays, name, self._h_ns, joint_range(self._params, self.joint))
+        except (ContractError, SetpointError) as error:
+            self._rejected += 1
+            self._last_rejection = f"refused setpoints: {error}"
+            self.get_logger().error(self._last_rejection)
+            return
+        self.controller.set_table(table)
+        self._try_tick()
+
+    def _on_sensors(self, msg: Any) -> None:
+        try:
+            self._sample = sensors_from_msg(self.joint, msg)
+        except ContractError as error:
+            self._rejected += 1
+            self._last_rejection = f"refused sensor sample: {error}"
+            self.get_logger().error(self._last_rejection, throttle_duration_sec=1.0)
+            return
+        if self._sim:
+            self._try_tick()
+
+    def _on_timer(self) -> None:
+        self._stats.callback_at(steady_ns())
+        self._try_tick()
+
+    # -- the tick -----------------------------------------------------------------------
+    def _can_answer(self, sample: SensorWords) -> bool:
+        if self._wait_for_setpoints and self.controller.table is None:
+            return False
+        matched: int = self._command_pub.get_subscription_count()
+        return matched >= self._expected
+
+    def _try_tick(self) -> None:
+        sample = self._sample
+        if sample is None or not self._can_answer(sample):
+            return
+        now_ns = self.get_clock().now().nanoseconds
+        if self._sim:
+            if sample.stamp_ns == self._answered or sample.stamp_ns > now_ns:
+                return  # answered already, or its period has not begun on this clock
+            now_ns = sample.stamp_ns
+        started = time.perf_counter_ns()
+        command = self.controller.step(now_ns, sample)
+        self._command_pub.publish(command_to_msg(self.joint, command))
+        self._stats.computed(time.perf_counter_ns() - started)
+        self._answered = sample.stamp_ns
+
+    # -- diagnostics --------------------------------------------------------------------
+    def _status(self) -> Status:
+        c = self.controller
+        values = {
+            **self._stats.summary().as_values(),
+            "law": c.law.name,
+            "homed": str(c.homed),
+            "faults": str(c.faults),
+            "rejected": str(self._rejected),
+            "angle_rad": repr(c.angle),
+        }
+        name = f"dsp{self.joint}"
+        if c.fault:
+            return Status(name, ERROR, c.fault, values, topics.joint_name(self.joint))
+        if self._last_rejection:
+            return Status(name, WARN, self._last_rejection, values, topics.joint_name(self.joint))
+        return Status(name, OK, f"running {c.law.name}", values, topics.joint_name(self.joint))
+
+    def _publish_diagnostics(self) -> None:
+        self._diag_pub.publish(
+            diagnostics_to_msg(self.get_clock().now().nanoseconds, [self._status()])
+        )
+
+
+def main() -> int:
+    """Console script ``puma_dsp`` (one process per joint: ``-p joint:=2``)."""
+    return run_node(DspNode)
+
+
+__all__ = ["DspNode", "main"]

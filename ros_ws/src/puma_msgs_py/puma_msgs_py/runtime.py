@@ -1,0 +1,96 @@
+"""What every node process of the graph shares: its ``main()`` and its endpoint factories.
+
+Imports rclpy (unlike the rest of the contract), so it is only imported by nodes.
+
+* :func:`run_node` is the body of every node's console-script ``main()`` (Jazzy style:
+  explicit ``rclpy.init()`` / ``try_shutdown()``; Ctrl-C and SIGTERM exit 0).
+* :func:`publisher` / :func:`subscription` build endpoints from the contract's
+  :class:`~puma_msgs_py.topics.TopicSpec`, so no node hard-codes a type or a QoS profile.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.node import Node
+from rclpy.utilities import try_shutdown
+
+from puma_msgs_py.topics import topic_spec
+
+
+def publisher(node: Node, topic: str) -> Any:
+    """A publisher on ``topic`` with the contract's type and QoS."""
+    spec = topic_spec(topic)
+    return node.create_publisher(spec.msg_class(), topic, spec.qos.to_rclpy())
+
+
+def subscription(
+    node: Node, topic: str, callback: Callable[[Any], None], *, raw: bool = False
+) -> Any:
+    """A subscription to ``topic`` with the contract's type and QoS (``raw``: CDR bytes)."""
+    spec = topic_spec(topic)
+    return node.create_subscription(
+        spec.msg_class(), topic, callback, spec.qos.to_rclpy(), raw=raw
+    )
+
+
+def declare(
+    node: Node, name: str, default: Any, description: str, *, read_only: bool = False
+) -> Any:
+    """Declare parameter ``name`` with a description (units stated) and return its value."""
+    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    return node.declare_parameter(name, default, descriptor).value
+
+
+def steady_ns() -> int:
+    """Monotonic wall time (ns), for timeouts and loop statistics, never for recorded data."""
+    return time.monotonic_ns()
+
+
+def make_executor() -> Any:
+    """The executor of node processes: rclpy's EventsExecutor (2–5× the default's rate here)."""
+    return EventsExecutor()
+
+
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Init rclpy, build the node with ``factory``, spin until Ctrl-C / SIGTERM / shutdown.
+
+    Returns the process exit code: 0 on a clean stop, 2 when the node refuses its parameters
+    (a ``ValueError`` from its constructor, printed as one line).
+    """
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    try:
+        node = factory()
+    except ValueError as error:  # a bad parameter: the node refuses to start
+        print(f"error: {error}", file=sys.stderr)
+        try_shutdown()
+        return 2
+    executor = make_executor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        executor.shutdown()
+        try_shutdown()
+    return 0
+
+
+__all__ = [
+    "declare",
+    "make_executor",
+    "publisher",
+    "run_node",
+    "steady_ns",
+    "subscription",
+]

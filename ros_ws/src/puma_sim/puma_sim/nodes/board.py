@@ -1,0 +1,174 @@
+"""The interface-board node: the card (:class:`puma_sim.board.Board`) between plant and DSPs.
+
+``/joint_states`` → counters, index, pot ADC → ``/board/joint{j}/sensors`` (stamped with the
+state's step); ``/board/joint{j}/command`` DAC words → amplifier → ``/plant/motor_volts``; the
+operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_release``.
+
+* **lockstep**: step k's volts go out as soon as the three DSP replies stamped k are in. A
+  reply missing ``reply_timeout_s`` (wall) after the sensors went out counts as a missed period
+  for that joint (the card's watchdog: 3 missed → 0 V and brakes applied), and the step goes
+  on without it, so a dead DSP stops the arm instead of the run.
+* **wall**: the DAC register holds the last word written, whatever sample it answered; a timer
+  every h drives the amplifier and the watchdog.
+
+The board takes part once its publishers have matched the subscribers the run's ``roles``
+expect; only then does it pass the brake release on, which is what lets the plant start.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.node import Node
+from std_msgs.msg import Bool
+
+from puma_msgs_py import topics
+from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.messages import (
+    command_from_msg,
+    joint_state_from_msg,
+    motor_volts_to_msg,
+    sensors_to_msg,
+)
+from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.errors import ContractError
+from puma_msgs_py.runtime import declare, publisher, run_node, steady_ns, subscription
+from puma_sim.board import Board, BoardInputError, BoardOutput, load_board_spec
+
+
+class BoardNode(Node):
+    """The emulated interface card; see the module docstring."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("board", **kwargs)
+        start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm's true start (rad)")
+        preset = declare(self, "preset", True, "counters preset (count 0 at q = 0)")
+        words = declare(self, "power_on_words", [0, 0, 0], "counter words at power-on")
+        h = declare(self, "h", 0.005, "sample period (s)", read_only=True)
+        self._lockstep = declare(self, "lockstep", True, "reply to each stamped step")
+        self._timeout_ns = seconds_to_ns(
+            declare(self, "reply_timeout_s", 0.5, "wall s before a DSP reply counts as missed")
+        )
+        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        self.board = Board(
+            load_board_spec(), list(start_q), preset=bool(preset), power_on_words=list(words)
+        )
+        self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
+        self._fresh: set[int] = set()
+        self._sensed_at = 0
+        self._line: bool | None = None  # brake line as last published
+        self._fault = ""
+        self._rejected = 0
+
+        self._sensor_pubs = {j: publisher(self, topics.sensors_topic(j)) for j in topics.JOINTS}
+        self._volts_pub = publisher(self, topics.MOTOR_VOLTS)
+        self._brake_pub = publisher(self, topics.PLANT_BRAKE_RELEASE)
+        self._diag_pub = publisher(self, topics.DIAGNOSTICS)
+        watched = [
+            *((pub, topics.sensors_topic(j)) for j, pub in self._sensor_pubs.items()),
+            (self._volts_pub, topics.MOTOR_VOLTS),
+            (self._brake_pub, topics.PLANT_BRAKE_RELEASE),
+        ]
+        self._expected = [(pub, topics.expected_subscribers(t, roles)) for pub, t in watched]
+        self._ready = False
+        subscription(self, topics.JOINT_STATES, self._on_state)
+        for j in topics.JOINTS:
+            subscription(self, topics.command_topic(j), functools.partial(self._on_command, j))
+        subscription(self, topics.BOARD_BRAKE_RELEASE, self._on_brake_request)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.01, self._watch, clock=steady)
+        self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        if not self._lockstep:
+            self.create_timer(float(h), self._actuate)
+
+    # -- inputs -------------------------------------------------------------------------
+    def _on_brake_request(self, msg: Any) -> None:
+        self.board.set_brake_enable(bool(msg.data))
+        self._publish_line()
+
+    def _on_state(self, msg: Any) -> None:
+        try:
+            state = joint_state_from_msg(msg, topics.JOINT_NAMES)
+            words = self.board.sense(state.stamp_ns, state.position.tolist())
+        except (ContractError, BoardInputError) as error:
+            self._reject(f"refused joint state: {error}")
+            return
+        if self._lockstep and self._pending is not None:
+            self._actuate()  # the previous step never got all its replies
+        for j, w in zip(topics.JOINTS, words, strict=True):
+            self._sensor_pubs[j].publish(sensors_to_msg(j, w))
+        if self._lockstep:
+            self._pending = state.stamp_ns
+            self._fresh = set()
+            self._sensed_at = steady_ns()
+
+    def _on_command(self, joint: int, msg: Any) -> None:
+        try:
+            words = command_from_msg(joint, msg)
+        except ContractError as error:
+            self._reject(f"refused joint {joint} command: {error}")
+            return
+        if not self._lockstep:
+            # The DAC register holds whatever word was written last: in wall time a word is
+            # fresh when it arrives, whichever sample it answered. A silent DSP writes none.
+            stamp = self.board.stamp_ns
+            if stamp is None:
+                return  # no sample yet, nothing to answer
+            words = words._replace(stamp_ns=stamp)
+        self.board.command(joint, words)
+        if self._lockstep and words.stamp_ns == self._pending:
+            self._fresh.add(joint)
+            if len(self._fresh) == len(topics.JOINTS):
+                self._actuate()
+
+    def _reject(self, sentence: str) -> None:
+        self._rejected += 1
+        self._fault = sentence
+        self.get_logger().error(sentence, throttle_duration_sec=1.0)
+
+    # -- outputs ------------------------------------------------------------------------
+    def _actuate(self) -> None:
+        out: BoardOutput = self.board.actuate()
+        self._pending = None
+        self._publish_line()
+        self._volts_pub.publish(motor_volts_to_msg(out.stamp_ns, out.volts))
+        if out.fault:
+            self._fault = out.fault
+            self.get_logger().error(out.fault, throttle_duration_sec=1.0)
+
+    def _publish_line(self) -> None:
+        line = self.board.brake_release
+        if self._ready and line != self._line:
+            self._line = line
+            self._brake_pub.publish(Bool(data=line))
+
+    def _watch(self) -> None:
+        if not self._ready:
+            self._ready = all(pub.get_subscription_count() >= n for pub, n in self._expected)
+            self._publish_line()
+        elif self._pending is not None and steady_ns() - self._sensed_at > self._timeout_ns:
+            self._actuate()
+
+    def _publish_diagnostics(self) -> None:
+        values = {
+            "ready": str(self._ready),
+            "brake_release": str(self.board.brake_release),
+            "rejected": str(self._rejected),
+            "stale_commands": " ".join(map(str, self.board.stale_commands)),
+        }
+        level = ERROR if self._fault else OK
+        message = self._fault or ("ready" if self._ready else "waiting for subscribers")
+        self._diag_pub.publish(diagnostics_to_msg(
+            self.get_clock().now().nanoseconds, [Status("board", level, message, values)]
+        ))
+
+
+def main() -> int:
+    """Console script ``puma_board``."""
+    return run_node(BoardNode)
+
+
+__all__ = ["BoardNode", "main"]

@@ -1,0 +1,178 @@
+"""The plant node: the PUMA 560 model (:mod:`puma_sim.model.plant`) on the graph.
+
+Publishes the ground truth ``/joint_states`` of every step (effort = motor torque kt·i, N·m)
+and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload.
+
+* **lockstep** (``lockstep: true``, the simulated-time mode): the node owns ``/clock``. Step k:
+  publish ``/clock`` = k·h and the state stamped k·h, then wait for the motor volts stamped
+  k·h; only then integrate to k + 1. A wait longer than ``reply_timeout_s`` (wall time) is
+  reported on ``/diagnostics`` (level ERROR, naming the step), not a silent hang.
+* **wall**: a timer every h integrates with the latest volts and publishes the state.
+
+Either way the run starts once the brakes are released and every subscriber the run's
+``roles`` expect has matched, and ends after step ``last_step`` (state ``finished``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from puma_msgs_py import topics
+from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.messages import joint_state_to_msg, make_time, motor_volts_from_msg
+from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.errors import ContractError
+from puma_msgs_py.runtime import declare, publisher, run_node, steady_ns, subscription
+from puma_sim.model.plant import Plant
+
+_WAITING, _RUNNING, _FINISHED = "waiting", "running", "finished"
+
+
+class PlantNode(Node):
+    """Integrates the model; see the module docstring for the two modes."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("plant", **kwargs)
+        start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm at rest here at t = 0 (rad)")
+        h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True)
+        self._last_step = declare(self, "last_step", 1200, "index of the run's last step")
+        self._lockstep = declare(self, "lockstep", True, "own /clock and step on replies")
+        self._timeout_ns = seconds_to_ns(
+            declare(self, "reply_timeout_s", 2.0, "wall s to wait for step k's volts")
+        )
+        self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)")
+        payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)")
+        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        self._h = float(h)
+        self._h_ns = seconds_to_ns(self._h)
+        self._payload_time_ns = seconds_to_ns(payload_time) if payload_time >= 0.0 else -1
+        self.plant = Plant()
+        self.plant.set_positions(list(start_q))
+        self.plant.set_brakes(True)
+        self._volts: tuple[float, ...] = (0.0, 0.0, 0.0)
+        self._step = 0
+        self._state = _WAITING
+        self._released = False
+        self._waiting_since = 0
+        self._reported_stall = False
+        self._payload_applied = False
+
+        self._state_pub = publisher(self, topics.JOINT_STATES)
+        self._diag_pub = publisher(self, topics.DIAGNOSTICS)
+        self._clock_pub = publisher(self, topics.CLOCK) if self._lockstep else None
+        watched = [(self._state_pub, topics.JOINT_STATES)]
+        if self._clock_pub is not None:
+            watched.append((self._clock_pub, topics.CLOCK))
+        self._expected = [(pub, topics.expected_subscribers(t, roles)) for pub, t in watched]
+        subscription(self, topics.MOTOR_VOLTS, self._on_volts)
+        subscription(self, topics.PLANT_BRAKE_RELEASE, self._on_brakes)
+        subscription(self, topics.PAYLOAD, self._on_payload)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.01, self._watch, clock=steady)
+        self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        if not self._lockstep:
+            self.create_timer(self._h, self._on_wall_tick)
+
+    # -- inputs -------------------------------------------------------------------------
+    def _on_brakes(self, msg: Any) -> None:
+        self._released = bool(msg.data)
+        self.plant.set_brakes(not self._released)
+
+    def _on_payload(self, msg: Any) -> None:
+        mass = float(msg.data)
+        if not (math.isfinite(mass) and mass >= 0.0):
+            self.get_logger().error(f"refused payload {mass!r} kg: not a finite mass >= 0")
+            return
+        self.plant.set_payload(mass)
+
+    def _on_volts(self, msg: Any) -> None:
+        try:
+            stamp_ns, volts = motor_volts_from_msg(msg)
+        except ContractError as error:
+            self.get_logger().error(f"refused motor volts: {error}")
+            return
+        self._volts = volts
+        if self._lockstep and self._state == _RUNNING and stamp_ns == self._step * self._h_ns:
+            self._advance()
+
+    # -- stepping -----------------------------------------------------------------------
+    def _ready(self) -> bool:
+        return self._released and all(
+            pub.get_subscription_count() >= n for pub, n in self._expected
+        )
+
+    def _watch(self) -> None:
+        if self._state == _WAITING and self._ready():
+            self._state = _RUNNING
+            self._publish_state()
+            self._publish_diagnostics()
+        elif (
+            self._lockstep
+            and self._state == _RUNNING
+            and not self._reported_stall
+            and steady_ns() - self._waiting_since > self._timeout_ns
+        ):
+            self._reported_stall = True
+            self._publish_diagnostics()
+
+    def _schedule_payload(self) -> None:
+        """Add the scheduled payload before integrating from the first step k·h ≥ its time."""
+        if not self._payload_applied and 0 <= self._payload_time_ns <= self._step * self._h_ns:
+            self._payload_applied = True
+            if self._payload_mass > 0.0:
+                self.plant.set_payload(self._payload_mass)
+
+    def _advance(self) -> None:
+        if self._step >= self._last_step:
+            self._state = _FINISHED
+            self._publish_diagnostics()
+            return
+        self._schedule_payload()
+        self.plant.step(self._volts, self._h)
+        self._step += 1
+        self._publish_state()
+
+    def _on_wall_tick(self) -> None:
+        if self._state == _RUNNING:
+            self._advance()
+
+    def _publish_state(self) -> None:
+        stamp_ns = self._step * self._h_ns if self._lockstep else self.get_clock().now().nanoseconds
+        if self._clock_pub is not None:
+            self._clock_pub.publish(ClockMsg(clock=make_time(stamp_ns)))
+        x = self.plant.state[0]
+        self._state_pub.publish(joint_state_to_msg(
+            stamp_ns, topics.JOINT_NAMES, x[0:3], x[3:6], self.plant.torques()[0]
+        ))
+        self._waiting_since = steady_ns()
+        self._reported_stall = False
+
+    # -- diagnostics --------------------------------------------------------------------
+    def _status(self) -> Status:
+        values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step)}
+        if self._reported_stall:
+            return Status(
+                "plant", ERROR,
+                f"no motor volts for step {self._step} within "
+                f"{self._timeout_ns / 1e9:g} s", values,
+            )
+        return Status("plant", OK, f"{self._state} at step {self._step}", values)
+
+    def _publish_diagnostics(self) -> None:
+        self._diag_pub.publish(
+            diagnostics_to_msg(self.get_clock().now().nanoseconds, [self._status()])
+        )
+
+
+def main() -> int:
+    """Console script ``puma_plant``."""
+    return run_node(PlantNode)
+
+
+__all__ = ["PlantNode", "main"]

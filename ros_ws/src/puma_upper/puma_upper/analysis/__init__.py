@@ -1,0 +1,1 @@
+"""Run analysis shared by ``puma run``, ``puma report`` and the evaluation campaigns."""

@@ -1,0 +1,110 @@
+"""The recorder node: every topic of the graph into one MCAP file in rosbag2's layout.
+
+Raw subscriptions hand over the CDR bytes as they came off the wire (no deserialise /
+serialise); each channel's ``offered_qos_profiles`` is the contract's profile of the topic.
+Log time is the receive time on the clock in use (simulated time in lockstep runs; publish
+time, which rclpy does not report on that clock, is stored equal to it). Chunks span at most
+1 s of log time, so a recorder killed mid-way leaves a file readable up to its last chunk.
+
+Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
+come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
+of a run are not lost to the shutdown.
+"""
+
+from __future__ import annotations
+
+import functools
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import try_shutdown
+
+from puma_msgs_py import topics
+from puma_msgs_py.bag import BagWriter
+from puma_msgs_py.qos import offered_qos_profiles_yaml
+from puma_msgs_py.runtime import declare, make_executor, subscription
+
+
+class RecorderNode(Node):
+    """Records ``topics`` (default: every topic of the contract) to ``path``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("recorder", **kwargs)
+        path = declare(self, "path", "", "output .mcap file (must not exist)", read_only=True)
+        names = declare(self, "topics", list(topics.TOPICS), "topics to record", read_only=True)
+        if not path:
+            raise ValueError("recorder parameter path is empty; give the output .mcap file")
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._bag = BagWriter(self.path)
+        self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
+        for name in names:
+            spec = topics.topic_spec(name)
+            self._bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
+            subscription(self, name, functools.partial(self._write, name), raw=True)
+
+    def _write(self, topic: str, data: bytes) -> None:
+        now = self.get_clock().now().nanoseconds
+        self._bag.write(topic, data, now, now)
+        self.last_message_ns = time.monotonic_ns()
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far."""
+        return self._bag.message_count
+
+    def close(self) -> None:
+        """Finish the file (summary, statistics, metadata); idempotent."""
+        if not self._bag.closed:
+            self._bag.close()
+
+    def destroy_node(self) -> None:
+        """Close the file, then the node."""
+        self.close()
+        super().destroy_node()
+
+
+def drain(executor: Any, recorder: RecorderNode, quiet_s: float, max_s: float) -> None:
+    """Spin until no message has come for ``quiet_s`` (wall s), for at most ``max_s``."""
+    deadline = time.monotonic() + max_s
+    while time.monotonic() < deadline:
+        if time.monotonic_ns() - recorder.last_message_ns > quiet_s * 1e9:
+            return
+        executor.spin_once(timeout_sec=0.01)
+
+
+def main() -> int:
+    """Console script ``puma_recorder``: record until Ctrl-C / SIGTERM, drain, close."""
+    rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.append(True))
+    try:
+        recorder = RecorderNode()
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        try_shutdown()
+        return 2
+    quiet = declare(recorder, "drain_quiet_s", 0.3, "stop once quiet this long (wall s)")
+    longest = declare(recorder, "drain_max_s", 5.0, "drain at most this long (wall s)")
+    executor = make_executor()
+    executor.add_node(recorder)
+    try:
+        while not stop:
+            executor.spin_once(timeout_sec=0.05)
+        drain(executor, recorder, quiet, longest)
+    finally:
+        executor.remove_node(recorder)
+        recorder.destroy_node()
+        executor.shutdown()
+        try_shutdown()
+    return 0
+
+
+__all__ = ["RecorderNode", "drain", "main"]

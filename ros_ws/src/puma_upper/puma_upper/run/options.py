@@ -1,0 +1,115 @@
+"""What a run is: the options of ``puma run`` and the schedule they imply.
+
+Without homing the measured move starts at t = 0 with the arm at the scenario's start, brakes
+released at t = 0 and counters preset (the thesis's conditions). With homing the DSPs first
+home (``budget_s``), approach the scenario's start (``approach_s``) and hold it for ``hold_s``;
+the measured move starts after that, and the run is longer by the same amount.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from puma_dsp.homing import HomingSettings
+from puma_dsp.laws import law_names
+from puma_msgs_py.codecs.messages import trajectory_to_msg
+from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.topics import JOINT_NAMES
+from puma_upper.trajectory import SCENARIO_NAMES, Scenario, SetpointTable, scenario
+
+CLOCKS = ("sim", "wall")
+SENSORS = ("hardware", "ideal")
+
+
+class RunOptionsError(ValueError):
+    """A run option with a bad value; the message names it and the valid choices."""
+
+
+def _choice(what: str, value: str, valid: tuple[str, ...]) -> None:
+    if value not in valid:
+        raise RunOptionsError(f"unknown {what} {value!r}; valid: {', '.join(valid)}")
+
+
+@dataclass(frozen=True, slots=True)
+class RunOptions:
+    """The options of one run (``puma run``'s flags).
+
+    ``start_q``: the arm's true start (rad); ``None`` = the scenario's q0. ``power_on_words``:
+    the counters' words at power-on (homing runs only).
+    """
+
+    scenario: str = "standard"
+    law: str = "pid"
+    clock: str = "sim"
+    sensors: str = "hardware"
+    homing: bool = False
+    homing_settings: HomingSettings = field(default_factory=HomingSettings)
+    hold_s: float = 1.0
+    start_q: tuple[float, float, float] | None = None
+    power_on_words: tuple[int, int, int] = (0, 0, 0)
+
+    def __post_init__(self) -> None:
+        _choice("scenario", self.scenario, SCENARIO_NAMES)
+        _choice("law", self.law, law_names())
+        _choice("clock", self.clock, CLOCKS)
+        _choice("sensors", self.sensors, SENSORS)
+        if self.sensors == "ideal" and self.homing:
+            raise RunOptionsError("--sensors ideal has no encoders to home; use --no-homing")
+        if not self.hold_s >= 0.0:
+            raise RunOptionsError(f"hold time {self.hold_s!r} s must be >= 0")
+
+    @property
+    def move_start_s(self) -> float:
+        """When the measured move starts (s on the run's clock)."""
+        if not self.homing:
+            return 0.0
+        s = self.homing_settings
+        return s.budget_s + s.approach_s + self.hold_s
+
+
+@dataclass(frozen=True, slots=True)
+class RunPlan:
+    """The schedule of a run: the scenario, its setpoint table and the step grid."""
+
+    options: RunOptions
+    scenario: Scenario
+    table: SetpointTable
+    h_ns: int
+    start_ns: int  #: the move's first setpoint (ns)
+    last_step: int  #: index of the run's last sample; samples k = 0 … last_step
+
+    @property
+    def start_step(self) -> int:
+        """Index of the move's first sample."""
+        return self.start_ns // self.h_ns
+
+    @property
+    def start_q(self) -> tuple[float, float, float]:
+        """The arm's true start (rad)."""
+        if self.options.start_q is not None:
+            return self.options.start_q
+        q0 = self.scenario.q0
+        return float(q0[0]), float(q0[1]), float(q0[2])
+
+    def setpoints_message(self) -> Any:
+        """The ``/upper/setpoints`` JointTrajectory of the move (what the upper node sends)."""
+        t = self.table
+        return trajectory_to_msg(self.start_ns, JOINT_NAMES, t.t, t.q, t.qd, t.qdd)
+
+
+def plan_run(options: RunOptions) -> RunPlan:
+    """Resolve ``options`` into a :class:`RunPlan`."""
+    chosen = scenario(options.scenario)
+    table = chosen.setpoints()
+    h_ns = seconds_to_ns(chosen.h)
+    start_ns = seconds_to_ns(options.move_start_s)
+    if start_ns % h_ns:
+        raise RunOptionsError(
+            f"the move would start at {options.move_start_s!r} s, not on the {chosen.h!r} s grid"
+        )
+    last_step = start_ns // h_ns + len(table.t) - 1
+    return RunPlan(options, chosen, table, h_ns, start_ns, last_step)
+
+
+__all__ = ["CLOCKS", "SENSORS", "RunOptions", "RunOptionsError", "RunPlan", "plan_run"]
