@@ -54,9 +54,12 @@ def steady_ns() -> int:
     return time.monotonic_ns()
 
 
-def make_executor() -> Any:
-    """The executor of node processes: rclpy's EventsExecutor (2–5× the default's rate here)."""
-    return EventsExecutor()
+def make_executor(context: Any = None) -> Any:
+    """The executor of the graph's nodes: rclpy's EventsExecutor (2–5× the default's rate here).
+
+    ``context``: the rclpy context to run in (default: the global one).
+    """
+    return EventsExecutor(context=context)
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:

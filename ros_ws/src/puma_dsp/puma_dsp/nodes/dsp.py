@@ -147,11 +147,12 @@ class DspNode(Node):
             self._try_tick()
 
     def _on_timer(self) -> None:
-        self._stats.callback_at(steady_ns())
+        if not self._sim:  # period jitter is a wall-clock figure; lockstep has none
+            self._stats.callback_at(steady_ns())
         self._try_tick()
 
     # -- the tick -----------------------------------------------------------------------
-    def _can_answer(self, sample: SensorWords) -> bool:
+    def _can_answer(self) -> bool:
         if self._wait_for_setpoints and self.controller.table is None:
             return False
         matched: int = self._command_pub.get_subscription_count()
@@ -159,7 +160,7 @@ class DspNode(Node):
 
     def _try_tick(self) -> None:
         sample = self._sample
-        if sample is None or not self._can_answer(sample):
+        if sample is None or not self._can_answer():
             return
         now_ns = self.get_clock().now().nanoseconds
         if self._sim:

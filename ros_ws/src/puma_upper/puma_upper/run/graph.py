@@ -1,0 +1,93 @@
+"""The one description of the node graph of a run (ARCHITECTURE "One description of the graph").
+
+:func:`describe_graph` turns a :class:`~puma_upper.run.options.RunPlan` into the nodes of the
+run, each with its role, console script, node class and parameters. ``puma run`` starts them
+as processes (``--ros-args --params-file``) or composes them in one process; the integration
+tests compose them; the launch file shipped in ``puma_upper/launch`` builds launch_ros
+``Node`` actions from the same list.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from puma_msgs_py import topics
+from puma_upper.run.options import RunPlan
+
+
+@dataclass(frozen=True, slots=True)
+class NodeSpec:
+    """One node of the graph.
+
+    ``name``: the node's name (also its role); ``package`` / ``executable``: its ament package
+    and console script; ``factory``: ``module:Class`` of the node for composition;
+    ``parameters``: ROS parameter values (SI units, as each node documents them).
+    """
+
+    name: str
+    package: str
+    executable: str
+    factory: str
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    def node_class(self) -> Any:
+        """Import and return the node class."""
+        module, _, cls = self.factory.partition(":")
+        return getattr(importlib.import_module(module), cls)
+
+    def arguments(self, params_file: Path) -> list[str]:
+        """Command-line arguments of the console script, parameters from ``params_file``."""
+        return ["--ros-args", "--params-file", str(params_file), "-r", f"__node:={self.name}"]
+
+
+def params_document(specs: list[NodeSpec]) -> dict[str, Any]:
+    """A ROS 2 parameters file (``name: {ros__parameters: …}``) for every node of ``specs``."""
+    return {spec.name: {"ros__parameters": dict(spec.parameters)} for spec in specs}
+
+
+def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
+    """The nodes of ``plan``'s run, recorder included when ``record_path`` is given."""
+    options = plan.options
+    sim = options.clock == "sim"
+    roles = [role for role in topics.GRAPH_ROLES if role != "recorder" or record_path]
+    h = plan.scenario.h
+    start = [float(q) for q in plan.start_q]
+    common = {"use_sim_time": sim, "roles": roles}
+    payload = plan.scenario.payload
+    specs = [
+        NodeSpec("plant", "puma_sim", "puma_plant", "puma_sim.nodes.plant:PlantNode", {
+            "roles": roles, "start_q": start, "h": h, "last_step": plan.last_step,
+            "lockstep": sim,
+            "payload_mass": payload.mass if payload else 0.0,
+            "payload_time": options.move_start_s + payload.time if payload else -1.0,
+        }),
+        NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
+            **common, "start_q": start, "preset": not options.homing,
+            "power_on_words": list(options.power_on_words), "h": h, "lockstep": sim,
+        }),
+    ]
+    settings = options.homing_settings
+    for joint in topics.JOINTS:
+        specs.append(NodeSpec(
+            f"dsp{joint}", "puma_dsp", "puma_dsp", "puma_dsp.nodes.dsp:DspNode", {
+                **common, "joint": joint, "law": options.law, "h": h,
+                "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
+                "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
+            },
+        ))
+    specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {
+        **common, "scenario": plan.scenario.name, "h": h,
+        "start_delay": options.move_start_s, "release_brakes": True,
+    }))
+    if record_path is not None:
+        specs.append(NodeSpec(
+            "recorder", "puma_upper", "puma_recorder", "puma_upper.nodes.recorder:RecorderNode",
+            {"use_sim_time": sim, "path": str(record_path)},
+        ))
+    return specs
+
+
+__all__ = ["NodeSpec", "describe_graph", "params_document"]

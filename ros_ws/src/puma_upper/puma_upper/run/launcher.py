@@ -1,0 +1,225 @@
+"""Start the graph of a run, wait for it to finish, stop it cleanly (``puma run``).
+
+Two ways, from the same :func:`~puma_upper.run.graph.describe_graph` list:
+
+* **processes** (default): one process per node from its console script, parameters in a
+  ROS params file. Each child dies with the launcher (``PR_SET_PDEATHSIG``), so nothing is
+  orphaned even if the launcher itself is killed; on Ctrl-C, on a node process that exits
+  early, or on the timeout every child is stopped (SIGINT, then SIGTERM, then SIGKILL).
+* **composed**: every node in this process, on one executor.
+
+Nodes gate their own start on matched endpoints (no fixed sleeps): the plant steps only once
+its subscribers have matched and the brakes are released, which the board passes on only once
+its own subscribers have matched. The launcher waits, with a deadline, for the plant's
+``finished`` status, then for the DSPs' last loop figures, stops the nodes, and lets the
+recorder drain and close its file last.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import enum
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from rclpy.parameter import Parameter
+
+from puma_msgs_py.runtime import make_executor
+from puma_upper.nodes.recorder import RecorderNode, drain
+from puma_upper.run.graph import NodeSpec, params_document
+from puma_upper.run.monitor import RunMonitor
+
+_PR_SET_PDEATHSIG = 1
+_STOP_GRACE_S = 5.0
+_FINAL_REPORTS_S = 3.0
+
+
+class Outcome(enum.IntEnum):
+    """How a graph run ended; the value is ``puma run``'s exit code."""
+
+    OK = 0
+    NODE_ERROR = 1  #: a node reported an ERROR status (fault, stall, watchdog)
+    NODE_EXITED = 3  #: a node process ended before the run finished
+    TIMEOUT = 4  #: the run did not finish within the deadline
+    INTERRUPTED = 130  #: Ctrl-C / SIGTERM
+
+
+@dataclass
+class GraphResult:
+    """What the launcher saw: outcome, one-sentence reason, loop figures, node errors."""
+
+    outcome: Outcome
+    reason: str
+    loop: dict[str, Any] = field(default_factory=dict)
+    errors: dict[str, str] = field(default_factory=dict)
+    exit_codes: dict[str, int] = field(default_factory=dict)
+
+
+class _Interrupt:
+    """SIGINT / SIGTERM set a flag instead of raising in the middle of a wait."""
+
+    def __init__(self) -> None:
+        self.received = False
+        self._previous: list[Any] = []
+
+    def __enter__(self) -> _Interrupt:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            self._previous.append((signum, signal.signal(signum, self._handle)))
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.received = True
+
+    def __exit__(self, *exc: object) -> None:
+        for signum, handler in self._previous:
+            signal.signal(signum, handler)
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: receive SIGTERM when the launcher dies."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _overrides(parameters: dict[str, Any]) -> list[Parameter]:
+    return [Parameter(name, value=value) for name, value in parameters.items()]
+
+
+def _wait_finished(
+    executor: Any,
+    monitor: RunMonitor,
+    deadline: float,
+    interrupt: _Interrupt,
+    exited: Callable[[], str],
+) -> tuple[Outcome, str]:
+    """Spin until the plant finished; the outcome and reason otherwise."""
+    while not monitor.finished:
+        if interrupt.received:
+            return Outcome.INTERRUPTED, "interrupted"
+        if time.monotonic() > deadline:
+            return Outcome.TIMEOUT, "the run did not finish before the deadline"
+        gone = exited()
+        if gone:
+            return Outcome.NODE_EXITED, gone
+        executor.spin_once(timeout_sec=0.05)
+    wait_until = time.monotonic() + _FINAL_REPORTS_S
+    while not monitor.dsp_reports_in() and time.monotonic() < wait_until:
+        executor.spin_once(timeout_sec=0.05)
+    if monitor.errors:
+        name, message = next(iter(monitor.errors.items()))
+        return Outcome.NODE_ERROR, f"{name}: {message}"
+    return Outcome.OK, "finished"
+
+
+def run_composed(specs: Sequence[NodeSpec], timeout_s: float) -> GraphResult:
+    """Every node of ``specs`` in this process on one executor."""
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    executor = make_executor(context)
+    nodes: list[Any] = []
+    try:
+        for spec in specs:
+            node = spec.node_class()(
+                context=context,
+                parameter_overrides=_overrides(spec.parameters),
+                cli_args=["--ros-args", "-r", f"__node:={spec.name}"],
+            )
+            nodes.append(node)
+            executor.add_node(node)
+        monitor = RunMonitor(context=context)
+        executor.add_node(monitor)
+        with _Interrupt() as interrupt:
+            outcome, reason = _wait_finished(
+                executor, monitor, time.monotonic() + timeout_s, interrupt, lambda: ""
+            )
+        for node in nodes:
+            if isinstance(node, RecorderNode):
+                drain(executor, node, quiet_s=0.3, max_s=5.0)
+        return GraphResult(outcome, reason, monitor.loop_figures(), dict(monitor.errors))
+    finally:
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown(context=context)
+
+
+def _script(spec: NodeSpec) -> str:
+    path = Path(sys.executable).with_name(spec.executable)
+    return str(path) if path.exists() else spec.executable
+
+
+def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL, each after a grace period."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [n for n in names if processes[n].poll() is None]
+        if not alive:
+            return
+        for name in alive:
+            processes[name].send_signal(signum)
+        deadline = time.monotonic() + _STOP_GRACE_S
+        for name in alive:
+            try:
+                processes[name].wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+
+
+def run_processes(
+    specs: Sequence[NodeSpec], timeout_s: float, workdir: Path
+) -> GraphResult:
+    """One process per node of ``specs``; logs and the params file under ``workdir``."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    params_file = workdir / "params.yaml"
+    params_file.write_text(yaml.safe_dump(params_document(list(specs)), sort_keys=False))
+    processes: dict[str, subprocess.Popen[bytes]] = {}
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    executor = make_executor(context)
+    monitor = RunMonitor(context=context)
+    executor.add_node(monitor)
+
+    def exited() -> str:
+        for name, process in processes.items():
+            code = process.poll()
+            if code is not None:
+                log = workdir / f"{name}.log"
+                return f"node {name} exited with code {code} (log: {log})"
+        return ""
+
+    try:
+        with _Interrupt() as interrupt:
+            for spec in specs:
+                with (workdir / f"{spec.name}.log").open("wb") as log:
+                    processes[spec.name] = subprocess.Popen(
+                        [_script(spec), *spec.arguments(params_file)],
+                        stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy(),
+                        preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
+                    )
+            outcome, reason = _wait_finished(
+                executor, monitor, time.monotonic() + timeout_s, interrupt, exited
+            )
+            loop, errors = monitor.loop_figures(), dict(monitor.errors)
+            recorders = [s.name for s in specs if s.name == "recorder"]
+            _stop(processes, [s.name for s in specs if s.name not in recorders])
+            _stop(processes, recorders)
+    finally:
+        _stop(processes, list(processes))
+        executor.remove_node(monitor)
+        monitor.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown(context=context)
+    codes = {name: p.returncode for name, p in processes.items()}
+    return GraphResult(outcome, reason, loop, errors, codes)
+
+
+__all__ = ["GraphResult", "Outcome", "run_composed", "run_processes"]
