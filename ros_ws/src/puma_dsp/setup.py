@@ -23,5 +23,5 @@ setup(
     maintainer_email="puma560-ros@example.org",
     description="PUMA 560 per-joint DSP controllers and control laws.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["puma_dsp = puma_dsp.nodes.dsp:main"]},
 )

@@ -23,5 +23,10 @@ setup(
     maintainer_email="puma560-ros@example.org",
     description="PUMA 560 plant model and interface-board emulation.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={
+        "console_scripts": [
+            "puma_plant = puma_sim.nodes.plant:main",
+            "puma_board = puma_sim.nodes.board:main",
+        ]
+    },
 )

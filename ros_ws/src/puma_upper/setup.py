@@ -23,5 +23,11 @@ setup(
     maintainer_email="puma560-ros@example.org",
     description="PUMA 560 upper level: kinematics, planning, setpoint download, puma CLI.",
     license="Apache-2.0",
-    entry_points={"console_scripts": ["puma = puma_upper.cli:main"]},
+    entry_points={
+        "console_scripts": [
+            "puma = puma_upper.cli:main",
+            "puma_upper = puma_upper.nodes.upper:main",
+            "puma_recorder = puma_upper.nodes.recorder:main",
+        ]
+    },
 )

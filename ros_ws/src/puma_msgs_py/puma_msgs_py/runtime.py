@@ -78,7 +78,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     executor = make_executor()
     executor.add_node(node)
     try:
-        executor.spin()
+        while rclpy.ok():  # EventsExecutor.spin() busy-waits and misses signals: spin_once
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -4,10 +4,11 @@
 state's step); ``/board/joint{j}/command`` DAC words → amplifier → ``/plant/motor_volts``; the
 operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_release``.
 
-* **lockstep**: step k's volts go out as soon as the three DSP replies stamped k are in. A
-  reply missing ``reply_timeout_s`` (wall) after the sensors went out counts as a missed period
-  for that joint (the card's watchdog: 3 missed → 0 V and brakes applied), and the step goes
-  on without it, so a dead DSP stops the arm instead of the run.
+* **lockstep**: step k's volts go out as soon as the three DSP replies stamped k are in. Once
+  every DSP has answered once, a reply missing ``reply_timeout_s`` (wall) after the sensors
+  went out counts as a missed period for that joint (the card's watchdog: 3 missed → 0 V and
+  brakes applied), and the step goes on without it, so a dead DSP stops the arm, not the run.
+  (Before that, a DSP still starting up is waited for; the plant reports the stall.)
 * **wall**: the DAC register holds the last word written, whatever sample it answered; a timer
   every h drives the amplifier and the watchdog.
 
@@ -58,6 +59,7 @@ class BoardNode(Node):
         )
         self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
         self._fresh: set[int] = set()
+        self._started: set[int] = set()  # joints whose DSP has answered once (watched since)
         self._sensed_at = 0
         self._line: bool | None = None  # brake line as last published
         self._fault = ""
@@ -121,6 +123,7 @@ class BoardNode(Node):
         self.board.command(joint, words)
         if self._lockstep and words.stamp_ns == self._pending:
             self._fresh.add(joint)
+            self._started.add(joint)
             if len(self._fresh) == len(topics.JOINTS):
                 self._actuate()
 
@@ -149,8 +152,12 @@ class BoardNode(Node):
         if not self._ready:
             self._ready = all(pub.get_subscription_count() >= n for pub, n in self._expected)
             self._publish_line()
-        elif self._pending is not None and steady_ns() - self._sensed_at > self._timeout_ns:
-            self._actuate()
+        elif (
+            self._pending is not None
+            and len(self._started) == len(topics.JOINTS)
+            and steady_ns() - self._sensed_at > self._timeout_ns
+        ):
+            self._actuate()  # a DSP fell silent: the card's watchdog counts the period missed
 
     def _publish_diagnostics(self) -> None:
         values = {

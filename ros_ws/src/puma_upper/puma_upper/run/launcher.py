@@ -17,6 +17,7 @@ recorder drain and close its file last.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import enum
 import os
@@ -31,7 +32,10 @@ from typing import Any
 
 import rclpy
 import yaml
+from rclpy.context import Context
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import try_shutdown
 
 from puma_msgs_py.runtime import make_executor
 from puma_upper.nodes.recorder import RecorderNode, drain
@@ -84,6 +88,13 @@ class _Interrupt:
             signal.signal(signum, handler)
 
 
+class _NoAliasDumper(yaml.SafeDumper):
+    """rcl's params-file parser refuses YAML aliases: write every value out in full."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
 def _die_with_parent() -> None:
     """In the child before exec: receive SIGTERM when the launcher dies."""
     libc = ctypes.CDLL(None, use_errno=True)
@@ -122,8 +133,8 @@ def _wait_finished(
 
 def run_composed(specs: Sequence[NodeSpec], timeout_s: float) -> GraphResult:
     """Every node of ``specs`` in this process on one executor."""
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
     nodes: list[Any] = []
     try:
@@ -150,7 +161,7 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float) -> GraphResult:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
 
 
 def _script(spec: NodeSpec) -> str:
@@ -168,10 +179,8 @@ def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -
             processes[name].send_signal(signum)
         deadline = time.monotonic() + _STOP_GRACE_S
         for name in alive:
-            try:
+            with contextlib.suppress(subprocess.TimeoutExpired):
                 processes[name].wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                pass
 
 
 def run_processes(
@@ -180,10 +189,12 @@ def run_processes(
     """One process per node of ``specs``; logs and the params file under ``workdir``."""
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = workdir / "params.yaml"
-    params_file.write_text(yaml.safe_dump(params_document(list(specs)), sort_keys=False))
+    params_file.write_text(
+        yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
+    )
     processes: dict[str, subprocess.Popen[bytes]] = {}
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
     monitor = RunMonitor(context=context)
     executor.add_node(monitor)
@@ -217,7 +228,7 @@ def run_processes(
         executor.remove_node(monitor)
         monitor.destroy_node()
         executor.shutdown()
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
     codes = {name: p.returncode for name, p in processes.items()}
     return GraphResult(outcome, reason, loop, errors, codes)
 

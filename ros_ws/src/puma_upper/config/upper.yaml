@@ -1,0 +1,21 @@
+# Parameters of the upper-level node (puma_upper.nodes.upper, console script puma_upper), with
+# their defaults. Use: puma_upper --ros-args --params-file config/upper.yaml
+upper:
+  ros__parameters:
+    # Scenario planned and downloaded at startup (standard, standard-434, standard-353, payload,
+    # setpoint, mismatch); empty = wait for goals on /upper/goal and /upper/goal_pose.
+    scenario: ""
+    # Planner of goals: "434", "353" or "5cubic" (a scenario brings its own).
+    method: "5cubic"
+    # Sampling step of the setpoint table, s (> 0, a whole number of ns; the DSPs' period).
+    h: 0.005
+    # s (>= 0) from the node clock's now to the start of a goal stamped 0 or of the scenario.
+    start_delay: 0.0
+    # s (>= 0) the table holds the final knot after a goal's move (a scenario: its run length).
+    hold_time: 2.0
+    # Publish true on /board/brake_release (latched) after the first download.
+    release_brakes: true
+    # Per-joint limits, rad/s and rad/s² (three values > 0); [] = no check. Goals that exceed
+    # them are rejected; a pose goal with move time 0 is timed from them.
+    max_velocity: []
+    max_acceleration: []
