@@ -20,7 +20,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
-from rclpy.utilities import try_shutdown
+from rclpy.utilities import ok, try_shutdown
 
 from puma_msgs_py.topics import topic_spec
 
@@ -78,7 +78,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     executor = make_executor()
     executor.add_node(node)
     try:
-        while rclpy.ok():  # EventsExecutor.spin() busy-waits and misses signals: spin_once
+        while ok():  # EventsExecutor.spin() busy-waits and misses signals: spin_once
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
