@@ -9,8 +9,9 @@ operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_
   went out counts as a missed period for that joint (the card's watchdog: 3 missed → 0 V and
   brakes applied), and the step goes on without it, so a dead DSP stops the arm, not the run.
   (Before that, a DSP still starting up is waited for; the plant reports the stall.)
-* **wall**: the DAC register holds the last word written, whatever sample it answered; a timer
-  every h drives the amplifier and the watchdog.
+* **wall**: the DAC register holds the last word written, whatever sample it answered: a
+  word is fresh for the sample in hand when it arrives. The volts go out once all three DSPs
+  have written; a joint that has not written by the next sample counts a missed period.
 
 The board takes part once its publishers have matched the subscribers the run's ``roles``
 expect; only then does it pass the brake release on, which is what lets the plant start.
@@ -48,7 +49,6 @@ class BoardNode(Node):
         start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm's true start (rad)")
         preset = declare(self, "preset", True, "counters preset (count 0 at q = 0)")
         words = declare(self, "power_on_words", [0, 0, 0], "counter words at power-on")
-        h = declare(self, "h", 0.005, "sample period (s)", read_only=True)
         self._lockstep = declare(self, "lockstep", True, "reply to each stamped step")
         self._timeout_ns = seconds_to_ns(
             declare(self, "reply_timeout_s", 0.5, "wall s before a DSP reply counts as missed")
@@ -83,8 +83,6 @@ class BoardNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
-        if not self._lockstep:
-            self.create_timer(float(h), self._actuate)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brake_request(self, msg: Any) -> None:
@@ -92,20 +90,19 @@ class BoardNode(Node):
         self._publish_line()
 
     def _on_state(self, msg: Any) -> None:
+        if self._pending is not None:
+            self._actuate()  # the previous step did not get all its replies: misses counted
         try:
             state = joint_state_from_msg(msg, topics.JOINT_NAMES)
             words = self.board.sense(state.stamp_ns, state.position.tolist())
         except (ContractError, BoardInputError) as error:
             self._reject(f"refused joint state: {error}")
             return
-        if self._lockstep and self._pending is not None:
-            self._actuate()  # the previous step never got all its replies
         for j, w in zip(topics.JOINTS, words, strict=True):
             self._sensor_pubs[j].publish(sensors_to_msg(j, w))
-        if self._lockstep:
-            self._pending = state.stamp_ns
-            self._fresh = set()
-            self._sensed_at = steady_ns()
+        self._pending = state.stamp_ns
+        self._fresh = set()
+        self._sensed_at = steady_ns()
 
     def _on_command(self, joint: int, msg: Any) -> None:
         try:
@@ -121,7 +118,7 @@ class BoardNode(Node):
                 return  # no sample yet, nothing to answer
             words = words._replace(stamp_ns=stamp)
         self.board.command(joint, words)
-        if self._lockstep and words.stamp_ns == self._pending:
+        if words.stamp_ns == self._pending:
             self._fresh.add(joint)
             self._started.add(joint)
             if len(self._fresh) == len(topics.JOINTS):
@@ -153,7 +150,8 @@ class BoardNode(Node):
             self._ready = all(pub.get_subscription_count() >= n for pub, n in self._expected)
             self._publish_line()
         elif (
-            self._pending is not None
+            self._lockstep
+            and self._pending is not None
             and len(self._started) == len(topics.JOINTS)
             and steady_ns() - self._sensed_at > self._timeout_ns
         ):

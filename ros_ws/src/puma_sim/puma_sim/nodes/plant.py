@@ -62,6 +62,7 @@ class PlantNode(Node):
         self._waiting_since = 0
         self._reported_stall = False
         self._payload_applied = False
+        self._run_wall_ns = [0, 0]  # steady time of the start and of the finish
 
         self._state_pub = publisher(self, topics.JOINT_STATES)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
@@ -110,6 +111,7 @@ class PlantNode(Node):
     def _watch(self) -> None:
         if self._state == _WAITING and self._ready():
             self._state = _RUNNING
+            self._run_wall_ns[0] = steady_ns()
             self._publish_state()
             self._publish_diagnostics()
         elif (
@@ -131,6 +133,7 @@ class PlantNode(Node):
     def _advance(self) -> None:
         if self._step >= self._last_step:
             self._state = _FINISHED
+            self._run_wall_ns[1] = steady_ns()
             self._publish_diagnostics()
             return
         self._schedule_payload()
@@ -156,6 +159,9 @@ class PlantNode(Node):
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
         values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step)}
+        if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
+            values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
+            values["sim_s"] = f"{self._last_step * self._h:.4f}"
         if self._reported_stall:
             return Status(
                 "plant", ERROR,

@@ -66,7 +66,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         }),
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
             **common, "start_q": start, "preset": not options.homing,
-            "power_on_words": list(options.power_on_words), "h": h, "lockstep": sim,
+            "power_on_words": list(options.power_on_words), "lockstep": sim,
         }),
     ]
     settings = options.homing_settings

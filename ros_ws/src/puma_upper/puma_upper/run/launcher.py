@@ -116,6 +116,9 @@ def _wait_finished(
     while not monitor.finished:
         if interrupt.received:
             return Outcome.INTERRUPTED, "interrupted"
+        if monitor.errors:  # a fault, a stall or a tripped watchdog: the run is spoilt
+            name, message = next(iter(monitor.errors.items()))
+            return Outcome.NODE_ERROR, f"{name}: {message}"
         if time.monotonic() > deadline:
             return Outcome.TIMEOUT, "the run did not finish before the deadline"
         gone = exited()
@@ -131,8 +134,8 @@ def _wait_finished(
     return Outcome.OK, "finished"
 
 
-def run_composed(specs: Sequence[NodeSpec], timeout_s: float) -> GraphResult:
-    """Every node of ``specs`` in this process on one executor."""
+def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> GraphResult:
+    """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock)."""
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -155,7 +158,7 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float) -> GraphResult:
         for node in nodes:
             if isinstance(node, RecorderNode):
                 drain(executor, node, quiet_s=0.3, max_s=5.0)
-        return GraphResult(outcome, reason, monitor.loop_figures(), dict(monitor.errors))
+        return GraphResult(outcome, reason, monitor.loop_figures(sim), dict(monitor.errors))
     finally:
         for node in nodes:
             executor.remove_node(node)
@@ -184,9 +187,9 @@ def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -
 
 
 def run_processes(
-    specs: Sequence[NodeSpec], timeout_s: float, workdir: Path
+    specs: Sequence[NodeSpec], timeout_s: float, sim: bool, workdir: Path
 ) -> GraphResult:
-    """One process per node of ``specs``; logs and the params file under ``workdir``."""
+    """One process per node of ``specs`` (``sim``: lockstep); logs and params in ``workdir``."""
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = workdir / "params.yaml"
     params_file.write_text(
@@ -219,7 +222,7 @@ def run_processes(
             outcome, reason = _wait_finished(
                 executor, monitor, time.monotonic() + timeout_s, interrupt, exited
             )
-            loop, errors = monitor.loop_figures(), dict(monitor.errors)
+            loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
             recorders = [s.name for s in specs if s.name == "recorder"]
             _stop(processes, [s.name for s in specs if s.name not in recorders])
             _stop(processes, recorders)

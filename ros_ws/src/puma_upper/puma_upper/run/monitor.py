@@ -43,16 +43,32 @@ class RunMonitor(Node):
         """True once every DSP has reported after the plant finished (final loop figures)."""
         return all(self.after_finish.get(name, 0) > 0 for name in DSP_NAMES)
 
-    def loop_figures(self) -> dict[str, Any]:
-        """The run's loop summary: total ticks and missed periods, worst jitter p99 (ms)."""
+    def real_time_factor(self) -> float | None:
+        """Simulated seconds per wall second from step 0 to the end (None before the end)."""
+        plant = self.latest.get("plant")
+        if plant is None or "wall_s" not in plant.values:
+            return None
+        wall = float(plant.values["wall_s"])
+        return float(plant.values["sim_s"]) / wall if wall > 0.0 else None
+
+    def loop_figures(self, sim: bool) -> dict[str, Any]:
+        """The run's loop summary: ticks and missed periods of the DSPs, worst jitter (ms).
+
+        ``sim``: a lockstep run, whose period jitter is not a wall-clock figure (None).
+        """
         reports = [self.latest[name].values for name in DSP_NAMES if name in self.latest]
-        if not reports:
-            return {"ticks": 0, "missed": 0, "jitter_p99_ms": None, "jitter_max_ms": None}
+
+        def worst(key: str) -> float | None:
+            if sim or not reports:
+                return None
+            return max(float(r.get(key, "0")) for r in reports)
+
         return {
             "ticks": sum(int(r.get("ticks", "0")) for r in reports),
             "missed": sum(int(r.get("missed", "0")) for r in reports),
-            "jitter_p99_ms": max(float(r.get("jitter_p99_ms", "0")) for r in reports),
-            "jitter_max_ms": max(float(r.get("jitter_max_ms", "0")) for r in reports),
+            "jitter_p99_ms": worst("jitter_p99_ms"),
+            "jitter_max_ms": worst("jitter_max_ms"),
+            "real_time_factor": self.real_time_factor(),
         }
 
 

@@ -1,0 +1,51 @@
+"""DDS isolation of a run or a test process (no ROS import: set before rclpy starts).
+
+- ``ROS_DOMAIN_ID``: :func:`claim_domain_id` locks a domain id in 1..100 with an exclusive
+  ``flock`` on a file in the temp directory, held until the process exits, so two concurrent
+  runs or test processes on this machine never share one.
+- ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``: Fast DDS stays on this host.
+- ``AMENT_PREFIX_PATH``: the PyPI wheels do not set it; rclpy's ``ament_index_python`` needs it.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import IO
+
+DOMAIN_IDS = range(1, 101)
+_held_locks: list[IO[str]] = []  # kept open (and locked) until the process exits
+
+
+def claim_domain_id() -> int:
+    """Lock and return the first free domain id; raise RuntimeError when all are taken."""
+    for domain in DOMAIN_IDS:
+        path = Path(tempfile.gettempdir()) / f"puma560-ros-domain-{domain}.lock"
+        handle = path.open("w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        _held_locks.append(handle)
+        return domain
+    raise RuntimeError(f"no free ROS_DOMAIN_ID in {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1}")
+
+
+def isolate(*, keep_domain: bool) -> int:
+    """Set the isolation variables in ``os.environ`` (children inherit them); the domain id.
+
+    ``keep_domain``: keep a ``ROS_DOMAIN_ID`` already set (a user's or a test's choice)
+    instead of claiming a fresh one.
+    """
+    if not (keep_domain and os.environ.get("ROS_DOMAIN_ID")):
+        os.environ["ROS_DOMAIN_ID"] = str(claim_domain_id())
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+    return int(os.environ["ROS_DOMAIN_ID"])
+
+
+__all__ = ["DOMAIN_IDS", "claim_domain_id", "isolate"]

@@ -1,0 +1,150 @@
+"""``puma run``: run a scenario through the whole node graph (or offline) and print the metrics.
+
+The graph (plant, board, three DSPs, upper level, recorder) starts from the nodes' console
+scripts, one process each (``--composed``: all in this process), on a DDS domain of its own.
+In simulated time (``--clock sim``, the default) the run is lockstep and deterministic; with
+``--clock wall`` it runs in real time. ``--offline`` runs the same loop with no ROS.
+
+Exit codes: 0 finished; 1 a node reported an error; 2 bad arguments; 3 a node process exited
+early; 4 timed out; 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from puma_dsp.laws import law_names
+from puma_upper.analysis.metrics import JointMetrics
+from puma_upper.cli.parser import CliError, positive_float, print_json
+from puma_upper.run.options import CLOCKS, SENSORS, RunOptions, RunPlan, plan_run
+from puma_upper.trajectory import SCENARIO_NAMES
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``run`` to the ``puma`` parser."""
+    parser = subparsers.add_parser(
+        "run", help="run a scenario through the node graph and print the metrics",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--scenario", choices=SCENARIO_NAMES, default="standard")
+    parser.add_argument("--law", choices=law_names(), default="pid")
+    parser.add_argument("--clock", choices=CLOCKS, default="sim",
+                        help="sim: lockstep simulated time (default); wall: real time")
+    parser.add_argument("--sensors", choices=SENSORS, default="hardware",
+                        help="hardware: the card's words (default); ideal: exact (offline only)")
+    parser.add_argument("--homing", action=argparse.BooleanOptionalAction, default=False,
+                        help="home at startup, approach the start, hold 1 s (default: preset)")
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--composed", action="store_true", help="all nodes in this process")
+    mode.add_argument("--offline", action="store_true", help="the same loop with no ROS")
+    parser.add_argument("--record", type=Path, metavar="FILE.mcap",
+                        help="recording path (default: runs/<time>-<scenario>-<law>.mcap)")
+    parser.add_argument("--timeout", type=positive_float, metavar="S",
+                        help="wall seconds before the run is abandoned (default: 60 + 10×run)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run)
+
+
+def _options(args: argparse.Namespace) -> RunOptions:
+    if args.sensors == "ideal" and not args.offline:
+        raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
+    return RunOptions(
+        scenario=args.scenario, law=args.law, clock=args.clock, sensors=args.sensors,
+        homing=args.homing,
+    )
+
+
+def _record_path(args: argparse.Namespace) -> Path:
+    if args.record is not None:
+        path: Path = args.record
+        if path.exists():
+            raise CliError(f"{path} exists already, not overwriting")
+        return path
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{stamp}-{args.scenario}-{args.law}.mcap"
+
+
+def _run_graph(
+    args: argparse.Namespace, plan: RunPlan, path: Path
+) -> tuple[int, str, dict[str, Any], list[JointMetrics] | None]:
+    from puma_msgs_py.isolation import isolate  # noqa: PLC0415 - before rclpy loads
+    from puma_upper.run.graph import describe_graph  # noqa: PLC0415 - imports rclpy
+    from puma_upper.run.launcher import run_composed, run_processes  # noqa: PLC0415
+    from puma_upper.run.recording import RecordingError, read_run  # noqa: PLC0415
+
+    isolate(keep_domain=True)
+    specs = describe_graph(plan, path)
+    sim = plan.options.clock == "sim"
+    timeout = args.timeout or 60.0 + 10.0 * plan.last_step * plan.scenario.h
+    if args.composed:
+        result = run_composed(specs, timeout, sim)
+    else:
+        workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
+        result = run_processes(specs, timeout, sim, workdir)
+    try:
+        metrics = read_run(path).metrics() if path.exists() else None
+    except RecordingError as error:
+        return max(int(result.outcome), 1), f"{result.reason}; {error}", result.loop, None
+    return int(result.outcome), result.reason, result.loop, metrics
+
+
+def _run_offline(plan: RunPlan) -> tuple[int, str, dict[str, Any], list[JointMetrics]]:
+    from puma_upper.run.offline import run_offline  # noqa: PLC0415
+
+    record = run_offline(plan.options)
+    loop = {"ticks": 3 * (plan.last_step + 1), "missed": 0, "jitter_p99_ms": None}
+    reason = "; ".join(record.faults) or "finished"
+    return (1 if record.faults else 0), reason, loop, record.metrics()
+
+
+def _print_table(summary: dict[str, Any]) -> None:
+    print(
+        f"scenario {summary['scenario']} · law {summary['law']} · clock {summary['clock']} · "
+        f"sensors {summary['sensors']} · homing {'on' if summary['homing'] else 'off'}"
+    )
+    print(f"{'joint':>5}  {'peak |e| rad':>13}  {'static |e| rad':>14}  {'RMS e rad':>10}  "
+          f"{'e_total rad·s':>13}")
+    for j in summary["joints"]:
+        print(f"{j['joint']:>5}  {j['peak_error_rad']:>13.6f}  {j['static_error_rad']:>14.3e}  "
+              f"{j['rms_error_rad']:>10.6f}  {j['total_error_rad_s']:>13.6f}")
+    loop = summary["loop"]
+    jitter = loop.get("jitter_p99_ms")
+    rtf = loop.get("real_time_factor")
+    print(f"loop: {loop['ticks']} ticks, {loop['missed']} missed, jitter p99 "
+          f"{'—' if jitter is None else f'{jitter:.3f} ms'}"
+          + ("" if rtf is None else f", {rtf:.1f}× real time"))
+    print(f"recording: {summary['recording'] or '—'}")
+    if summary["outcome"] != "finished":
+        print(f"outcome: {summary['outcome']}", file=sys.stderr)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``puma run``."""
+    plan = plan_run(_options(args))
+    path = None if args.offline else _record_path(args)
+    metrics: list[JointMetrics] | None
+    if path is None:
+        code, reason, loop, metrics = _run_offline(plan)
+    else:
+        code, reason, loop, metrics = _run_graph(args, plan, path)
+    summary = {
+        "scenario": plan.scenario.name, "law": args.law, "clock": args.clock,
+        "sensors": args.sensors, "homing": args.homing,
+        "mode": "offline" if args.offline else "composed" if args.composed else "processes",
+        "joints": [m.as_dict() for m in metrics or []],
+        "loop": loop, "recording": str(path) if path is not None else None,
+        "outcome": reason, "exit_code": code,
+    }
+    if args.json:
+        print_json(summary)
+    else:
+        _print_table(summary)
+    return code
+
+
+__all__ = ["register", "run"]
