@@ -72,8 +72,8 @@ class DspNode(Node):
         self._sample: SensorWords | None = None
         self._answered: int | None = None  # stamp of the last sample answered
         self._stats = LoopStats(self._h_ns)
-        self._rejected = 0
-        self._last_rejection = ""
+        self.rejected = 0  #: inputs refused (setpoint tables, sensor samples)
+        self.last_rejection = ""  #: the sentence of the last refusal
 
         self._command_pub = publisher(self, topics.command_topic(self.joint))
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
@@ -128,9 +128,9 @@ class DspNode(Node):
             arrays = trajectory_from_msg(msg)
             table = joint_table(arrays, name, self._h_ns, joint_range(self._params, self.joint))
         except (ContractError, SetpointError) as error:
-            self._rejected += 1
-            self._last_rejection = f"refused setpoints: {error}"
-            self.get_logger().error(self._last_rejection)
+            self.rejected += 1
+            self.last_rejection = f"refused setpoints: {error}"
+            self.get_logger().error(self.last_rejection)
             return
         self.controller.set_table(table)
         self._try_tick()
@@ -139,9 +139,9 @@ class DspNode(Node):
         try:
             self._sample = sensors_from_msg(self.joint, msg)
         except ContractError as error:
-            self._rejected += 1
-            self._last_rejection = f"refused sensor sample: {error}"
-            self.get_logger().error(self._last_rejection, throttle_duration_sec=1.0)
+            self.rejected += 1
+            self.last_rejection = f"refused sensor sample: {error}"
+            self.get_logger().error(self.last_rejection, throttle_duration_sec=1.0)
             return
         if self._sim:
             self._try_tick()
@@ -181,14 +181,14 @@ class DspNode(Node):
             "law": c.law.name,
             "homed": str(c.homed),
             "faults": str(c.faults),
-            "rejected": str(self._rejected),
+            "rejected": str(self.rejected),
             "angle_rad": repr(c.angle),
         }
         name = f"dsp{self.joint}"
         if c.fault:
             return Status(name, ERROR, c.fault, values, topics.joint_name(self.joint))
-        if self._last_rejection:
-            return Status(name, WARN, self._last_rejection, values, topics.joint_name(self.joint))
+        if self.last_rejection:
+            return Status(name, WARN, self.last_rejection, values, topics.joint_name(self.joint))
         return Status(name, OK, f"running {c.law.name}", values, topics.joint_name(self.joint))
 
     def _publish_diagnostics(self) -> None:

@@ -134,6 +134,20 @@ def _wait_finished(
     return Outcome.OK, "finished"
 
 
+def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[Any]:
+    """Build every node of ``specs`` in ``context`` and add it to ``executor``."""
+    nodes = []
+    for spec in specs:
+        node = spec.node_class()(
+            context=context,
+            parameter_overrides=_overrides(spec.parameters),
+            cli_args=["--ros-args", "-r", f"__node:={spec.name}"],
+        )
+        nodes.append(node)
+        executor.add_node(node)
+    return nodes
+
+
 def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> GraphResult:
     """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock)."""
     context = Context()
@@ -141,15 +155,9 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
     executor = make_executor(context)
     nodes: list[Any] = []
     try:
-        for spec in specs:
-            node = spec.node_class()(
-                context=context,
-                parameter_overrides=_overrides(spec.parameters),
-                cli_args=["--ros-args", "-r", f"__node:={spec.name}"],
-            )
-            nodes.append(node)
-            executor.add_node(node)
+        nodes.extend(compose(specs, context, executor))
         monitor = RunMonitor(context=context)
+        nodes.append(monitor)
         executor.add_node(monitor)
         with _Interrupt() as interrupt:
             outcome, reason = _wait_finished(
@@ -236,4 +244,4 @@ def run_processes(
     return GraphResult(outcome, reason, loop, errors, codes)
 
 
-__all__ = ["GraphResult", "Outcome", "run_composed", "run_processes"]
+__all__ = ["GraphResult", "Outcome", "compose", "run_composed", "run_processes"]

@@ -1,0 +1,118 @@
+"""Faults and bad input in a running lockstep graph: refused or contained, never spread."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from graph_harness import composed_graph
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from puma_msgs_py import topics
+from puma_msgs_py.codecs.messages import make_duration, trajectory_to_msg
+from puma_msgs_py.codecs.stamps import stamp_to_ns
+from puma_msgs_py.runtime import publisher
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.offline import run_offline
+from puma_upper.run.options import RunOptions, plan_run
+
+pytestmark = pytest.mark.ros
+
+H_NS = 5_000_000
+
+
+def _step(msg: Any) -> int:
+    return stamp_to_ns(msg.header.stamp) // H_NS
+
+
+def test_a_silent_dsp_gets_zero_volts_and_the_brakes_within_three_periods() -> None:
+    plan = plan_run(RunOptions(law="pid"))
+    probe_topics = [topics.MOTOR_VOLTS, topics.PLANT_BRAKE_RELEASE, topics.command_topic(2)]
+    with composed_graph(describe_graph(plan, None), probe_topics) as graph:
+        volts = graph.probe.messages[topics.MOTOR_VOLTS]
+        assert graph.spin_until(lambda: len(volts) > 100, timeout_s=30.0)
+        graph.remove("dsp2")  # joint 2's DSP stops answering
+        last = _step(graph.probe.messages[topics.command_topic(2)][-1])
+        brake = graph.probe.messages[topics.PLANT_BRAKE_RELEASE]
+
+        def zeroed() -> list[int]:
+            return [_step(m) for m in volts if _step(m) > last and m.effort[1] == 0.0]
+
+        assert graph.spin_until(lambda: bool(zeroed()), timeout_s=30.0), "joint 2 never got 0 V"
+        assert graph.spin_until(lambda: bool(brake) and not brake[-1].data, timeout_s=5.0)
+        # Steps last+1 and last+2 hold the last word; the third missed period, last+3, is 0 V.
+        assert zeroed()[0] == last + 3
+        assert all(m.effort[1] != 0.0 for m in volts if last < _step(m) < last + 3)
+        plant = graph.nodes["plant"].plant
+        assert graph.spin_until(lambda: bool(plant.brakes.all()), timeout_s=10.0)
+
+
+def _bad_tables() -> dict[str, Any]:
+    """Setpoint downloads each DSP must refuse, by the fault they carry."""
+    good = plan_run(RunOptions()).setpoints_message()
+    wrong_names = trajectory_to_msg(0, ("jointA", "jointB", "jointC"), [0.0, 0.005],
+                                    [[0.0] * 3, [0.0] * 3])
+    out_of_range = trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 0.005], [[0.0] * 3, [9.0] * 3])
+    not_increasing = JointTrajectory(joint_names=list(topics.JOINT_NAMES), points=[
+        JointTrajectoryPoint(positions=[0.0] * 3, time_from_start=make_duration(5_000_000)),
+        JointTrajectoryPoint(positions=[0.1] * 3, time_from_start=make_duration(5_000_000)),
+    ])
+    nan = JointTrajectory(joint_names=list(topics.JOINT_NAMES), points=[
+        JointTrajectoryPoint(positions=[0.0, math.nan, 0.0], time_from_start=make_duration(0)),
+    ])
+    assert good.points  # the run's own table stays in force throughout
+    return {
+        "have no joint": wrong_names,
+        "outside the joint range": out_of_range,
+        "not strictly increasing": not_increasing,
+        "not finite": nan,
+    }
+
+
+def test_bad_setpoint_tables_are_refused_with_a_sentence_and_the_motion_carries_on() -> None:
+    options = RunOptions(law="pid")
+    plan = plan_run(options)
+    probe_topics = [topics.JOINT_STATES]
+    with composed_graph(describe_graph(plan, None), probe_topics) as graph:
+        states = graph.probe.messages[topics.JOINT_STATES]
+        bad = publisher(graph.probe, topics.SETPOINTS)
+        dsps = [graph.nodes[f"dsp{j}"] for j in topics.JOINTS]
+        assert graph.spin_until(lambda: len(states) > 100, timeout_s=30.0)
+        for fault, msg in _bad_tables().items():
+            before = [dsp.rejected for dsp in dsps]
+            bad.publish(msg)
+
+            def refused(before: list[int] = before) -> bool:
+                return all(d.rejected > n for d, n in zip(dsps, before, strict=True))
+
+            assert graph.spin_until(refused, timeout_s=10.0), f"not refused: {fault}"
+            for dsp in dsps:
+                assert fault in dsp.last_rejection, dsp.last_rejection
+        assert graph.spin_until(lambda: len(states) == plan.last_step + 1, timeout_s=60.0)
+        q = np.array([list(m.position) for m in states])
+    # The refused downloads changed nothing: the run equals the offline loop to the last step.
+    np.testing.assert_allclose(q, run_offline(options).q, rtol=0.0, atol=1e-9)
+
+
+def law_parameter(name: str, value: object) -> Any:
+    """An rclpy Parameter (its constructor is unannotated)."""
+    from rclpy.parameter import Parameter  # noqa: PLC0415
+
+    make: Any = Parameter
+    return make(name, value=value)
+
+
+def test_an_unknown_law_is_refused_with_the_valid_names_and_the_law_stays() -> None:
+    plan = plan_run(RunOptions(law="pd"))
+    with composed_graph(describe_graph(plan, None), []) as graph:
+        dsp = graph.nodes["dsp1"]
+        (result,) = dsp.set_parameters([law_parameter("law", "lqr")])
+        assert not result.successful
+        assert result.reason == "unknown control law 'lqr'; the valid names are pd, pid"
+        assert dsp.controller.law.name == "pd"
+        (result,) = dsp.set_parameters([law_parameter("gains.kp", -1.0)])
+        assert not result.successful and "kp" in result.reason
+        (result,) = dsp.set_parameters([law_parameter("law", "pid")])
+        assert result.successful and dsp.controller.law.name == "pid"

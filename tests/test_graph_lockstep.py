@@ -1,0 +1,68 @@
+"""The node graph in simulated time (lockstep), composed in the test process.
+
+The proof that no sample is stale, lost or reordered: every recorded joint angle equals the
+offline loop's (same law objects, codecs and board emulation, no ROS), and two graph runs
+record the same messages.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from puma_msgs_py import topics
+from puma_msgs_py.bag import BagReader
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.launcher import Outcome, run_composed
+from puma_upper.run.offline import run_offline
+from puma_upper.run.options import RunOptions, plan_run
+from puma_upper.run.recording import read_run
+
+pytestmark = pytest.mark.ros
+
+LOOP_TOPICS = (
+    topics.CLOCK, topics.JOINT_STATES, topics.MOTOR_VOLTS,
+    *(topics.sensors_topic(j) for j in topics.JOINTS),
+    *(topics.command_topic(j) for j in topics.JOINTS),
+)
+
+
+def _graph_run(options: RunOptions, path: Path) -> None:
+    plan = plan_run(options)
+    result = run_composed(describe_graph(plan, path), timeout_s=90.0, sim=True)
+    assert result.outcome is Outcome.OK, result.reason
+
+
+@pytest.mark.parametrize("homing", [False, True], ids=["preset", "homing"])
+@pytest.mark.parametrize("law", ["pd", "pid"])
+def test_lockstep_graph_reproduces_the_offline_loop(law: str, homing: bool, tmp_path: Path) -> None:
+    options = RunOptions(law=law, homing=homing)
+    path = tmp_path / "run.mcap"
+    _graph_run(options, path)
+    recorded = read_run(path)
+    offline = run_offline(options)
+    # One /joint_states per step k = 0 … last_step, stamped k·h, nothing missing or repeated.
+    expected_stamps = np.arange(offline.plan.last_step + 1) * offline.plan.h_ns
+    np.testing.assert_array_equal(recorded.stamp_ns, expected_stamps)
+    np.testing.assert_allclose(recorded.q, offline.q, rtol=0.0, atol=1e-9)
+
+
+def _loop_messages(path: Path) -> dict[str, list[bytes]]:
+    with BagReader(path) as bag:
+        out: dict[str, list[bytes]] = {name: [] for name in LOOP_TOPICS}
+        for message in bag.messages(LOOP_TOPICS):
+            out[message.topic].append(message.data)
+    return out
+
+
+def test_two_lockstep_runs_record_the_same_loop_messages(tmp_path: Path) -> None:
+    first, second = tmp_path / "a.mcap", tmp_path / "b.mcap"
+    _graph_run(RunOptions(law="pid"), first)
+    _graph_run(RunOptions(law="pid"), second)
+    a, b = _loop_messages(first), _loop_messages(second)
+    for name in LOOP_TOPICS:
+        # 6 s at h = 5 ms: steps 0 … 1200, one message of each loop topic per step.
+        assert len(a[name]) == 1201, name
+        assert a[name] == b[name], f"{name} differs between two runs"
