@@ -21,14 +21,10 @@ $(STAMP): requirements.txt requirements-dev.txt constraints.txt $(foreach p,$(PK
 	$(BIN)/python -m pip install --quiet --no-deps $(foreach p,$(PKGS),-e ros_ws/src/$(p))
 	touch $(STAMP)
 
-# Until the node graph lands, the demo is the thesis's open-loop tests (§2.5) with their plots.
-OPENLOOP := $(BIN)/puma openloop --duration 1
+# The standard scenario through the whole node graph (one process per node, simulated time):
+# startup homing, PID law, recorded to runs/*.mcap, metrics printed.
 demo: venv
-	$(OPENLOOP) --volts 10 0 0 --plot runs/openloop/test-1a.png
-	$(OPENLOOP) --volts 0 10 0 --plot runs/openloop/test-1b.png
-	$(OPENLOOP) --volts 0 0 10 --plot runs/openloop/test-1c.png
-	$(OPENLOOP) --volts 0 0 0 --plot runs/openloop/test-2a.png
-	$(OPENLOOP) --hold --plot runs/openloop/test-2b.png
+	$(BIN)/puma run --scenario standard --law pid --homing
 
 test: venv lint
 	$(BIN)/python -m pytest tests

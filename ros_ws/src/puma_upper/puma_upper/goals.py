@@ -390,19 +390,22 @@ def _capitalised(text: str) -> str:
 # --- scenarios and the shared plan/sample path -------------------------------------------
 
 
-def scenario_move(name: str, options: GoalOptions, *, now_ns: int) -> Move:
+def scenario_move(
+    name: str, options: GoalOptions, *, now_ns: int, run_length: float | None = None
+) -> Move:
     """The named scenario's table (its own planner and run length), starting now + start_delay.
 
     The limits and ranges in ``options`` apply as to any goal; ``method`` and ``hold_time`` do
-    not (the scenario fixes them).
+    not (the scenario fixes them). ``run_length`` (s) overrides the scenario's.
     """
     chosen = scenario(name)
     validate_trajectory(
         chosen.trajectory, joint_ranges=options.joint_ranges, v_max=options.v_max,
         a_max=options.a_max,
     )
-    _check_size(chosen.run_length, options)
-    table = chosen.setpoints(options.h)
+    length = chosen.run_length if run_length is None else run_length
+    _check_size(length, options)
+    table = chosen.setpoints(options.h, run_length=length)
     return Move(now_ns + seconds_to_ns(options.start_delay), table, chosen.trajectory,
                 f"scenario {name}")
 

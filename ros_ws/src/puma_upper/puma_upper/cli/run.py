@@ -44,6 +44,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     mode.add_argument("--offline", action="store_true", help="the same loop with no ROS")
     parser.add_argument("--record", type=Path, metavar="FILE.mcap",
                         help="recording path (default: runs/<time>-<scenario>-<law>.mcap)")
+    parser.add_argument("--run-length", type=positive_float, metavar="S",
+                        help="s of the measured run (default: the scenario's; longer holds qf)")
     parser.add_argument("--timeout", type=positive_float, metavar="S",
                         help="wall seconds before the run is abandoned (default: 60 + 10×run)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -55,7 +57,7 @@ def _options(args: argparse.Namespace) -> RunOptions:
         raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
     return RunOptions(
         scenario=args.scenario, law=args.law, clock=args.clock, sensors=args.sensors,
-        homing=args.homing,
+        homing=args.homing, run_length=args.run_length,
     )
 
 

@@ -89,6 +89,10 @@ PARAMETERS: Final = {
         DEFAULT_HOLD_TIME, "s (>= 0) the table holds the final knot after a goal's move "
         "(a scenario uses its run length)",
     ),
+    "run_length": _Parameter(
+        0.0, "s of the scenario's table (>= the move's end); 0 = the scenario's own run length",
+        read_only=True,
+    ),
     "release_brakes": _Parameter(
         True, "publish true on /board/brake_release (latched) after the first download"
     ),
@@ -143,7 +147,10 @@ class UpperNode(Node):
 
         name = str(values["scenario"])
         if name:
-            self._download(lambda now: scenario_move(name, self._options, now_ns=now))
+            length = float(values["run_length"]) or None
+            self._download(
+                lambda now: scenario_move(name, self._options, now_ns=now, run_length=length)
+            )
         else:
             self._publish(OK, "idle", f"Waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
 

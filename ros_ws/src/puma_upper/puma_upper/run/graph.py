@@ -81,6 +81,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {
         **common, "scenario": plan.scenario.name, "h": h,
         "start_delay": options.move_start_s, "release_brakes": True,
+        "run_length": options.run_length or 0.0,
     }))
     if record_path is not None:
         specs.append(NodeSpec(

@@ -36,7 +36,8 @@ class RunOptions:
     """The options of one run (``puma run``'s flags).
 
     ``start_q``: the arm's true start (rad); ``None`` = the scenario's q0. ``power_on_words``:
-    the counters' words at power-on (homing runs only).
+    the counters' words at power-on (homing runs only). ``run_length``: s of the measured part
+    (``None`` = the scenario's; longer holds the final position longer).
     """
 
     scenario: str = "standard"
@@ -48,6 +49,7 @@ class RunOptions:
     hold_s: float = 1.0
     start_q: tuple[float, float, float] | None = None
     power_on_words: tuple[int, int, int] = (0, 0, 0)
+    run_length: float | None = None
 
     def __post_init__(self) -> None:
         _choice("scenario", self.scenario, SCENARIO_NAMES)
@@ -101,7 +103,7 @@ class RunPlan:
 def plan_run(options: RunOptions) -> RunPlan:
     """Resolve ``options`` into a :class:`RunPlan`."""
     chosen = scenario(options.scenario)
-    table = chosen.setpoints()
+    table = chosen.setpoints(run_length=options.run_length)
     h_ns = seconds_to_ns(chosen.h)
     start_ns = seconds_to_ns(options.move_start_s)
     if start_ns % h_ns:

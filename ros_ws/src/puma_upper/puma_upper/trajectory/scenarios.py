@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from puma_sim.model.parameters import load_parameters
-from puma_upper.trajectory.errors import UnknownScenarioError
+from puma_upper.trajectory.errors import SamplingError, UnknownScenarioError
 from puma_upper.trajectory.knots import Knots, Trajectory
 from puma_upper.trajectory.planning import plan
 from puma_upper.trajectory.polynomials import FloatArray, PiecewisePolynomial, readonly
@@ -103,9 +103,19 @@ class Scenario:
     model_gravity_scale: float = 1.0
     metrics: tuple[str, ...] = TRACKING_METRICS
 
-    def setpoints(self, h: float | None = None) -> SetpointTable:
-        """The reference sampled every ``h`` s (default :attr:`h`) over the whole run."""
-        return sample(self.trajectory, self.h if h is None else h, until=self.run_length)
+    def setpoints(self, h: float | None = None, run_length: float | None = None) -> SetpointTable:
+        """The reference sampled every ``h`` s (default :attr:`h`) over the whole run.
+
+        ``run_length`` (s, default :attr:`run_length`) may lengthen the final hold; one that
+        would cut the move short raises :class:`SamplingError`.
+        """
+        length = self.run_length if run_length is None else run_length
+        if length < self.trajectory.path.end:
+            raise SamplingError(
+                f"A run length of {length:g} s would cut the {self.name} move, which ends at "
+                f"{self.trajectory.path.end:.6g} s"
+            )
+        return sample(self.trajectory, self.h if h is None else h, until=length)
 
 
 def pick_and_place_knots(q_from: npt.ArrayLike, q_to: npt.ArrayLike) -> Knots:

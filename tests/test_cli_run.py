@@ -1,0 +1,75 @@
+"""``puma run`` started as a user starts it: a subprocess, its JSON, its exit code."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PUMA = str(Path(sys.executable).with_name("puma"))
+DSP = str(Path(sys.executable).with_name("puma_dsp"))
+
+
+def _puma(*args: str, cwd: Path, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [PUMA, *args], capture_output=True, text=True, timeout=timeout, cwd=cwd,
+        env=os.environ.copy(), check=False,
+    )
+
+
+@pytest.mark.ros
+def test_puma_run_prints_the_metrics_as_json_and_exits_0(tmp_path: Path) -> None:
+    record = tmp_path / "standard.mcap"
+    out = _puma("run", "--json", "--record", str(record), cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    assert (summary["scenario"], summary["law"], summary["clock"], summary["sensors"]) == (
+        "standard", "pid", "sim", "hardware",
+    )
+    assert summary["mode"] == "processes" and summary["recording"] == str(record)
+    assert record.exists()
+    # Three DSPs answered every step 0 … 1200 of the 6 s run, none missed.
+    assert summary["loop"]["ticks"] == 3 * 1201 and summary["loop"]["missed"] == 0
+    assert [j["joint"] for j in summary["joints"]] == [1, 2, 3]
+    # The hardware-sensor PID figures (offline: 0.0027 / 0.0108 / 0.0015 rad).
+    for joint in summary["joints"]:
+        assert 0.0 < joint["peak_error_rad"] < 0.015
+        assert joint["static_error_rad"] < 1e-4
+
+
+def test_puma_run_offline_needs_no_ros_and_matches_the_graph_figures(tmp_path: Path) -> None:
+    out = _puma("run", "--offline", "--json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    assert summary["mode"] == "offline" and summary["recording"] is None
+    assert round(summary["joints"][1]["peak_error_rad"], 4) == 0.0108
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--law", "lqr"], "invalid choice: 'lqr'"),
+        (["--sensors", "ideal"], "--sensors ideal is the thesis's simulation: offline only"),
+        (["--scenario", "nope"], "invalid choice: 'nope'"),
+    ],
+)
+def test_puma_run_refuses_bad_arguments_with_exit_2(
+    args: list[str], message: str, tmp_path: Path
+) -> None:
+    out = _puma("run", *args, cwd=tmp_path)
+    assert out.returncode == 2
+    assert message in out.stderr
+
+
+@pytest.mark.ros
+def test_a_dsp_started_with_an_unknown_law_exits_2_naming_the_valid_laws() -> None:
+    out = subprocess.run(
+        [DSP, "--ros-args", "-p", "law:=lqr"], capture_output=True, text=True, timeout=60,
+        env=os.environ.copy(), check=False,
+    )
+    assert out.returncode == 2
+    assert "unknown control law 'lqr'; the valid names are pd, pid" in out.stderr
