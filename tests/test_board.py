@@ -281,7 +281,8 @@ def test_the_watchdog_zeroes_a_silent_joint_and_latches_the_brakes() -> None:
 
 def test_re_enabling_while_a_joint_is_still_silent_does_not_clear_the_trip() -> None:
     board = Board(SPEC, (0.0, 0.0, 0.0), preset=True)
-    for k in range(4):  # no commands at all: every joint reaches 3, then 4 misses
+    step(board, 0, (0.0, 0.0, 0.0), words=(100, 100, 100))  # every watchdog armed
+    for k in range(1, 5):  # then silence: every joint reaches 3, then 4 misses
         _, out = step(board, k, (0.0, 0.0, 0.0), joints=())
     assert out.missed == (4, 4, 4)
     assert out.volts == (0.0, 0.0, 0.0)
@@ -289,6 +290,17 @@ def test_re_enabling_while_a_joint_is_still_silent_does_not_clear_the_trip() -> 
     board.set_brake_enable(True)  # a false → true edge, but the joints are still silent
     assert not board.brake_release
     assert board.tripped
+
+
+def test_a_joint_whose_dsp_never_wrote_is_not_watched_and_reads_0_volts() -> None:
+    board = Board(SPEC, (0.0, 0.0, 0.0), preset=True)
+    board.set_brake_enable(True)
+    for k in range(5):  # joint 2's DSP is still starting up: 5 steps without its word
+        _, out = step(board, k, (0.0, 0.0, 0.0), joints=(1, 3))
+    # Its watchdog is armed only by its first word: no misses counted, no trip, DAC word 0.
+    assert board.watched == (True, False, True)
+    assert out.missed == (0, 0, 0) and not out.tripped and out.brake_release
+    assert out.volts[1] == 0.0
 
 
 def test_stale_commands_are_counted_and_not_fresh() -> None:

@@ -10,6 +10,7 @@ Imports rclpy (unlike the rest of the contract), so it is only imported by nodes
 
 from __future__ import annotations
 
+import gc
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -77,6 +78,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         return 2
     executor = make_executor()
     executor.add_node(node)
+    gc.collect()
+    gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
     try:
         while ok():  # EventsExecutor.spin() busy-waits and misses signals: spin_once
             executor.spin_once(timeout_sec=0.1)

@@ -119,8 +119,9 @@ def _table() -> dict[str, TopicSpec]:
     specs = [
         TopicSpec(
             CLOCK, "rosgraph_msgs/msg/Clock", qos.CLOCK_PUBLISHER, ("plant",),
-            ("board", *_DSPS, "upper", "recorder"),
-            "clock = simulated time of step k, k·h (sim mode only; absent in wall mode)",
+            (*_DSPS, "upper", "recorder"),
+            "clock = simulated time of step k, k·h (sim mode only; absent in wall mode); the "
+            "board is event-driven (it answers each stamped state) and needs no clock",
         ),
         TopicSpec(
             JOINT_STATES, _JOINT_STATE, qos.LOOP, ("plant",), ("board", "recorder"),

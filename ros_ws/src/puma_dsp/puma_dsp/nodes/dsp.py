@@ -5,8 +5,8 @@ A timer every h (200 Hz) runs :meth:`puma_dsp.controller.JointController.step` o
 stamped with the sample it answers. In simulated time a tick is *deferred until the sample
 stamped with the current time has arrived* (the executor may run the timer before the
 sample's callback), so every step uses its own sample: the lockstep graph equals the offline
-loop. With ``wait_for_setpoints`` (default in simulated time) the DSP also waits for the
-move's download before its first reply.
+loop. With ``wait_for_setpoints`` (default) the DSP waits for the move's download before its
+first reply (the board keeps the brakes on until every DSP has replied).
 
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
 ``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings.
@@ -58,7 +58,7 @@ class DspNode(Node):
         approach = declare(self, "homing_approach_s", 2.0, "s of the approach to the start")
         sim = bool(self.get_parameter("use_sim_time").value)
         self._wait_for_setpoints = declare(
-            self, "wait_for_setpoints", sim, "first reply only once a move is downloaded"
+            self, "wait_for_setpoints", True, "first reply only once a move is downloaded"
         )
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
         gains = self._declare_gains(law)

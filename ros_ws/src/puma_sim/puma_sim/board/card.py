@@ -25,8 +25,10 @@ Potentiometer (§8.2.1)
     ADC word of v0 + k·q + the pot's (emulated, unknown to the DSP) error.
 Output and watchdog (§8.2.2, §8.2.4)
     A command word is fresh if stamped with the current step and given before ``actuate``;
-    otherwise it is counted in ``stale_commands`` and ignored (ARM RESET included). A joint
-    with no fresh word holds its last one; after ``watchdog_periods`` consecutive misses its
+    otherwise it is counted in ``stale_commands`` and ignored (ARM RESET included). A joint's
+    watchdog is armed by its first fresh word (a DSP still starting up is not "silent"; its
+    DAC reads 0). A watched joint with no fresh word holds its last one; after
+    ``watchdog_periods`` consecutive misses its
     output is 0 V (until a fresh word comes) and the watchdog trips: the BRAKE RELEASE ENABLE
     line drops (brakes applied) and stays down until the enable is toggled off and on while
     no joint is still over the limit. The line is ``enabled and not tripped``.
@@ -122,6 +124,7 @@ class Board:
         "_step_open",
         "_tripped",
         "_watchdog",
+        "_watched",
         "_word",
         "_word_max",
         "_word_min",
@@ -176,6 +179,7 @@ class Board:
         self._word = [0, 0, 0]
         self._fresh = [False, False, False]
         self._missed = [0, 0, 0]
+        self._watched = [False, False, False]
         self._stale = [0, 0, 0]
         self._stamp: int | None = None
         self._step_open = False
@@ -260,6 +264,7 @@ class Board:
             )
         self._word[j] = word
         self._fresh[j] = True
+        self._watched[j] = True
         arm = bool(words.arm_reset)
         if arm and not self._arm_line[j]:
             self._armed[j] = True
@@ -283,7 +288,7 @@ class Board:
             if self._fresh[j]:
                 self._missed[j] = 0
                 words[j] = self._word[j]
-            else:
+            elif self._watched[j]:
                 missed = self._missed[j] + 1
                 self._missed[j] = missed
                 if missed >= limit:
@@ -372,6 +377,11 @@ class Board:
     def counts(self) -> tuple[int, int, int]:
         """Unwrapped counter value per joint at the last :meth:`sense` (or power-on)."""
         return self._count[0], self._count[1], self._count[2]
+
+    @property
+    def watched(self) -> tuple[bool, bool, bool]:
+        """Per joint: its watchdog is armed (a fresh word has come at least once)."""
+        return self._watched[0], self._watched[1], self._watched[2]
 
     @property
     def missed(self) -> tuple[int, int, int]:

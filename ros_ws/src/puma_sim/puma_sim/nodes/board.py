@@ -11,7 +11,11 @@ operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_
   (Before that, a DSP still starting up is waited for; the plant reports the stall.)
 * **wall**: the DAC register holds the last word written, whatever sample it answered: a
   word is fresh for the sample in hand when it arrives. The volts go out once all three DSPs
-  have written; a joint that has not written by the next sample counts a missed period.
+  have written; a joint that has not written by the next sample counts a missed period. The
+  brakes are released on request only once every DSP has written (an interlock: the plant
+  runs from the start, and a DSP still loading its move must not leave a joint at 0 V).
+
+Each joint's watchdog is armed by its DSP's first word (:class:`puma_sim.board.Board`).
 
 The board takes part once its publishers have matched the subscribers the run's ``roles``
 expect; only then does it pass the brake release on, which is what lets the plant start.
@@ -59,7 +63,7 @@ class BoardNode(Node):
         )
         self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
         self._fresh: set[int] = set()
-        self._started: set[int] = set()  # joints whose DSP has answered once (watched since)
+        self._requested = False  # the operator's / upper level's BRAKE RELEASE request
         self._sensed_at = 0
         self._line: bool | None = None  # brake line as last published
         self._fault = ""
@@ -86,7 +90,14 @@ class BoardNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brake_request(self, msg: Any) -> None:
-        self.board.set_brake_enable(bool(msg.data))
+        self._requested = bool(msg.data)
+        self._apply_enable()
+
+    def _apply_enable(self) -> None:
+        """Lockstep: the request. Wall: the request once every DSP is alive (has written)."""
+        alive = self._lockstep or all(self.board.watched)
+        if self.board.brake_enable != (self._requested and alive):
+            self.board.set_brake_enable(self._requested and alive)
         self._publish_line()
 
     def _on_state(self, msg: Any) -> None:
@@ -120,7 +131,6 @@ class BoardNode(Node):
         self.board.command(joint, words)
         if words.stamp_ns == self._pending:
             self._fresh.add(joint)
-            self._started.add(joint)
             if len(self._fresh) == len(topics.JOINTS):
                 self._actuate()
 
@@ -133,7 +143,7 @@ class BoardNode(Node):
     def _actuate(self) -> None:
         out: BoardOutput = self.board.actuate()
         self._pending = None
-        self._publish_line()
+        self._apply_enable()
         self._volts_pub.publish(motor_volts_to_msg(out.stamp_ns, out.volts))
         if out.fault:
             self._fault = out.fault
@@ -152,7 +162,7 @@ class BoardNode(Node):
         elif (
             self._lockstep
             and self._pending is not None
-            and len(self._started) == len(topics.JOINTS)
+            and all(self.board.watched)
             and steady_ns() - self._sensed_at > self._timeout_ns
         ):
             self._actuate()  # a DSP fell silent: the card's watchdog counts the period missed

@@ -9,8 +9,9 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
   reported on ``/diagnostics`` (level ERROR, naming the step), not a silent hang.
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
-Either way the run starts once the brakes are released and every subscriber the run's
-``roles`` expect has matched, and ends after step ``last_step`` (state ``finished``).
+The run starts once every subscriber the run's ``roles`` expect has matched and, in lockstep,
+the brakes are released (in wall time the plant runs from then on, braked until the board
+releases it), and ends after step ``last_step`` (state ``finished``).
 """
 
 from __future__ import annotations
@@ -104,9 +105,9 @@ class PlantNode(Node):
 
     # -- stepping -----------------------------------------------------------------------
     def _ready(self) -> bool:
-        return self._released and all(
-            pub.get_subscription_count() >= n for pub, n in self._expected
-        )
+        """Subscribers matched, and in lockstep the brakes released (the start of the run)."""
+        matched = all(pub.get_subscription_count() >= n for pub, n in self._expected)
+        return matched and (self._released or not self._lockstep)
 
     def _watch(self) -> None:
         if self._state == _WAITING and self._ready():

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from puma_msgs_py import topics
-from puma_upper.run.options import RunPlan
+from puma_upper.run.options import WALL_LEAD_S, RunPlan
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,15 +57,17 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     start = [float(q) for q in plan.start_q]
     common = {"use_sim_time": sim, "roles": roles}
     payload = plan.scenario.payload
+    # In wall time the plant starts up to a lead before the download; give it that margin.
+    last_step = plan.last_step + (0 if sim else round(WALL_LEAD_S / h))
     specs = [
         NodeSpec("plant", "puma_sim", "puma_plant", "puma_sim.nodes.plant:PlantNode", {
-            "roles": roles, "start_q": start, "h": h, "last_step": plan.last_step,
+            "roles": roles, "start_q": start, "h": h, "last_step": last_step,
             "lockstep": sim,
             "payload_mass": payload.mass if payload else 0.0,
             "payload_time": options.move_start_s + payload.time if payload else -1.0,
         }),
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
-            **common, "start_q": start, "preset": not options.homing,
+            "roles": roles, "start_q": start, "preset": not options.homing,
             "power_on_words": list(options.power_on_words), "lockstep": sim,
         }),
     ]

@@ -124,7 +124,8 @@ def _wait_finished(
         gone = exited()
         if gone:
             return Outcome.NODE_EXITED, gone
-        executor.spin_once(timeout_sec=0.05)
+        # Runs the callbacks in C++ until settled (2× spin_once's rate), back every 0.1 s.
+        executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
     wait_until = time.monotonic() + _FINAL_REPORTS_S
     while not monitor.dsp_reports_in() and time.monotonic() < wait_until:
         executor.spin_once(timeout_sec=0.05)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from rclpy.node import Node
+from rclpy.task import Future
 
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
@@ -26,6 +27,7 @@ class RunMonitor(Node):
         self.errors: dict[str, str] = {}  #: first ERROR message per node
         self.after_finish: dict[str, int] = {}
         self.finished = False
+        self.settled = Future()  #: done once the plant has finished or a node reported ERROR
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
 
     def _on_diagnostics(self, msg: Any) -> None:
@@ -34,10 +36,16 @@ class RunMonitor(Node):
             self.latest[status.name] = status
             if status.level >= ERROR:
                 self.errors.setdefault(status.name, status.message)
+                self._settle()
             if self.finished:
                 self.after_finish[status.name] = self.after_finish.get(status.name, 0) + 1
             elif status.name == "plant" and status.values.get("state") == "finished":
                 self.finished = True
+                self._settle()
+
+    def _settle(self) -> None:
+        if not self.settled.done():
+            self.settled.set_result(True)
 
     def dsp_reports_in(self) -> bool:
         """True once every DSP has reported after the plant finished (final loop figures)."""

@@ -19,6 +19,9 @@ from puma_msgs_py.topics import JOINT_NAMES
 from puma_upper.trajectory import SCENARIO_NAMES, Scenario, SetpointTable, scenario
 
 CLOCKS = ("sim", "wall")
+WALL_LEAD_S = 1.0
+"""Wall clock: s from the download to the move's start, so the DSPs have loaded it and the
+board has released the brakes before it begins (a lockstep run starts at step 0 exactly)."""
 SENSORS = ("hardware", "ideal")
 
 
@@ -63,11 +66,12 @@ class RunOptions:
 
     @property
     def move_start_s(self) -> float:
-        """When the measured move starts (s on the run's clock)."""
+        """When the measured move starts (s from the run's start, or the download in wall time)."""
+        lead = WALL_LEAD_S if self.clock == "wall" else 0.0
         if not self.homing:
-            return 0.0
+            return lead
         s = self.homing_settings
-        return s.budget_s + s.approach_s + self.hold_s
+        return lead + s.budget_s + s.approach_s + self.hold_s
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,51 @@
+"""ROS 2 launch file of the standard run, for full ROS Jazzy installs (``ros2 launch``).
+
+Builds one ``launch_ros`` Node per entry of the same graph description ``puma run`` uses
+(:func:`puma_upper.run.graph.describe_graph`), so the two start identical graphs. launch and
+launch_ros are not on PyPI: in the project's venv use ``puma run`` instead.
+
+    ros2 launch puma_upper puma_run.launch.py law:=pid homing:=true clock:=sim record:=run.mcap
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from launch import LaunchContext, LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.options import RunOptions, plan_run
+
+ARGUMENTS = {
+    "scenario": "standard",
+    "law": "pid",
+    "clock": "sim",
+    "homing": "false",
+    "record": "",
+}
+
+
+def _nodes(context: LaunchContext) -> list[Any]:
+    value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    options = RunOptions(
+        scenario=value["scenario"], law=value["law"], clock=value["clock"],
+        homing=value["homing"].lower() == "true",
+    )
+    record = Path(value["record"]) if value["record"] else None
+    return [
+        Node(package=spec.package, executable=spec.executable, name=spec.name,
+             parameters=[spec.parameters], output="screen")
+        for spec in describe_graph(plan_run(options), record)
+    ]
+
+
+def generate_launch_description() -> LaunchDescription:
+    """The launch description: the arguments above, then the graph's nodes."""
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=value) for name, value in ARGUMENTS.items()),
+        OpaqueFunction(function=_nodes),
+    ])

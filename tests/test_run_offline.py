@@ -1,0 +1,167 @@
+"""The offline run loop (plant + board + three DSPs, no ROS) against the thesis's figures."""
+
+from __future__ import annotations
+
+import functools
+import re
+
+import numpy as np
+import pytest
+
+from puma_dsp.homing import HomingSettings
+from puma_dsp.laws import law_names
+from puma_upper.analysis.metrics import JointMetrics
+from puma_upper.run.offline import RunRecord, run_offline
+from puma_upper.run.options import RunOptions, RunOptionsError, plan_run
+from puma_upper.trajectory import SCENARIO_NAMES
+
+# Thesis §4.1.2.2 / Fig 4.8a-c: PID peak errors on the cubic spline 0.006, 0.011, 0.008 rad;
+# §4.1.1.2 / Fig 4.5a-c: PD 0.12, 0.19, 0.12 rad. Ours (standard scenario): PID ≈ 0.0027,
+# 0.0108, 0.0015 rad; PD ≈ 0.086, 0.298, 0.072 rad.
+PID_PEAK_LIMIT = 0.015  # rad, the thesis's magnitude (its largest, 0.011, plus a margin)
+
+
+@functools.cache
+def run(law: str, sensors: str) -> RunRecord:
+    """The standard scenario, no homing (brakes released at 0, counters preset)."""
+    return run_offline(RunOptions(law=law, sensors=sensors))
+
+
+def metrics(law: str, sensors: str) -> list[JointMetrics]:
+    return run(law, sensors).metrics()
+
+
+def peaks(law: str, sensors: str) -> list[float]:
+    return [m.peak_error_rad for m in metrics(law, sensors)]
+
+
+def test_pid_peak_errors_are_of_the_theses_magnitude() -> None:
+    assert max(peaks("pid", "ideal")) < PID_PEAK_LIMIT
+
+
+def test_pd_peak_errors_are_of_the_theses_magnitude() -> None:
+    # Thesis 0.12, 0.19, 0.12 rad; ours 0.086, 0.298, 0.072: within 0.05 … 0.5 rad.
+    for peak in peaks("pd", "ideal"):
+        assert 0.05 < peak < 0.5
+
+
+def test_pid_tracks_at_least_ten_times_better_than_pd_on_every_joint() -> None:
+    # Thesis ratios 0.12/0.006 = 20, 0.19/0.011 = 17, 0.12/0.008 = 15; ours ≈ 32, 28, 50.
+    for pid, pd in zip(peaks("pid", "ideal"), peaks("pd", "ideal"), strict=True):
+        assert 10 * pid <= pd
+
+
+@pytest.mark.parametrize("sensors", ["ideal", "hardware"])
+def test_pid_static_errors_are_below_1e_4_rad(sensors: str) -> None:
+    # The integral removes the final error: ideal ≈ 1e-9 rad; hardware ≈ 2e-5 rad, a
+    # fraction of a count (1.0e-4, 7.3e-5, 1.2e-4 rad) plus the DAC's 19.5 mV steps.
+    for m in metrics("pid", sensors):
+        assert m.static_error_rad < 1e-4
+
+
+def test_hardware_sensors_give_pid_peaks_within_20_percent_of_ideal() -> None:
+    # Counts of ≈ 1e-4 rad and 19.5 mV DAC steps against peaks of 1.5 … 11 mrad.
+    np.testing.assert_allclose(peaks("pid", "hardware"), peaks("pid", "ideal"), rtol=0.2)
+
+
+def test_the_run_records_every_sample_of_the_move() -> None:
+    # Standard scenario: a 6 s move at h = 5 ms, k = 0 … 1200 at t = k·h.
+    record = run("pid", "hardware")
+    assert record.q.shape == record.qd.shape == record.torque.shape == (1201, 3)
+    assert record.volts.shape == (1201, 3)
+    np.testing.assert_allclose(record.t, np.arange(1201) * 0.005, rtol=1e-15)
+    assert record.faults == ()
+
+
+@pytest.mark.parametrize("sensors", ["ideal", "hardware"])
+def test_run_offline_is_deterministic(sensors: str) -> None:
+    first = run_offline(RunOptions(sensors=sensors))
+    second = run_offline(RunOptions(sensors=sensors))
+    for a, b in ((first.q, second.q), (first.qd, second.qd), (first.torque, second.torque),
+                 (first.volts, second.volts)):
+        assert a.tobytes() == b.tobytes()  # bit-identical, not just close
+    assert first.faults == second.faults
+
+
+# --- options -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "valid"),
+    [
+        ("law", "lqr", ", ".join(law_names())),  # pd, pid
+        ("scenario", "circle", ", ".join(SCENARIO_NAMES)),
+        ("clock", "gps", "sim, wall"),
+        ("sensors", "perfect", "hardware, ideal"),
+    ],
+)
+def test_an_unknown_option_is_refused_listing_the_valid_ones(
+    field: str, value: str, valid: str
+) -> None:
+    message = f"unknown {field} {value!r}; valid: {valid}"
+    with pytest.raises(RunOptionsError, match=re.escape(message)):
+        RunOptions(**{field: value})  # type: ignore[arg-type]
+
+
+def test_ideal_sensors_with_homing_are_refused() -> None:
+    message = "--sensors ideal has no encoders to home; use --no-homing"
+    with pytest.raises(RunOptionsError, match=re.escape(message)):
+        RunOptions(sensors="ideal", homing=True)
+
+
+def test_a_negative_hold_is_refused() -> None:
+    with pytest.raises(RunOptionsError, match=re.escape("hold time -0.5 s must be >= 0")):
+        RunOptions(hold_s=-0.5)
+
+
+def test_run_options_error_is_a_value_error() -> None:
+    assert issubclass(RunOptionsError, ValueError)
+
+
+# --- the schedule ----------------------------------------------------------------------------
+
+
+def test_without_homing_the_move_starts_at_0() -> None:
+    plan = plan_run(RunOptions())
+    assert (plan.start_ns, plan.start_step, plan.last_step) == (0, 0, 1200)
+
+
+@pytest.mark.parametrize(
+    ("settings", "hold_s", "start_s"),
+    [
+        (HomingSettings(), 1.0, 5.0),  # 2 + 2 + 1 s, the defaults
+        (HomingSettings(budget_s=1.5, approach_s=1.0), 0.5, 3.0),
+        (HomingSettings(budget_s=0.1, approach_s=0.25), 0.0, 0.35),
+    ],
+)
+def test_with_homing_the_move_starts_after_budget_approach_and_hold(
+    settings: HomingSettings, hold_s: float, start_s: float
+) -> None:
+    # start = budget + approach + hold on the 5 ms grid; the run is longer by as many steps.
+    options = RunOptions(homing=True, homing_settings=settings, hold_s=hold_s)
+    plan = plan_run(options)
+    steps = round(start_s / 0.005)
+    assert options.move_start_s == pytest.approx(start_s, abs=1e-12)
+    assert plan.start_ns == round(start_s * 1e9)
+    assert plan.start_step == steps
+    assert plan.last_step == steps + 1200
+
+
+def test_a_homing_run_is_longer_by_the_homing_schedule() -> None:
+    # Defaults: the move starts at 5 s = step 1000; 1000 + 1201 = 2201 samples, t to 11 s.
+    record = run_offline(RunOptions(homing=True))
+    assert record.q.shape == (2201, 3)
+    assert record.t[-1] == pytest.approx(11.0, abs=1e-12)
+    assert record.plan.start_step == 1000
+    assert record.faults == ()
+    # The metrics cover only the move (k ≥ 1000): after homing the arm is already held at
+    # q0, so PID still tracks to the thesis's magnitude.
+    assert max(m.peak_error_rad for m in record.metrics()) < PID_PEAK_LIMIT
+
+
+def test_a_move_start_off_the_grid_is_refused() -> None:
+    # 1.0001 + 2 + 1 = 4.0001 s is not a multiple of 5 ms.
+    options = RunOptions(homing=True, homing_settings=HomingSettings(budget_s=1.0001))
+    with pytest.raises(RunOptionsError, match=r"the move would start at 4\.000\d* s, not on "
+                                              r"the 0\.005 s grid"):
+        plan_run(options)
