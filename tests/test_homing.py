@@ -258,24 +258,15 @@ def test_run_offline_homes_every_joint_without_a_fault() -> None:
     assert record.faults == ()
 
 
-# --- known bugs (strict xfail) ---------------------------------------------------------------
+# --- homing's corner cases: a lost arm request, the error across the reset, the hold ---------
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "Homing.update takes an index pulse seen while disarmed in ARMING as the counter's "
-        "reset, even when the card never armed (its first ARM RESET reply was lost/stale), "
-        "so the DSP homes on an un-reset counter and its angle is off by up to half a motor "
-        "revolution"
-    ),
-)
 def test_an_index_crossed_before_the_card_was_armed_does_not_home_the_joint() -> None:
     # The DSP's first reply (ARM RESET high) does not reach the card (the card ignores a
     # missing or stale word, ARM RESET included), so the reset circuit is not armed. The
     # joint then crosses index 5 downwards: the card flags the index pulse but, not armed,
     # does not zero the counter. Expected: the DSP is not homed by that pulse (or, if it
-    # claims to be, its angle is within half a count). Actual: homed, 20 counts off.
+    # claims to be, its angle is within half a count).
     q_index = CAL[0].index_angle(5)
     above, below = (q_index + 2e-3, -1.0, 1.0), (q_index - 2e-3, -1.0, 1.0)
     board = Board(SPEC, above, preset=False, power_on_words=(1000, 0, 0))
@@ -295,16 +286,6 @@ SEARCH_STEP = tuple(DEFAULT_SETTINGS.speed_rev_s * c.index_period_rad * 0.005 fo
 # One sample of the 1 rev/s search ramp: 0.50, 0.29, 0.58 mrad on joints 1-3.
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "Homing._found shifts the held reference by (corrected − angle), where angle is the "
-        "coarse angle computed from the counter word *after* the index reset (pre-reset "
-        "origin, unwrapped across the reset's jump), so hold_q is off by the last pre-reset "
-        "counter word, read as a signed 16-bit count, times rad_per_count: 1.17 rad on joint 1 "
-        "here"
-    ),
-)
 def test_finding_the_index_does_not_jump_the_laws_error() -> None:
     # Homing's promise: at the reset "the reference is shifted by the same correction as the
     # angle, so the law's error is continuous". Across the reset sample e = r − angle may
@@ -319,14 +300,6 @@ def test_finding_the_index_does_not_jump_the_laws_error() -> None:
         assert abs(error[k, j] - error[k - 1, j]) <= bound, f"joint {j + 1}"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "the shifted hold_q of Homing._found (see the test above) drives the joint away from "
-        "its index during the hold: joint 1 into its −2.7925 rad stop, joint 2 0.031 rad, "
-        "joint 3 from −0.725 to 2.84 rad"
-    ),
-)
 def test_the_joint_halts_at_its_index_until_the_approach() -> None:
     # The thesis: "the motor is then halted". From 1 rev/s (0.10, 0.058, 0.117 rad/s) the PID
     # stops the joint within a few mrad; allow half a motor revolution (0.050, 0.029,

@@ -68,14 +68,6 @@ def test_a_period_is_missed_when_a_callback_is_more_than_half_a_period_late(
     assert stats_of([0, interval_ns]).missed == missed
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "LoopStats uses Python's round() (ties to even): a callback exactly 1.5 periods after "
-        "the last counts 1 missed and one exactly 3.5 periods after counts 3, though neither "
-        "is *more* than half a period late, as the module documents (2.5 periods gives 1)"
-    ),
-)
 @pytest.mark.parametrize(("interval_ns", "missed"), [(7_500_000, 0), (17_500_000, 2)])
 def test_a_callback_exactly_half_a_period_late_misses_nothing_more(
     interval_ns: int, missed: int

@@ -68,7 +68,8 @@ def test_an_unknown_joint_name_is_rejected() -> None:
 def test_table_lists_every_topic_of_the_graph() -> None:
     expected = {
         "/clock", "/joint_states", "/plant/motor_volts", "/plant/payload", "/plant/brake_release",
-        "/board/brake_release", "/upper/setpoints", "/upper/goal", "/upper/status",
+        "/board/brake_release", "/upper/setpoints", "/upper/goal", "/upper/goal_pose",
+        "/upper/status",
         "/diagnostics", *LOOP_TOPICS,
     }
     assert set(TOPICS) == expected

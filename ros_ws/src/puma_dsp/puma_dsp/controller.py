@@ -181,7 +181,7 @@ class JointController:
     def step(self, now_ns: int, words: SensorWords) -> CommandWords:
         """One sample period in hardware words; the reply carries the sample's stamp."""
         angle = self._angle(words)
-        if self._homing is not None:
+        if self._homing is not None and words.brake_release:
             angle = self._homing.update(now_ns, words, angle)
         self.angle = angle
         volts = self.control(now_ns, angle, words.brake_release)

@@ -8,8 +8,8 @@ circuit; ARMED STATUS drops when that has happened (§8.2.4).
 
 Here, in hardware words:
 
-1. **arming**: send ARM RESET; hold still until ARMED STATUS reads true. The angle is the pot's
-   coarse reading plus the counts moved since power-on.
+1. **arming**: send ARM RESET (re-sent every other sample) and hold still until ARMED STATUS
+   reads true. The angle is the pot's coarse reading plus the counts moved since power-on.
 2. **search**: the reference ramps at ``speed_rev_s`` motor revolutions per second towards the
    middle of the joint range, until a sample shows the circuit disarmed (the index reset the
    counter).
@@ -18,6 +18,8 @@ Here, in hardware words:
    as the angle, so the law's error is continuous, and stops ramping: the joint halts.
 
 The search runs the selected control law (it is the only law the DSP has), on the coarse angle.
+Homing only advances while the brakes are released (the controller does not call
+:meth:`Homing.update` on a braked sample), so the ramp never runs against a held joint.
 """
 
 from __future__ import annotations
@@ -82,7 +84,8 @@ class Homing:
         self._search_from_ns = 0
         self._search_q = 0.0
         self.hold_q = 0.0  #: reference held once found (rad)
-        self._samples = 0
+        self._samples = 0  # samples seen with the brakes released
+        self._last_angle = 0.0
 
     def _pot_angle(self, words: SensorWords) -> float:
         return self._cal.pot_angle(adc_word_to_volts(words.pot_adc, self._adc))
@@ -93,7 +96,7 @@ class Homing:
         self._origin = self._pot_angle(words) - self._count * self._cal.encoder.rad_per_count
         angle = self.angle_of(words.encoder_count)
         self._direction = 1.0 if angle < self._mid else -1.0
-        self.hold_q = angle
+        self.hold_q = self._last_angle = angle
         return angle
 
     def angle_of(self, word: int) -> float:
@@ -104,9 +107,9 @@ class Homing:
     def update(self, now_ns: int, words: SensorWords, angle: float) -> float:
         """Advance the phase with this sample; returns the (possibly corrected) angle (rad).
 
-        The counter has been reset when the circuit reads disarmed after it was seen armed,
-        or, if the index came so soon that ARMED was never seen, when a sample after the
-        first shows an index pulse with the circuit disarmed.
+        ``angle`` is :meth:`angle_of` this sample's word. The counter has been reset when the
+        circuit reads disarmed after it was seen armed; the sample that shows it holds a word
+        counted from the index, so its ``angle`` is not comparable with the last one.
         """
         self._samples += 1
         if self.phase is HomingPhase.ARMING:
@@ -114,18 +117,33 @@ class Homing:
                 self.phase = HomingPhase.SEARCH
                 self._search_from_ns = now_ns
                 self._search_q = self.hold_q
-            elif words.index_pulse and self._samples > 1:
-                return self._found(now_ns, words, angle)
+            elif self._samples > 1:
+                angle = self._rebase(words, angle)
         elif self.phase is HomingPhase.SEARCH and not words.armed:
-            return self._found(now_ns, words, angle)
+            return self._found(now_ns, words)
+        self._last_angle = angle
         return angle
 
-    def _found(self, now_ns: int, words: SensorWords, angle: float) -> float:
+    def _rebase(self, words: SensorWords, angle: float) -> float:
+        """Not armed after a request: an index may have reset the counter unseen (the joint
+        started on one), so take the coarse origin from the pot again, and keep the held
+        reference where it was relative to the joint."""
+        rebased = self._pot_angle(words)
+        self._origin = rebased - self._count * self._cal.encoder.rad_per_count
+        self.hold_q += rebased - angle
+        return rebased
+
+    def _found(self, now_ns: int, words: SensorWords) -> float:
+        """The index reset the counter: origin at the index, reference shifted with the angle.
+
+        The shift is against the previous sample's coarse angle (the joint moves less than
+        speed·h, 0.5 mrad, in one sample), so the law's error stays continuous.
+        """
         self._count = unwrap(0, words.encoder_count)
         rpc = self._cal.encoder.rad_per_count
         index_q = self._cal.nearest_index_angle(self._pot_angle(words) - self._count * rpc)
         corrected = index_q + self._count * rpc
-        self.hold_q = self.reference(now_ns) + (corrected - angle)
+        self.hold_q = self.reference(now_ns) + (corrected - self._last_angle)
         self._origin = index_q
         self.phase = HomingPhase.FOUND
         return corrected
@@ -139,8 +157,15 @@ class Homing:
 
     @property
     def arm_reset(self) -> bool:
-        """ARM RESET line: high until the index has reset the counter."""
-        return self.phase is not HomingPhase.FOUND
+        """ARM RESET line for this sample's reply.
+
+        While arming it is high on odd samples and low on even ones: a rising edge every other
+        sample until ARMED is seen, so an arm request lost on the way, or an index crossed at
+        once, is simply tried again. High while searching, low once found.
+        """
+        if self.phase is HomingPhase.ARMING:
+            return self._samples % 2 == 1
+        return self.phase is HomingPhase.SEARCH
 
     @property
     def count(self) -> int:

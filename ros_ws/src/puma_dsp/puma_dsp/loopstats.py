@@ -2,8 +2,8 @@
 
 Plain Python: the node feeds it the wall (steady) time of each timer callback and the compute
 time of each tick; it reports ticks, missed periods, period jitter (|actual − nominal| period)
-and compute time. A period is *missed* when a callback comes more than half a period late:
-the number missed is round(actual/nominal) − 1.
+and compute time. A period is *missed* when a callback comes more than half a period late: k
+are missed when the interval exceeds (k + ½) nominal periods past the one expected.
 """
 
 from __future__ import annotations
@@ -60,7 +60,9 @@ class LoopStats:
         if self._last_ns is not None:
             interval = steady_ns - self._last_ns
             self._jitter_ns.append(abs(interval - self._period))
-            self.missed += max(0, round(interval / self._period) - 1)
+            # k periods are missed when the callback is more than (k + ½) periods late:
+            # k = ceil((interval − 1.5·period)/period), in integer ns.
+            self.missed += max(0, -((3 * self._period - 2 * interval) // (2 * self._period)))
         self._last_ns = steady_ns
 
     def computed(self, compute_ns: int) -> None:

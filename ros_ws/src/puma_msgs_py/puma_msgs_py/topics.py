@@ -39,6 +39,7 @@ PLANT_BRAKE_RELEASE: Final = "/plant/brake_release"
 BOARD_BRAKE_RELEASE: Final = "/board/brake_release"
 SETPOINTS: Final = "/upper/setpoints"
 GOAL: Final = "/upper/goal"
+GOAL_POSE: Final = "/upper/goal_pose"
 STATUS: Final = "/upper/status"
 DIAGNOSTICS: Final = "/diagnostics"
 
@@ -163,10 +164,19 @@ def _table() -> dict[str, TopicSpec]:
             "positions (rad) at each knot's time_from_start; velocities/accelerations optional",
         ),
         TopicSpec(
+            GOAL_POSE, "trajectory_msgs/msg/MultiDOFJointTrajectory", qos.COMMAND,
+            ("operator",), ("upper", "recorder"),
+            "Cartesian pick-and-place move; header.stamp = requested start (0 = at once); "
+            "header.frame_id = configuration (lun…, empty = lun); joint_names = hand, retreat; "
+            "2 points: hand pose T6 in frame 0 (m, unit quaternion) and the retreat (0, 0, -d) "
+            "m to lift-off / set-down; time_from_start 0 and T s (T = 0: from the limits)",
+        ),
+        TopicSpec(
             STATUS, "diagnostic_msgs/msg/DiagnosticStatus", qos.LATCHED, ("upper",),
             ("operator", "recorder"),
             "state of the upper level: level OK/WARN/ERROR, name 'upper', message = one "
-            "sentence, values = key/value strings (e.g. state=idle|running|done|rejected)",
+            "sentence, values = key/value strings: state=idle|downloaded|running|done|rejected|"
+            "aborted, move, source, start, end (s), progress (0..1)",
         ),
         TopicSpec(
             DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS,
@@ -222,6 +232,7 @@ __all__ = [
     "COMMAND_WORDS",
     "DIAGNOSTICS",
     "GOAL",
+    "GOAL_POSE",
     "GRAPH_ROLES",
     "JOINTS",
     "JOINT_NAMES",

@@ -60,9 +60,8 @@ from typing import TYPE_CHECKING, Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from puma_msgs_py import qos
 from puma_msgs_py.codecs.stamps import NS_PER_S, seconds_to_ns, stamp_to_ns
-from puma_msgs_py.topics import JOINT_NAMES, TopicSpec
+from puma_msgs_py.topics import GOAL_POSE, JOINT_NAMES, topic_spec
 from puma_upper.kinematics import (
     ConfigurationError,
     UnreachableError,
@@ -104,16 +103,8 @@ from puma_upper.trajectory.timing import positive_per_joint
 if TYPE_CHECKING:  # the codec imports the message classes; this module needs none of them
     from puma_msgs_py.codecs.messages import TrajectoryArrays
 
-GOAL_POSE: Final = "/upper/goal_pose"
-#: The pose-goal topic, described like the contract's topics (not yet in ``topics.TOPICS``).
-GOAL_POSE_SPEC: Final = TopicSpec(
-    GOAL_POSE, "trajectory_msgs/msg/MultiDOFJointTrajectory", qos.COMMAND, ("operator",),
-    ("upper", "recorder"),
-    "Cartesian pick-and-place move; header.stamp = requested start (0 = at once); "
-    "header.frame_id = configuration (lun…, empty = lun); joint_names = hand, retreat; "
-    "2 points: hand pose T6 in frame 0 (m, unit quaternion) and the retreat (0, 0, -d) m to "
-    "lift-off / set-down; time_from_start 0 and T s (T = 0: from the limits)",
-)
+#: The pose-goal topic of the contract.
+GOAL_POSE_SPEC: Final = topic_spec(GOAL_POSE)
 #: ``joint_names`` of a pose goal: the hand pose, then the retreat to lift-off / set-down.
 POSE_FRAMES: Final = ("hand", "retreat")
 DEFAULT_CONFIG: Final = "lun"
