@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -73,3 +75,59 @@ def test_a_dsp_started_with_an_unknown_law_exits_2_naming_the_valid_laws() -> No
     )
     assert out.returncode == 2
     assert "unknown control law 'lqr'; the valid names are pd, pid" in out.stderr
+
+
+def _children(pid: int) -> list[int]:
+    """PIDs whose parent is ``pid`` (from /proc)."""
+    found = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            fields = dict(
+                line.split(":\t", 1) for line in status.read_text().splitlines() if ":\t" in line
+            )
+        except OSError:
+            continue
+        if fields.get("PPid", "").strip() == str(pid):
+            found.append(int(status.parent.name))
+    return found
+
+
+def _start_run(tmp_path: Path) -> tuple[subprocess.Popen[str], list[int]]:
+    """Start a long wall-clock ``puma run``; return it once its seven nodes are running."""
+    process = subprocess.Popen(
+        [PUMA, "run", "--clock", "wall", "--run-length", "60", "--json"], cwd=tmp_path,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=os.environ.copy(),
+    )
+    deadline = time.monotonic() + 60.0
+    children: list[int] = []
+    while len(children) < 7 and time.monotonic() < deadline:
+        children = _children(process.pid)
+        time.sleep(0.1)  # polling /proc for the launcher's children, bounded by the deadline
+    assert len(children) == 7, f"only {len(children)} node processes started"
+    return process, children
+
+
+def _alive(pids: list[int]) -> list[int]:
+    return [pid for pid in pids if Path(f"/proc/{pid}").exists()
+            and "zombie" not in Path(f"/proc/{pid}/status").read_text().lower()]
+
+
+@pytest.mark.ros
+def test_ctrl_c_stops_every_node_process_and_exits_130(tmp_path: Path) -> None:
+    process, children = _start_run(tmp_path)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert json.loads(out)["outcome"] == "interrupted"
+    assert _alive(children) == []
+
+
+@pytest.mark.ros
+def test_a_node_process_that_dies_stops_the_run_with_exit_3_naming_it(tmp_path: Path) -> None:
+    process, children = _start_run(tmp_path)
+    dsp = next(pid for pid in children if "puma_dsp" in Path(f"/proc/{pid}/cmdline").read_text())
+    os.kill(dsp, signal.SIGKILL)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 3, err
+    assert "exited with code -9" in json.loads(out)["outcome"]
+    assert _alive(children) == []

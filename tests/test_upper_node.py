@@ -92,8 +92,12 @@ def param(name: str, value: Any, type_: Parameter.Type | None = None) -> Paramet
 
 
 def sim_time(**parameters: Any) -> list[Parameter]:
-    """parameter_overrides: simulated time plus the given parameters."""
-    overrides = [param("use_sim_time", True)]
+    """parameter_overrides: simulated time, the upper level alone, the given parameters.
+
+    With ``roles = ["upper"]`` the download expects no DSP or recorder subscriptions, so the
+    brakes are released as soon as it is published.
+    """
+    overrides = [param("use_sim_time", True), param("roles", ["upper"])]
     overrides += [param(name, value) for name, value in parameters.items()]
     return overrides
 

@@ -2,11 +2,12 @@
 
 A timer every h (200 Hz) runs :meth:`puma_dsp.controller.JointController.step` on the latest
 ``/board/joint{j}/sensors`` sample and publishes the DAC word on ``/board/joint{j}/command``,
-stamped with the sample it answers. In simulated time a tick is *deferred until the sample
-stamped with the current time has arrived* (the executor may run the timer before the
-sample's callback), so every step uses its own sample: the lockstep graph equals the offline
-loop. With ``wait_for_setpoints`` (default) the DSP waits for the move's download before its
-first reply (the board keeps the brakes on until every DSP has replied).
+stamped with the sample it answers. In simulated time a tick is *deferred until the sample of
+the current step has arrived* (the executor may run the timer before the sample's callback)
+and each step's sample is answered exactly once, when it arrives or at the timer, so every
+step uses its own sample: the lockstep graph equals the offline loop. With
+``wait_for_setpoints`` (default) the DSP waits for the move's download before its first reply
+(the board keeps the brakes on until every DSP has replied).
 
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
 ``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings.
@@ -162,11 +163,15 @@ class DspNode(Node):
         sample = self._sample
         if sample is None or not self._can_answer():
             return
-        now_ns = self.get_clock().now().nanoseconds
         if self._sim:
-            if sample.stamp_ns == self._answered or sample.stamp_ns > now_ns:
-                return  # answered already, or its period has not begun on this clock
+            if sample.stamp_ns == self._answered:
+                return  # this step is answered; wait for the next sample
+            # Step k's period has begun: the plant publishes /clock = k·h before the state of
+            # step k, so the sample's arrival proves it even if this node's clock, fed by a
+            # best-effort /clock subscription, has not caught up yet.
             now_ns = sample.stamp_ns
+        else:
+            now_ns = self.get_clock().now().nanoseconds
         started = time.perf_counter_ns()
         command = self.controller.step(now_ns, sample)
         self._command_pub.publish(command_to_msg(self.joint, command))

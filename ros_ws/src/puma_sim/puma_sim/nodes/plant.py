@@ -6,7 +6,8 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
 * **lockstep** (``lockstep: true``, the simulated-time mode): the node owns ``/clock``. Step k:
   publish ``/clock`` = k·h and the state stamped k·h, then wait for the motor volts stamped
   k·h; only then integrate to k + 1. A wait longer than ``reply_timeout_s`` (wall time) is
-  reported on ``/diagnostics`` (level ERROR, naming the step), not a silent hang.
+  reported on ``/diagnostics`` (level WARN, naming the step: e.g. a large download that DDS
+  is still repairing), one longer than ``stall_timeout_s`` at level ERROR; never a silent hang.
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
 The run starts once every subscriber the run's ``roles`` expect has matched and, in lockstep,
@@ -25,7 +26,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import joint_state_to_msg, make_time, motor_volts_from_msg
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
@@ -45,7 +46,10 @@ class PlantNode(Node):
         self._last_step = declare(self, "last_step", 1200, "index of the run's last step")
         self._lockstep = declare(self, "lockstep", True, "own /clock and step on replies")
         self._timeout_ns = seconds_to_ns(
-            declare(self, "reply_timeout_s", 2.0, "wall s to wait for step k's volts")
+            declare(self, "reply_timeout_s", 2.0, "wall s before a wait for volts is reported")
+        )
+        self._stall_ns = seconds_to_ns(
+            declare(self, "stall_timeout_s", 20.0, "wall s before that wait is an ERROR")
         )
         self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)")
         payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)")
@@ -61,7 +65,7 @@ class PlantNode(Node):
         self._state = _WAITING
         self._released = False
         self._waiting_since = 0
-        self._reported_stall = False
+        self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
         self._run_wall_ns = [0, 0]  # steady time of the start and of the finish
 
@@ -115,14 +119,12 @@ class PlantNode(Node):
             self._run_wall_ns[0] = steady_ns()
             self._publish_state()
             self._publish_diagnostics()
-        elif (
-            self._lockstep
-            and self._state == _RUNNING
-            and not self._reported_stall
-            and steady_ns() - self._waiting_since > self._timeout_ns
-        ):
-            self._reported_stall = True
-            self._publish_diagnostics()
+        elif self._lockstep and self._state == _RUNNING:
+            waited = steady_ns() - self._waiting_since
+            level = ERROR if waited > self._stall_ns else WARN if waited > self._timeout_ns else OK
+            if level > self._stall_level:
+                self._stall_level = level
+                self._publish_diagnostics()
 
     def _schedule_payload(self) -> None:
         """Add the scheduled payload before integrating from the first step k·h ≥ its time."""
@@ -155,7 +157,7 @@ class PlantNode(Node):
             stamp_ns, topics.JOINT_NAMES, x[0:3], x[3:6], self.plant.torques()[0]
         ))
         self._waiting_since = steady_ns()
-        self._reported_stall = False
+        self._stall_level = OK
 
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
@@ -163,11 +165,11 @@ class PlantNode(Node):
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
             values["sim_s"] = f"{self._last_step * self._h:.4f}"
-        if self._reported_stall:
+        if self._stall_level != OK:
+            limit = self._stall_ns if self._stall_level == ERROR else self._timeout_ns
             return Status(
-                "plant", ERROR,
-                f"no motor volts for step {self._step} within "
-                f"{self._timeout_ns / 1e9:g} s", values,
+                "plant", self._stall_level,
+                f"no motor volts for step {self._step} within {limit / 1e9:g} s", values,
             )
         return Status("plant", OK, f"{self._state} at step {self._step}", values)
 

@@ -74,6 +74,7 @@ def _record_path(args: argparse.Namespace) -> Path:
 def _run_graph(
     args: argparse.Namespace, plan: RunPlan, path: Path
 ) -> tuple[int, str, dict[str, Any], list[JointMetrics] | None]:
+    """Run the graph; the loop figures include each node process's peak RSS (MB)."""
     from puma_msgs_py.isolation import isolate  # noqa: PLC0415 - before rclpy loads
     from puma_upper.run.graph import describe_graph  # noqa: PLC0415 - imports rclpy
     from puma_upper.run.launcher import run_composed, run_processes  # noqa: PLC0415
@@ -88,11 +89,12 @@ def _run_graph(
     else:
         workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
         result = run_processes(specs, timeout, sim, workdir)
+    loop = {**result.loop, "peak_rss_mb": result.peak_rss_mb or None}
     try:
         metrics = read_run(path).metrics() if path.exists() else None
     except RecordingError as error:
-        return max(int(result.outcome), 1), f"{result.reason}; {error}", result.loop, None
-    return int(result.outcome), result.reason, result.loop, metrics
+        return max(int(result.outcome), 1), f"{result.reason}; {error}", loop, None
+    return int(result.outcome), result.reason, loop, metrics
 
 
 def _run_offline(plan: RunPlan) -> tuple[int, str, dict[str, Any], list[JointMetrics]]:

@@ -9,7 +9,8 @@ A thin adapter around :mod:`puma_upper.goals`: message → arrays → library ca
   start on this node's clock. A new goal preempts the move before it (joint_trajectory_controller
   semantics); a rejected goal publishes nothing and leaves the current move as it was.
 - With ``scenario`` set, that scenario is downloaded at startup.
-- After the first download (``release_brakes``) publishes true on ``/board/brake_release``.
+- After the first download (``release_brakes``), once the setpoints have matched the
+  subscribers the run's ``roles`` expect, publishes true on ``/board/brake_release``.
 - Publishes its state on ``/upper/status`` (latched) and ``/diagnostics``, name ``upper``;
   values ``state`` (idle | downloaded | running | done | rejected | aborted), ``move`` (1, 2, …;
   0 = none), ``source``, ``start``, ``end`` (s on this node's clock), ``progress`` (0..1). A
@@ -27,6 +28,8 @@ from typing import Any, Final
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
@@ -104,6 +107,10 @@ PARAMETERS: Final = {
         Parameter.Type.DOUBLE_ARRAY, "per-joint acceleration limits, rad/s² (> 0, one per "
         "joint); unset or empty = no check",
     ),
+    "roles": _Parameter(
+        list(topics.GRAPH_ROLES), "roles taking part in the run: the brakes are released once "
+        "the setpoints have matched every subscriber they expect", read_only=True,
+    ),
 }
 
 
@@ -132,6 +139,7 @@ class UpperNode(Node):
         self._count = 0
         self._shown = "idle"
         self._brakes_released = False
+        self._release_timer: Any = None
 
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
         self._status_pub = publisher(self, topics.STATUS)
@@ -199,8 +207,18 @@ class UpperNode(Node):
         self.get_logger().info(self._move_message())
         self._publish_move()
         if not self._brakes_released and bool(self.get_parameter("release_brakes").value):
-            self._brake_pub.publish(Bool(data=True))
             self._brakes_released = True
+            self._release_timer = self.create_timer(
+                0.02, self._release_brakes, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            )
+
+    def _release_brakes(self) -> None:
+        """Release the brakes once the download has matched every DSP (and the recorder)."""
+        roles = list(self.get_parameter("roles").value)
+        expected = topics.expected_subscribers(topics.SETPOINTS, roles)
+        if self._setpoints_pub.get_subscription_count() >= expected:
+            self._brake_pub.publish(Bool(data=True))
+            self.destroy_timer(self._release_timer)
 
     # -- the move's life ----------------------------------------------------------------
     def _on_timer(self) -> None:

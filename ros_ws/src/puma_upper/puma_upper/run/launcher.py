@@ -66,6 +66,7 @@ class GraphResult:
     loop: dict[str, Any] = field(default_factory=dict)
     errors: dict[str, str] = field(default_factory=dict)
     exit_codes: dict[str, int] = field(default_factory=dict)
+    peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process
 
 
 class _Interrupt:
@@ -176,6 +177,18 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
         try_shutdown(context=context)
 
 
+def _peak_rss_mb(pid: int) -> float | None:
+    """A live process's peak resident set (VmHWM, MB), or None if it is gone."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return None
+    for line in status.splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024.0
+    return None
+
+
 def _script(spec: NodeSpec) -> str:
     path = Path(sys.executable).with_name(spec.executable)
     return str(path) if path.exists() else spec.executable
@@ -205,6 +218,7 @@ def run_processes(
         yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
     )
     processes: dict[str, subprocess.Popen[bytes]] = {}
+    rss: dict[str, float | None] = {}
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -232,6 +246,7 @@ def run_processes(
                 executor, monitor, time.monotonic() + timeout_s, interrupt, exited
             )
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
+            rss = {name: _peak_rss_mb(p.pid) for name, p in processes.items()}
             recorders = [s.name for s in specs if s.name == "recorder"]
             _stop(processes, [s.name for s in specs if s.name not in recorders])
             _stop(processes, recorders)
@@ -242,7 +257,8 @@ def run_processes(
         executor.shutdown()
         try_shutdown(context=context)
     codes = {name: p.returncode for name, p in processes.items()}
-    return GraphResult(outcome, reason, loop, errors, codes)
+    peaks = {name: mb for name, mb in rss.items() if mb is not None}
+    return GraphResult(outcome, reason, loop, errors, codes, peaks)
 
 
 __all__ = ["GraphResult", "Outcome", "compose", "run_composed", "run_processes"]

@@ -1,0 +1,62 @@
+"""Node-graph benchmarks (``make bench`` only): lockstep (processes, composed) and wall time.
+
+Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×; wall clock 60 s with recording: DSP period
+jitter p99 ≤ 0.5 ms and missed periods ≤ 0.2 % per node; each node process ≤ 150 MB peak RSS.
+The graph figures are single runs (start-up excluded from the real-time factor), noisy on this
+shared 2-core machine: read them as ratios. No timing is asserted.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+from pytest_benchmark.fixture import BenchmarkFixture
+
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.launcher import GraphResult, Outcome, run_composed, run_processes
+from puma_upper.run.options import RunOptions, plan_run
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture(autouse=True)
+def _graph_benchmarks_only_in_make_bench(request: pytest.FixtureRequest) -> None:
+    """A graph run takes 5–65 s; ``make test`` (benchmarks disabled) leaves them out."""
+    if request.config.getoption("benchmark_disable"):
+        pytest.skip("graph benchmarks run with make bench")
+
+
+def _once(benchmark: BenchmarkFixture, fn: Any, *args: Any) -> GraphResult:
+    """One timed call of ``fn(*args)`` (a whole graph run is too long to repeat)."""
+    pedantic: Any = benchmark.pedantic  # untyped in pytest-benchmark
+    result: GraphResult = pedantic(fn, args, rounds=1, iterations=1)
+    return result
+
+
+def _report(benchmark: BenchmarkFixture, result: GraphResult) -> None:
+    assert result.outcome is Outcome.OK, result.reason
+    benchmark.extra_info.update(result.loop)
+    benchmark.extra_info["peak_rss_mb"] = result.peak_rss_mb
+    print(f"\n{result.loop} peak RSS {result.peak_rss_mb}")
+
+
+def test_bench_lockstep_one_process_per_node(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    specs = describe_graph(plan_run(RunOptions()), tmp_path / "run.mcap")
+    result = _once(benchmark, run_processes, specs, 120.0, True, tmp_path / "logs")
+    _report(benchmark, result)
+
+
+def test_bench_lockstep_composed(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    specs = describe_graph(plan_run(RunOptions()), tmp_path / "run.mcap")
+    result = _once(benchmark, run_composed, specs, 120.0, True)
+    _report(benchmark, result)
+
+
+def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    specs = describe_graph(
+        plan_run(RunOptions(clock="wall", run_length=60.0)), tmp_path / "run.mcap"
+    )
+    result = _once(benchmark, run_processes, specs, 200.0, False, tmp_path / "logs")
+    _report(benchmark, result)
