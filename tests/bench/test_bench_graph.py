@@ -1,7 +1,8 @@
 """Node-graph benchmarks (``make bench`` only): lockstep (processes, composed) and wall time.
 
-Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×; wall clock 60 s with recording: DSP period
-jitter p99 ≤ 0.5 ms and missed periods ≤ 0.2 % per node; each node process ≤ 150 MB peak RSS.
+Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×;
+wall clock 60 s with recording: DSP period jitter p99 ≤ 0.5 ms and missed periods ≤ 0.2 % per
+node; each node process ≤ 150 MB peak RSS.
 The graph figures are single runs (start-up excluded from the real-time factor), noisy on this
 shared 2-core machine: read them as ratios. No timing is asserted.
 """
