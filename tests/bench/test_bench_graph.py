@@ -24,8 +24,8 @@ pytestmark = pytest.mark.ros
 
 @pytest.fixture(autouse=True)
 def _graph_benchmarks_only_in_make_bench(request: pytest.FixtureRequest) -> None:
-    """A graph run takes 5–65 s; ``make test`` (benchmarks disabled) leaves them out."""
-    if request.config.getoption("benchmark_disable"):
+    """A graph run takes 5–65 s: only ``make bench`` (``--benchmark-only``) runs them."""
+    if not request.config.getoption("benchmark_only"):
         pytest.skip("graph benchmarks run with make bench")
 
 

@@ -11,10 +11,10 @@ names the offending value. They are raised only while building a law, never insi
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from numbers import Real
-from typing import ClassVar, NamedTuple, Protocol, Self, runtime_checkable
+from typing import ClassVar, Generic, NamedTuple, Protocol, Self, TypeVar, runtime_checkable
 
 
 class LawError(ValueError):
@@ -196,12 +196,43 @@ class Gains:
         return {spec.name: float(getattr(self, spec.name)) for spec in self.SPECS}
 
 
+
+
+G = TypeVar("G", bound=Gains)
+
+
+@dataclass(frozen=True)
+class LawInfo(Generic[G]):
+    """One registered control law.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (``"pid"``).
+    title : str
+        Human-readable name (``"Fixed-gain PID"``).
+    section : str
+        The thesis section that derives it (``"4.1.2"``).
+    gains : type[Gains]
+        Its gains class (a frozen dataclass, validated on construction).
+    factory : Callable[[G, float, float], ControlLaw]
+        Builds the law from (gains, h in s, u_limit in V).
+    """
+
+    name: str
+    title: str
+    section: str
+    gains: type[G]
+    factory: Callable[[G, float, float], ControlLaw]
+
+
 __all__ = [
     "ControlLaw",
     "GainError",
     "GainSpec",
     "Gains",
     "LawError",
+    "LawInfo",
     "Reference",
     "UnknownLawError",
     "check_value",

@@ -9,46 +9,17 @@ list of three values (joints 1-3) per gain, and every value must pass the gains 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from importlib import resources
-from typing import Any, Generic, TypeVar
+from typing import Any
 
 import yaml
 
-from puma_dsp.laws.base import ControlLaw, GainError, Gains, LawError, UnknownLawError
+from puma_dsp.laws.base import ControlLaw, GainError, Gains, LawError, LawInfo, UnknownLawError
 from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, PdGains, PdLaw, PidGains, PidLaw
 
 JOINTS = (1, 2, 3)
 """The primary joints a law can be built for."""
-
-G = TypeVar("G", bound=Gains)
-
-
-@dataclass(frozen=True)
-class LawInfo(Generic[G]):
-    """One registered control law.
-
-    Attributes
-    ----------
-    name : str
-        Registry name (``"pid"``).
-    title : str
-        Human-readable name (``"Fixed-gain PID"``).
-    section : str
-        The thesis section that derives it (``"4.1.2"``).
-    gains : type[Gains]
-        Its gains class (a frozen dataclass, validated on construction).
-    factory : Callable[[G, float, float], ControlLaw]
-        Builds the law from (gains, h in s, u_limit in V).
-    """
-
-    name: str
-    title: str
-    section: str
-    gains: type[G]
-    factory: Callable[[G, float, float], ControlLaw]
-
 
 _REGISTERED: tuple[LawInfo[Any], ...] = (
     LawInfo("pd", "Fixed-gain PD", "4.1.1", PdGains, PdLaw),
