@@ -112,3 +112,9 @@ def test_the_summary_as_diagnostic_values() -> None:
 def test_a_non_positive_period_is_refused(period_ns: int) -> None:
     with pytest.raises(ValueError, match=rf"loop period {period_ns} ns must be positive"):
         LoopStats(period_ns)
+
+
+def test_callback_at_returns_the_interval_since_the_previous_callback() -> None:
+    stats = LoopStats(5_000_000)
+    # The first callback has no predecessor (0); then 5.2 ms and 20 ms later.
+    assert [stats.callback_at(t) for t in (0, 5_200_000, 25_200_000)] == [0, 5_200_000, 20_000_000]

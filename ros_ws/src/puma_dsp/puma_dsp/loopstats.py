@@ -55,8 +55,10 @@ class LoopStats:
         self.ticks = 0
         self.missed = 0
 
-    def callback_at(self, steady_ns: int) -> None:
-        """A timer callback started at ``steady_ns`` (a monotonic clock, ns)."""
+    def callback_at(self, steady_ns: int) -> int:
+        """A timer callback started at ``steady_ns`` (a monotonic clock, ns); the interval since
+        the previous one (ns; 0 for the first)."""
+        interval = 0
         if self._last_ns is not None:
             interval = steady_ns - self._last_ns
             self._jitter_ns.append(abs(interval - self._period))
@@ -64,6 +66,7 @@ class LoopStats:
             # k = ceil((interval − 1.5·period)/period), in integer ns.
             self.missed += max(0, -((3 * self._period - 2 * interval) // (2 * self._period)))
         self._last_ns = steady_ns
+        return interval
 
     def computed(self, compute_ns: int) -> None:
         """One tick's compute time (ns)."""

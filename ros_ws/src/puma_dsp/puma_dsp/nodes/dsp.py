@@ -148,8 +148,16 @@ class DspNode(Node):
             self._try_tick()
 
     def _on_timer(self) -> None:
-        if not self._sim:  # period jitter is a wall-clock figure; lockstep has none
-            self._stats.callback_at(steady_ns())
+        if not self._sim and self._answered is not None:  # wall-clock figures, once running
+            missed = self._stats.missed
+            interval_ns = self._stats.callback_at(steady_ns())
+            if self._stats.missed > missed:
+                self.get_logger().warning(
+                    f"Overrun detected! dsp{self.joint} missed its desired rate of "
+                    f"{1.0 / self._h:g} Hz. The loop took {interval_ns / 1e6:.2f} ms "
+                    f"(missed cycles: {self._stats.missed - missed})",
+                    throttle_duration_sec=1.0,
+                )
         self._try_tick()
 
     # -- the tick -----------------------------------------------------------------------
