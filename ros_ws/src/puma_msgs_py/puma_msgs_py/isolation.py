@@ -5,6 +5,9 @@
   runs or test processes on this machine never share one.
 - ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``: Fast DDS stays on this host.
 - ``AMENT_PREFIX_PATH``: the PyPI wheels do not set it; rclpy's ``ament_index_python`` needs it.
+- ``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS`` (unless set): Fast DDS sends from the
+  publishing thread instead of handing each message to its own sender thread; measured here,
+  the lockstep graph with one process per node runs ≈ 40 % faster.
 """
 
 from __future__ import annotations
@@ -36,7 +39,8 @@ def claim_domain_id() -> int:
 
 
 def isolate(*, keep_domain: bool) -> int:
-    """Set the isolation variables in ``os.environ`` (children inherit them); the domain id.
+    """Set the isolation (and transport) variables in ``os.environ``, which children inherit;
+    return the domain id.
 
     ``keep_domain``: keep a ``ROS_DOMAIN_ID`` already set (a user's or a test's choice)
     instead of claiming a fresh one.
@@ -45,6 +49,7 @@ def isolate(*, keep_domain: bool) -> int:
         os.environ["ROS_DOMAIN_ID"] = str(claim_domain_id())
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+    os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
     return int(os.environ["ROS_DOMAIN_ID"])
 
 
