@@ -49,6 +49,21 @@ def test_lockstep_graph_reproduces_the_offline_loop(law: str, homing: bool, tmp_
     np.testing.assert_allclose(recorded.q, offline.q, rtol=0.0, atol=1e-9)
 
 
+def test_lockstep_graph_adds_the_payload_at_the_same_step_as_the_offline_loop(
+    tmp_path: Path,
+) -> None:
+    # The payload scenario: 2.5 kg at the wrist centre from t = 3 s (step 600) on.
+    options = RunOptions(scenario="payload", law="pid")
+    path = tmp_path / "payload.mcap"
+    _graph_run(options, path)
+    offline = run_offline(options)
+    np.testing.assert_allclose(read_run(path).q, offline.q, rtol=0.0, atol=1e-9)
+    without = run_offline(RunOptions(scenario="standard", law="pid"))
+    # Identical up to step 600, where the mass is added before integrating to 601.
+    np.testing.assert_array_equal(offline.q[:601], without.q[:601])
+    assert np.abs(offline.q[602:] - without.q[602:]).max() > 1e-6
+
+
 def _loop_messages(path: Path) -> dict[str, list[bytes]]:
     with BagReader(path) as bag:
         out: dict[str, list[bytes]] = {name: [] for name in LOOP_TOPICS}

@@ -64,7 +64,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
             "roles": roles, "start_q": start, "h": h, "last_step": last_step,
             "lockstep": sim,
             "payload_mass": payload.mass if payload else 0.0,
-            "payload_time": options.move_start_s + payload.time if payload else -1.0,
+            "payload_time": plan.payload_ns / 1e9 if plan.payload_ns is not None else -1.0,
         }),
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
             "roles": roles, "start_q": start, "preset": not options.homing,

@@ -82,6 +82,7 @@ def run_offline(options: RunOptions) -> RunRecord:
     )
     board.set_brake_enable(True)
     ideal = options.sensors == "ideal"
+    payload, payload_ns = plan.scenario.payload, plan.payload_ns or 0
     samples = plan.last_step + 1
     states = np.empty((samples, 9))
     torque = np.empty((samples, 3))
@@ -106,6 +107,8 @@ def run_offline(options: RunOptions) -> RunRecord:
         volts[k] = v
         if k < plan.last_step:
             plant.set_brakes(not released)
+            if payload is not None and now_ns >= payload_ns and plant.payload is None:
+                plant.set_payload(payload.mass)  # as the plant node does: before k → k + 1
             plant.step(v, h)
     faults.extend(f"joint {j}: {c.fault}" for j, c in enumerate(controllers, 1) if c.fault)
     t = np.arange(samples, dtype=np.float64) * h

@@ -86,6 +86,14 @@ class RunPlan:
     last_step: int  #: index of the run's last sample; samples k = 0 … last_step
 
     @property
+    def payload_ns(self) -> int | None:
+        """When the scenario's payload is added (ns on the run's clock), or None."""
+        payload = self.scenario.payload
+        if payload is None:
+            return None
+        return self.start_ns + seconds_to_ns(payload.time)
+
+    @property
     def start_step(self) -> int:
         """Index of the move's first sample."""
         return self.start_ns // self.h_ns
