@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from puma_dsp.laws import law_names
+
 PUMA = str(Path(sys.executable).with_name("puma"))
 DSP = str(Path(sys.executable).with_name("puma_dsp"))
 
@@ -74,7 +76,8 @@ def test_a_dsp_started_with_an_unknown_law_exits_2_naming_the_valid_laws() -> No
         env=os.environ.copy(), check=False,
     )
     assert out.returncode == 2
-    assert "unknown control law 'lqr'; the valid names are pd, pid" in out.stderr
+    valid = ", ".join(law_names())
+    assert f"unknown control law 'lqr'; the valid names are {valid}" in out.stderr
 
 
 def _children(pid: int) -> list[int]:

@@ -10,6 +10,7 @@ import pytest
 from graph_harness import composed_graph
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from puma_dsp.laws import law_names
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import make_duration, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import stamp_to_ns
@@ -110,7 +111,8 @@ def test_an_unknown_law_is_refused_with_the_valid_names_and_the_law_stays() -> N
         dsp = graph.nodes["dsp1"]
         (result,) = dsp.set_parameters([law_parameter("law", "lqr")])
         assert not result.successful
-        assert result.reason == "unknown control law 'lqr'; the valid names are pd, pid"
+        valid = ", ".join(law_names())
+        assert result.reason == f"unknown control law 'lqr'; the valid names are {valid}"
         assert dsp.controller.law.name == "pd"
         (result,) = dsp.set_parameters([law_parameter("gains.kp", -1.0)])
         assert not result.successful and "kp" in result.reason

@@ -27,10 +27,13 @@ from puma_dsp.laws import (
 )
 
 TEXT = resources.files("puma_dsp").joinpath("data/gains.yaml").read_text("utf-8")
+#: The fixed-parameter laws of thesis chapter 4, in the order the registry lists them.
+CHAPTER_4 = ("pd", "pid", "lead", "lag", "lag_lead", "optimal", "monoreg", "output_feedback")
+VALID = ", ".join(CHAPTER_4)
 
 
-def test_the_registered_laws_are_pd_and_pid_in_order() -> None:
-    assert law_names() == ("pd", "pid")
+def test_the_registered_laws_are_chapter_4s_in_order() -> None:
+    assert law_names() == CHAPTER_4
     pd, pid = law_info("pd"), law_info("pid")
     assert (pd.section, pd.gains, pd.factory) == ("4.1.1", PdGains, PdLaw)
     assert (pid.section, pid.gains, pid.factory) == ("4.1.2", PidGains, PidLaw)
@@ -96,7 +99,7 @@ def test_preset_gains_returns_a_fresh_dict() -> None:
     [lambda: make_law("lqr", 1), lambda: law_info("PID"), lambda: preset_gains("", 1)],
 )
 def test_an_unknown_law_is_refused_listing_the_valid_names(call: Any) -> None:
-    message = r"^unknown control law '.*'; the valid names are pd, pid$"
+    message = rf"^unknown control law '.*'; the valid names are {VALID}$"
     with pytest.raises(UnknownLawError, match=message):
         call()
 
@@ -152,7 +155,7 @@ def test_bad_h_or_limit_is_refused(h: float, u_limit: float, message: str) -> No
 
 def test_the_shipped_presets_parse_to_the_gains_classes() -> None:
     presets = parse_presets(TEXT)
-    assert tuple(presets) == ("pd", "pid")
+    assert tuple(presets) == CHAPTER_4
     assert presets["pd"][0] == PdGains(kp=84.0, kd=1.995)
     assert presets["pid"][1] == PidGains(kg=1000.0, ti=0.275, td=0.06875)
 

@@ -89,7 +89,7 @@ def test_run_offline_is_deterministic(sensors: str) -> None:
 @pytest.mark.parametrize(
     ("field", "value", "valid"),
     [
-        ("law", "lqr", ", ".join(law_names())),  # pd, pid
+        ("law", "lqr", ", ".join(law_names())),  # the valid names, listed
         ("scenario", "circle", ", ".join(SCENARIO_NAMES)),
         ("clock", "gps", "sim, wall"),
         ("sensors", "perfect", "hardware, ideal"),

@@ -16,7 +16,15 @@ from typing import Any
 import yaml
 
 from puma_dsp.laws.base import ControlLaw, GainError, Gains, LawError, LawInfo, UnknownLawError
+from puma_dsp.laws.compensators import CompensatorLaw, LagGains, LagLeadGains, LeadGains
+from puma_dsp.laws.optimal import OptimalGains, OptimalLaw
 from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, PdGains, PdLaw, PidGains, PidLaw
+from puma_dsp.laws.predictive import (
+    MonoregGains,
+    MonoregLaw,
+    OutputFeedbackGains,
+    OutputFeedbackLaw,
+)
 
 JOINTS = (1, 2, 3)
 """The primary joints a law can be built for."""
@@ -24,6 +32,18 @@ JOINTS = (1, 2, 3)
 _REGISTERED: tuple[LawInfo[Any], ...] = (
     LawInfo("pd", "Fixed-gain PD", "4.1.1", PdGains, PdLaw),
     LawInfo("pid", "Fixed-gain PID (velocity form)", "4.1.2", PidGains, PidLaw),
+    LawInfo("lead", "Lead compensator (w-plane Bode design)", "4.2.1", LeadGains, CompensatorLaw),
+    LawInfo("lag", "Lag compensator (w-plane Bode design)", "4.2.2", LagGains, CompensatorLaw),
+    LawInfo(
+        "lag_lead", "Lag-lead compensator (w-plane Bode design)", "4.2.3", LagLeadGains,
+        CompensatorLaw,
+    ),
+    LawInfo("optimal", "Optimal control (spectral factorisation)", "4.3", OptimalGains, OptimalLaw),
+    LawInfo("monoreg", "Predictive: adapted Monoreg", "4.4.1", MonoregGains, MonoregLaw),
+    LawInfo(
+        "output_feedback", "Predictive: output feedback (inverse model)", "4.4.2",
+        OutputFeedbackGains, OutputFeedbackLaw,
+    ),
 )
 _LAWS: dict[str, LawInfo[Any]] = {info.name: info for info in _REGISTERED}
 

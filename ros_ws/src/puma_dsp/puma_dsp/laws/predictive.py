@@ -1,0 +1,369 @@
+"""The predictive laws of thesis §4.4: adapted Monoreg (§4.4.1) and output feedback (§4.4.2).
+
+Both are designed in their constructor on their joint's ZOH model (eq. 2.33 at the law's h,
+:mod:`puma_dsp.design.predictive`) from the reference trajectory's decay α per sample and the
+horizon H (samples). Both give the motor voltage (V), clamped to ±u_limit, from the measured
+joint angle y(k) (rad) and the setpoint Cp (rad).
+
+Future setpoints: the thesis's laws assume the setpoint constant over the horizon (§4.4.1.2,
+§4.4.2.2), so Cp is ``reference.q`` of the current sample; ``reference.qd`` and
+``reference.qdd`` are not used (a non-finite one still gives NaN). Along a move this leaves a lag
+of about qd·H·h/(1 − α^H) for Monoreg, which the thesis accepts ("in 5 ms the setpoint does not
+change very much", §4.4.3).
+
+After :meth:`reset` both laws assume the joint has been at rest, with 0 V applied, at the angle
+their first step measures: the internal model starts there, so the first sample brings no
+spurious motion into the predictions. (The models have an integrator, so any constant angle is a
+rest state.)
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from math import isfinite, nan
+from operator import mul
+from typing import ClassVar
+
+from puma_dsp.design.predictive import (
+    MonoregDesign,
+    OutputFeedbackDesign,
+    monoreg_design,
+    output_feedback_design,
+)
+from puma_dsp.laws.base import GainError, GainSpec, Reference
+from puma_dsp.laws.model_gains import ModelGains
+from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, _check_sampling
+from puma_sim.model.linear import DiscreteModel
+
+
+def _check_alpha(gains: ModelGains, alpha: float) -> None:
+    if not 0.0 < alpha < 1.0:
+        raise GainError(
+            f"{gains.LAW} gain alpha is {alpha!r} per sample; it must lie strictly between 0 and 1"
+        )
+
+
+def _check_count(gains: ModelGains, name: str, value: float, minimum: int) -> None:
+    if not (value.is_integer() and value >= minimum):
+        raise GainError(
+            f"{gains.LAW} gain {name} is {value!r} samples; it must be a whole number ≥ {minimum}"
+        )
+
+
+@dataclass(frozen=True)
+class MonoregGains(ModelGains):
+    """Tuning parameters of the adapted Monoreg law (§4.4.1.1).
+
+    Attributes
+    ----------
+    alpha : float
+        The reference trajectory's decay per sample, 0 < α < 1. The thesis's rule: α* =
+        exp(−h/τ) for the system time constant τ; α < α* is faster with larger inputs.
+    horizon : float
+        The coincidence horizon H (samples), a whole number ≥ 1 (stored as a float, like every
+        gain). H = 1 inverts the model and is unstable: the ZOH zero at −2.57 becomes a pole.
+    """
+
+    LAW: ClassVar[str] = "monoreg"
+    SPECS: ClassVar[tuple[GainSpec, ...]] = (
+        GainSpec("alpha", "per sample", positive=True),
+        GainSpec("horizon", "samples", positive=True),
+    )
+
+    alpha: float
+    horizon: float
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_alpha(self, self.alpha)
+        _check_count(self, "horizon", self.horizon, 1)
+
+
+@dataclass(frozen=True)
+class OutputFeedbackGains(ModelGains):
+    """Tuning parameters of the output-feedback (inverse-model) law (§4.4.2.1).
+
+    Attributes
+    ----------
+    alpha : float
+        The reference trajectory's decay per sample, 0 < α < 1 (the thesis: close to 1 at
+        200 Hz; 0.95).
+    horizon : float
+        H (samples), a whole number ≥ 1; the thesis's H = 4 equates u(k) … u(k+3) (eq. 4.68).
+    window : float
+        N, the number of past model-mismatch samples the least-squares straight line is fitted
+        to, a whole number ≥ 2 (the thesis does not state it).
+    """
+
+    LAW: ClassVar[str] = "output_feedback"
+    SPECS: ClassVar[tuple[GainSpec, ...]] = (
+        GainSpec("alpha", "per sample", positive=True),
+        GainSpec("horizon", "samples", positive=True),
+        GainSpec("window", "samples", positive=True),
+    )
+
+    alpha: float
+    horizon: float
+    window: float
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_alpha(self, self.alpha)
+        _check_count(self, "horizon", self.horizon, 1)
+        _check_count(self, "window", self.window, 2)
+
+
+@functools.lru_cache(maxsize=64)
+def _monoreg(model: DiscreteModel, alpha: float, horizon: int) -> MonoregDesign:
+    return monoreg_design(model, alpha, horizon)
+
+
+@functools.lru_cache(maxsize=64)
+def _output_feedback(
+    model: DiscreteModel, alpha: float, horizon: int, window: int
+) -> OutputFeedbackDesign:
+    return output_feedback_design(model, alpha, horizon, window)
+
+
+def _clamp(u: float, limit: float) -> float:
+    return limit if u > limit else -limit if u < -limit else u
+
+
+class MonoregLaw:
+    """The adapted Monoreg law, eq. (4.63), with the state rebuilt from the measured angle.
+
+    u(k) = [(1 − α^H)·(Cp − y(k)) − C·(A^H − I)·x(k)] / P, clamped to ±u_limit.
+
+    The internal model is the joint's ZOH model in observable canonical form
+    (:func:`~puma_dsp.design.predictive.observable_form`, as the thesis's §5.5.1), whose state
+    the DSP can know from the angle alone: x1(k) = y(k) is measured, and x2, x3 follow from the
+    model's own update with the measured angle and the applied volts,
+
+        x2(k+1) = −b2·y(k) + x3(k) + a2·u(k),   x3(k+1) = −b3·y(k) + a3·u(k),
+
+    i.e. from y(k−1), y(k−2), u(k−1), u(k−2). For the linear model this is its exact state (a
+    dead-beat observer), so the law is the state feedback of
+    :attr:`~puma_dsp.design.predictive.MonoregDesign.feedback`.
+
+    Parameters
+    ----------
+    gains : MonoregGains
+        α, H and the joint whose ZOH model the law is designed on.
+    h : float
+        Sampling interval (s), > 0.
+    u_limit : float
+        Output clamp (V), > 0.
+
+    Notes
+    -----
+    The update uses the clamped (applied) u, so the rebuilt state is the model's response to
+    what the motor got, and nothing winds up on a rail.
+    """
+
+    __slots__ = (
+        "_a2", "_a3", "_b2", "_b3", "_design", "_gains", "_h", "_k1", "_k2", "_k3", "_kr",
+        "_limit", "_rest", "_x2", "_x3",
+    )
+
+    def __init__(
+        self, gains: MonoregGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
+    ) -> None:
+        self._h, self._limit = _check_sampling("monoreg", h, u_limit)
+        self._gains = gains
+        design = _monoreg(gains.model(self._h), gains.alpha, int(gains.horizon))
+        self._design = design
+        self._kr = design.reference_gain
+        self._k1, self._k2, self._k3 = (float(k) for k in design.feedback)
+        _, self._b2, self._b3 = (float(x) for x in -design.a[:, 0])
+        _, self._a2, self._a3 = (float(x) for x in design.b)
+        self._x2 = self._x3 = 0.0
+        self._rest = True
+
+    @property
+    def name(self) -> str:
+        """``"monoreg"``."""
+        return "monoreg"
+
+    @property
+    def h(self) -> float:
+        """The sampling interval (s)."""
+        return self._h
+
+    @property
+    def u_limit(self) -> float:
+        """The output clamp (V)."""
+        return self._limit
+
+    @property
+    def gains(self) -> MonoregGains:
+        """The gains the law was built from."""
+        return self._gains
+
+    @property
+    def design(self) -> MonoregDesign:
+        """The internal model, C·A^H and P of eq. (4.61)-(4.63)."""
+        return self._design
+
+    def reset(self) -> None:
+        """Forget the past: the next step starts the model at rest at the angle it measures."""
+        self._x2 = self._x3 = 0.0
+        self._rest = True
+
+    def step(self, measurement: float, reference: Reference) -> float:
+        """One sample of eq. (4.63): the clamped voltage (V), or NaN for non-finite inputs."""
+        y = measurement
+        cp = reference.q
+        if not (isfinite(y) and isfinite(cp) and isfinite(reference.qd)
+                and isfinite(reference.qdd)):
+            return nan
+        if self._rest:  # at rest at y: x = y·(1, −(b2 + b3), −b3), the model's integrator mode
+            x2, x3 = -(self._b2 + self._b3) * y, -self._b3 * y
+        else:
+            x2, x3 = self._x2, self._x3
+        u = _clamp(self._kr * cp - self._k1 * y - self._k2 * x2 - self._k3 * x3, self._limit)
+        if not isfinite(u):  # inf − inf from angles near 1e300 rad: keep the state finite
+            return nan
+        self._x2 = -self._b2 * y + x3 + self._a2 * u
+        self._x3 = -self._b3 * y + self._a3 * u
+        self._rest = False
+        return u
+
+    def __repr__(self) -> str:
+        return f"MonoregLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
+
+
+class OutputFeedbackLaw:
+    """The inverse-model predictive law of §4.4.2 with least-squares mismatch compensation.
+
+    Every sample (:class:`~puma_dsp.design.predictive.OutputFeedbackDesign`):
+
+    1. the internal model, the joint's ZOH difference equation driven by the applied volts,
+       gives y_m(k); the mismatch is ε(k) = y(k) − y_m(k);
+    2. a least-squares straight line through ε(k − N + 1) … ε(k) predicts ε̂(k + i);
+    3. u(k) solves the model's difference equation at k + H for the targets
+       y_r(k + i) − ε̂(k + i) (eq. 4.68, 4.69), with the inputs over the horizon equal to u(k),
+       and is clamped.
+
+    Without mismatch (ε = 0) and H ≥ 4 this is proportional control,
+    u = K·(Cp − y(k)) with K = −α·σ(α)/δ(1) (:attr:`~puma_dsp.design.predictive.
+    OutputFeedbackDesign.proportional_gain`; 103 V/rad for joint 1 with α = 0.95). The line's
+    slope adds the volts that explain the joint's drift from the model: a constant input
+    disturbance d (gravity) makes ε ramp by δ(1)/σ'(1)·d per sample, and the compensation
+    then supplies −d, so the static error goes to 0.
+
+    Parameters
+    ----------
+    gains : OutputFeedbackGains
+        α, H, N and the joint whose ZOH model the law is designed on.
+    h : float
+        Sampling interval (s), > 0.
+    u_limit : float
+        Output clamp (V), > 0.
+
+    Notes
+    -----
+    The internal model has an integrator and runs open loop, so under a steady disturbance
+    y_m and ε drift without bound (0.49 rad/s on joint 2 holding 13.7 V of gravity at q = 0);
+    the law depends only on differences of them, so this costs precision only after days.
+    """
+
+    __slots__ = (
+        "_a1", "_a2", "_a3", "_b1", "_b2", "_b3", "_design", "_gain", "_gains", "_h", "_limit",
+        "_past_u", "_past_y", "_rest", "_tc", "_ty", "_u", "_weights", "_window", "_ym",
+    )
+
+    def __init__(
+        self, gains: OutputFeedbackGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
+    ) -> None:
+        self._h, self._limit = _check_sampling("output_feedback", h, u_limit)
+        self._gains = gains
+        design = _output_feedback(
+            gains.model(self._h), gains.alpha, int(gains.horizon), int(gains.window)
+        )
+        self._design = design
+        _, self._b1, self._b2, self._b3 = (float(x) for x in design.b)
+        self._a1, self._a2, self._a3 = (float(x) for x in design.a)
+        self._ty, self._tc, self._gain = design.ty, design.tc, design.gain
+        self._weights = tuple(float(w) for w in design.mismatch)
+        self._past_y = tuple(float(p) for p in design.past_y)
+        self._past_u = tuple(float(p) for p in design.past_u)
+        self._ym = (0.0, 0.0, 0.0)  # y_m(k), y_m(k−1), y_m(k−2) once stepped
+        self._u = (0.0, 0.0, 0.0)  # u(k−1), u(k−2), u(k−3)
+        self._window = (0.0,) * len(self._weights)  # ε(k−1) … ε(k−N)
+        self._rest = True
+
+    @property
+    def name(self) -> str:
+        """``"output_feedback"``."""
+        return "output_feedback"
+
+    @property
+    def h(self) -> float:
+        """The sampling interval (s)."""
+        return self._h
+
+    @property
+    def u_limit(self) -> float:
+        """The output clamp (V)."""
+        return self._limit
+
+    @property
+    def gains(self) -> OutputFeedbackGains:
+        """The gains the law was built from."""
+        return self._gains
+
+    @property
+    def design(self) -> OutputFeedbackDesign:
+        """The inverse model's coefficients."""
+        return self._design
+
+    def reset(self) -> None:
+        """Forget the past: the next step starts the model at rest at the angle it measures."""
+        self._ym = (0.0, 0.0, 0.0)
+        self._u = (0.0, 0.0, 0.0)
+        self._window = (0.0,) * len(self._weights)
+        self._rest = True
+
+    def step(self, measurement: float, reference: Reference) -> float:
+        """One sample of eq. (4.68)-(4.69) with compensation: the clamped voltage (V), or NaN."""
+        y = measurement
+        cp = reference.q
+        if not (isfinite(y) and isfinite(cp) and isfinite(reference.qd)
+                and isfinite(reference.qdd)):
+            return nan
+        u1, u2, u3 = self._u
+        if self._rest:
+            ym = ym1 = ym2 = y
+        else:
+            ym0, ym1, ym2 = self._ym
+            ym = (-self._b1 * ym0 - self._b2 * ym1 - self._b3 * ym2
+                  + self._a1 * u1 + self._a2 * u2 + self._a3 * u3)
+            ym1, ym2 = ym0, ym1
+        window = (y - ym, *self._window[:-1])
+        fitted = sum(map(mul, self._weights, window))
+        py0, py1, py2 = self._past_y
+        pu1, pu2 = self._past_u
+        u = _clamp(
+            (self._ty * y + self._tc * cp - fitted + py0 * ym + py1 * ym1 + py2 * ym2
+             - pu1 * u1 - pu2 * u2) / self._gain,
+            self._limit,
+        )
+        if not isfinite(u):  # inf − inf from angles near 1e300 rad: keep the state finite
+            return nan
+        self._ym = (ym, ym1, ym2)
+        self._u = (u, u1, u2)
+        self._window = window
+        self._rest = False
+        return u
+
+    def __repr__(self) -> str:
+        return f"OutputFeedbackLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
+
+
+__all__ = [
+    "MonoregGains",
+    "MonoregLaw",
+    "OutputFeedbackGains",
+    "OutputFeedbackLaw",
+]
