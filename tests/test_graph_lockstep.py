@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from puma_dsp.laws import law_names
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
 from puma_upper.run.graph import describe_graph
@@ -35,8 +36,17 @@ def _graph_run(options: RunOptions, path: Path) -> None:
     assert result.outcome is Outcome.OK, result.reason
 
 
-@pytest.mark.parametrize("homing", [False, True], ids=["preset", "homing"])
-@pytest.mark.parametrize("law", ["pd", "pid"])
+GRAPH_CASES = [
+    *((law, False) for law in law_names()),  # every registered law, counters preset
+    ("pd", True),  # and with the startup homing
+    ("pid", True),
+]
+
+
+@pytest.mark.parametrize(
+    ("law", "homing"), GRAPH_CASES,
+    ids=[f"{law}-{'homing' if homing else 'preset'}" for law, homing in GRAPH_CASES],
+)
 def test_lockstep_graph_reproduces_the_offline_loop(law: str, homing: bool, tmp_path: Path) -> None:
     options = RunOptions(law=law, homing=homing)
     path = tmp_path / "run.mcap"
