@@ -28,6 +28,7 @@ setup(
             "puma = puma_upper.cli:main",
             "puma_upper = puma_upper.nodes.upper:main",
             "puma_recorder = puma_upper.nodes.recorder:main",
+            "puma_player = puma_upper.nodes.player:main",
         ]
     },
 )

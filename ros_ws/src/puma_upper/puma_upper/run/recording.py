@@ -2,20 +2,22 @@
 
 The ground truth is ``/joint_states`` (stamped with the step in lockstep runs, with the ROS
 time in wall runs); the reference is the last move on ``/upper/setpoints``. Plain library: the
-bag reader and the message decoders, no node.
+bag reader and rosbags' CDR decoders (:mod:`puma_upper.analysis.cdr`), no rclpy, no node.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Final
 
 import numpy as np
 import numpy.typing as npt
 
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader, deserialize
+from puma_msgs_py.bag import BagMessage, BagReader
 from puma_msgs_py.codecs.messages import TrajectoryArrays, trajectory_from_msg
+from puma_upper.analysis.cdr import decode
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
 
 
@@ -49,27 +51,49 @@ class RecordedRun:
         return tracking_metrics(reference, measured, h)
 
 
+class RunCollector:
+    """Builds a :class:`RecordedRun` from the messages of :data:`TOPICS`, fed in log-time order.
+
+    ``stamp_ns`` and ``q`` are the ``/joint_states`` seen so far (stamps in ns, positions in
+    rad), in arrival order; ``move`` is the last setpoint table, or ``None``.
+    """
+
+    #: The topics a recorded run is built from.
+    TOPICS: Final = (topics.JOINT_STATES, topics.SETPOINTS)
+
+    def __init__(self) -> None:
+        self.stamp_ns: list[int] = []
+        self.q: list[list[float]] = []
+        self.move: TrajectoryArrays | None = None
+
+    def add(self, message: BagMessage) -> None:
+        """Take one recorded message of :data:`TOPICS` (others are ignored)."""
+        if message.topic == topics.JOINT_STATES:
+            msg = decode(message.data, message.type)
+            self.stamp_ns.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+            self.q.append(msg.position.tolist())
+        elif message.topic == topics.SETPOINTS:
+            self.move = trajectory_from_msg(decode(message.data, message.type))
+
+    def run(self, name: str) -> RecordedRun:
+        """The recorded run; :class:`RecordingError` naming ``name`` if a topic had nothing."""
+        if self.move is None:
+            raise RecordingError(f"{name} has no message on {topics.SETPOINTS}")
+        if not self.stamp_ns:
+            raise RecordingError(f"{name} has no message on {topics.JOINT_STATES}")
+        order = np.argsort(np.asarray(self.stamp_ns), kind="stable")
+        return RecordedRun(
+            np.asarray(self.stamp_ns, dtype=np.int64)[order], np.asarray(self.q)[order], self.move
+        )
+
+
 def read_run(path: str | Path) -> RecordedRun:
     """Read the ground truth and the move of the recording at ``path``."""
-    stamps: list[int] = []
-    positions: list[list[float]] = []
-    move: TrajectoryArrays | None = None
+    collector = RunCollector()
     with BagReader(path) as bag:
-        for message in bag.messages([topics.JOINT_STATES, topics.SETPOINTS]):
-            msg = deserialize(message.data, message.type)
-            if message.topic == topics.SETPOINTS:
-                move = trajectory_from_msg(msg)
-            else:
-                stamps.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
-                positions.append(list(msg.position))
-    if move is None:
-        raise RecordingError(f"{path} has no message on {topics.SETPOINTS}")
-    if not stamps:
-        raise RecordingError(f"{path} has no message on {topics.JOINT_STATES}")
-    order = np.argsort(np.asarray(stamps), kind="stable")
-    return RecordedRun(
-        np.asarray(stamps, dtype=np.int64)[order], np.asarray(positions)[order], move
-    )
+        for message in bag.messages(RunCollector.TOPICS):
+            collector.add(message)
+    return collector.run(str(path))
 
 
-__all__ = ["RecordedRun", "RecordingError", "read_run"]
+__all__ = ["RecordedRun", "RecordingError", "RunCollector", "read_run"]
