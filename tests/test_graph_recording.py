@@ -17,7 +17,9 @@ from puma_upper.run.options import RunOptions, plan_run
 pytestmark = pytest.mark.ros
 
 # The standard run: 6 s at h = 5 ms, steps 0 … 1200 → 1201 messages on each loop topic
-# (≈ 200 per second), one latched setpoint table, one brake release per brake topic.
+# (≈ 200 per second), one latched setpoint table, one brake release request. (The board's
+# line, /plant/brake_release, reads "applied" first if the board is ready before the request
+# arrives: one or two messages, the last one "released".)
 LOOP_COUNTS = {
     topics.CLOCK: 1201,
     topics.JOINT_STATES: 1201,
@@ -26,7 +28,6 @@ LOOP_COUNTS = {
     **{topics.command_topic(j): 1201 for j in topics.JOINTS},
     topics.SETPOINTS: 1,
     topics.BOARD_BRAKE_RELEASE: 1,
-    topics.PLANT_BRAKE_RELEASE: 1,
 }
 
 
@@ -43,12 +44,17 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_mcap_ros2_decodes_every_message_with_one_channel_per_topic(recording: Path) -> None:
     counts: Counter[str] = Counter()
     channels: dict[str, set[int]] = {}
+    lines: list[bool] = []
     for item in read_ros2_messages(str(recording)):
         counts[item.channel.topic] += 1
+        if item.channel.topic == topics.PLANT_BRAKE_RELEASE:
+            lines.append(bool(item.ros_msg.data))
         channels.setdefault(item.channel.topic, set()).add(item.channel.id)
         assert item.schema is not None
         assert item.schema.name == topics.topic_spec(item.channel.topic).type_name
     assert {t: counts[t] for t in LOOP_COUNTS} == LOOP_COUNTS
+    assert counts[topics.PLANT_BRAKE_RELEASE] in (1, 2)
+    assert lines[-1] is True
     assert all(len(ids) == 1 for ids in channels.values())
 
 
