@@ -15,6 +15,7 @@ RUN apt-get update \
  && rosdep install --from-paths src --ignore-src -y --rosdistro jazzy \
  && apt-get install -y --no-install-recommends python3-pip \
  && pip install --no-cache-dir --break-system-packages mcap==1.6.0 zstandard==0.26.0 \
+    rosbags==0.11.9 \
  && rm -rf /var/lib/apt/lists/*
 
 RUN source /opt/ros/jazzy/setup.bash && colcon build --symlink-install

@@ -1,0 +1,138 @@
+"""Recordings for the analysis tests, made with no node graph: the offline loop's messages
+written in the recorder's layout (what a lockstep graph run records), serialised with rclpy.
+
+:func:`record_offline` steps the same objects as :func:`puma_upper.run.offline.run_offline`
+(plant, board, three DSP controllers, in the graph's order) and writes every step's loop
+messages with log time = stamp = k·h, as the recorder does on simulated time; the setpoint table
+and the brake line at t = 0, and the DSPs' final ``/diagnostics`` at the end. ``skip`` leaves
+chosen messages out and ``delay_ns`` receives chosen ones later, so tests can make a loop with
+a known number of missed, repeated or late answers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool
+
+from puma_msgs_py import topics
+from puma_msgs_py.bag import BagWriter
+from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.messages import (
+    command_to_msg,
+    joint_state_to_msg,
+    make_time,
+    motor_volts_to_msg,
+    sensors_to_msg,
+)
+from puma_msgs_py.qos import offered_qos_profiles_yaml
+from puma_sim.board import Board, load_board_spec
+from puma_sim.model.plant import Plant
+from puma_upper.run.offline import build_controllers
+from puma_upper.run.options import RunOptions, RunPlan, plan_run
+
+#: (topic, step k): one message of the loop.
+Key = tuple[str, int]
+
+
+@dataclass(frozen=True)
+class OfflineRecording:
+    """What :func:`record_offline` wrote: the plan, q (K, 3) rad, the DAC words (K, 3), the
+    motor volts (K, 3) V, and the messages per topic."""
+
+    path: Path
+    plan: RunPlan
+    q: npt.NDArray[np.float64]
+    dac_words: npt.NDArray[np.int64]
+    volts: npt.NDArray[np.float64]
+    counts: dict[str, int]
+
+
+def record_offline(
+    path: Path,
+    options: RunOptions | None = None,
+    *,
+    skip: Collection[Key] = (),
+    delay_ns: Mapping[Key, int] | None = None,
+    repeat: Collection[Key] = (),
+    chunk_duration_ns: int = 1_000_000_000,
+) -> OfflineRecording:
+    """Run ``options`` offline and record it to ``path``; see the module docstring.
+
+    ``repeat``: messages written twice (the second one h/2 later), as a wall-clock DSP
+    answering the same sample twice would. ``chunk_duration_ns``: the writer's chunk span (the
+    recorder's is 1 s).
+    """
+    plan = plan_run(options or RunOptions())
+    opts, h_ns = plan.options, plan.h_ns
+    delays = dict(delay_ns or {})
+    controllers = build_controllers(plan)
+    plant = Plant()
+    plant.set_positions(plan.start_q)
+    board = Board(
+        load_board_spec(), plan.start_q, preset=not opts.homing,
+        power_on_words=opts.power_on_words,
+    )
+    board.set_brake_enable(True)
+    samples = plan.last_step + 1
+    q = np.empty((samples, 3))
+    words = np.zeros((samples, 3), dtype=np.int64)
+    volts = np.empty((samples, 3))
+    counts: dict[str, int] = dict.fromkeys(topics.TOPICS, 0)
+    with BagWriter(path, chunk_duration_ns=chunk_duration_ns) as bag:
+        for name, spec in topics.TOPICS.items():
+            bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
+
+        def write(topic: str, k: int, msg: object, t_ns: int) -> None:
+            if (topic, k) in skip:
+                return
+            log = t_ns + delays.get((topic, k), 0)
+            data = serialize_message(msg)
+            bag.write(topic, data, log, log)
+            counts[topic] += 1
+            if (topic, k) in repeat:
+                bag.write(topic, data, log + h_ns // 2, log + h_ns // 2)
+                counts[topic] += 1
+
+        write(topics.SETPOINTS, 0, plan.setpoints_message(), 0)
+        write(topics.BOARD_BRAKE_RELEASE, 0, Bool(data=True), 0)
+        for k in range(samples):
+            now = k * h_ns
+            state = plant.state[0]
+            q[k] = state[0:3]
+            write(topics.CLOCK, k, Clock(clock=make_time(now)), now)
+            write(topics.JOINT_STATES, k, joint_state_to_msg(
+                now, topics.JOINT_NAMES, state[0:3], state[3:6], plant.torques()[0]
+            ), now)
+            sensed = board.sense(now, q[k].tolist())
+            for j, controller in enumerate(controllers, start=1):
+                write(topics.sensors_topic(j), k, sensors_to_msg(j, sensed[j - 1]), now)
+                command = controller.step(now, sensed[j - 1])
+                words[k, j - 1] = command.dac_word
+                write(topics.command_topic(j), k, command_to_msg(j, command), now)
+                board.command(j, command)
+            out = board.actuate()
+            volts[k] = out.volts
+            write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(now, out.volts), now)
+            if k < plan.last_step:
+                plant.set_brakes(not out.brake_release)
+                plant.step(out.volts, plan.scenario.h)
+        end = plan.last_step * h_ns
+        statuses = [
+            Status(f"dsp{j}", OK, "running pid", {
+                "ticks": str(counts[topics.command_topic(j)]), "missed": "0",
+                "jitter_p99_ms": "0.0000", "jitter_max_ms": "0.0000",
+            })
+            for j in topics.JOINTS
+        ]
+        write(topics.DIAGNOSTICS, plan.last_step, diagnostics_to_msg(end, statuses), end)
+    return OfflineRecording(path, plan, q, words, volts, counts)
+
+
+__all__ = ["Key", "OfflineRecording", "record_offline"]
