@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from run_recordings import OfflineRecording, record_offline
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
@@ -22,6 +21,7 @@ from puma_upper.analysis.loop import (
 )
 from puma_upper.run.options import RunOptions
 from puma_upper.run.recording import RunCollector
+from run_recordings import OfflineRecording, record_offline
 
 H = 5_000_000
 DAC = DacSpec()

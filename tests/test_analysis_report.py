@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from mcap.reader import make_reader
-from run_recordings import OfflineRecording, record_offline
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
@@ -20,6 +19,7 @@ from puma_upper.analysis.report import build_report, format_report
 from puma_upper.run.offline import run_offline
 from puma_upper.run.options import RunOptions
 from puma_upper.run.recording import RecordingError, read_run
+from run_recordings import OfflineRecording, record_offline
 
 DAC = DacSpec()
 H_S = 0.005

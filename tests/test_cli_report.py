@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from run_recordings import OfflineRecording, record_offline
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
@@ -25,6 +24,7 @@ from puma_msgs_py.bag.mcapfile import MAGIC, RECORD_HEADER
 from puma_upper.cli import main
 from puma_upper.run.options import RunOptions
 from puma_upper.run.recording import read_run
+from run_recordings import OfflineRecording, record_offline
 
 PUMA = str(Path(sys.executable).with_name("puma"))
 LOOP_TOPICS = (

@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-from graph_harness import composed_graph
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from graph_harness import composed_graph
 from puma_dsp.laws import law_names
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import make_duration, trajectory_to_msg

@@ -18,10 +18,10 @@ from typing import Any
 
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
-from run_recordings import OfflineRecording, record_offline
 
 from puma_upper.cli import main
 from puma_upper.run.options import RunOptions
+from run_recordings import OfflineRecording, record_offline
 
 
 @pytest.fixture(autouse=True, scope="module")
