@@ -11,10 +11,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from puma_upper.cli import info, kinematics, model, plan, report, run
+from puma_upper.cli import info, kinematics, model, plan, replay, report, run
 from puma_upper.cli.parser import CliError, Parser
 
-SUBCOMMAND_MODULES = (model, kinematics, plan, run, info, report)
+SUBCOMMAND_MODULES = (model, kinematics, plan, run, replay, info, report)
 
 
 def build_parser() -> argparse.ArgumentParser:
