@@ -10,6 +10,7 @@ Imports rclpy (unlike the rest of the contract), so it is only imported by nodes
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import sys
 import time
@@ -33,13 +34,21 @@ def publisher(node: Node, topic: str) -> Any:
 
 
 def subscription(
-    node: Node, topic: str, callback: Callable[[Any], None], *, raw: bool = False
+    node: Node,
+    topic: str,
+    callback: Callable[[Any], None],
+    *,
+    raw: bool = False,
+    min_depth: int = 1,
 ) -> Any:
-    """A subscription to ``topic`` with the contract's type and QoS (``raw``: CDR bytes)."""
+    """A subscription to ``topic`` with the contract's type and QoS (``raw``: CDR bytes).
+
+    ``min_depth``: keep at least this many samples queued (a reader's depth need not match
+    the writer's; a deep queue rides out a busy callback thread without losing messages).
+    """
     spec = topic_spec(topic)
-    return node.create_subscription(
-        spec.msg_class(), topic, callback, spec.qos.to_rclpy(), raw=raw
-    )
+    qos = dataclasses.replace(spec.qos, depth=max(spec.qos.depth, min_depth))
+    return node.create_subscription(spec.msg_class(), topic, callback, qos.to_rclpy(), raw=raw)
 
 
 def declare(

@@ -30,6 +30,10 @@ from puma_msgs_py.bag import BagWriter
 from puma_msgs_py.qos import offered_qos_profiles_yaml
 from puma_msgs_py.runtime import declare, make_executor, subscription
 
+QUEUE_DEPTH = 1000
+"""Samples each subscription queues: closing a zstd chunk blocks the node's thread for
+10–30 ms, which at a 5× replay of the loop topics (1 kHz each) is more than a depth of 10."""
+
 
 class RecorderNode(Node):
     """Records ``topics`` (default: every topic of the contract) to ``path``."""
@@ -47,7 +51,10 @@ class RecorderNode(Node):
         for name in names:
             spec = topics.topic_spec(name)
             self._bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
-            subscription(self, name, functools.partial(self._write, name), raw=True)
+            subscription(
+                self, name, functools.partial(self._write, name), raw=True,
+                min_depth=QUEUE_DEPTH,
+            )
 
     def _write(self, topic: str, data: bytes) -> None:
         now = self.get_clock().now().nanoseconds
