@@ -277,10 +277,8 @@ def test_a_window_of_a_lockstep_run_replays_at_rate_1_as_recorded(
 def test_a_whole_lockstep_run_replays_at_rate_5_as_recorded(
     lockstep: Path, tmp_path: Path
 ) -> None:
-    # Joint 1's loop (1 kHz per topic at rate 5) and the latched topics.
-    record = [topics.JOINT_STATES, topics.sensors_topic(1), topics.command_topic(1),
-              topics.SETPOINTS, topics.BOARD_BRAKE_RELEASE, topics.PLANT_BRAKE_RELEASE,
-              topics.STATUS]
+    # Every topic but /clock (the player publishes its own): 13 loop topics at 1 kHz each.
+    record = [name for name in topics.TOPICS if name != topics.CLOCK]
     player = rerecord(lockstep, tmp_path / "again.mcap", record, rate=5.0, topics=record)
     plan = player.playback.plan
     with BagReader(lockstep) as reader:

@@ -274,6 +274,25 @@ def _solve(
     return float(optimize.brentq(lambda x: achieved(x) - target, low, high, xtol=1e-10))
 
 
+def _compensate(
+    kind: Kind,
+    plant: DiscreteModel,
+    kv: float,
+    phase_margin_deg: float,
+    networks: Callable[[_Loop], tuple[Network, ...]],
+) -> Compensator:
+    """The frame of the three procedures, on specifications already checked.
+
+    K from Kv (eq. 4.21); if K·G(w) alone has the phase margin Φs or more, D = K and no network
+    is added ("if it is found unsatisfactory", §4.2.1); otherwise ``networks`` designs them on
+    the uncompensated loop.
+    """
+    loop = _Loop(plant, kv)
+    if loop.margin[0] >= phase_margin_deg:
+        return loop.compensator(kind, ())
+    return loop.compensator(kind, networks(loop))
+
+
 def _lead_network(bode: _Bode, phi_m_deg: float) -> Network:
     """Steps 4-6 of §4.2.1.1: a from Φm (eq. 4.19), centred where |L| = 1/√a (eq. 4.20).
 
@@ -289,6 +308,24 @@ def _lead_network(bode: _Bode, phi_m_deg: float) -> Network:
     a = (1.0 + sine) / (1.0 - sine)
     nu_m = bode.where_magnitude(1.0 / math.sqrt(a))
     return Network(a, 1.0 / (nu_m * math.sqrt(a)))
+
+
+def _lead_networks(
+    loop: _Loop, phase_margin_deg: float, safety_deg: float | None
+) -> tuple[Network]:
+    """§4.2.1.1 on the loop: Φm = Φs − Φ1 + ε (eq. 4.18), or the Φm that gives exactly Φs."""
+    if safety_deg is None:
+        # Centred on the new crossover, the lead's gain √a puts the crossover exactly at ν_m.
+        def achieved(phi_m: float) -> float:
+            network = _lead_network(loop.bode, phi_m)
+            nu_m = 1.0 / (network.tau * math.sqrt(network.a))
+            return 180.0 + loop.bode.phase_deg(nu_m) + phi_m
+
+        phi_m = _solve(achieved, phase_margin_deg, 0.0, MAX_LEAD_DEG, "a lead of")
+    else:
+        safety = _check("safety_deg", safety_deg, "deg", 0.0, closed=True)
+        phi_m = phase_margin_deg - loop.margin[0] + safety
+    return (_lead_network(loop.bode, phi_m),)
 
 
 def design_lead(
@@ -314,21 +351,10 @@ def design_lead(
         A specification out of range, naming it, or a Φs that needs more than one network's 60°.
     """
     kv, phase_margin_deg = _check_specs(kv, phase_margin_deg)
-    loop = _Loop(plant, kv)
-    if loop.margin[0] >= phase_margin_deg:
-        return loop.compensator("lead", ())
-    if safety_deg is None:
-        # Centred on the new crossover, the lead's gain √a puts the crossover exactly at ν_m.
-        def achieved(phi_m: float) -> float:
-            network = _lead_network(loop.bode, phi_m)
-            nu_m = 1.0 / (network.tau * math.sqrt(network.a))
-            return 180.0 + loop.bode.phase_deg(nu_m) + phi_m
-
-        phi_m = _solve(achieved, phase_margin_deg, 0.0, MAX_LEAD_DEG, "a lead of")
-    else:
-        safety = _check("safety_deg", safety_deg, "deg", 0.0, closed=True)
-        phi_m = phase_margin_deg - loop.margin[0] + safety
-    return loop.compensator("lead", (_lead_network(loop.bode, phi_m),))
+    return _compensate(
+        "lead", plant, kv, phase_margin_deg,
+        lambda loop: _lead_networks(loop, phase_margin_deg, safety_deg),
+    )
 
 
 def _lag_network(bode: _Bode, phi_2_deg: float, corner_ratio: float) -> Network:
@@ -337,6 +363,23 @@ def _lag_network(bode: _Bode, phi_2_deg: float, corner_ratio: float) -> Network:
     nu_c2 = bode.where_phase(phi_2_deg - 180.0)
     a = 1.0 / abs(bode.value(nu_c2))
     return Network(a, corner_ratio / (a * nu_c2))
+
+
+def _lag_networks(
+    loop: _Loop, phase_margin_deg: float, corner_ratio: float, safety_deg: float | None
+) -> tuple[Network]:
+    """§4.2.2.1 on the loop: Φ2 = Φs + ε (eq. 4.23), or the Φ2 that gives exactly Φs."""
+    if safety_deg is None:
+        phi_2 = _solve(
+            lambda p: loop.compensated((_lag_network(loop.bode, p, corner_ratio),)).margin()[0],
+            phase_margin_deg,
+            phase_margin_deg,
+            89.0,
+            "a crossover where the uncompensated phase margin is",
+        )
+    else:
+        phi_2 = phase_margin_deg + _check("safety_deg", safety_deg, "deg", 0.0, closed=True)
+    return (_lag_network(loop.bode, phi_2, corner_ratio),)
 
 
 def design_lag(
@@ -370,20 +413,35 @@ def design_lag(
     """
     kv, phase_margin_deg = _check_specs(kv, phase_margin_deg)
     corner_ratio = _check("corner_ratio", corner_ratio, "", 1.0)
-    loop = _Loop(plant, kv)
-    if loop.margin[0] >= phase_margin_deg:
-        return loop.compensator("lag", ())
-    if safety_deg is None:
-        phi_2 = _solve(
-            lambda p: loop.compensated((_lag_network(loop.bode, p, corner_ratio),)).margin()[0],
+    return _compensate(
+        "lag", plant, kv, phase_margin_deg,
+        lambda loop: _lag_networks(loop, phase_margin_deg, corner_ratio, safety_deg),
+    )
+
+
+def _lag_lead_pair(loop: _Loop, corner_ratio: float, lag_phase: float) -> tuple[Network, Network]:
+    """§4.2.3.1: the lag section gaining ``lag_phase`` (deg), then the lead with a = 1/b."""
+    lag = _lag_network(loop.bode, loop.margin[0] + lag_phase, corner_ratio)
+    a = 1.0 / lag.a
+    nu_m = loop.compensated((lag,)).where_magnitude(1.0 / math.sqrt(a))
+    return lag, Network(a, 1.0 / (nu_m * math.sqrt(a)))
+
+
+def _lag_lead_networks(
+    loop: _Loop, phase_margin_deg: float, corner_ratio: float, lag_phase_deg: float | None
+) -> tuple[Network, Network]:
+    """§4.2.3.1 on the loop: the pair for ``lag_phase_deg``, or for the phase giving exactly Φs."""
+    if lag_phase_deg is None:
+        lag_phase = _solve(
+            lambda p: loop.compensated(_lag_lead_pair(loop, corner_ratio, p)).margin()[0],
             phase_margin_deg,
-            phase_margin_deg,
-            89.0,
-            "a crossover where the uncompensated phase margin is",
+            0.0,
+            89.0 - loop.margin[0],
+            "a lag section gaining",
         )
     else:
-        phi_2 = phase_margin_deg + _check("safety_deg", safety_deg, "deg", 0.0, closed=True)
-    return loop.compensator("lag", (_lag_network(loop.bode, phi_2, corner_ratio),))
+        lag_phase = _check("lag_phase_deg", lag_phase_deg, "deg", 0.0, 90.0 - loop.margin[0])
+    return _lag_lead_pair(loop, corner_ratio, lag_phase)
 
 
 def design_lag_lead(
@@ -421,27 +479,10 @@ def design_lag_lead(
     """
     kv, phase_margin_deg = _check_specs(kv, phase_margin_deg)
     corner_ratio = _check("corner_ratio", corner_ratio, "", 1.0)
-    loop = _Loop(plant, kv)
-    if loop.margin[0] >= phase_margin_deg:
-        return loop.compensator("lag_lead", ())
-
-    def networks(lag_phase: float) -> tuple[Network, Network]:
-        lag = _lag_network(loop.bode, loop.margin[0] + lag_phase, corner_ratio)
-        a = 1.0 / lag.a
-        nu_m = loop.compensated((lag,)).where_magnitude(1.0 / math.sqrt(a))
-        return lag, Network(a, 1.0 / (nu_m * math.sqrt(a)))
-
-    if lag_phase_deg is None:
-        lag_phase_deg = _solve(
-            lambda p: loop.compensated(networks(p)).margin()[0],
-            phase_margin_deg,
-            0.0,
-            89.0 - loop.margin[0],
-            "a lag section gaining",
-        )
-    else:
-        lag_phase_deg = _check("lag_phase_deg", lag_phase_deg, "deg", 0.0, 90.0 - loop.margin[0])
-    return loop.compensator("lag_lead", networks(lag_phase_deg))
+    return _compensate(
+        "lag_lead", plant, kv, phase_margin_deg,
+        lambda loop: _lag_lead_networks(loop, phase_margin_deg, corner_ratio, lag_phase_deg),
+    )
 
 
 def open_loop(compensator: Compensator, plant: DiscreteModel) -> tuple[FloatArray, FloatArray]:

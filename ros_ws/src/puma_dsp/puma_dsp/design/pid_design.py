@@ -43,8 +43,8 @@ from numpy.typing import NDArray
 from scipy import signal
 
 from puma_dsp.design.frequency import DesignError, velocity_constant
-from puma_dsp.laws.base import GainError, check_value
-from puma_dsp.laws.pid import DEFAULT_H, PdGains, PidGains
+from puma_dsp.laws.base import DEFAULT_H, GainError, check_value
+from puma_dsp.laws.pid import PdGains, PidGains
 from puma_sim.model.linear import DiscreteModel, linear_models
 from puma_sim.model.parameters import PlantParameters, load_parameters
 

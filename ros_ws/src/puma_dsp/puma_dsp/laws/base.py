@@ -6,6 +6,10 @@ reporting, and calls :meth:`ControlLaw.step` once per sample (200 Hz, h = 5 ms i
 
 Errors form one small hierarchy rooted at :class:`LawError`, a ``ValueError``; every message
 names the offending value. They are raised only while building a law, never inside ``step``.
+
+:class:`ClampedLaw` holds what every law has besides its arithmetic: the registry name, the
+validated h and u_limit (:func:`check_sampling`) and the gains; :func:`clamp` is the output limit
+the laws' ``step`` applies.
 """
 
 from __future__ import annotations
@@ -13,8 +17,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from math import isfinite
 from numbers import Real
 from typing import ClassVar, Generic, NamedTuple, Protocol, Self, TypeVar, runtime_checkable
+
+DEFAULT_H = 0.005
+"""The thesis's sampling interval (s): 200 Hz."""
+
+DEFAULT_U_LIMIT = 40.0
+"""The amplifier's rails (V), thesis §4.3.4."""
 
 
 class LawError(ValueError):
@@ -196,9 +207,95 @@ class Gains:
         return {spec.name: float(getattr(self, spec.name)) for spec in self.SPECS}
 
 
-
-
 G = TypeVar("G", bound=Gains)
+
+
+def check_sampling(law: str, h: object, u_limit: object) -> tuple[float, float]:
+    """(h, u_limit) as floats, or :class:`GainError` naming ``law`` and the offending value.
+
+    Parameters
+    ----------
+    law : str
+        The law's name, as it should read in the message (``"pid"``).
+    h : object
+        The sampling interval (s): a finite number > 0; checked first.
+    u_limit : object
+        The output clamp (V): a finite number > 0.
+    """
+    return (
+        check_value(f"{law} sampling interval h", h, "s", positive=True),
+        check_value(f"{law} output limit u_limit", u_limit, "V", positive=True),
+    )
+
+
+def finite_inputs(measurement: float, reference: Reference) -> bool:
+    """True if the measurement and every field of the reference are finite (not NaN, not ±inf).
+
+    The guard of :meth:`ControlLaw.step` for laws that use the measurement and the setpoint
+    separately; a law on the error e = q − measurement tests e itself, which also catches an
+    overflowing difference.
+    """
+    return (
+        isfinite(measurement)
+        and isfinite(reference.q)
+        and isfinite(reference.qd)
+        and isfinite(reference.qdd)
+    )
+
+
+def clamp(u: float, limit: float) -> float:
+    """``u`` limited to [−limit, limit]; NaN passes through unchanged, for the caller to test."""
+    return limit if u > limit else -limit if u < -limit else u
+
+
+class ClampedLaw(Generic[G]):
+    """What every control law holds besides its arithmetic: name, h, u_limit and gains.
+
+    A law subclasses it, calls ``super().__init__(name, gains, h, u_limit)`` first in its own
+    constructor (which validates h and u_limit, :func:`check_sampling`) and writes out its own
+    ``reset`` and ``step``, limiting the output with :func:`clamp` (or its own rule).
+
+    Parameters
+    ----------
+    name : str
+        The registry name (``"pd"``); it also names the law in the construction errors.
+    gains : Gains
+        The validated gains the law is built from.
+    h : float
+        Sampling interval (s), > 0.
+    u_limit : float
+        Output clamp (V), > 0: u(k) is limited to [−u_limit, u_limit].
+    """
+
+    __slots__ = ("_gains", "_h", "_limit", "_name")
+
+    def __init__(self, name: str, gains: G, h: float, u_limit: float) -> None:
+        self._h, self._limit = check_sampling(name, h, u_limit)
+        self._name = name
+        self._gains = gains
+
+    @property
+    def name(self) -> str:
+        """The registry name of the law."""
+        return self._name
+
+    @property
+    def h(self) -> float:
+        """The sampling interval (s)."""
+        return self._h
+
+    @property
+    def u_limit(self) -> float:
+        """The output clamp (V)."""
+        return self._limit
+
+    @property
+    def gains(self) -> G:
+        """The gains the law was built from."""
+        return self._gains
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
 
 @dataclass(frozen=True)
@@ -227,6 +324,9 @@ class LawInfo(Generic[G]):
 
 
 __all__ = [
+    "DEFAULT_H",
+    "DEFAULT_U_LIMIT",
+    "ClampedLaw",
     "ControlLaw",
     "GainError",
     "GainSpec",
@@ -235,5 +335,8 @@ __all__ = [
     "LawInfo",
     "Reference",
     "UnknownLawError",
+    "check_sampling",
     "check_value",
+    "clamp",
+    "finite_inputs",
 ]

@@ -46,9 +46,16 @@ from puma_dsp.design.frequency import (
     design_lag_lead,
     design_lead,
 )
-from puma_dsp.laws.base import GainError, GainSpec, Reference, check_value
+from puma_dsp.laws.base import (
+    DEFAULT_H,
+    DEFAULT_U_LIMIT,
+    ClampedLaw,
+    GainError,
+    GainSpec,
+    Reference,
+    clamp,
+)
 from puma_dsp.laws.model_gains import ModelGains
-from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT
 from puma_sim.model.linear import DiscreteModel
 
 SPEC_A: tuple[dict[str, float], ...] = (
@@ -72,7 +79,23 @@ _CORNER_RATIO = GainSpec("corner_ratio", "(ratio)", positive=True)
 
 @dataclass(frozen=True)
 class CompensatorGains(ModelGains, ABC):
-    """Base of the compensators' specifications: the joint (:class:`ModelGains`) and ``design``."""
+    """Base of the compensators' specifications: Kv and the phase margin, the joint, ``design``.
+
+    Every procedure of §4.2 meets a velocity-error constant and a phase margin; a subclass adds
+    its own specifications and the design it runs.
+
+    Attributes
+    ----------
+    kv : float
+        Velocity-error constant Kv (1/s), > 0.
+    phase_margin_deg : float
+        Phase margin (deg), 0 < PM < 90.
+    """
+
+    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN)
+
+    kv: float
+    phase_margin_deg: float
 
     @abstractmethod
     def design(self, plant: DiscreteModel) -> Compensator:
@@ -81,21 +104,9 @@ class CompensatorGains(ModelGains, ABC):
 
 @dataclass(frozen=True)
 class LeadGains(CompensatorGains):
-    """Specifications of the lead compensator, §4.2.1 (eq. 4.17-4.21).
-
-    Attributes
-    ----------
-    kv : float
-        Velocity-error constant Kv (1/s), > 0.
-    phase_margin_deg : float
-        Phase margin (deg), 0 < PM < 90.
-    """
+    """Specifications of the lead compensator, §4.2.1 (eq. 4.17-4.21): Kv and the phase margin."""
 
     LAW: ClassVar[str] = "lead"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN)
-
-    kv: float
-    phase_margin_deg: float
 
     def design(self, plant: DiscreteModel) -> Compensator:
         """:func:`puma_dsp.design.frequency.design_lead`, the safety margin solved."""
@@ -103,25 +114,30 @@ class LeadGains(CompensatorGains):
 
 
 @dataclass(frozen=True)
-class LagGains(CompensatorGains):
-    """Specifications of the lag compensator, §4.2.2 (eq. 4.22-4.24).
+class _LagSectionGains(CompensatorGains):
+    """Specifications of a compensator with a lag section (lag, lag-lead): Kv, PM, corner ratio.
 
     Attributes
     ----------
-    kv : float
-        Velocity-error constant Kv (1/s), > 0.
-    phase_margin_deg : float
-        Phase margin (deg), 0 < PM < 90.
     corner_ratio : float
-        New crossover over the upper corner 1/(a·τ), > 1 (eq. 4.24; thesis 10).
+        The lag section's new crossover over its upper corner 1/(a·τ), > 1 (eq. 4.24;
+        thesis 10).
+    """
+
+    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN, _CORNER_RATIO)
+
+    corner_ratio: float
+
+
+@dataclass(frozen=True)
+class LagGains(_LagSectionGains):
+    """Specifications of the lag compensator, §4.2.2 (eq. 4.22-4.24).
+
+    Its fields are ``kv`` (1/s), ``phase_margin_deg`` (deg) and ``corner_ratio``, the new
+    crossover over the upper corner 1/(a·τ), > 1 (eq. 4.24; thesis 10).
     """
 
     LAW: ClassVar[str] = "lag"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN, _CORNER_RATIO)
-
-    kv: float
-    phase_margin_deg: float
-    corner_ratio: float
 
     def design(self, plant: DiscreteModel) -> Compensator:
         """:func:`puma_dsp.design.frequency.design_lag`, the safety margin solved."""
@@ -129,25 +145,14 @@ class LagGains(CompensatorGains):
 
 
 @dataclass(frozen=True)
-class LagLeadGains(CompensatorGains):
+class LagLeadGains(_LagSectionGains):
     """Specifications of the lag-lead compensator, §4.2.3 (eq. 4.25).
 
-    Attributes
-    ----------
-    kv : float
-        Velocity-error constant Kv (1/s), > 0.
-    phase_margin_deg : float
-        Phase margin (deg), 0 < PM < 90.
-    corner_ratio : float
-        The lag section's crossover over its upper corner, > 1 (thesis 10).
+    Its fields are ``kv`` (1/s), ``phase_margin_deg`` (deg) and ``corner_ratio``, the lag
+    section's crossover over its upper corner, > 1 (thesis 10).
     """
 
     LAW: ClassVar[str] = "lag_lead"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN, _CORNER_RATIO)
-
-    kv: float
-    phase_margin_deg: float
-    corner_ratio: float
 
     def design(self, plant: DiscreteModel) -> Compensator:
         """:func:`puma_dsp.design.frequency.design_lag_lead`, the lag section's share solved."""
@@ -170,7 +175,7 @@ def designed(gains: CompensatorGains, h: float) -> Compensator:
         raise GainError(f"{gains.LAW} gains of joint {gains.joint}: {error}") from error
 
 
-class CompensatorLaw:
+class CompensatorLaw(ClampedLaw[CompensatorGains]):
     """A designed compensator D(z) stepped as its difference equation, clamped (§4.2).
 
     u(k) = b0·e(k) + b1·e(k−1) + b2·e(k−2) − a1·u(k−1) − a2·u(k−2), with
@@ -180,7 +185,8 @@ class CompensatorLaw:
     ----------
     gains : CompensatorGains
         The specifications, with their joint (:class:`LeadGains`, :class:`LagGains`,
-        :class:`LagLeadGains`); the law's name is theirs.
+        :class:`LagLeadGains`); the law's name is theirs (``"lead"``, ``"lag"`` or
+        ``"lag_lead"``).
     h : float
         Sampling interval (s), > 0; the design is redone for it.
     u_limit : float
@@ -204,9 +210,6 @@ class CompensatorLaw:
         "_compensator",
         "_e1",
         "_e2",
-        "_gains",
-        "_h",
-        "_limit",
         "_u1",
         "_u2",
     )
@@ -214,35 +217,13 @@ class CompensatorLaw:
     def __init__(
         self, gains: CompensatorGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h = check_value(f"{gains.LAW} sampling interval h", h, "s", positive=True)
-        self._limit = check_value(f"{gains.LAW} output limit u_limit", u_limit, "V", positive=True)
-        self._gains = gains
+        super().__init__(gains.LAW, gains, h, u_limit)
         self._compensator = designed(gains, self._h)
         b, a = self._compensator.z_plane()
         padding = [0.0] * (3 - len(a))
         self._b0, self._b1, self._b2 = [float(c) for c in b] + padding
         _, self._a1, self._a2 = [float(c) for c in a] + padding
         self._e1 = self._e2 = self._u1 = self._u2 = 0.0
-
-    @property
-    def name(self) -> str:
-        """``"lead"``, ``"lag"`` or ``"lag_lead"``: the gains' law."""
-        return self._gains.LAW
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> CompensatorGains:
-        """The specifications the law was designed from."""
-        return self._gains
 
     @property
     def compensator(self) -> Compensator:
@@ -266,21 +247,14 @@ class CompensatorLaw:
         u1 = self._u1
         e1 = self._e1
         u = self._b0 * e + self._b1 * e1 + self._b2 * self._e2 - self._a1 * u1 - self._a2 * self._u2
-        limit = self._limit
-        if u > limit:
-            u = limit
-        elif u < -limit:
-            u = -limit
-        elif isnan(u):  # inf − inf from errors near 1e300 rad: keep the state finite
+        u = clamp(u, self._limit)
+        if isnan(u):  # inf − inf from errors near 1e300 rad: keep the state finite
             return nan
         self._u2 = u1
         self._u1 = u
         self._e2 = e1
         self._e1 = e
         return u
-
-    def __repr__(self) -> str:
-        return f"CompensatorLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
 
 __all__ = [

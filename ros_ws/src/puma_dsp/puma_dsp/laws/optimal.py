@@ -16,9 +16,8 @@ from math import isfinite, nan
 from typing import ClassVar
 
 from puma_dsp.design.optimal import OptimalController, optimal_controller
-from puma_dsp.laws.base import GainSpec, Reference
+from puma_dsp.laws.base import DEFAULT_H, DEFAULT_U_LIMIT, ClampedLaw, GainSpec, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
-from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, _check_sampling
 from puma_sim.model.linear import DiscreteModel
 
 
@@ -55,7 +54,7 @@ def _optimal_design(model: DiscreteModel, q: float, r: float) -> OptimalControll
     return optimal_controller(model, q, r)
 
 
-class OptimalLaw:
+class OptimalLaw(ClampedLaw[OptimalGains]):
     """The optimal controller of eq. (4.46) on the error, in direct form, clamped:
 
     u(k) = kscale·(n0·e(k) + n1·e(k−1) + n2·e(k−2)) − d1·v(k−1) − d2·v(k−2),
@@ -82,39 +81,17 @@ class OptimalLaw:
     """
 
     __slots__ = (
-        "_d1", "_d2", "_design", "_e1", "_e2", "_gains", "_h", "_limit", "_n0", "_n1", "_n2",
-        "_v1", "_v2",
+        "_d1", "_d2", "_design", "_e1", "_e2", "_n0", "_n1", "_n2", "_v1", "_v2",
     )
 
     def __init__(
         self, gains: OptimalGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h, self._limit = _check_sampling("optimal", h, u_limit)
-        self._gains = gains
+        super().__init__("optimal", gains, h, u_limit)
         self._design = _optimal_design(gains.model(self._h), gains.q, gains.r)
         self._n0, self._n1, self._n2 = (gains.kscale * n for n in self._design.num)
         _, self._d1, self._d2 = self._design.den
         self._e1 = self._e2 = self._v1 = self._v2 = 0.0
-
-    @property
-    def name(self) -> str:
-        """``"optimal"``."""
-        return "optimal"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> OptimalGains:
-        """The gains the law was built from."""
-        return self._gains
 
     @property
     def design(self) -> OptimalController:
@@ -136,11 +113,7 @@ class OptimalLaw:
         if not isfinite(v):  # errors near 1e300 rad: keep the state finite
             return nan
         self._e2, self._e1, self._v2, self._v1 = e1, e, v1, v
-        limit = self._limit
-        return limit if v > limit else -limit if v < -limit else v
-
-    def __repr__(self) -> str:
-        return f"OptimalLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
+        return clamp(v, self._limit)
 
 
 __all__ = ["OptimalGains", "OptimalLaw"]

@@ -17,13 +17,16 @@ from enum import StrEnum
 from math import isfinite, isnan, nan
 from typing import ClassVar
 
-from puma_dsp.laws.base import Gains, GainSpec, Reference, check_value
-
-DEFAULT_H = 0.005
-"""The thesis's sampling interval (s): 200 Hz."""
-
-DEFAULT_U_LIMIT = 40.0
-"""The amplifier's rails (V), thesis §4.3.4."""
+from puma_dsp.laws.base import (
+    DEFAULT_H,
+    DEFAULT_U_LIMIT,
+    ClampedLaw,
+    Gains,
+    GainSpec,
+    Reference,
+    clamp,
+    finite_inputs,
+)
 
 
 @dataclass(frozen=True)
@@ -88,14 +91,7 @@ def pid_coefficients(gains: PidGains, h: float) -> tuple[float, float, float]:
     return kg * (1.0 + td / h), kg * (h / ti - 2.0 * td / h - 1.0), kg * td / h
 
 
-def _check_sampling(law: str, h: float, u_limit: float) -> tuple[float, float]:
-    return (
-        check_value(f"{law} sampling interval h", h, "s", positive=True),
-        check_value(f"{law} output limit u_limit", u_limit, "V", positive=True),
-    )
-
-
-class PdLaw:
+class PdLaw(ClampedLaw[PdGains]):
     """The PD law of eq. (4.9): u(k) = ((Kp·h + Kd)/h)·e(k) − (Kd/h)·e(k−1), clamped.
 
     Parameters
@@ -114,35 +110,14 @@ class PdLaw:
     :meth:`step` return NaN (see :meth:`puma_dsp.laws.base.ControlLaw.step`).
     """
 
-    __slots__ = ("_b0", "_b1", "_e1", "_gains", "_h", "_limit")
+    __slots__ = ("_b0", "_b1", "_e1")
 
     def __init__(
         self, gains: PdGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h, self._limit = _check_sampling("pd", h, u_limit)
-        self._gains = gains
+        super().__init__("pd", gains, h, u_limit)
         self._b0, self._b1 = pd_coefficients(gains, self._h)
         self._e1 = 0.0
-
-    @property
-    def name(self) -> str:
-        """``"pd"``."""
-        return "pd"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> PdGains:
-        """The gains the law was built from."""
-        return self._gains
 
     @property
     def coefficients(self) -> tuple[float, float]:
@@ -158,22 +133,14 @@ class PdLaw:
         e = reference.q - measurement
         if not (isfinite(e) and isfinite(reference.qd) and isfinite(reference.qdd)):
             return nan
-        u = self._b0 * e + self._b1 * self._e1
-        limit = self._limit
-        if u > limit:
-            u = limit
-        elif u < -limit:
-            u = -limit
-        elif isnan(u):  # inf − inf from errors near 1e300 rad: keep the state finite
+        u = clamp(self._b0 * e + self._b1 * self._e1, self._limit)
+        if isnan(u):  # inf − inf from errors near 1e300 rad: keep the state finite
             return nan
         self._e1 = e
         return u
 
-    def __repr__(self) -> str:
-        return f"PdLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
-
-class PidLaw:
+class PidLaw(ClampedLaw[PidGains]):
     """The PID law in velocity form, eq. (4.14): u(k) = u(k−1) + q0·e(k) + q1·e(k−1) + q2·e(k−2).
 
     q0, q1, q2 from eq. (4.15) (:func:`pid_coefficients`); its z-transform is eq. (4.13),
@@ -207,35 +174,14 @@ class PidLaw:
     :meth:`puma_dsp.laws.base.ControlLaw.step`).
     """
 
-    __slots__ = ("_e1", "_e2", "_gains", "_h", "_limit", "_q0", "_q1", "_q2", "_u1")
+    __slots__ = ("_e1", "_e2", "_q0", "_q1", "_q2", "_u1")
 
     def __init__(
         self, gains: PidGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h, self._limit = _check_sampling("pid", h, u_limit)
-        self._gains = gains
+        super().__init__("pid", gains, h, u_limit)
         self._q0, self._q1, self._q2 = pid_coefficients(gains, self._h)
         self._u1 = self._e1 = self._e2 = 0.0
-
-    @property
-    def name(self) -> str:
-        """``"pid"``."""
-        return "pid"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> PidGains:
-        """The gains the law was built from."""
-        return self._gains
 
     @property
     def coefficients(self) -> tuple[float, float, float]:
@@ -252,24 +198,16 @@ class PidLaw:
         if not (isfinite(e) and isfinite(reference.qd) and isfinite(reference.qdd)):
             return nan
         e1 = self._e1
-        u = self._u1 + self._q0 * e + self._q1 * e1 + self._q2 * self._e2
-        limit = self._limit
-        if u > limit:
-            u = limit
-        elif u < -limit:
-            u = -limit
-        elif isnan(u):  # inf − inf from errors near 1e300 rad: keep the state finite
+        u = clamp(self._u1 + self._q0 * e + self._q1 * e1 + self._q2 * self._e2, self._limit)
+        if isnan(u):  # inf − inf from errors near 1e300 rad: keep the state finite
             return nan
         self._u1 = u
         self._e2 = e1
         self._e1 = e
         return u
 
-    def __repr__(self) -> str:
-        return f"PidLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
-
-class PositionalPidLaw:
+class PositionalPidLaw(ClampedLaw[PidGains]):
     """The PID law in positional form, eq. (4.11), with conditional integration.
 
     u(k) = Kg·e(k) + I(k) + (Kg·Td/h)·(e(k) − e(k−1)), clamped, with the running sum
@@ -299,40 +237,20 @@ class PositionalPidLaw:
 
     After :meth:`reset` I(k) = e(k−1) = 0. ``reference.qd`` and ``reference.qdd`` are not
     used, but a non-finite one still makes :meth:`step` return NaN (see
-    :meth:`puma_dsp.laws.base.ControlLaw.step`).
+    :meth:`puma_dsp.laws.base.ControlLaw.step`). Its name is ``"pid_positional"``
+    (provisional: the law is not registered).
     """
 
-    __slots__ = ("_e1", "_gains", "_h", "_integral", "_kd", "_ki", "_kp", "_limit")
+    __slots__ = ("_e1", "_integral", "_kd", "_ki", "_kp")
 
     def __init__(
         self, gains: PidGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h, self._limit = _check_sampling("pid_positional", h, u_limit)
-        self._gains = gains
+        super().__init__("pid_positional", gains, h, u_limit)
         self._kp = gains.kg
         self._ki = gains.kg * self._h / gains.ti
         self._kd = gains.kg * gains.td / self._h
         self._integral = self._e1 = 0.0
-
-    @property
-    def name(self) -> str:
-        """``"pid_positional"`` (provisional: the law is not registered)."""
-        return "pid_positional"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> PidGains:
-        """The gains the law was built from."""
-        return self._gains
 
     @property
     def integral(self) -> float:
@@ -364,9 +282,6 @@ class PositionalPidLaw:
             self._integral += self._ki * e
         self._e1 = e
         return u
-
-    def __repr__(self) -> str:
-        return f"PositionalPidLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
 
 class PidStructure(StrEnum):
@@ -417,7 +332,7 @@ def pid_rst_polynomials(
     return RstPolynomials(r=(1.0, -1.0, 0.0), s=s, t=t)
 
 
-class RstPidLaw:
+class RstPidLaw(ClampedLaw[PidGains]):
     """The PID law in the general R/S/T form of eq. (4.3): R(z)·U(z) = T(z)·Uc(z) − S(z)·Y(z).
 
     u(k) = −r1·u(k−1) − r2·u(k−2) + Σ_{i=0}^{2} [t_i·uc(k−i) − s_i·y(k−i)], clamped, with
@@ -446,15 +361,13 @@ class RstPidLaw:
 
     After :meth:`reset` every stored u, uc and y is 0. ``reference.qd`` and ``reference.qdd``
     are not used, but a non-finite one still makes :meth:`step` return NaN (see
-    :meth:`puma_dsp.laws.base.ControlLaw.step`).
+    :meth:`puma_dsp.laws.base.ControlLaw.step`). Its name is ``"pid_rst"`` (provisional: the
+    law is not registered).
     """
 
     __slots__ = (
         "_c1",
         "_c2",
-        "_gains",
-        "_h",
-        "_limit",
         "_polynomials",
         "_r1",
         "_r2",
@@ -478,34 +391,13 @@ class RstPidLaw:
         u_limit: float = DEFAULT_U_LIMIT,
         structure: PidStructure = PidStructure.ERROR,
     ) -> None:
-        self._h, self._limit = _check_sampling("pid_rst", h, u_limit)
-        self._gains = gains
+        super().__init__("pid_rst", gains, h, u_limit)
         self._structure = PidStructure(structure)
         self._polynomials = pid_rst_polynomials(gains, self._h, self._structure)
         _, self._r1, self._r2 = self._polynomials.r
         self._s0, self._s1, self._s2 = self._polynomials.s
         self._t0, self._t1, self._t2 = self._polynomials.t
         self._u1 = self._u2 = self._c1 = self._c2 = self._y1 = self._y2 = 0.0
-
-    @property
-    def name(self) -> str:
-        """``"pid_rst"`` (provisional: the law is not registered)."""
-        return "pid_rst"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> PidGains:
-        """The gains the law was built from."""
-        return self._gains
 
     @property
     def structure(self) -> PidStructure:
@@ -523,22 +415,17 @@ class RstPidLaw:
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (4.3): the clamped voltage (V), or NaN for non-finite inputs."""
-        c, y = reference.q, measurement
-        finite = isfinite(c) and isfinite(y)
-        if not (finite and isfinite(reference.qd) and isfinite(reference.qdd)):
+        if not finite_inputs(measurement, reference):
             return nan
+        c, y = reference.q, measurement
         c1, y1 = self._c1, self._y1
-        u = (
+        u = clamp(
             self._t0 * c + self._t1 * c1 + self._t2 * self._c2
             - self._s0 * y - self._s1 * y1 - self._s2 * self._y2
-            - self._r1 * self._u1 - self._r2 * self._u2
+            - self._r1 * self._u1 - self._r2 * self._u2,
+            self._limit,
         )
-        limit = self._limit
-        if u > limit:
-            u = limit
-        elif u < -limit:
-            u = -limit
-        elif isnan(u):  # inf − inf from inputs near 1e300 rad: keep the state finite
+        if isnan(u):  # inf − inf from inputs near 1e300 rad: keep the state finite
             return nan
         self._u2, self._u1 = self._u1, u
         self._c2, self._c1 = c1, c

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from math import isfinite, nan
+from math import isnan, nan
 from operator import mul
 from typing import ClassVar
 
@@ -31,9 +31,17 @@ from puma_dsp.design.predictive import (
     monoreg_design,
     output_feedback_design,
 )
-from puma_dsp.laws.base import GainError, GainSpec, Reference
+from puma_dsp.laws.base import (
+    DEFAULT_H,
+    DEFAULT_U_LIMIT,
+    ClampedLaw,
+    GainError,
+    GainSpec,
+    Reference,
+    clamp,
+    finite_inputs,
+)
 from puma_dsp.laws.model_gains import ModelGains
-from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, _check_sampling
 from puma_sim.model.linear import DiscreteModel
 
 
@@ -126,11 +134,7 @@ def _output_feedback(
     return output_feedback_design(model, alpha, horizon, window)
 
 
-def _clamp(u: float, limit: float) -> float:
-    return limit if u > limit else -limit if u < -limit else u
-
-
-class MonoregLaw:
+class MonoregLaw(ClampedLaw[MonoregGains]):
     """The adapted Monoreg law, eq. (4.63), with the state rebuilt from the measured angle.
 
     u(k) = [(1 − α^H)·(Cp − y(k)) − C·(A^H − I)·x(k)] / P, clamped to ±u_limit.
@@ -162,15 +166,14 @@ class MonoregLaw:
     """
 
     __slots__ = (
-        "_a2", "_a3", "_b2", "_b3", "_design", "_gains", "_h", "_k1", "_k2", "_k3", "_kr",
-        "_limit", "_rest", "_x2", "_x3",
+        "_a2", "_a3", "_b2", "_b3", "_design", "_k1", "_k2", "_k3", "_kr", "_rest", "_x2",
+        "_x3",
     )
 
     def __init__(
         self, gains: MonoregGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h, self._limit = _check_sampling("monoreg", h, u_limit)
-        self._gains = gains
+        super().__init__("monoreg", gains, h, u_limit)
         design = _monoreg(gains.model(self._h), gains.alpha, int(gains.horizon))
         self._design = design
         self._kr = design.reference_gain
@@ -179,26 +182,6 @@ class MonoregLaw:
         _, self._a2, self._a3 = (float(x) for x in design.b)
         self._x2 = self._x3 = 0.0
         self._rest = True
-
-    @property
-    def name(self) -> str:
-        """``"monoreg"``."""
-        return "monoreg"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> MonoregGains:
-        """The gains the law was built from."""
-        return self._gains
 
     @property
     def design(self) -> MonoregDesign:
@@ -212,28 +195,24 @@ class MonoregLaw:
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (4.63): the clamped voltage (V), or NaN for non-finite inputs."""
+        if not finite_inputs(measurement, reference):
+            return nan
         y = measurement
         cp = reference.q
-        if not (isfinite(y) and isfinite(cp) and isfinite(reference.qd)
-                and isfinite(reference.qdd)):
-            return nan
         if self._rest:  # at rest at y: x = y·(1, −(b2 + b3), −b3), the model's integrator mode
             x2, x3 = -(self._b2 + self._b3) * y, -self._b3 * y
         else:
             x2, x3 = self._x2, self._x3
-        u = _clamp(self._kr * cp - self._k1 * y - self._k2 * x2 - self._k3 * x3, self._limit)
-        if not isfinite(u):  # inf − inf from angles near 1e300 rad: keep the state finite
+        u = clamp(self._kr * cp - self._k1 * y - self._k2 * x2 - self._k3 * x3, self._limit)
+        if isnan(u):  # inf − inf from angles near 1e300 rad: keep the state finite
             return nan
         self._x2 = -self._b2 * y + x3 + self._a2 * u
         self._x3 = -self._b3 * y + self._a3 * u
         self._rest = False
         return u
 
-    def __repr__(self) -> str:
-        return f"MonoregLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
-
-class OutputFeedbackLaw:
+class OutputFeedbackLaw(ClampedLaw[OutputFeedbackGains]):
     """The inverse-model predictive law of §4.4.2 with least-squares mismatch compensation.
 
     Every sample (:class:`~puma_dsp.design.predictive.OutputFeedbackDesign`):
@@ -269,15 +248,14 @@ class OutputFeedbackLaw:
     """
 
     __slots__ = (
-        "_a1", "_a2", "_a3", "_b1", "_b2", "_b3", "_design", "_gain", "_gains", "_h", "_limit",
-        "_past_u", "_past_y", "_rest", "_tc", "_ty", "_u", "_weights", "_window", "_ym",
+        "_a1", "_a2", "_a3", "_b1", "_b2", "_b3", "_design", "_gain", "_past_u", "_past_y",
+        "_rest", "_tc", "_ty", "_u", "_weights", "_window", "_ym",
     )
 
     def __init__(
         self, gains: OutputFeedbackGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
-        self._h, self._limit = _check_sampling("output_feedback", h, u_limit)
-        self._gains = gains
+        super().__init__("output_feedback", gains, h, u_limit)
         design = _output_feedback(
             gains.model(self._h), gains.alpha, int(gains.horizon), int(gains.window)
         )
@@ -294,26 +272,6 @@ class OutputFeedbackLaw:
         self._rest = True
 
     @property
-    def name(self) -> str:
-        """``"output_feedback"``."""
-        return "output_feedback"
-
-    @property
-    def h(self) -> float:
-        """The sampling interval (s)."""
-        return self._h
-
-    @property
-    def u_limit(self) -> float:
-        """The output clamp (V)."""
-        return self._limit
-
-    @property
-    def gains(self) -> OutputFeedbackGains:
-        """The gains the law was built from."""
-        return self._gains
-
-    @property
     def design(self) -> OutputFeedbackDesign:
         """The inverse model's coefficients."""
         return self._design
@@ -327,11 +285,10 @@ class OutputFeedbackLaw:
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (4.68)-(4.69) with compensation: the clamped voltage (V), or NaN."""
+        if not finite_inputs(measurement, reference):
+            return nan
         y = measurement
         cp = reference.q
-        if not (isfinite(y) and isfinite(cp) and isfinite(reference.qd)
-                and isfinite(reference.qdd)):
-            return nan
         u1, u2, u3 = self._u
         if self._rest:
             ym = ym1 = ym2 = y
@@ -344,21 +301,18 @@ class OutputFeedbackLaw:
         fitted = sum(map(mul, self._weights, window))
         py0, py1, py2 = self._past_y
         pu1, pu2 = self._past_u
-        u = _clamp(
+        u = clamp(
             (self._ty * y + self._tc * cp - fitted + py0 * ym + py1 * ym1 + py2 * ym2
              - pu1 * u1 - pu2 * u2) / self._gain,
             self._limit,
         )
-        if not isfinite(u):  # inf − inf from angles near 1e300 rad: keep the state finite
+        if isnan(u):  # inf − inf from angles near 1e300 rad: keep the state finite
             return nan
         self._ym = (ym, ym1, ym2)
         self._u = (u, u1, u2)
         self._window = window
         self._rest = False
         return u
-
-    def __repr__(self) -> str:
-        return f"OutputFeedbackLaw({self._gains!r}, h={self._h!r}, u_limit={self._limit!r})"
 
 
 __all__ = [

@@ -15,10 +15,19 @@ from typing import Any
 
 import yaml
 
-from puma_dsp.laws.base import ControlLaw, GainError, Gains, LawError, LawInfo, UnknownLawError
+from puma_dsp.laws.base import (
+    DEFAULT_H,
+    DEFAULT_U_LIMIT,
+    ControlLaw,
+    GainError,
+    Gains,
+    LawError,
+    LawInfo,
+    UnknownLawError,
+)
 from puma_dsp.laws.compensators import CompensatorLaw, LagGains, LagLeadGains, LeadGains
 from puma_dsp.laws.optimal import OptimalGains, OptimalLaw
-from puma_dsp.laws.pid import DEFAULT_H, DEFAULT_U_LIMIT, PdGains, PdLaw, PidGains, PidLaw
+from puma_dsp.laws.pid import PdGains, PdLaw, PidGains, PidLaw
 from puma_dsp.laws.predictive import (
     MonoregGains,
     MonoregLaw,
