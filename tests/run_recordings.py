@@ -1,12 +1,12 @@
 """Recordings for the analysis tests, made with no node graph: the offline loop's messages
 written in the recorder's layout (what a lockstep graph run records), serialised with rclpy.
 
-:func:`record_offline` steps the same objects as :func:`puma_upper.run.offline.run_offline`
-(plant, board, three DSP controllers, in the graph's order) and writes every step's loop
-messages with log time = stamp = k·h, as the recorder does on simulated time; the setpoint table
-and the brake line at t = 0, and the DSPs' final ``/diagnostics`` at the end. ``skip`` leaves
-chosen messages out and ``delay_ns`` receives chosen ones later, so tests can make a loop with
-a known number of missed, repeated or late answers.
+:func:`record_offline` runs :func:`puma_upper.run.offline.run_offline` (plant, board, three
+DSP controllers, in the graph's order) and, observing each step, writes its loop messages with
+log time = stamp = k·h, as the recorder does on simulated time; the setpoint table and the
+brake line at t = 0, and the DSPs' final ``/diagnostics`` at the end. ``skip`` leaves chosen
+messages out and ``delay_ns`` receives chosen ones later, so tests can make a loop with a known
+number of missed, repeated or late answers.
 """
 
 from __future__ import annotations
@@ -32,9 +32,7 @@ from puma_msgs_py.codecs.messages import (
     sensors_to_msg,
 )
 from puma_msgs_py.qos import offered_qos_profiles_yaml
-from puma_sim.board import Board, load_board_spec
-from puma_sim.model.plant import Plant
-from puma_upper.run.offline import build_controllers
+from puma_upper.run.offline import StepTrace, run_offline
 from puma_upper.run.options import RunOptions, RunPlan, plan_run
 
 #: (topic, step k): one message of the loop.
@@ -70,20 +68,10 @@ def record_offline(
     recorder's is 1 s).
     """
     plan = plan_run(options or RunOptions())
-    opts, h_ns = plan.options, plan.h_ns
+    h_ns = plan.h_ns
     delays = dict(delay_ns or {})
-    controllers = build_controllers(plan)
-    plant = Plant()
-    plant.set_positions(plan.start_q)
-    board = Board(
-        load_board_spec(), plan.start_q, preset=not opts.homing,
-        power_on_words=opts.power_on_words,
-    )
-    board.set_brake_enable(True)
     samples = plan.last_step + 1
-    q = np.empty((samples, 3))
     words = np.zeros((samples, 3), dtype=np.int64)
-    volts = np.empty((samples, 3))
     counts: dict[str, int] = dict.fromkeys(topics.TOPICS, 0)
     with BagWriter(path, chunk_duration_ns=chunk_duration_ns) as bag:
         for name, spec in topics.TOPICS.items():
@@ -100,29 +88,23 @@ def record_offline(
                 bag.write(topic, data, log + h_ns // 2, log + h_ns // 2)
                 counts[topic] += 1
 
-        write(topics.SETPOINTS, 0, plan.setpoints_message(), 0)
-        write(topics.BOARD_BRAKE_RELEASE, 0, Bool(data=True), 0)
-        for k in range(samples):
-            now = k * h_ns
-            state = plant.state[0]
-            q[k] = state[0:3]
+        def step(trace: StepTrace) -> None:
+            k, now, state = trace.k, trace.now_ns, trace.state
             write(topics.CLOCK, k, Clock(clock=make_time(now)), now)
             write(topics.JOINT_STATES, k, joint_state_to_msg(
-                now, topics.JOINT_NAMES, state[0:3], state[3:6], plant.torques()[0]
+                now, topics.JOINT_NAMES, state[0:3], state[3:6], trace.torque
             ), now)
-            sensed = board.sense(now, q[k].tolist())
-            for j, controller in enumerate(controllers, start=1):
-                write(topics.sensors_topic(j), k, sensors_to_msg(j, sensed[j - 1]), now)
-                command = controller.step(now, sensed[j - 1])
+            for j, (sensed, command) in enumerate(
+                zip(trace.sensors, trace.commands, strict=True), start=1
+            ):
+                write(topics.sensors_topic(j), k, sensors_to_msg(j, sensed), now)
                 words[k, j - 1] = command.dac_word
                 write(topics.command_topic(j), k, command_to_msg(j, command), now)
-                board.command(j, command)
-            out = board.actuate()
-            volts[k] = out.volts
-            write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(now, out.volts), now)
-            if k < plan.last_step:
-                plant.set_brakes(not out.brake_release)
-                plant.step(out.volts, plan.scenario.h)
+            write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(now, trace.out.volts), now)
+
+        write(topics.SETPOINTS, 0, plan.setpoints_message(), 0)
+        write(topics.BOARD_BRAKE_RELEASE, 0, Bool(data=True), 0)
+        record = run_offline(plan.options, step)
         end = plan.last_step * h_ns
         statuses = [
             Status(f"dsp{j}", OK, "running pid", {
@@ -132,7 +114,7 @@ def record_offline(
             for j in topics.JOINTS
         ]
         write(topics.DIAGNOSTICS, plan.last_step, diagnostics_to_msg(end, statuses), end)
-    return OfflineRecording(path, plan, q, words, volts, counts)
+    return OfflineRecording(path, plan, record.q, words, record.volts, counts)
 
 
 __all__ = ["Key", "OfflineRecording", "record_offline"]

@@ -23,9 +23,8 @@ from puma_msgs_py.codecs.dac_adc import volts_to_adc_word
 from puma_msgs_py.codecs.messages import SensorWords
 from puma_sim.board import Board, load_board_spec
 from puma_sim.model.parameters import load_parameters
-from puma_sim.model.plant import Plant
-from puma_upper.run.offline import build_controllers, run_offline
-from puma_upper.run.options import RunOptions, plan_run
+from puma_upper.run.offline import StepTrace, run_offline
+from puma_upper.run.options import RunOptions
 
 SPEC = load_board_spec()
 CAL = SPEC.joints
@@ -60,43 +59,31 @@ class HomingRun:
 
 @functools.cache
 def homing_run(
-    start: Start,
-    power_on_words: Words,
-    settings: HomingSettings = DEFAULT_SETTINGS,
-    steps: int | None = None,
+    start: Start, power_on_words: Words, settings: HomingSettings = DEFAULT_SETTINGS
 ) -> HomingRun:
-    """Run ``steps`` samples (default: the whole planned run) of a homing run."""
+    """A whole homing run offline, with the DSPs' angle, reference and homed flag per sample."""
     options = RunOptions(
         homing=True, homing_settings=settings, start_q=start, power_on_words=power_on_words
     )
-    plan = plan_run(options)
-    controllers = build_controllers(plan)
-    plant = Plant()
-    plant.set_positions(start)
-    board = Board(SPEC, start, preset=False, power_on_words=power_on_words)
-    board.set_brake_enable(True)
-    samples = plan.last_step + 1 if steps is None else steps
-    q = np.empty((samples, 3))
-    raw = np.empty((samples, 3), dtype=np.int64)
-    angle = np.empty((samples, 3))
-    reference = np.empty((samples, 3))
-    homed = np.empty((samples, 3), dtype=np.bool_)
-    faults = []
-    for k in range(samples):
-        now_ns = k * plan.h_ns
-        q[k] = plant.state[0, 0:3]
-        sensed = board.sense(now_ns, q[k].tolist())
-        for j, controller in enumerate(controllers):
-            board.command(j + 1, controller.step(now_ns, sensed[j]))
-            raw[k, j] = sensed[j].encoder_count
-            angle[k, j] = controller.angle
-            reference[k, j] = controller.reference.q
-            homed[k, j] = controller.homed
-        faults.append((controllers[0].fault, controllers[1].fault, controllers[2].fault))
-        out = board.actuate()
-        plant.set_brakes(not out.brake_release)
-        plant.step(out.volts, plan.scenario.h)
-    return HomingRun(q, raw, angle, reference, homed, tuple(faults))
+    raw: list[list[int]] = []
+    angle: list[list[float]] = []
+    reference: list[list[float]] = []
+    homed: list[list[bool]] = []
+    faults: list[tuple[str, str, str]] = []
+
+    def observe(trace: StepTrace) -> None:
+        raw.append([w.encoder_count for w in trace.sensors])
+        angle.append([c.angle for c in trace.controllers])
+        reference.append([c.reference.q for c in trace.controllers])
+        homed.append([c.homed for c in trace.controllers])
+        c1, c2, c3 = trace.controllers
+        faults.append((c1.fault, c2.fault, c3.fault))
+
+    record = run_offline(options, observe)
+    return HomingRun(
+        record.q, np.array(raw, dtype=np.int64), np.array(angle), np.array(reference),
+        np.array(homed, dtype=np.bool_), tuple(faults),
+    )
 
 
 def on_index(n1: int, n2: int, n3: int) -> Start:
@@ -234,7 +221,7 @@ NO_INDEX = HomingSettings(speed_rev_s=1e-3, budget_s=0.1)
 
 def test_no_index_within_the_budget_is_a_fault_from_the_budget_on() -> None:
     # The fault is set on the first sample at or after budget_s = 0.1 s of homing, k = 20.
-    run = homing_run(midway_between_indexes(5, -10, 20), (0, 0, 0), NO_INDEX, steps=30)
+    run = homing_run(midway_between_indexes(5, -10, 20), (0, 0, 0), NO_INDEX)
     assert run.faults[19] == ("", "", "")
     assert run.faults[20] == ("no index pulse found within 0.1 s of homing",) * 3
     assert not run.homed.any()

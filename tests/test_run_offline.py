@@ -165,3 +165,13 @@ def test_a_move_start_off_the_grid_is_refused() -> None:
     with pytest.raises(RunOptionsError, match=r"the move would start at 4\.000\d* s, not on "
                                               r"the 0\.005 s grid"):
         plan_run(options)
+
+
+def test_an_observer_sees_every_step_of_the_hardware_loop_in_order() -> None:
+    traces: list[tuple[int, int, int]] = []
+    record = run_offline(
+        RunOptions(law="pd"),
+        lambda t: traces.append((t.k, t.now_ns, t.commands[1].stamp_ns)),
+    )
+    # Steps 0 … 1200 of the 6 s run, each at k·5 ms, each DSP reply stamped with its step.
+    assert traces == [(k, k * 5_000_000, k * 5_000_000) for k in range(len(record.t))]

@@ -10,7 +10,9 @@ motors get their continuous volts; there is no board.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -19,9 +21,9 @@ from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
 from puma_dsp.setpoints import joint_table
-from puma_msgs_py.codecs.messages import trajectory_from_msg
+from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_msg
 from puma_msgs_py.topics import JOINT_NAMES
-from puma_sim.board import Board, load_board_spec
+from puma_sim.board import Board, BoardOutput, load_board_spec
 from puma_sim.model.parameters import load_parameters
 from puma_sim.model.plant import Plant
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
@@ -69,8 +71,32 @@ def build_controllers(plan: RunPlan) -> list[JointController]:
     return controllers
 
 
-def run_offline(options: RunOptions) -> RunRecord:
-    """Run ``options`` in one Python loop and return every sample."""
+class StepTrace(NamedTuple):
+    """What one step of the hardware-word loop exchanged, for an observer of the loop.
+
+    ``state`` (9,) q, q̇, i of step k; ``torque`` (3,) N·m; ``sensors`` / ``commands`` the
+    board's words and the DSPs' replies (stamped k·h); ``out`` the board's output;
+    ``controllers`` the three DSPs after their step.
+    """
+
+    k: int
+    now_ns: int
+    state: FloatArray
+    torque: FloatArray
+    sensors: tuple[SensorWords, ...]
+    commands: tuple[CommandWords, ...]
+    out: BoardOutput
+    controllers: tuple[JointController, ...]
+
+
+def run_offline(
+    options: RunOptions, observe: Callable[[StepTrace], None] | None = None
+) -> RunRecord:
+    """Run ``options`` in one Python loop and return every sample.
+
+    ``observe`` (hardware sensors only) is called once per step with its :class:`StepTrace`,
+    e.g. to record the loop's messages or follow the DSPs' internals.
+    """
     plan = plan_run(options)
     h = plan.scenario.h
     controllers = build_controllers(plan)
@@ -98,12 +124,16 @@ def run_offline(options: RunOptions) -> RunRecord:
             released = True
         else:
             words = board.sense(now_ns, q)
-            for j, controller in enumerate(controllers):
-                board.command(j + 1, controller.step(now_ns, words[j]))
+            commands = tuple(c.step(now_ns, words[j]) for j, c in enumerate(controllers))
+            for j, command in enumerate(commands, start=1):
+                board.command(j, command)
             out = board.actuate()
             v, released = out.volts, out.brake_release
             if out.fault:
                 faults.append(out.fault)
+            if observe is not None:
+                observe(StepTrace(k, now_ns, states[k], torque[k], words, commands, out,
+                                  tuple(controllers)))
         volts[k] = v
         if k < plan.last_step:
             plant.set_brakes(not released)
@@ -115,4 +145,4 @@ def run_offline(options: RunOptions) -> RunRecord:
     return RunRecord(plan, t, states[:, 0:3], states[:, 3:6], torque, volts, tuple(faults))
 
 
-__all__ = ["RunRecord", "build_controllers", "run_offline"]
+__all__ = ["RunRecord", "StepTrace", "build_controllers", "run_offline"]
