@@ -411,7 +411,10 @@ def clock_until(graph: Graph, probe: Probe, seconds: float, state: str) -> bool:
 def test_clock_moves_the_status_to_running_then_done(graph: Graph) -> None:
     upper = graph.upper(scenario="standard")
     probe = graph.probe()
-    assert graph.spin_until(lambda: probe.clock_pub.get_subscription_count() >= 1)
+    # The scenario is downloaded once its subscribers matched, at t = 0 (no clock yet).
+    assert graph.spin_until(
+        lambda: probe.clock_pub.get_subscription_count() >= 1 and probe.has("downloaded")
+    )
     # 1.5 s of the 6 s table: running, progress 1.5 / 6 = 0.25
     assert clock_until(graph, probe, 1.5, "running")
     running = next(s for s in probe.statuses if s.values["state"] == "running")

@@ -59,6 +59,28 @@ def declare(
     return node.declare_parameter(name, default, descriptor).value
 
 
+class Throttle:
+    """Lets a log line through at most once per ``period_s`` (wall) per key.
+
+    Decide *before* calling the rclpy logger: its ``throttle_duration_sec`` is checked only
+    after it has looked up the caller with ``inspect`` (tens of ms here), which inside a 5 ms
+    loop causes the very overruns being logged.
+    """
+
+    def __init__(self, period_s: float = 1.0) -> None:
+        self._period_ns = round(period_s * 1e9)
+        self._last: dict[str, int] = {}
+
+    def ready(self, key: str) -> bool:
+        """True if ``key`` has not been let through in the last period (and marks it now)."""
+        now = time.monotonic_ns()
+        last = self._last.get(key)
+        if last is not None and now - last < self._period_ns:
+            return False
+        self._last[key] = now
+        return True
+
+
 def steady_ns() -> int:
     """Monotonic wall time (ns), for timeouts and loop statistics, never for recorded data."""
     return time.monotonic_ns()
@@ -103,6 +125,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 
 
 __all__ = [
+    "Throttle",
     "declare",
     "make_executor",
     "publisher",

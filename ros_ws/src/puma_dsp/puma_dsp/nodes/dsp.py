@@ -41,7 +41,14 @@ from puma_msgs_py.codecs.messages import (
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.runtime import declare, publisher, run_node, steady_ns, subscription
+from puma_msgs_py.runtime import (
+    Throttle,
+    declare,
+    publisher,
+    run_node,
+    steady_ns,
+    subscription,
+)
 from puma_sim.model.parameters import load_parameters
 
 
@@ -73,6 +80,7 @@ class DspNode(Node):
         self._sample: SensorWords | None = None
         self._answered: int | None = None  # stamp of the last sample answered
         self._stats = LoopStats(self._h_ns)
+        self._throttle = Throttle()
         self.rejected = 0  #: inputs refused (setpoint tables, sensor samples)
         self.last_rejection = ""  #: the sentence of the last refusal
 
@@ -85,6 +93,12 @@ class DspNode(Node):
         self.create_timer(self._h, self._on_timer)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
+        # now, not at the first overrun inside the 5 ms loop (that would trip the watchdog).
+        self.get_logger().info(
+            f"joint {self.joint}: law {law}, h = {self._h:g} s, "
+            f"{'homing' if homing else 'counters preset'}"
+        )
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_gains(self, law: str) -> dict[str, float]:
@@ -142,7 +156,8 @@ class DspNode(Node):
         except ContractError as error:
             self.rejected += 1
             self.last_rejection = f"refused sensor sample: {error}"
-            self.get_logger().error(self.last_rejection, throttle_duration_sec=1.0)
+            if self._throttle.ready("sensors"):
+                self.get_logger().error(self.last_rejection)
             return
         if self._sim:
             self._try_tick()
@@ -151,12 +166,11 @@ class DspNode(Node):
         if not self._sim and self._answered is not None:  # wall-clock figures, once running
             missed = self._stats.missed
             interval_ns = self._stats.callback_at(steady_ns())
-            if self._stats.missed > missed:
+            if self._stats.missed > missed and self._throttle.ready("overrun"):
                 self.get_logger().warning(
                     f"Overrun detected! dsp{self.joint} missed its desired rate of "
                     f"{1.0 / self._h:g} Hz. The loop took {interval_ns / 1e6:.2f} ms "
-                    f"(missed cycles: {self._stats.missed - missed})",
-                    throttle_duration_sec=1.0,
+                    f"(missed cycles: {self._stats.missed - missed})"
                 )
         self._try_tick()
 

@@ -41,7 +41,14 @@ from puma_msgs_py.codecs.messages import (
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.runtime import declare, publisher, run_node, steady_ns, subscription
+from puma_msgs_py.runtime import (
+    Throttle,
+    declare,
+    publisher,
+    run_node,
+    steady_ns,
+    subscription,
+)
 from puma_sim.board import Board, BoardInputError, BoardOutput, load_board_spec
 
 
@@ -68,6 +75,7 @@ class BoardNode(Node):
         self._line: bool | None = None  # brake line as last published
         self._fault = ""
         self._rejected = 0
+        self._throttle = Throttle()
 
         self._sensor_pubs = {j: publisher(self, topics.sensors_topic(j)) for j in topics.JOINTS}
         self._volts_pub = publisher(self, topics.MOTOR_VOLTS)
@@ -87,6 +95,8 @@ class BoardNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        # Warm rclpy's logger (its first call costs ≈ 35 ms) before the loop runs.
+        self.get_logger().info(f"{'lockstep' if self._lockstep else 'wall clock'}, watchdog on")
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brake_request(self, msg: Any) -> None:
@@ -137,7 +147,8 @@ class BoardNode(Node):
     def _reject(self, sentence: str) -> None:
         self._rejected += 1
         self._fault = sentence
-        self.get_logger().error(sentence, throttle_duration_sec=1.0)
+        if self._throttle.ready("reject"):
+            self.get_logger().error(sentence)
 
     # -- outputs ------------------------------------------------------------------------
     def _actuate(self) -> None:
@@ -147,7 +158,8 @@ class BoardNode(Node):
         self._volts_pub.publish(motor_volts_to_msg(out.stamp_ns, out.volts))
         if out.fault:
             self._fault = out.fault
-            self.get_logger().error(out.fault, throttle_duration_sec=1.0)
+            if self._throttle.ready("fault"):
+                self.get_logger().error(out.fault)
 
     def _publish_line(self) -> None:
         line = self.board.brake_release

@@ -8,7 +8,8 @@ A thin adapter around :mod:`puma_upper.goals`: message → arrays → library ca
   joint1..3, positions / velocities / accelerations, time_from_start = k·h, header.stamp = the
   start on this node's clock. A new goal preempts the move before it (joint_trajectory_controller
   semantics); a rejected goal publishes nothing and leaves the current move as it was.
-- With ``scenario`` set, that scenario is downloaded at startup.
+- With ``scenario`` set, that scenario is downloaded at startup, once the setpoints have
+  matched the subscribers the run's ``roles`` expect.
 - After the first download (``release_brakes``), once the setpoints have matched the
   subscribers the run's ``roles`` expect, publishes true on ``/board/brake_release``.
 - Publishes its state on ``/upper/status`` (latched) and ``/diagnostics``, name ``upper``;
@@ -140,6 +141,7 @@ class UpperNode(Node):
         self._shown = "idle"
         self._brakes_released = False
         self._release_timer: Any = None
+        self._scenario_timer: Any = None
 
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
         self._status_pub = publisher(self, topics.STATUS)
@@ -156,11 +158,29 @@ class UpperNode(Node):
         name = str(values["scenario"])
         if name:
             length = float(values["run_length"]) or None
-            self._download(
-                lambda now: scenario_move(name, self._options, now_ns=now, run_length=length)
+            self._scenario_timer = self.create_timer(
+                0.02,
+                lambda: self._download_scenario(name, length),
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
             )
         else:
             self._publish(OK, "idle", f"Waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
+
+    def _setpoints_matched(self) -> bool:
+        """The download has matched every subscriber the run's roles expect (DSPs, recorder)."""
+        roles = list(self.get_parameter("roles").value)
+        expected = topics.expected_subscribers(topics.SETPOINTS, roles)
+        matched: int = self._setpoints_pub.get_subscription_count()
+        return matched >= expected
+
+    def _download_scenario(self, name: str, run_length: float | None) -> None:
+        """Plan and download the scenario once the DSPs are listening, so that its start
+        (now + start_delay) leaves them the whole lead in wall time."""
+        if self._setpoints_matched():
+            self.destroy_timer(self._scenario_timer)
+            self._download(
+                lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
+            )
 
     # -- parameters ---------------------------------------------------------------------
     def _check_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -214,9 +234,7 @@ class UpperNode(Node):
 
     def _release_brakes(self) -> None:
         """Release the brakes once the download has matched every DSP (and the recorder)."""
-        roles = list(self.get_parameter("roles").value)
-        expected = topics.expected_subscribers(topics.SETPOINTS, roles)
-        if self._setpoints_pub.get_subscription_count() >= expected:
+        if self._setpoints_matched():
             self._brake_pub.publish(Bool(data=True))
             self.destroy_timer(self._release_timer)
 
