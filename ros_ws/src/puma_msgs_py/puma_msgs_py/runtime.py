@@ -24,7 +24,7 @@ from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.utilities import ok, try_shutdown
 
-from puma_msgs_py.topics import topic_spec
+from puma_msgs_py.topics import expected_subscribers, topic_spec
 
 
 def publisher(node: Node, topic: str) -> Any:
@@ -57,6 +57,23 @@ def declare(
     """Declare parameter ``name`` with a description (units stated) and return its value."""
     descriptor = ParameterDescriptor(description=description, read_only=read_only)
     return node.declare_parameter(name, default, descriptor).value
+
+
+class Matched:
+    """Whether publishers have matched every subscriber the run's roles expect on their topics.
+
+    ``pairs``: (publisher, topic) of the node. Latched: once all have matched it stays true
+    (a node waits on it to take part in a run; after that it costs nothing, even at 200 Hz).
+    """
+
+    def __init__(self, pairs: Sequence[tuple[Any, str]], roles: Sequence[str]) -> None:
+        self._expected = [(pub, expected_subscribers(topic, roles)) for pub, topic in pairs]
+        self._done = False
+
+    def __call__(self) -> bool:
+        if not self._done:
+            self._done = all(pub.get_subscription_count() >= n for pub, n in self._expected)
+        return self._done
 
 
 class Throttle:
@@ -125,6 +142,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 
 
 __all__ = [
+    "Matched",
     "Throttle",
     "declare",
     "make_executor",

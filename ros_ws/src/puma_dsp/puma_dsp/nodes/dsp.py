@@ -42,6 +42,7 @@ from puma_msgs_py.codecs.messages import (
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.runtime import (
+    Matched,
     Throttle,
     declare,
     publisher,
@@ -86,7 +87,7 @@ class DspNode(Node):
 
         self._command_pub = publisher(self, topics.command_topic(self.joint))
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
-        self._expected = topics.expected_subscribers(topics.command_topic(self.joint), roles)
+        self._matched = Matched([(self._command_pub, topics.command_topic(self.joint))], roles)
         subscription(self, topics.sensors_topic(self.joint), self._on_sensors)
         subscription(self, topics.SETPOINTS, self._on_setpoints)
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -178,8 +179,7 @@ class DspNode(Node):
     def _can_answer(self) -> bool:
         if self._wait_for_setpoints and self.controller.table is None:
             return False
-        matched: int = self._command_pub.get_subscription_count()
-        return matched >= self._expected
+        return self._matched()
 
     def _try_tick(self) -> None:
         sample = self._sample

@@ -42,6 +42,7 @@ from puma_msgs_py.codecs.messages import (
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.runtime import (
+    Matched,
     Throttle,
     declare,
     publisher,
@@ -86,7 +87,7 @@ class BoardNode(Node):
             (self._volts_pub, topics.MOTOR_VOLTS),
             (self._brake_pub, topics.PLANT_BRAKE_RELEASE),
         ]
-        self._expected = [(pub, topics.expected_subscribers(t, roles)) for pub, t in watched]
+        self._matched = Matched(watched, roles)
         self._ready = False
         subscription(self, topics.JOINT_STATES, self._on_state)
         for j in topics.JOINTS:
@@ -169,7 +170,7 @@ class BoardNode(Node):
 
     def _watch(self) -> None:
         if not self._ready:
-            self._ready = all(pub.get_subscription_count() >= n for pub, n in self._expected)
+            self._ready = self._matched()
             self._publish_line()
         elif (
             self._lockstep

@@ -30,7 +30,7 @@ from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics
 from puma_msgs_py.codecs.messages import joint_state_to_msg, make_time, motor_volts_from_msg
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.runtime import declare, publisher, run_node, steady_ns, subscription
+from puma_msgs_py.runtime import Matched, declare, publisher, run_node, steady_ns, subscription
 from puma_sim.model.plant import Plant
 
 _WAITING, _RUNNING, _FINISHED = "waiting", "running", "finished"
@@ -75,7 +75,7 @@ class PlantNode(Node):
         watched = [(self._state_pub, topics.JOINT_STATES)]
         if self._clock_pub is not None:
             watched.append((self._clock_pub, topics.CLOCK))
-        self._expected = [(pub, topics.expected_subscribers(t, roles)) for pub, t in watched]
+        self._matched = Matched(watched, roles)
         subscription(self, topics.MOTOR_VOLTS, self._on_volts)
         subscription(self, topics.PLANT_BRAKE_RELEASE, self._on_brakes)
         subscription(self, topics.PAYLOAD, self._on_payload)
@@ -110,8 +110,7 @@ class PlantNode(Node):
     # -- stepping -----------------------------------------------------------------------
     def _ready(self) -> bool:
         """Subscribers matched, and in lockstep the brakes released (the start of the run)."""
-        matched = all(pub.get_subscription_count() >= n for pub, n in self._expected)
-        return matched and (self._released or not self._lockstep)
+        return self._matched() and (self._released or not self._lockstep)
 
     def _watch(self) -> None:
         if self._state == _WAITING and self._ready():

@@ -48,7 +48,7 @@ from puma_msgs_py.codecs.diagnostics import (
 from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.runtime import declare, publisher, run_node, subscription
+from puma_msgs_py.runtime import Matched, declare, publisher, run_node, subscription
 from puma_upper.goals import (
     DEFAULT_HOLD_TIME,
     GOAL_POSE,
@@ -144,6 +144,10 @@ class UpperNode(Node):
         self._scenario_timer: Any = None
 
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
+        #: the download has matched every subscriber the run's roles expect (DSPs, recorder)
+        self._setpoints_matched = Matched(
+            [(self._setpoints_pub, topics.SETPOINTS)], list(self.get_parameter("roles").value)
+        )
         self._status_pub = publisher(self, topics.STATUS)
         self._brake_pub = publisher(self, topics.BOARD_BRAKE_RELEASE)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
@@ -165,13 +169,6 @@ class UpperNode(Node):
             )
         else:
             self._publish(OK, "idle", f"Waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
-
-    def _setpoints_matched(self) -> bool:
-        """The download has matched every subscriber the run's roles expect (DSPs, recorder)."""
-        roles = list(self.get_parameter("roles").value)
-        expected = topics.expected_subscribers(topics.SETPOINTS, roles)
-        matched: int = self._setpoints_pub.get_subscription_count()
-        return matched >= expected
 
     def _download_scenario(self, name: str, run_length: float | None) -> None:
         """Plan and download the scenario once the DSPs are listening, so that its start
