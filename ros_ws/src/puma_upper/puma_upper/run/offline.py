@@ -108,7 +108,9 @@ def run_offline(
     )
     board.set_brake_enable(True)
     ideal = options.sensors == "ideal"
-    payload, payload_ns = plan.scenario.payload, plan.payload_ns or 0
+    payload = plan.scenario.payload
+    # The plant node's rule: the mass is added before integrating from the first k·h ≥ its time.
+    payload_step = None if plan.payload_ns is None else -(-plan.payload_ns // plan.h_ns)
     samples = plan.last_step + 1
     states = np.empty((samples, 9))
     torque = np.empty((samples, 3))
@@ -137,8 +139,8 @@ def run_offline(
         volts[k] = v
         if k < plan.last_step:
             plant.set_brakes(not released)
-            if payload is not None and now_ns >= payload_ns and plant.payload is None:
-                plant.set_payload(payload.mass)  # as the plant node does: before k → k + 1
+            if payload is not None and k == payload_step:
+                plant.set_payload(payload.mass)
             plant.step(v, h)
     faults.extend(f"joint {j}: {c.fault}" for j, c in enumerate(controllers, 1) if c.fault)
     t = np.arange(samples, dtype=np.float64) * h
