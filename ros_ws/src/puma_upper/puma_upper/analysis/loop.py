@@ -266,7 +266,9 @@ def _joint_loop(
     )
 
 
-def _reported(reports: Mapping[str, Mapping[str, str]]) -> dict[str, Any] | None:
+def dsp_report_totals(reports: Mapping[str, Mapping[str, str]]) -> dict[str, Any] | None:
+    """Sum the DSPs' own ``/diagnostics`` values (name → values): ``dsps``, ``ticks``,
+    ``missed`` (periods), and the worst ``jitter_p99_ms`` / ``jitter_max_ms``; None if none."""
     if not reports:
         return None
 
@@ -344,7 +346,7 @@ def loop_figures(
         interval_jitter_p99_ms=jitter_p99,
         interval_jitter_max_ms=jitter_max,
         joints=joints,
-        reported=_reported(recording.dsp_reports),
+        reported=dsp_report_totals(recording.dsp_reports),
     )
 
 
@@ -354,6 +356,7 @@ __all__ = [
     "LoopCollector",
     "LoopFigures",
     "LoopRecording",
+    "dsp_report_totals",
     "loop_figures",
     "period_ns",
 ]

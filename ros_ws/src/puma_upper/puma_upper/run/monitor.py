@@ -14,6 +14,7 @@ from rclpy.task import Future
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
 from puma_msgs_py.runtime import subscription
+from puma_upper.analysis.loop import dsp_report_totals
 
 DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
 
@@ -64,18 +65,14 @@ class RunMonitor(Node):
 
         ``sim``: a lockstep run, whose period jitter is not a wall-clock figure (None).
         """
-        reports = [self.latest[name].values for name in DSP_NAMES if name in self.latest]
-
-        def worst(key: str) -> float | None:
-            if sim or not reports:
-                return None
-            return max(float(r.get(key, "0")) for r in reports)
-
+        totals = dsp_report_totals(
+            {name: self.latest[name].values for name in DSP_NAMES if name in self.latest}
+        ) or {"ticks": 0, "missed": 0}
         return {
-            "ticks": sum(int(r.get("ticks", "0")) for r in reports),
-            "missed": sum(int(r.get("missed", "0")) for r in reports),
-            "jitter_p99_ms": worst("jitter_p99_ms"),
-            "jitter_max_ms": worst("jitter_max_ms"),
+            "ticks": totals["ticks"],
+            "missed": totals["missed"],
+            "jitter_p99_ms": None if sim else totals.get("jitter_p99_ms"),
+            "jitter_max_ms": None if sim else totals.get("jitter_max_ms"),
             "real_time_factor": self.real_time_factor(),
         }
 
