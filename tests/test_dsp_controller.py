@@ -292,17 +292,17 @@ def test_the_approach_starts_and_ends_at_rest_on_its_endpoints() -> None:
     # s(0) = 0, s(1) = 1; s'(τ) = 30τ²(1−τ)², s''(τ) = 60τ(1−τ)(1−2τ) vanish at τ = 0 and 1.
     assert APPROACH.end_ns == 3_000 * MS
     assert APPROACH.at(APPROACH.start_ns) == Reference(-0.4, 0.0, 0.0)
-    np.testing.assert_allclose(tuple(APPROACH.at(APPROACH.end_ns)), (0.6, 0.0, 0.0), atol=1e-15)
+    np.testing.assert_allclose(APPROACH.at(APPROACH.end_ns)[:3], (0.6, 0.0, 0.0), atol=1e-15)
     # Outside [start, end] the endpoints are held.
     assert APPROACH.at(0) == Reference(-0.4, 0.0, 0.0)
-    np.testing.assert_allclose(tuple(APPROACH.at(10_000 * MS)), (0.6, 0.0, 0.0), atol=1e-15)
+    np.testing.assert_allclose(APPROACH.at(10_000 * MS)[:3], (0.6, 0.0, 0.0), atol=1e-15)
 
 
 def test_the_approach_is_the_minimum_jerk_blend_at_its_midpoint() -> None:
     # τ = ½: s = 1/8·(10 − 7.5 + 1.5) = ½; s' = 30/16 = 1.875 → 1 rad·1.875/2 s = 0.9375 rad/s;
     # s'' = 0 by symmetry.
     reference = APPROACH.at(2_000 * MS)
-    np.testing.assert_allclose(tuple(reference), (0.1, 0.9375, 0.0), atol=1e-12)
+    np.testing.assert_allclose(reference[:3], (0.1, 0.9375, 0.0), atol=1e-12)
 
 
 def test_a_positive_approach_is_monotone() -> None:

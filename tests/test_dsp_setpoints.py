@@ -102,8 +102,37 @@ def test_an_accepted_table_holds_its_joints_column(column: int) -> None:
         tuple(Q[:, column].tolist()),
         tuple(QD[:, column].tolist()),
         tuple(QDD[:, column].tolist()),
+        tuple(tuple(row) for row in Q.tolist()),
     )
     assert table.end_ns == 2_015_000_000  # 2 s + 3·5 ms
+
+
+ROWS = tuple(tuple(row) for row in Q.tolist())
+
+
+@pytest.mark.parametrize(
+    ("now_ns", "ahead"),
+    [
+        (2_000_000_000, ROWS),  # k = 0: rows 0-3, the whole table
+        (2_005_000_000, ROWS[1:] + ROWS[3:]),  # k = 1: rows 1-3, then the last held
+        (2_015_000_000, ROWS[3:] * 4),  # the last sample: the hold
+        (1_000_000_000, ROWS[:1] * 4),  # long before the move: the first row held
+        (1_990_000_000, ROWS[:1] * 3 + ROWS[1:2]),  # k = −2: rows −2, −1, 0 held, then row 1
+        (3_000_000_000, ROWS[3:] * 4),  # after the move: the last row held
+    ],
+)
+def test_every_reference_carries_the_arms_next_four_rows(
+    now_ns: int, ahead: tuple[tuple[float, float, float], ...]
+) -> None:
+    table = joint_table(arrays(), "joint2", H_NS, RANGE_2)
+    assert table.at(now_ns).ahead == ahead
+
+
+def test_a_table_missing_a_primary_joint_gives_no_rows_ahead() -> None:
+    table = joint_table(arrays(q=Q[:, [0, 2]], qd=None, qdd=None, names=("joint1", "joint3")),
+                        "joint1", H_NS, joint_range(PARAMS, 1))
+    assert table.arm == ()
+    assert table.at(2_005_000_000).ahead == ()
 
 
 def test_the_range_ends_themselves_are_accepted() -> None:

@@ -9,6 +9,7 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
+from puma_dsp.identification.rls import RlsHealth
 from puma_dsp.laws import (
     ControlLaw,
     GainError,
@@ -18,6 +19,7 @@ from puma_dsp.laws import (
     PidGains,
     PidLaw,
     UnknownLawError,
+    law_condition,
     law_info,
     law_names,
     make_law,
@@ -25,15 +27,17 @@ from puma_dsp.laws import (
     pid_coefficients,
     preset_gains,
 )
+from puma_dsp.laws.model_gains import ModelGains
+from puma_sim.model.dynamics import ModelVariant
 
 TEXT = resources.files("puma_dsp").joinpath("data/gains.yaml").read_text("utf-8")
 #: The fixed-parameter laws of thesis chapter 4, in the order the registry lists them.
 CHAPTER_4 = ("pd", "pid", "lead", "lag", "lag_lead", "optimal", "monoreg", "output_feedback")
-VALID = ", ".join(CHAPTER_4)
+VALID = ", ".join(law_names())
 
 
-def test_the_registered_laws_are_chapter_4s_in_order() -> None:
-    assert law_names() == CHAPTER_4
+def test_the_registered_laws_begin_with_chapter_4s_in_order() -> None:
+    assert law_names()[: len(CHAPTER_4)] == CHAPTER_4
     pd, pid = law_info("pd"), law_info("pid")
     assert (pd.section, pd.gains, pd.factory) == ("4.1.1", PdGains, PdLaw)
     assert (pid.section, pid.gains, pid.factory) == ("4.1.2", PidGains, PidLaw)
@@ -192,3 +196,29 @@ def without(law: str, key: str | None = None) -> str:
 def test_bad_presets_are_refused_naming_law_key_and_joint(text: str, message: str) -> None:
     with pytest.raises(GainError, match=message):
         parse_presets(text)
+
+
+def test_the_model_variant_reaches_a_model_based_laws_gains_only() -> None:
+    # The mismatch scenario's gravity × 0.5 is carried by ModelGains; PdGains has no model.
+    half = ModelVariant(gravity=0.5)
+    optimal = make_law("optimal", 2, model=half)
+    assert isinstance(optimal.gains, ModelGains)  # type: ignore[attr-defined]
+    assert optimal.gains.variant == half  # type: ignore[attr-defined]
+    assert make_law("pd", 2, model=half).gains == PdGains(84.0, 2.38)  # type: ignore[attr-defined]
+
+
+class _Estimator:
+    health = RlsHealth(updates=7, bounded=1, last_event="covariance scaled back")
+
+
+class _FallingBack:
+    fault = "design on estimate gave an unstable controller; keeping the last good gains"
+    estimator = _Estimator()
+
+
+def test_law_condition_reports_a_laws_fallback_and_its_estimators_health() -> None:
+    values = law_condition(_FallingBack())
+    assert values["law_fault"] == _FallingBack.fault
+    assert (values["estimator_updates"], values["estimator_bounded"]) == ("7", "1")
+    assert values["estimator_event"] == "covariance scaled back"
+    assert law_condition(make_law("pid", 1)) == {}  # a fixed law reports nothing extra

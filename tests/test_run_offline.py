@@ -10,8 +10,10 @@ import pytest
 
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import law_names
+from puma_dsp.laws.model_gains import ModelGains
 from puma_upper.analysis.metrics import JointMetrics
-from puma_upper.run.offline import RunRecord, run_offline
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.offline import RunRecord, build_controllers, run_offline
 from puma_upper.run.options import RunOptions, RunOptionsError, plan_run
 from puma_upper.trajectory import SCENARIO_NAMES
 
@@ -175,3 +177,15 @@ def test_an_observer_sees_every_step_of_the_hardware_loop_in_order() -> None:
     )
     # Steps 0 … 1200 of the 6 s run, each at k·5 ms, each DSP reply stamped with its step.
     assert traces == [(k, k * 5_000_000, k * 5_000_000) for k in range(len(record.t))]
+
+
+def test_the_mismatch_scenario_halves_gravity_in_every_dsps_internal_model() -> None:
+    # scenarios.md: mismatch = standard with the law's model built with gravity × 0.5; the
+    # offline loop and the graph's DSP parameters carry the same factor.
+    plan = plan_run(RunOptions(scenario="mismatch", law="optimal"))
+    for controller in build_controllers(plan):
+        gains = controller.law.gains  # type: ignore[attr-defined]
+        assert isinstance(gains, ModelGains)
+        assert gains.variant.gravity == 0.5
+    dsps = [spec for spec in describe_graph(plan, None) if spec.name.startswith("dsp")]
+    assert [spec.parameters["model_gravity_scale"] for spec in dsps] == [0.5, 0.5, 0.5]

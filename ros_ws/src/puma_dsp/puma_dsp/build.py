@@ -12,6 +12,7 @@ from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import make_law
 from puma_sim.board import BoardSpec, load_board_spec
+from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_sim.model.parameters import PlantParameters, load_parameters
 
 
@@ -29,16 +30,18 @@ def joint_controller(
     gains: Mapping[str, float] | None = None,
     board: BoardSpec | None = None,
     params: PlantParameters | None = None,
+    model: ModelVariant = NOMINAL,
 ) -> JointController:
     """The controller of ``joint`` (1..3) running ``law`` every ``h`` s.
 
     ``homing`` None: counters preset; ``gains`` override the law's presets; ``board`` and
-    ``params`` default to the shipped data files. Raises the laws' errors for a bad name or gain.
+    ``params`` default to the shipped data files; ``model`` scales the internal model of a law
+    that has one (the ``mismatch`` scenario). Raises the laws' errors for a bad name or gain.
     """
     spec = board if board is not None else load_board_spec()
     plant = params if params is not None else load_parameters()
     return JointController(
-        make_law(law, joint, h, gains),
+        make_law(law, joint, h, gains, model=model),
         spec.joints[joint - 1],
         spec.dac,
         spec.adc,

@@ -14,6 +14,12 @@ from dataclasses import dataclass
 
 from puma_dsp.laws import Reference
 from puma_msgs_py.codecs.messages import TrajectoryArrays
+from puma_msgs_py.topics import JOINT_NAMES
+
+AHEAD = 4
+"""Rows of all joints' desired positions a :class:`Reference` carries: samples k … k+3."""
+
+Row = tuple[float, float, float]
 
 
 class SetpointError(ValueError):
@@ -25,6 +31,9 @@ class JointTable:
     """Setpoints of one joint sampled every ``period_ns`` from ``start_ns`` (ROS time, ns).
 
     ``q`` rad, ``qd`` rad/s, ``qdd`` rad/s², one value per sample (equal lengths ≥ 1).
+    ``arm``: the desired positions (rad) of all three primary joints, one row per sample, when
+    the download holds all three (a multivariable law's input, :attr:`Reference.ahead`);
+    empty otherwise.
     """
 
     start_ns: int
@@ -32,6 +41,7 @@ class JointTable:
     q: tuple[float, ...]
     qd: tuple[float, ...]
     qdd: tuple[float, ...]
+    arm: tuple[Row, ...] = ()
 
     @property
     def end_ns(self) -> int:
@@ -43,14 +53,27 @@ class JointTable:
         return Reference(self.q[0])
 
     def at(self, now_ns: int) -> Reference:
-        """The setpoint for time ``now_ns``: the nearest sample; held at rest outside the move."""
+        """The setpoint for time ``now_ns``: the nearest sample; held at rest outside the move.
+
+        Its ``ahead`` holds the arm's rows k … k+3, the first row standing in for samples before
+        the move and the last for samples after it (the holds the DSPs apply).
+        """
         offset = now_ns - self.start_ns
-        if offset < 0:
-            return Reference(self.q[0])
         k = (offset + self.period_ns // 2) // self.period_ns
+        if offset < 0:
+            return Reference(self.q[0], ahead=self._ahead(k))
         if k >= len(self.q):
-            return Reference(self.q[-1])
-        return Reference(self.q[k], self.qd[k], self.qdd[k])
+            return Reference(self.q[-1], ahead=self._ahead(len(self.q) - 1))
+        return Reference(self.q[k], self.qd[k], self.qdd[k], self._ahead(k))
+
+    def _ahead(self, k: int) -> tuple[Row, ...]:
+        arm = self.arm
+        if not arm:
+            return ()
+        last = len(arm) - 1
+        if k >= 0 and k + AHEAD - 1 <= last:
+            return arm[k : k + AHEAD]
+        return tuple(arm[min(max(k + i, 0), last)] for i in range(AHEAD))
 
 
 def _column(
@@ -97,7 +120,16 @@ def joint_table(
             )
     qd = _column(None if arrays.qd is None else arrays.qd.tolist(), column, len(t_ns))
     qdd = _column(None if arrays.qdd is None else arrays.qdd.tolist(), column, len(t_ns))
-    return JointTable(arrays.start_ns, period_ns, q, qd, qdd)
+    return JointTable(arrays.start_ns, period_ns, q, qd, qdd, _arm_rows(arrays))
+
+
+def _arm_rows(arrays: TrajectoryArrays) -> tuple[Row, ...]:
+    """Rows (q1, q2, q3) of every sample, or () if the table lacks one of the primary joints."""
+    names = arrays.joint_names
+    if not all(name in names for name in JOINT_NAMES):
+        return ()
+    i, j, k = (names.index(name) for name in JOINT_NAMES)
+    return tuple((float(row[i]), float(row[j]), float(row[k])) for row in arrays.q.tolist())
 
 
 __all__ = ["JointTable", "SetpointError", "joint_table"]

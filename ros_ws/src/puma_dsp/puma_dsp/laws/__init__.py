@@ -19,7 +19,9 @@ from puma_dsp.laws.base import (
     GainSpec,
     LawError,
     Reference,
+    Supervised,
     UnknownLawError,
+    law_condition,
 )
 from puma_dsp.laws.pid import (
     PdGains,
@@ -52,7 +54,9 @@ __all__ = [
     "PidGains",
     "PidLaw",
     "Reference",
+    "Supervised",
     "UnknownLawError",
+    "law_condition",
     "law_info",
     "law_names",
     "make_law",

@@ -51,11 +51,18 @@ class Reference(NamedTuple):
         Desired velocity (rad/s); 0 for a constant setpoint.
     qdd : float
         Desired acceleration (rad/s²); 0 for a constant setpoint.
+    ahead : tuple of (float, float, float)
+        The desired positions (rad) of all three primary joints at samples k, k+1, k+2, k+3,
+        from the downloaded setpoint table: what a multivariable law (computed torque,
+        §6.2.1) differences forward (eq. 6.3-6.5). Empty when no table is in use (homing, the
+        approach, or a law stepped without one); before the move the table's first row is
+        repeated, after it the last.
     """
 
     q: float
     qd: float = 0.0
     qdd: float = 0.0
+    ahead: tuple[tuple[float, float, float], ...] = ()
 
 
 @runtime_checkable
@@ -109,6 +116,35 @@ class ControlLaw(Protocol):
         detects the NaN, holds its output safe and reports the fault.
         """
         ...
+
+
+@runtime_checkable
+class Supervised(Protocol):
+    """A law that can fall back on its own (an adaptive law's redesign, a diverging estimator).
+
+    ``fault`` is "" while healthy, else one sentence on the latest fallback (the law keeps
+    giving a safe output; the DSP reports the sentence in its diagnostics).
+    """
+
+    @property
+    def fault(self) -> str:
+        """"" or the latest fallback, one sentence."""
+        ...
+
+
+def law_condition(law: object) -> dict[str, str]:
+    """Diagnostic key-values of a law: ``law_fault`` if it is :class:`Supervised`, and the
+    health counters (``estimator_<counter>``, ``estimator_excited``) of its ``estimator``."""
+    values: dict[str, str] = {}
+    if isinstance(law, Supervised) and law.fault:
+        values["law_fault"] = law.fault
+    health = getattr(getattr(law, "estimator", None), "health", None)
+    if health is not None:
+        values.update({f"estimator_{key}": str(n) for key, n in health.counts().items()})
+        values["estimator_excited"] = str(health.excited)
+        if health.last_event:
+            values["estimator_event"] = health.last_event
+    return values
 
 
 def check_value(label: str, value: object, unit: str, *, positive: bool) -> float:
@@ -314,6 +350,9 @@ class LawInfo(Generic[G]):
         Its gains class (a frozen dataclass, validated on construction).
     factory : Callable[[G, float, float], ControlLaw]
         Builds the law from (gains, h in s, u_limit in V).
+    internal_model : bool
+        True if the law holds a nonlinear model of the arm (computed torque), which the
+        ``mismatch`` scenario builds with a scaled variant (:class:`ModelGains` ``variant``).
     """
 
     name: str
@@ -321,6 +360,7 @@ class LawInfo(Generic[G]):
     section: str
     gains: type[G]
     factory: Callable[[G, float, float], ControlLaw]
+    internal_model: bool = False
 
 
 __all__ = [
@@ -334,9 +374,11 @@ __all__ = [
     "LawError",
     "LawInfo",
     "Reference",
+    "Supervised",
     "UnknownLawError",
     "check_sampling",
     "check_value",
     "clamp",
     "finite_inputs",
+    "law_condition",
 ]

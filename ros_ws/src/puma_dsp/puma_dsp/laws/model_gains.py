@@ -18,6 +18,7 @@ from typing import Self
 
 from puma_dsp.design import pid_design
 from puma_dsp.laws.base import GainError, Gains
+from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_sim.model.linear import DiscreteModel
 
 MODEL_JOINTS = (1, 2, 3)
@@ -40,9 +41,14 @@ class ModelGains(Gains):
     joint : int or None
         The joint (1-3) whose ZOH model the law is designed on; keyword-only, not a gain.
         None (the default) only for gains that are validated but never built into a law.
+    variant : ModelVariant
+        Scale factors of the law's internal nonlinear model (the ``mismatch`` scenario:
+        gravity × 0.5, §6.2.4); keyword-only, not a gain. Laws without a nonlinear internal
+        model ignore it.
     """
 
     joint: int | None = field(default=None, kw_only=True)
+    variant: ModelVariant = field(default=NOMINAL, kw_only=True)
 
     def __post_init__(self) -> None:
         super().__post_init__()

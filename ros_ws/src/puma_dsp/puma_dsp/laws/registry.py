@@ -8,6 +8,7 @@ list of three values (joints 1-3) per gain, and every value must pass the gains 
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Mapping
 from importlib import resources
@@ -26,6 +27,7 @@ from puma_dsp.laws.base import (
     UnknownLawError,
 )
 from puma_dsp.laws.compensators import CompensatorLaw, LagGains, LagLeadGains, LeadGains
+from puma_dsp.laws.model_gains import ModelGains
 from puma_dsp.laws.optimal import OptimalGains, OptimalLaw
 from puma_dsp.laws.pid import PdGains, PdLaw, PidGains, PidLaw
 from puma_dsp.laws.predictive import (
@@ -34,6 +36,7 @@ from puma_dsp.laws.predictive import (
     OutputFeedbackGains,
     OutputFeedbackLaw,
 )
+from puma_sim.model.dynamics import NOMINAL, ModelVariant
 
 JOINTS = (1, 2, 3)
 """The primary joints a law can be built for."""
@@ -53,6 +56,7 @@ _REGISTERED: tuple[LawInfo[Any], ...] = (
         "output_feedback", "Predictive: output feedback (inverse model)", "4.4.2",
         OutputFeedbackGains, OutputFeedbackLaw,
     ),
+    # -- chapter 5 (adaptive) and chapter 6 (computed torque) laws: added below -------------
 )
 _LAWS: dict[str, LawInfo[Any]] = {info.name: info for info in _REGISTERED}
 
@@ -138,6 +142,7 @@ def make_law(
     h: float = DEFAULT_H,
     gains: Mapping[str, float] | None = None,
     u_limit: float = DEFAULT_U_LIMIT,
+    model: ModelVariant = NOMINAL,
 ) -> ControlLaw:
     """Build law ``name`` for ``joint`` (1-3), in its zero state.
 
@@ -154,6 +159,10 @@ def make_law(
         None uses the preset unchanged.
     u_limit : float
         Output clamp (V), > 0; the amplifier's ±40 V by default.
+    model : ModelVariant
+        Scale factors of the law's internal nonlinear model (the ``mismatch`` scenario);
+        used by the laws with ``internal_model`` (their gains are :class:`ModelGains`),
+        ignored by the others.
 
     Raises
     ------
@@ -168,7 +177,10 @@ def make_law(
     values = preset_gains(name, joint)
     if gains is not None:
         values.update(gains)  # an unknown key is refused by from_mapping, naming it
-    return info.factory(info.gains.from_mapping(values, joint), h, u_limit)
+    built = info.gains.from_mapping(values, joint)
+    if isinstance(built, ModelGains) and model != NOMINAL:
+        built = dataclasses.replace(built, variant=model)
+    return info.factory(built, h, u_limit)
 
 
 __all__ = [

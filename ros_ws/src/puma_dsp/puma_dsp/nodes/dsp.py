@@ -28,7 +28,7 @@ from rclpy.parameter import Parameter
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
-from puma_dsp.laws import LawError, law_names, make_law, preset_gains
+from puma_dsp.laws import LawError, law_condition, law_names, make_law, preset_gains
 from puma_dsp.loopstats import LoopStats
 from puma_dsp.setpoints import SetpointError, joint_table
 from puma_msgs_py import topics
@@ -50,6 +50,7 @@ from puma_msgs_py.runtime import (
     steady_ns,
     subscription,
 )
+from puma_sim.model.dynamics import ModelVariant
 from puma_sim.model.parameters import load_parameters
 
 
@@ -65,6 +66,10 @@ class DspNode(Node):
         speed = declare(self, "homing_speed_rev_s", 1.0, "search speed (motor rev/s)")
         budget = declare(self, "homing_budget_s", 2.0, "s allowed for homing")
         approach = declare(self, "homing_approach_s", 2.0, "s of the approach to the start")
+        self._model = ModelVariant(gravity=float(declare(
+            self, "model_gravity_scale", 1.0,
+            "gravity factor of the law's internal model (mismatch: 0.5)", read_only=True,
+        )))
         sim = bool(self.get_parameter("use_sim_time").value)
         self._wait_for_setpoints = declare(
             self, "wait_for_setpoints", True, "first reply only once a move is downloaded"
@@ -74,7 +79,7 @@ class DspNode(Node):
         self._params = load_parameters()
         settings = HomingSettings(speed, budget, approach) if homing else None
         self.controller: JointController = joint_controller(
-            self.joint, law, self._h, settings, gains, params=self._params
+            self.joint, law, self._h, settings, gains, params=self._params, model=self._model
         )
         self._sim = sim
         self._h_ns = seconds_to_ns(self._h)
@@ -126,7 +131,7 @@ class DspNode(Node):
                 gains = {**preset_gains(law, self.joint), **gains}
             else:
                 gains = {**self._current_gains(), **gains}
-            new_law = make_law(law, self.joint, self._h, gains)
+            new_law = make_law(law, self.joint, self._h, gains, model=self._model)
         except LawError as error:
             return SetParametersResult(successful=False, reason=str(error))
         self.controller.law = new_law
@@ -210,10 +215,13 @@ class DspNode(Node):
             "faults": str(c.faults),
             "rejected": str(self.rejected),
             "angle_rad": repr(c.angle),
+            **law_condition(c.law),
         }
         name = f"dsp{self.joint}"
         if c.fault:
             return Status(name, ERROR, c.fault, values, topics.joint_name(self.joint))
+        if values.get("law_fault"):
+            return Status(name, WARN, values["law_fault"], values, topics.joint_name(self.joint))
         if self.last_rejection:
             return Status(name, WARN, self.last_rejection, values, topics.joint_name(self.joint))
         return Status(name, OK, f"running {c.law.name}", values, topics.joint_name(self.joint))

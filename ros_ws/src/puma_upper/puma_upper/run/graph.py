@@ -78,6 +78,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
                 **common, "joint": joint, "law": options.law, "h": h,
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
+                "model_gravity_scale": plan.scenario.model_gravity_scale,
             },
         ))
     specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {

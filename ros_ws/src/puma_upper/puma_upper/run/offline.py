@@ -20,10 +20,12 @@ import numpy.typing as npt
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
+from puma_dsp.laws import law_condition
 from puma_dsp.setpoints import joint_table
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_msg
 from puma_msgs_py.topics import JOINT_NAMES
 from puma_sim.board import Board, BoardOutput, load_board_spec
+from puma_sim.model.dynamics import ModelVariant
 from puma_sim.model.parameters import load_parameters
 from puma_sim.model.plant import Plant
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
@@ -61,10 +63,11 @@ def build_controllers(plan: RunPlan) -> list[JointController]:
     params = load_parameters()
     board = load_board_spec()
     arrays = trajectory_from_msg(plan.setpoints_message())
+    model = ModelVariant(gravity=plan.scenario.model_gravity_scale)
     controllers = []
     for joint, name in enumerate(JOINT_NAMES, start=1):
         controller = joint_controller(
-            joint, options.law, plan.scenario.h, homing, board=board, params=params
+            joint, options.law, plan.scenario.h, homing, board=board, params=params, model=model
         )
         controller.set_table(joint_table(arrays, name, plan.h_ns, joint_range(params, joint)))
         controllers.append(controller)
@@ -143,6 +146,10 @@ def run_offline(
                 plant.set_payload(payload.mass)
             plant.step(v, h)
     faults.extend(f"joint {j}: {c.fault}" for j, c in enumerate(controllers, 1) if c.fault)
+    for j, c in enumerate(controllers, 1):
+        law_fault = law_condition(c.law).get("law_fault")
+        if law_fault:
+            faults.append(f"joint {j}: law {c.law.name}: {law_fault}")
     t = np.arange(samples, dtype=np.float64) * h
     return RunRecord(plan, t, states[:, 0:3], states[:, 3:6], torque, volts, tuple(faults))
 
