@@ -44,9 +44,9 @@ from numbers import Real
 from typing import Literal
 
 import numpy as np
+import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.polynomial import Polynomial
 from numpy.typing import ArrayLike, NDArray
-from scipy import optimize, signal
 
 from puma_sim.model.linear import DiscreteModel
 
@@ -126,7 +126,7 @@ class Compensator:
 
         The difference equation is u(k) = Σ b_i·e(k − i) − Σ_{i≥1} a_i·u(k − i).
         """
-        b, a = signal.bilinear(*self.w_plane(), fs=1.0 / self.h)
+        b, a = scipy.signal.bilinear(*self.w_plane(), fs=1.0 / self.h)
         return np.asarray(b, dtype=np.float64), np.asarray(a, dtype=np.float64)
 
 
@@ -178,7 +178,7 @@ class _Bode:
         if falls.size == 0:
             raise DesignError(f"the loop never {what} between {self.grid[0]} and {self.grid[-1]}")
         i = int(falls[0])
-        return float(optimize.brentq(exact, self.grid[i], self.grid[i + 1], xtol=1e-12))
+        return float(scipy.optimize.brentq(exact, self.grid[i], self.grid[i + 1], xtol=1e-12))
 
     def where_magnitude(self, level: float) -> float:
         """The lowest ν (rad/s) where |L(jν)| falls to ``level``."""
@@ -225,7 +225,7 @@ class _Loop:
         """The Bode data of K·G(w)·Π networks."""
 
         def respond(nu: FloatArray) -> ComplexArray:
-            _, g = signal.freqs(self._num, self._den, worN=nu)
+            _, g = scipy.signal.freqs(self._num, self._den, worN=nu)
             return np.asarray(self.gain * g * _networks_response(networks, nu))
 
         return _Bode(respond, _W_GRID)
@@ -271,7 +271,7 @@ def _solve(
             f"phase_margin_deg {target!r} deg is out of reach: {what} from {low:.4g} to "
             f"{high:.4g} gives {at_low + target:.2f} to {at_high + target:.2f} deg"
         )
-    return float(optimize.brentq(lambda x: achieved(x) - target, low, high, xtol=1e-10))
+    return float(scipy.optimize.brentq(lambda x: achieved(x) - target, low, high, xtol=1e-10))
 
 
 def _compensate(
@@ -507,7 +507,7 @@ def phase_margin(num: ArrayLike, den: ArrayLike, h: float) -> tuple[float, float
     b = np.concatenate((np.zeros(a.size - b.size), b))  # freqz reads powers of z⁻¹
 
     def respond(omega: FloatArray) -> ComplexArray:
-        return np.asarray(signal.freqz(b, a, worN=omega * h)[1])
+        return np.asarray(scipy.signal.freqz(b, a, worN=omega * h)[1])
 
     return _Bode(respond, np.geomspace(1e-2, 0.999 * math.pi / h, 4000)).margin()
 

@@ -30,8 +30,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.typing import NDArray
-from scipy import linalg, signal
 
 from puma_sim.model.linear import DiscreteModel
 
@@ -102,9 +102,9 @@ def spectral_factor(model: DiscreteModel, q: float, r: float) -> FloatArray:
         ``q`` or ``r`` is not a finite positive number; the message names it.
     """
     _check_weights(q, r)
-    a, b, c, _ = signal.tf2ss(model.num, model.den)
-    p = linalg.solve_discrete_are(a, b, q * (c.T @ c), np.array([[r]]))
-    k = linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
+    a, b, c, _ = scipy.signal.tf2ss(model.num, model.den)
+    p = scipy.linalg.solve_discrete_are(a, b, q * (c.T @ c), np.array([[r]]))
+    k = scipy.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
     monic = np.real(np.poly(a - b @ k))
     delta1, sigma1 = np.polyval(model.num, 1.0), np.polyval(model.den, 1.0)
     d1 = math.sqrt(q * delta1**2 + r * sigma1**2)

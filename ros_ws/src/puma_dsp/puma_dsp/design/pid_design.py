@@ -39,8 +39,8 @@ from numbers import Real
 from types import MappingProxyType
 
 import numpy as np
+import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.typing import NDArray
-from scipy import signal
 
 from puma_dsp.design.frequency import DesignError, velocity_constant
 from puma_dsp.laws.base import DEFAULT_H, GainError, check_value
@@ -220,7 +220,7 @@ def proportional_loop_error(model: DiscreteModel, kp: float, samples: int) -> Fl
     closed = np.asarray(model.den) + kp * _padded(model)
     pulse = np.zeros(samples)
     pulse[0] = 1.0
-    return np.asarray(signal.lfilter(model.den, closed, pulse), dtype=np.float64)
+    return np.asarray(scipy.signal.lfilter(model.den, closed, pulse), dtype=np.float64)
 
 
 def _log_growth(e: FloatArray) -> float:
@@ -335,7 +335,7 @@ def transient_response(
     samples = round(duration / model.h) + 1
     if samples < 3:
         raise DesignError(f"transient-response duration is {duration!r} s; it must be ≥ 2·h")
-    q = np.asarray(signal.lfilter(_padded(model), model.den, np.ones(samples)), np.float64)
+    q = np.asarray(scipy.signal.lfilter(_padded(model), model.den, np.ones(samples)), np.float64)
     slopes = np.diff(q) / model.h
     k = int(np.argmax(slopes))
     slope = float(slopes[k])

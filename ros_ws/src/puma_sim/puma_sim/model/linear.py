@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from puma_sim.model.dynamics import Dynamics, Payload
 from puma_sim.model.parameters import JOINTS, ParameterError, PlantParameters
@@ -42,17 +42,17 @@ class LinearJointModel:
     a1: float
     a2: float
 
-    def continuous(self) -> signal.TransferFunction:
+    def continuous(self) -> scipy.signal.TransferFunction:
         """The continuous-time transfer function (scipy.signal)."""
-        return signal.TransferFunction([self.b], [1.0, self.a1, self.a2, 0.0])
+        return scipy.signal.TransferFunction([self.b], [1.0, self.a1, self.a2, 0.0])
 
     def zoh(self, h: float) -> DiscreteModel:
         """The zero-order-hold discretisation at interval ``h`` (s)."""
         if not (math.isfinite(h) and h > 0.0):
             raise ParameterError(f"sampling interval h must be finite and > 0 s, got {h!r}")
-        num, den, _ = signal.cont2discrete(([self.b], [1.0, self.a1, self.a2, 0.0]), h, "zoh")
+        num, den, _ = scipy.signal.cont2discrete(([self.b], [1.0, self.a1, self.a2, 0.0]), h, "zoh")
         num = np.trim_zeros(np.atleast_1d(np.squeeze(num)), "f")
-        zeros, poles, gain = signal.tf2zpk(num, den)
+        zeros, poles, gain = scipy.signal.tf2zpk(num, den)
         return DiscreteModel(
             h=h,
             num=tuple(float(c) for c in num),
