@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import make_law
+from puma_dsp.safety import SafetySettings
 from puma_sim.board import BoardSpec, load_board_spec
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_sim.model.parameters import PlantParameters, load_parameters
@@ -31,12 +32,14 @@ def joint_controller(
     board: BoardSpec | None = None,
     params: PlantParameters | None = None,
     model: ModelVariant = NOMINAL,
+    safety: SafetySettings | None = None,
 ) -> JointController:
     """The controller of ``joint`` (1..3) running ``law`` every ``h`` s.
 
     ``homing`` None: counters preset; ``gains`` override the law's presets; ``board`` and
     ``params`` default to the shipped data files; ``model`` scales the internal model of a law
-    that has one (the ``mismatch`` scenario). Raises the laws' errors for a bad name or gain.
+    that has one (the ``mismatch`` scenario); ``safety`` the path tolerance and saturation time
+    (None: defaults, no tolerance). Raises the laws' errors for a bad name or gain.
     """
     spec = board if board is not None else load_board_spec()
     plant = params if params is not None else load_parameters()
@@ -47,6 +50,7 @@ def joint_controller(
         spec.adc,
         joint_range(plant, joint),
         homing,
+        safety,
     )
 
 

@@ -6,6 +6,11 @@ same code. Time is an input (``now_ns``, the DSP's clock); nothing here reads a 
 raises inside :meth:`JointController.step`: a non-finite law output is replaced by the last
 good DAC word and reported in :attr:`JointController.fault`.
 
+Safety (:mod:`puma_dsp.safety`): while a move executes, an error outside the path tolerance
+aborts it and the joint holds where it is until the next download; a command on the amplifier's
+rail for ``saturation_s`` is flagged. Every such fact is one :class:`~puma_msgs_py.faults.Fault`
+appended to :attr:`JointController.events`, which the DSP node (or the offline loop) drains.
+
 The reference the law follows:
 
 * brakes applied (the board's brake line low): 0 V, the law reset;
@@ -13,7 +18,9 @@ The reference the law follows:
   until ``budget_s`` after homing began, then a quintic approach to the move's first point;
 * then the downloaded move (:class:`~puma_dsp.setpoints.JointTable`): its first point before it
   starts, each sample during it, its last point after it;
-* with no move downloaded yet: the angle of the first sample.
+* with no move downloaded yet: the angle of the first sample;
+* after an abort (path tolerance) or a stop (:meth:`JointController.hold`): the angle it
+  happened at, until the next download.
 """
 
 from __future__ import annotations
@@ -22,11 +29,13 @@ import math
 from dataclasses import dataclass
 
 from puma_dsp.homing import Homing, HomingPhase, HomingSettings
-from puma_dsp.laws import ControlLaw, Reference
+from puma_dsp.laws import ControlLaw, Reference, Supervised
+from puma_dsp.safety import SafetySettings, Supervisor
 from puma_dsp.setpoints import JointTable
 from puma_msgs_py.codecs.dac_adc import AdcSpec, DacSpec, volts_to_dac_word
 from puma_msgs_py.codecs.encoder import unwrap
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords
+from puma_msgs_py.faults import Fault, FaultKind
 from puma_sim.board import JointCalibration
 
 
@@ -85,6 +94,8 @@ class JointController:
     homing
         ``None``: counters preset (count 0 at q = 0, as after calibration); otherwise the
         startup homing runs first.
+    safety
+        Path tolerance and saturation time; ``None``: the defaults (no tolerance check).
     """
 
     def __init__(
@@ -95,8 +106,9 @@ class JointController:
         adc: AdcSpec,
         joint_range: tuple[float, float],
         homing: HomingSettings | None = None,
+        safety: SafetySettings | None = None,
     ) -> None:
-        self.law = law
+        self.law = law  # the property below also notes whether the law can fall back
         self._cal = calibration
         self._dac = dac
         self._range = joint_range
@@ -110,16 +122,50 @@ class JointController:
         self._start_ns: int | None = None  # first sample with the brakes released
         self._hold_q = 0.0
         self._last_word = 0
+        self._held: float | None = None  # the angle held after an abort or a stop (rad)
+        self._moving = False  # the last sample lay inside the downloaded move
+        self._supervisor = Supervisor(
+            safety if safety is not None else SafetySettings(),
+            round(law.h * 1e9), dac.amplifier_limit_volts,
+        )
+        self.events: list[Fault] = []  #: faults not yet drained by the node, in order
         self.angle = math.nan  #: joint angle of the last sample (rad)
         self.reference = Reference(math.nan)  #: reference of the last sample
         self.volts = 0.0  #: law output of the last sample (V)
         self.faults = 0  #: samples whose law output was not finite
         self.fault = ""  #: the last fault, one sentence ("" if none)
 
+    @property
+    def law(self) -> ControlLaw:
+        """The control law; assigning one switches law from the next sample."""
+        return self._law
+
+    @law.setter
+    def law(self, law: ControlLaw) -> None:
+        self._law = law
+        self._supervised = law if isinstance(law, Supervised) else None
+        self._fallback = ""  # the law's fallback sentence already reported
+
     # -- setpoints ------------------------------------------------------------------------
     def set_table(self, table: JointTable) -> None:
-        """Take a downloaded move; it replaces (preempts) the previous one."""
+        """Take a downloaded move; it replaces (preempts) the previous one, or ends a hold."""
         self._table = table
+        self._held = None
+
+    def hold(self) -> None:
+        """Stop: hold the last sample's angle until the next download (an empty trajectory,
+        joint_trajectory_controller's "stop and hold")."""
+        self._held = self.angle if math.isfinite(self.angle) else self.reference.q
+
+    @property
+    def holding(self) -> bool:
+        """True after an abort or a stop, until the next download."""
+        return self._held is not None
+
+    def drain(self) -> list[Fault]:
+        """The events since the last drain, oldest first; the list is emptied."""
+        events, self.events = self.events, []
+        return events
 
     @property
     def table(self) -> JointTable | None:
@@ -147,11 +193,15 @@ class JointController:
         return self._count * self._cal.encoder.rad_per_count
 
     def _reference_at(self, now_ns: int, start_ns: int) -> Reference:
+        self._moving = False
+        if self._held is not None:
+            return Reference(self._held)
         homing, settings = self._homing, self._settings
         if homing is not None and settings is not None:
             if homing.phase is not HomingPhase.FOUND:
                 if now_ns >= start_ns + round(settings.budget_s * 1e9) and not self.fault:
                     self.fault = f"no index pulse found within {settings.budget_s!r} s of homing"
+                    self.events.append(Fault(now_ns, FaultKind.HOMING, self.fault))
                 return Reference(homing.reference(now_ns))
             if self._approach is None:
                 if self._table is None or now_ns < start_ns + round(settings.budget_s * 1e9):
@@ -161,9 +211,11 @@ class JointController:
                 )
             if now_ns < self._approach.end_ns:
                 return self._approach.at(now_ns)
-        if self._table is None:
+        table = self._table
+        if table is None:
             return Reference(self._hold_q)
-        return self._table.at(now_ns)
+        self._moving = table.start_ns <= now_ns <= table.end_ns
+        return table.at(now_ns)
 
     def control(self, now_ns: int, angle: float, brakes_released: bool) -> float:
         """The law's volts for ``angle`` (rad) at ``now_ns``; 0 V with the law reset if braked."""
@@ -175,8 +227,28 @@ class JointController:
             self._start_ns = now_ns
             self._hold_q = angle
         self.reference = self._reference_at(now_ns, self._start_ns)
-        self.volts = self.law.step(angle, self.reference)
+        if self._moving:
+            event = self._supervisor.tolerance(now_ns, self.reference.q - angle)
+            if event is not None:
+                self.events.append(event)
+                self._held = angle
+                self.reference = Reference(angle)
+        self.volts = self._law.step(angle, self.reference)
+        event = self._supervisor.saturation(now_ns, self.volts)
+        if event is not None:
+            self.events.append(event)
+        if self._supervised is not None and self._supervised.fault != self._fallback:
+            self._fallback = self._supervised.fault
+            if self._fallback:
+                self.events.append(Fault(now_ns, FaultKind.ADAPTATION, self._fallback))
         return self.volts
+
+    def _law_fault(self, now_ns: int, sentence: str) -> None:
+        self.faults += 1
+        self.fault = sentence
+        event = self._supervisor.non_finite(now_ns, sentence)
+        if event is not None:
+            self.events.append(event)
 
     def step(self, now_ns: int, words: SensorWords) -> CommandWords:
         """One sample period in hardware words; the reply carries the sample's stamp."""
@@ -187,12 +259,12 @@ class JointController:
         volts = self.control(now_ns, angle, words.brake_release)
         if math.isfinite(volts):
             self._last_word = volts_to_dac_word(volts, self._dac)
+            self._supervisor.finite()
         else:
-            self.faults += 1
-            self.fault = (
+            self._law_fault(now_ns, (
                 f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s "
                 f"(angle {angle!r} rad); holding DAC word {self._last_word}"
-            )
+            ))
         arm = self._homing is not None and self._homing.arm_reset
         return CommandWords(words.stamp_ns, self._last_word, arm)
 
@@ -201,9 +273,9 @@ class JointController:
         self.angle = angle
         volts = self.control(now_ns, angle, True)
         if math.isfinite(volts):
+            self._supervisor.finite()
             return volts
-        self.faults += 1
-        self.fault = f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s"
+        self._law_fault(now_ns, f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s")
         return 0.0
 
 

@@ -24,6 +24,8 @@ from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.utilities import ok, try_shutdown
 
+from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
+from puma_msgs_py.faults import Fault, fault_status
 from puma_msgs_py.topics import expected_subscribers, topic_spec
 
 
@@ -96,6 +98,18 @@ class Throttle:
             return False
         self._last[key] = now
         return True
+
+
+def publish_faults(
+    node: Node, diagnostics: Any, faults: Sequence[Fault], hardware_id: str = ""
+) -> None:
+    """Publish each fault at once on ``/diagnostics`` (``diagnostics``: its publisher) under
+    ``node``'s name, and log it; a fault is rare by construction (one per episode)."""
+    name = node.get_name()
+    statuses = [fault_status(dataclasses.replace(f, node=name), hardware_id) for f in faults]
+    for fault in faults:
+        node.get_logger().error(f"{fault.kind}: {fault.detail}")
+    diagnostics.publish(diagnostics_to_msg(node.get_clock().now().nanoseconds, statuses))
 
 
 def steady_ns() -> int:

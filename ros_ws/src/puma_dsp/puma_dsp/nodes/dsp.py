@@ -10,8 +10,15 @@ step uses its own sample: the lockstep graph equals the offline loop. With
 (the board keeps the brakes on until every DSP has replied).
 
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
-``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings.
-Diagnostics every wall second: ticks, missed periods, period jitter, compute time, faults.
+``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings,
+``path_tolerance`` (rad, 0 = off) and ``saturation_s`` (:mod:`puma_dsp.safety`),
+``sensor_timeout_periods``. Diagnostics every wall second: ticks, missed periods, period
+jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also at once.
+
+Safety: an error outside the path tolerance aborts the move and holds the joint; an empty
+``/upper/setpoints`` trajectory means "stop and hold" (as joint_trajectory_controller reads
+one). In wall time, a sample older than ``sensor_timeout_periods`` periods is not controlled
+on: the DSP writes 0 V until fresh counts arrive, and reports it once.
 """
 
 from __future__ import annotations
@@ -30,10 +37,13 @@ from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import LawError, law_condition, law_names, make_law, preset_gains
 from puma_dsp.loopstats import LoopStats
+from puma_dsp.safety import SafetySettings
 from puma_dsp.setpoints import SetpointError, joint_table
 from puma_msgs_py import topics
+from puma_msgs_py.codecs.dac_adc import volts_to_dac_word
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import (
+    CommandWords,
     SensorWords,
     command_to_msg,
     sensors_from_msg,
@@ -41,15 +51,18 @@ from puma_msgs_py.codecs.messages import (
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
+from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.runtime import (
     Matched,
     Throttle,
     declare,
+    publish_faults,
     publisher,
     run_node,
     steady_ns,
     subscription,
 )
+from puma_sim.board import load_board_spec
 from puma_sim.model.dynamics import ModelVariant
 from puma_sim.model.parameters import load_parameters
 
@@ -66,6 +79,16 @@ class DspNode(Node):
         speed = declare(self, "homing_speed_rev_s", 1.0, "search speed (motor rev/s)")
         budget = declare(self, "homing_budget_s", 2.0, "s allowed for homing")
         approach = declare(self, "homing_approach_s", 2.0, "s of the approach to the start")
+        tolerance = declare(
+            self, "path_tolerance", 0.0, "largest |error| in a move (rad), 0 off", read_only=True
+        )
+        saturation = declare(
+            self, "saturation_s", 0.5, "s on the rail before it is reported", read_only=True
+        )
+        self._sensor_timeout_ns = seconds_to_ns(self._h) * int(declare(
+            self, "sensor_timeout_periods", 3, "periods without counts before 0 V (wall time)",
+            read_only=True,
+        ))
         self._model = ModelVariant(gravity=float(declare(
             self, "model_gravity_scale", 1.0,
             "gravity factor of the law's internal model (mismatch: 0.5)", read_only=True,
@@ -77,13 +100,18 @@ class DspNode(Node):
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
         gains = self._declare_gains(law)
         self._params = load_parameters()
+        board = load_board_spec()
         settings = HomingSettings(speed, budget, approach) if homing else None
         self.controller: JointController = joint_controller(
-            self.joint, law, self._h, settings, gains, params=self._params, model=self._model
+            self.joint, law, self._h, settings, gains, board, self._params, self._model,
+            SafetySettings(tolerance, saturation),
         )
         self._sim = sim
         self._h_ns = seconds_to_ns(self._h)
         self._sample: SensorWords | None = None
+        self._sample_at_ns = 0  # steady time of the sample's arrival
+        self._starved = False  # wall time: writing 0 V for want of fresh counts
+        self._zero_word = volts_to_dac_word(0.0, board.dac)
         self._answered: int | None = None  # stamp of the last sample answered
         self._stats = LoopStats(self._h_ns)
         self._throttle = Throttle()
@@ -145,6 +173,10 @@ class DspNode(Node):
     # -- inputs -------------------------------------------------------------------------
     def _on_setpoints(self, msg: Any) -> None:
         name = topics.joint_name(self.joint)
+        if not msg.points:
+            self.controller.hold()
+            self.get_logger().info(f"empty trajectory: joint {self.joint} stops and holds")
+            return
         try:
             arrays = trajectory_from_msg(msg)
             table = joint_table(arrays, name, self._h_ns, joint_range(self._params, self.joint))
@@ -159,6 +191,7 @@ class DspNode(Node):
     def _on_sensors(self, msg: Any) -> None:
         try:
             self._sample = sensors_from_msg(self.joint, msg)
+            self._sample_at_ns = steady_ns()
         except ContractError as error:
             self.rejected += 1
             self.last_rejection = f"refused sensor sample: {error}"
@@ -199,11 +232,35 @@ class DspNode(Node):
             now_ns = sample.stamp_ns
         else:
             now_ns = self.get_clock().now().nanoseconds
+            if self._starving(now_ns, sample):
+                return
         started = time.perf_counter_ns()
         command = self.controller.step(now_ns, sample)
         self._command_pub.publish(command_to_msg(self.joint, command))
         self._stats.computed(time.perf_counter_ns() - started)
         self._answered = sample.stamp_ns
+        if self.controller.events:
+            self._publish_faults(self.controller.drain())
+
+    def _starving(self, now_ns: int, sample: SensorWords) -> bool:
+        """Wall time: True (0 V written, reported once) while the latest counts are stale."""
+        age_ns = steady_ns() - self._sample_at_ns
+        if age_ns <= self._sensor_timeout_ns:
+            self._starved = False
+            return False
+        self._command_pub.publish(
+            command_to_msg(self.joint, CommandWords(sample.stamp_ns, self._zero_word, False))
+        )
+        if not self._starved:
+            self._starved = True
+            self._publish_faults([Fault(now_ns, FaultKind.SENSOR_TIMEOUT, (
+                f"no fresh counts for {age_ns / 1e6:.1f} ms "
+                f"(> {self._sensor_timeout_ns / 1e6:g} ms); writing 0 V"
+            ))])
+        return True
+
+    def _publish_faults(self, faults: list[Fault]) -> None:
+        publish_faults(self, self._diag_pub, faults, topics.joint_name(self.joint))
 
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:

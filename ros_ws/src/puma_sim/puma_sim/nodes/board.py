@@ -41,10 +41,12 @@ from puma_msgs_py.codecs.messages import (
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
+from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.runtime import (
     Matched,
     Throttle,
     declare,
+    publish_faults,
     publisher,
     run_node,
     steady_ns,
@@ -75,6 +77,7 @@ class BoardNode(Node):
         self._sensed_at = 0
         self._line: bool | None = None  # brake line as last published
         self._fault = ""
+        self._tripped = False  # the watchdog latch as last seen (a trip is one fault event)
         self._rejected = 0
         self._throttle = Throttle()
 
@@ -157,10 +160,12 @@ class BoardNode(Node):
         self._pending = None
         self._apply_enable()
         self._volts_pub.publish(motor_volts_to_msg(out.stamp_ns, out.volts))
+        if out.tripped and not self._tripped:
+            trip = Fault(out.stamp_ns, FaultKind.WATCHDOG, out.fault)
+            publish_faults(self, self._diag_pub, [trip])
+        self._tripped = out.tripped
         if out.fault:
             self._fault = out.fault
-            if self._throttle.ready("fault"):
-                self.get_logger().error(out.fault)
 
     def _publish_line(self) -> None:
         line = self.board.brake_release

@@ -10,6 +10,10 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
   is still repairing), one longer than ``stall_timeout_s`` at level ERROR; never a silent hang.
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
+``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1): a
+variant of the arm's model (:class:`~puma_sim.model.dynamics.ModelVariant`; ``puma evaluate
+--model``).
+
 The run starts once every subscriber the run's ``roles`` expect has matched and, in lockstep,
 the brakes are released (in wall time the plant runs from then on, braked until the board
 releases it), and ends after step ``last_step`` (state ``finished``).
@@ -30,8 +34,18 @@ from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics
 from puma_msgs_py.codecs.messages import joint_state_to_msg, make_time, motor_volts_from_msg
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.runtime import Matched, declare, publisher, run_node, steady_ns, subscription
+from puma_msgs_py.runtime import (
+    Matched,
+    declare,
+    publish_faults,
+    publisher,
+    run_node,
+    steady_ns,
+    subscription,
+)
+from puma_sim.model.dynamics import ModelVariant
 from puma_sim.model.plant import Plant
+from puma_sim.model.stops import StopArrivals
 
 _WAITING, _RUNNING, _FINISHED = "waiting", "running", "finished"
 
@@ -57,7 +71,12 @@ class PlantNode(Node):
         self._h = float(h)
         self._h_ns = seconds_to_ns(self._h)
         self._payload_time_ns = seconds_to_ns(payload_time) if payload_time >= 0.0 else -1
-        self.plant = Plant()
+        variant = ModelVariant(*(
+            float(declare(self, f"plant_{name}_scale", 1.0, f"{name} factor of the arm's model",
+                          read_only=True))
+            for name in ("gravity", "inertia", "friction")
+        ))
+        self.plant = Plant(variant=variant)
         self.plant.set_positions(list(start_q))
         self.plant.set_brakes(True)
         self._volts: tuple[float, ...] = (0.0, 0.0, 0.0)
@@ -67,6 +86,7 @@ class PlantNode(Node):
         self._waiting_since = 0
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
+        self._stops = StopArrivals()
         self._run_wall_ns = [0, 0]  # steady time of the start and of the finish
 
         self._state_pub = publisher(self, topics.JOINT_STATES)
@@ -139,9 +159,12 @@ class PlantNode(Node):
             self._publish_diagnostics()
             return
         self._schedule_payload()
-        self.plant.step(self._volts, self._h)
+        hits = self.plant.step(self._volts, self._h).limit_hits[0].tolist()
         self._step += 1
         self._publish_state()
+        arrivals = self._stops.update(hits, self._step * self._h_ns, self._step)
+        if arrivals:
+            publish_faults(self, self._diag_pub, arrivals)
 
     def _on_wall_tick(self) -> None:
         if self._state == _RUNNING:
