@@ -32,6 +32,7 @@ from puma_msgs_py.codecs.messages import (
     trajectory_from_msg,
     trajectory_to_msg,
 )
+from puma_msgs_py.faults import Fault, FaultKind, fault_status
 from puma_msgs_py.qos import QosSpec
 from puma_msgs_py.runtime import publisher, subscription
 from puma_upper.goals import (
@@ -117,6 +118,7 @@ class Probe(Node):
         self.stamps: list[int] = []
         self.statuses: list[Status] = []
         self.brakes: list[bool] = []
+        self.stops = 0  #: empty trajectories received
         # deeper than the contract's depth 1, so that no table or status hides behind a later one
         deep = QosSpec(reliability="reliable", durability="transient_local", depth=10).to_rclpy()
         self.create_subscription(
@@ -130,6 +132,9 @@ class Probe(Node):
         subscription(self, topics.BOARD_BRAKE_RELEASE, lambda msg: self.brakes.append(msg.data))
 
     def _on_setpoints(self, msg: Any) -> None:
+        if not msg.points:  # "stop and hold"
+            self.stops += 1
+            return
         self.setpoints.append(trajectory_from_msg(msg))
 
     def last(self) -> Status:
@@ -446,6 +451,64 @@ def test_lower_level_error_aborts_the_move(graph: Graph) -> None:
     assert status.values["move"] == "1"
 
 
+def tolerance_fault(t_s: float = 1.2) -> Any:
+    """dsp2's event: joint 2 left its path tolerance (as DspNode publishes it)."""
+    fault = Fault(round(t_s * NS), FaultKind.TOLERANCE, "error +0.31 rad outside the path "
+                  "tolerance 0.2 rad at t = 1.200 s; move aborted, holding position", "dsp2")
+    return diagnostics_to_msg(0, [fault_status(fault, "joint2")])
+
+
+@pytest.mark.parametrize("action", ["hold", "brake"])
+def test_a_tolerance_fault_aborts_the_move_naming_the_joint_and_reacts(
+    graph: Graph, action: str
+) -> None:
+    graph.upper(scenario="standard", abort_action=action)
+    probe = graph.probe()
+    assert graph.spin_until(
+        lambda: probe.has("downloaded") and probe.diag_pub.get_subscription_count() >= 1
+        and probe.brakes == [True]
+    )
+    probe.diag_pub.publish(tolerance_fault())
+    assert graph.spin_until(lambda: probe.has("aborted"))
+    assert probe.last().message == (
+        "Move 1 aborted: dsp2 (joint2) tolerance: error +0.31 rad outside the path tolerance "
+        "0.2 rad at t = 1.200 s; move aborted, holding position"
+    )
+    if action == "hold":  # every DSP is told to stop and hold; the brakes stay released
+        assert graph.spin_until(lambda: probe.stops == 1)
+        assert probe.brakes == [True]
+    else:  # the brakes go on; no stop is sent
+        assert graph.spin_until(lambda: probe.brakes == [True, False])
+        assert probe.stops == 0
+
+
+def test_a_warning_fault_does_not_abort_the_move(graph: Graph) -> None:
+    graph.upper(scenario="standard")
+    probe = graph.probe()
+    assert graph.spin_until(
+        lambda: probe.has("downloaded") and probe.diag_pub.get_subscription_count() >= 1
+    )
+    saturated = Fault(0, FaultKind.SATURATION, "command on the +40 V rail for 0.5 s", "dsp1")
+    probe.diag_pub.publish(diagnostics_to_msg(0, [fault_status(saturated)]))
+    graph.spin_for(0.3)
+    assert not probe.has("aborted")
+    assert probe.stops == 0
+
+
+def test_a_goal_is_refused_while_a_dsp_of_the_run_is_not_listening(graph: Graph) -> None:
+    # The run expects dsp1 and dsp3 on /upper/setpoints; only a stand-in "dsp1" listens.
+    graph.upper(roles=["upper", "dsp1", "dsp3"])
+    graph.probe("dsp1")
+    probe = graph.probe()
+    assert graph.connected(probe)
+    probe.goal_pub.publish(joint_goal())
+    assert graph.spin_until(lambda: probe.has("rejected"))
+    assert probe.last().message == (
+        "goal refused: dsp3 not listening on /upper/setpoints; no move starts without every DSP"
+    )
+    assert probe.setpoints == []
+
+
 # --- parameters -----------------------------------------------------------------------------
 
 
@@ -463,6 +526,7 @@ def test_lower_level_error_aborts_the_move(graph: Graph) -> None:
          r"^The acceleration limit of joint 2 is -2\.0 rad/s²; it must be > 0$"),
         ("scenario", "standard", r"read-only"),
         ("h", "fast", r"(?i)type"),
+        ("abort_action", "panic", r"^abort_action 'panic' is not one of hold, brake$"),
     ],
 )
 def test_bad_parameter_value_is_refused_with_a_reason(

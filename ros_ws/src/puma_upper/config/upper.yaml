@@ -19,3 +19,7 @@ upper:
     # them are rejected; a pose goal with move time 0 is timed from them.
     max_velocity: []
     max_acceleration: []
+    # What a serious fault of the plant, board or a DSP (a joint out of its path tolerance, a
+    # watchdog trip) does to the arm: "hold" (an empty trajectory: every joint holds where it
+    # is) or "brake" (the brakes are applied).
+    abort_action: "hold"

@@ -17,7 +17,12 @@ A thin adapter around :mod:`puma_upper.goals`: message → arrays → library ca
   0 = none), ``source``, ``start``, ``end`` (s on this node's clock), ``progress`` (0..1). A
   10 Hz timer on the node's clock (simulated time with ``use_sim_time``) moves the state from
   downloaded to running to done. An ERROR status on ``/diagnostics`` from the plant, the board
-  or a DSP aborts the current move's status (the lower levels hold the arm themselves).
+  or a DSP aborts the current move's status; a serious fault event from them (a joint out of
+  its path tolerance, a watchdog trip, :mod:`puma_msgs_py.faults`) also applies
+  ``abort_action``: ``hold`` publishes an empty trajectory (every DSP stops and holds where it
+  is, joint_trajectory_controller's convention) and ``brake`` applies the brakes.
+- A goal is refused while a DSP (or the recorder) the run expects is not listening on
+  ``/upper/setpoints``, naming the missing nodes: no move starts on a partial arm.
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
+from trajectory_msgs.msg import JointTrajectory
 
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import (
@@ -48,7 +54,9 @@ from puma_msgs_py.codecs.diagnostics import (
 from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
+from puma_msgs_py.faults import fault_from_status
 from puma_msgs_py.runtime import Matched, declare, publisher, run_node, subscription
+from puma_msgs_py.topics import topic_spec
 from puma_upper.goals import (
     DEFAULT_HOLD_TIME,
     GOAL_POSE,
@@ -108,6 +116,10 @@ PARAMETERS: Final = {
         Parameter.Type.DOUBLE_ARRAY, "per-joint acceleration limits, rad/s² (> 0, one per "
         "joint); unset or empty = no check",
     ),
+    "abort_action": _Parameter(
+        "hold", "what a serious fault of the plant, board or a DSP does to the arm: hold "
+        "(every joint holds where it is) or brake (the brakes are applied)",
+    ),
     "roles": _Parameter(
         list(topics.GRAPH_ROLES), "roles taking part in the run: the brakes are released once "
         "the setpoints have matched every subscriber they expect", read_only=True,
@@ -135,6 +147,7 @@ class UpperNode(Node):
             for name, p in PARAMETERS.items()
         }
         self._options = options_of(values)  # a bad value refuses to start (ValueError)
+        _check_abort_action(values["abort_action"])
         self.add_on_set_parameters_callback(self._check_parameters)
         self._current: _Current | None = None
         self._count = 0
@@ -186,18 +199,44 @@ class UpperNode(Node):
         values.update({p.name: p.value for p in parameters if p.name in PARAMETERS})
         try:
             options = options_of(values)
+            _check_abort_action(values["abort_action"])
         except TrajectoryError as error:
             return SetParametersResult(successful=False, reason=str(error))
         self._options = options
         return SetParametersResult(successful=True)
 
     # -- goals --------------------------------------------------------------------------
+    def _missing_listeners(self) -> list[str]:
+        """The roles of the run that should, but do not, subscribe to ``/upper/setpoints``."""
+        roles = list(self.get_parameter("roles").value)
+        expected = [r for r in topic_spec(topics.SETPOINTS).subscribers if r in roles]
+        present = {info.node_name for info in self.get_subscriptions_info_by_topic(
+            topics.SETPOINTS)}
+        return [role for role in expected if role not in present]
+
+    def _refuse_partial_arm(self) -> bool:
+        """Reject the goal (True) if a node the move needs is not listening."""
+        missing = self._missing_listeners()
+        if not missing:
+            return False
+        sentence = (
+            f"goal refused: {', '.join(missing)} not listening on {topics.SETPOINTS}; "
+            "no move starts without every DSP"
+        )
+        self.get_logger().error(sentence)
+        self._publish(ERROR, "rejected", sentence)
+        return True
+
     def _on_goal(self, msg: Any) -> None:
+        if self._refuse_partial_arm():
+            return
         self._download(
             lambda now: joint_goal_move(trajectory_from_msg(msg), self._options, now_ns=now)
         )
 
     def _on_pose_goal(self, msg: Any) -> None:
+        if self._refuse_partial_arm():
+            return
         self._download(
             lambda now: pose_goal_move(pose_goal_from_msg(msg), self._options, now_ns=now)
         )
@@ -261,13 +300,28 @@ class UpperNode(Node):
         for status in statuses:
             if status.level == ERROR and is_lower_level(status.name):
                 current.state = "aborted"
-                fault = f": {status.message}" if status.message else ""
-                self._publish(
-                    ERROR, "aborted",
-                    f"Move {current.number} aborted: {status.name} reports an error{fault}",
-                )
-                self.get_logger().error(f"move {current.number} aborted by {status.name}")
+                fault = fault_from_status(status)
+                where = status.name
+                if status.hardware_id:
+                    where += f" ({status.hardware_id})"
+                if fault is not None:
+                    sentence = (
+                        f"Move {current.number} aborted: {where} {fault.kind}: {fault.detail}"
+                    )
+                    self._react(str(self.get_parameter("abort_action").value))
+                else:
+                    detail = f": {status.message}" if status.message else ""
+                    sentence = f"Move {current.number} aborted: {where} reports an error{detail}"
+                self._publish(ERROR, "aborted", sentence)
+                self.get_logger().error(sentence)
                 return
+
+    def _react(self, action: str) -> None:
+        """Apply ``abort_action``: every joint holds where it is, or the brakes go on."""
+        if action == "brake":
+            self._brake_pub.publish(Bool(data=False))
+        else:
+            self._setpoints_pub.publish(JointTrajectory(joint_names=list(topics.JOINT_NAMES)))
 
     # -- status -------------------------------------------------------------------------
     def _move_message(self) -> str:
@@ -340,6 +394,16 @@ def options_of(values: dict[str, Any]) -> GoalOptions:
         v_max=limits(values["max_velocity"]),
         a_max=limits(values["max_acceleration"]),
     )
+
+
+ABORT_ACTIONS: Final = ("hold", "brake")
+
+
+def _check_abort_action(value: object) -> None:
+    if value not in ABORT_ACTIONS:
+        raise TrajectoryError(
+            f"abort_action {value!r} is not one of {', '.join(ABORT_ACTIONS)}"
+        )
 
 
 def is_lower_level(name: str) -> bool:

@@ -37,6 +37,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
+from puma_msgs_py.faults import Fault
 from puma_msgs_py.runtime import make_executor
 from puma_upper.nodes.recorder import RecorderNode, drain
 from puma_upper.run.graph import NodeSpec, params_document
@@ -45,13 +46,16 @@ from puma_upper.run.monitor import RunMonitor
 _PR_SET_PDEATHSIG = 1
 _STOP_GRACE_S = 5.0
 _FINAL_REPORTS_S = 3.0
+_FAULT_GRACE_S = 1.0
+"""Wall s the graph runs on after a serious fault, so the recording shows the reaction."""
 
 
 class Outcome(enum.IntEnum):
     """How a graph run ended; the value is ``puma run``'s exit code."""
 
     OK = 0
-    NODE_ERROR = 1  #: a node reported an ERROR status (fault, stall, watchdog)
+    NODE_ERROR = 1  #: a node reported an ERROR status (a stall, a refused input)
+    FAULT = 5  #: a fault event at ERROR level (tolerance, watchdog, sensor timeout, law …)
     NODE_EXITED = 3  #: a node process ended before the run finished
     TIMEOUT = 4  #: the run did not finish within the deadline
     INTERRUPTED = 130  #: Ctrl-C / SIGTERM
@@ -65,6 +69,7 @@ class GraphResult:
     reason: str
     loop: dict[str, Any] = field(default_factory=dict)
     errors: dict[str, str] = field(default_factory=dict)
+    faults: list[Fault] = field(default_factory=list)  #: every fault event, in order
     exit_codes: dict[str, int] = field(default_factory=dict)
     peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process
 
@@ -113,11 +118,21 @@ def _wait_finished(
     interrupt: _Interrupt,
     exited: Callable[[], str],
 ) -> tuple[Outcome, str]:
-    """Spin until the plant finished; the outcome and reason otherwise."""
+    """Spin until the plant finished; the outcome and reason otherwise.
+
+    After a serious fault the graph runs on for ``_FAULT_GRACE_S`` (or to the finish) so the
+    recording shows what the safety chain did (the hold, the brakes), then the run ends.
+    """
+    fault_deadline: float | None = None
     while not monitor.finished:
         if interrupt.received:
             return Outcome.INTERRUPTED, "interrupted"
-        if monitor.errors:  # a fault, a stall or a tripped watchdog: the run is spoilt
+        if monitor.serious_faults():
+            if fault_deadline is None:
+                fault_deadline = time.monotonic() + _FAULT_GRACE_S
+            elif time.monotonic() > fault_deadline:
+                return _fault_outcome(monitor)
+        elif monitor.errors:  # a stall or a refused input: the run is spoilt
             name, message = next(iter(monitor.errors.items()))
             return Outcome.NODE_ERROR, f"{name}: {message}"
         if time.monotonic() > deadline:
@@ -125,15 +140,25 @@ def _wait_finished(
         gone = exited()
         if gone:
             return Outcome.NODE_EXITED, gone
-        # Runs the callbacks in C++ until settled (2× spin_once's rate), back every 0.1 s.
-        executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
+        if fault_deadline is None:
+            # Runs the callbacks in C++ until settled (2× spin_once's rate), back every 0.1 s.
+            executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
+        else:  # settled already: spin_until_future_complete would return at once
+            executor.spin_once(timeout_sec=0.01)
     wait_until = time.monotonic() + _FINAL_REPORTS_S
     while not monitor.dsp_reports_in() and time.monotonic() < wait_until:
         executor.spin_once(timeout_sec=0.05)
+    if monitor.serious_faults():
+        return _fault_outcome(monitor)
     if monitor.errors:
         name, message = next(iter(monitor.errors.items()))
         return Outcome.NODE_ERROR, f"{name}: {message}"
     return Outcome.OK, "finished"
+
+
+def _fault_outcome(monitor: RunMonitor) -> tuple[Outcome, str]:
+    first = monitor.serious_faults()[0]
+    return Outcome.FAULT, f"{first.node}: {first.kind}: {first.detail}"
 
 
 def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[Any]:
@@ -168,7 +193,9 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
         for node in nodes:
             if isinstance(node, RecorderNode):
                 drain(executor, node, quiet_s=0.3, max_s=5.0)
-        return GraphResult(outcome, reason, monitor.loop_figures(sim), dict(monitor.errors))
+        return GraphResult(
+            outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults)
+        )
     finally:
         for node in nodes:
             executor.remove_node(node)
@@ -219,6 +246,7 @@ def run_processes(
     )
     processes: dict[str, subprocess.Popen[bytes]] = {}
     rss: dict[str, float | None] = {}
+    faults: list[Fault] = []
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -246,6 +274,7 @@ def run_processes(
                 executor, monitor, time.monotonic() + timeout_s, interrupt, exited
             )
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
+            faults = list(monitor.faults)
             rss = {name: _peak_rss_mb(p.pid) for name, p in processes.items()}
             recorders = [s.name for s in specs if s.name == "recorder"]
             _stop(processes, [s.name for s in specs if s.name not in recorders])
@@ -258,7 +287,7 @@ def run_processes(
         try_shutdown(context=context)
     codes = {name: p.returncode for name, p in processes.items()}
     peaks = {name: mb for name, mb in rss.items() if mb is not None}
-    return GraphResult(outcome, reason, loop, errors, codes, peaks)
+    return GraphResult(outcome, reason, loop, errors, faults, codes, peaks)
 
 
 __all__ = ["GraphResult", "Outcome", "compose", "run_composed", "run_processes"]

@@ -1,7 +1,8 @@
 """The run monitor: a node in ``puma run``'s own process that watches ``/diagnostics``.
 
 It keeps the latest status of every node, says when the plant has finished the run, and
-collects the DSPs' loop statistics and any node's ERROR for the run's summary.
+collects the DSPs' loop statistics, every fault event (:mod:`puma_msgs_py.faults`) and any
+node's ERROR for the run's summary.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from rclpy.task import Future
 
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
+from puma_msgs_py.faults import WARNING_KINDS, Fault, fault_from_status
 from puma_msgs_py.runtime import subscription
 from puma_upper.analysis.loop import dsp_report_totals
 
@@ -26,6 +28,7 @@ class RunMonitor(Node):
         super().__init__("run_monitor", **kwargs)
         self.latest: dict[str, Status] = {}
         self.errors: dict[str, str] = {}  #: first ERROR message per node
+        self.faults: list[Fault] = []  #: every fault event, in arrival order
         self.after_finish: dict[str, int] = {}
         self.finished = False
         self.settled = Future()  #: done once the plant has finished or a node reported ERROR
@@ -34,7 +37,11 @@ class RunMonitor(Node):
     def _on_diagnostics(self, msg: Any) -> None:
         _, statuses = diagnostics_from_msg(msg)
         for status in statuses:
-            self.latest[status.name] = status
+            fault = fault_from_status(status)
+            if fault is not None:
+                self.faults.append(fault)
+            else:
+                self.latest[status.name] = status  # a report; an event is not a node's state
             if status.level >= ERROR:
                 self.errors.setdefault(status.name, status.message)
                 self._settle()
@@ -47,6 +54,10 @@ class RunMonitor(Node):
     def _settle(self) -> None:
         if not self.settled.done():
             self.settled.set_result(True)
+
+    def serious_faults(self) -> list[Fault]:
+        """The faults that spoil the run (ERROR level: all kinds but the warnings)."""
+        return [f for f in self.faults if f.kind not in WARNING_KINDS]
 
     def dsp_reports_in(self) -> bool:
         """True once every DSP has reported after the plant finished (final loop figures)."""
