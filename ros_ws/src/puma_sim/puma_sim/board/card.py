@@ -32,6 +32,10 @@ Output and watchdog (§8.2.2, §8.2.4)
     output is 0 V (until a fresh word comes) and the watchdog trips: the BRAKE RELEASE ENABLE
     line drops (brakes applied) and stays down until the enable is toggled off and on while
     no joint is still over the limit. The line is ``enabled and not tripped``.
+Injected link faults (:mod:`puma_sim.board.link`, ``--inject``)
+    A lost sample is still sensed but flagged not :attr:`Board.delivered` (its DSP never sees
+    it, so it will not reply); a lost reply is dropped in :meth:`Board.command` as if it had
+    never come; pot noise is added to the ADC word (clamped to its range).
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ from typing import NamedTuple
 from puma_msgs_py.codecs.dac_adc import dac_word_to_volts, volts_to_adc_word
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords
 from puma_sim.board.errors import BoardInputError
+from puma_sim.board.link import Link, LinkFaults
 from puma_sim.board.spec import JOINTS, BoardSpec
 
 _floor = math.floor
@@ -97,6 +102,8 @@ class Board:
         ``power_on_words[j]`` at the start angle (homing runs).
     power_on_words
         Counter words at power-on, 0 … 2**bits − 1 (only with ``preset=False``).
+    link
+        Injected link faults; ``None``: a healthy card.
 
     The brake enable starts false (brakes on); ARMED STATUS starts false; the held DAC words 0.
     """
@@ -108,10 +115,12 @@ class Board:
         "_count",
         "_cpr",
         "_dac",
+        "_delivered",
         "_enabled",
         "_fault",
         "_fresh",
         "_index_n",
+        "_link",
         "_missed",
         "_modulus",
         "_offset",
@@ -122,6 +131,7 @@ class Board:
         "_stale",
         "_stamp",
         "_step_open",
+        "_taken",
         "_tripped",
         "_watchdog",
         "_watched",
@@ -138,6 +148,7 @@ class Board:
         *,
         preset: bool,
         power_on_words: Sequence[int] = (0, 0, 0),
+        link: LinkFaults | None = None,
     ) -> None:
         q0 = _angles(q_start, "start angle")
         if len(power_on_words) != JOINTS:
@@ -186,6 +197,9 @@ class Board:
         self._enabled = False
         self._tripped = False
         self._fault = ""
+        self._link = Link(link) if link is not None and link.active else None
+        self._delivered: tuple[bool, ...] = (True, True, True)
+        self._taken: tuple[bool, ...] = (True, True, True)
 
     # --- the step -----------------------------------------------------------------------------
 
@@ -218,6 +232,9 @@ class Board:
         self._fresh[0] = self._fresh[1] = self._fresh[2] = False
         line = self._enabled and not self._tripped
         adc = self._spec.adc
+        noise: tuple[int, ...] = (0, 0, 0)
+        if self._link is not None:
+            self._delivered, self._taken, noise = self._link.step()
         out = []
         for j, qj in enumerate((float(q1), float(q2), float(q3))):
             offset = self._offset[j]
@@ -237,6 +254,8 @@ class Board:
             count = _floor((qj - self._zero[j]) * self._cpr[j] + 0.5) + self._base[j]
             self._count[j] = count
             pot = volts_to_adc_word(self._pot_zero[j] + self._pot_slope[j] * qj, adc)
+            if noise[j]:
+                pot = min(max(pot + noise[j], 0), adc.word_max)
             out.append(
                 SensorWords(stamp_ns, count % self._modulus[j], pot, crossed, self._armed[j], line)
             )
@@ -256,6 +275,8 @@ class Board:
         if words.stamp_ns != self._stamp or not self._step_open:
             self._stale[j] += 1
             return
+        if not self._taken[j]:
+            return  # lost on the way (an injected fault): the watchdog will miss it
         word = words.dac_word
         if type(word) is not int or not self._word_min <= word <= self._word_max:
             raise BoardInputError(
@@ -337,6 +358,11 @@ class Board:
         self._enabled = enabled
 
     # --- diagnostics -------------------------------------------------------------------------
+
+    @property
+    def delivered(self) -> tuple[bool, ...]:
+        """Per joint: whether this step's sample reaches its DSP (False: lost, injected)."""
+        return self._delivered
 
     @property
     def spec(self) -> BoardSpec:
