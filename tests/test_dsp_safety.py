@@ -142,3 +142,19 @@ def test_tolerance_is_checked_only_while_the_move_executes() -> None:
     c.set_table(JointTable(10 * H_NS, H_NS, (1.0, 1.0), (0.0, 0.0), (0.0, 0.0)))
     c.step_ideal(0, 0.0)
     assert c.drain() == []
+
+
+def test_an_injected_nan_is_one_law_fault_and_holds_the_last_word() -> None:
+    # nan:law1@T: from T the law's output is NaN; the controller holds its last DAC word and
+    # reports one LAW event for the run of NaNs.
+    c = controller(tolerance=0.0)
+    c.set_table(ramp())
+    c.nan_from_ns = 2 * H_NS
+    assert c.step_ideal(0, 0.0) == 0.0  # PD on e = 0: 0 V
+    c.step_ideal(H_NS, 0.0)
+    assert c.drain() == []
+    assert c.step_ideal(2 * H_NS, 0.0) == 0.0  # ideal sensors: NaN becomes 0 V
+    c.step_ideal(3 * H_NS, 0.0)
+    (event,) = c.drain()
+    assert (event.t_ns, event.kind) == (2 * H_NS, FaultKind.LAW)
+    assert c.faults == 2

@@ -129,6 +129,9 @@ class JointController:
             round(law.h * 1e9), dac.amplifier_limit_volts,
         )
         self.events: list[Fault] = []  #: faults not yet drained by the node, in order
+        #: fault injection (``--inject nan:lawJ@T``): from this time (ns) the law's output is
+        #: replaced by NaN, to exercise the loop's handling of it end to end; None = off
+        self.nan_from_ns: int | None = None
         self.angle = math.nan  #: joint angle of the last sample (rad)
         self.reference = Reference(math.nan)  #: reference of the last sample
         self.volts = 0.0  #: law output of the last sample (V)
@@ -234,6 +237,8 @@ class JointController:
                 self._held = angle
                 self.reference = Reference(angle)
         self.volts = self._law.step(angle, self.reference)
+        if self.nan_from_ns is not None and now_ns >= self.nan_from_ns:
+            self.volts = math.nan
         event = self._supervisor.saturation(now_ns, self.volts)
         if event is not None:
             self.events.append(event)

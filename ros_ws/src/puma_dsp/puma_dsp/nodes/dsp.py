@@ -12,7 +12,8 @@ step uses its own sample: the lockstep graph equals the offline loop. With
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
 ``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings,
 ``path_tolerance`` (rad, 0 = off) and ``saturation_s`` (:mod:`puma_dsp.safety`),
-``sensor_timeout_periods``. Diagnostics every wall second: ticks, missed periods, period
+``sensor_timeout_periods``, ``inject_nan_at`` (s; the law's output is NaN from then on, an
+injected fault; < 0 off). Diagnostics every wall second: ticks, missed periods, period
 jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also at once.
 
 Safety: an error outside the path tolerance aborts the move and holds the joint; an empty
@@ -106,6 +107,10 @@ class DspNode(Node):
             self.joint, law, self._h, settings, gains, board, self._params, self._model,
             SafetySettings(tolerance, saturation),
         )
+        nan_at = float(declare(self, "inject_nan_at", -1.0, "law output NaN from (s); <0 off",
+                               read_only=True))
+        if nan_at >= 0.0:
+            self.controller.nan_from_ns = seconds_to_ns(nan_at)
         self._sim = sim
         self._h_ns = seconds_to_ns(self._h)
         self._sample: SensorWords | None = None

@@ -19,6 +19,12 @@ Each joint's watchdog is armed by its DSP's first word (:class:`puma_sim.board.B
 
 The board takes part once its publishers have matched the subscribers the run's ``roles``
 expect; only then does it pass the brake release on, which is what lets the plant start.
+
+Injected faults (``puma run --inject``; all off by default): ``inject_drop_encoder`` and
+``inject_drop_dac`` (per-joint probabilities), ``inject_adc_noise_lsb``, ``inject_seed``
+(:mod:`puma_sim.board.link`; a lost sample is not published, and a lockstep step then waits
+only for the DSPs whose samples went out), ``inject_encoder_delay_s`` (per joint, s: the
+sample is published that much later).
 """
 
 from __future__ import annotations
@@ -52,7 +58,7 @@ from puma_msgs_py.runtime import (
     steady_ns,
     subscription,
 )
-from puma_sim.board import Board, BoardInputError, BoardOutput, load_board_spec
+from puma_sim.board import Board, BoardInputError, BoardOutput, LinkFaults, load_board_spec
 
 
 class BoardNode(Node):
@@ -68,11 +74,26 @@ class BoardNode(Node):
             declare(self, "reply_timeout_s", 0.5, "wall s before a DSP reply counts as missed")
         )
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        link = LinkFaults(
+            tuple(declare(self, "inject_drop_encoder", [0.0, 0.0, 0.0],
+                          "P(a joint's sample is lost), joints 1-3", read_only=True)),
+            tuple(declare(self, "inject_drop_dac", [0.0, 0.0, 0.0],
+                          "P(a DSP's reply is lost), joints 1-3", read_only=True)),
+            int(declare(self, "inject_adc_noise_lsb", 0, "pot noise, ±LSB", read_only=True)),
+            int(declare(self, "inject_seed", 0, "seed of the injected faults", read_only=True)),
+        )
+        self._delay_ns = [seconds_to_ns(d) for d in declare(
+            self, "inject_encoder_delay_s", [0.0, 0.0, 0.0], "sample delay (s), joints 1-3",
+            read_only=True,
+        )]
         self.board = Board(
-            load_board_spec(), list(start_q), preset=bool(preset), power_on_words=list(words)
+            load_board_spec(), list(start_q), preset=bool(preset), power_on_words=list(words),
+            link=link,
         )
         self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
         self._fresh: set[int] = set()
+        self._expected: set[int] = set()  # joints whose sample of the step went out
+        self._delayed: list[tuple[int, int, Any]] = []  # (due steady ns, joint, message)
         self._requested = False  # the operator's / upper level's BRAKE RELEASE request
         self._sensed_at = 0
         self._line: bool | None = None  # brake line as last published
@@ -99,6 +120,8 @@ class BoardNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        if any(self._delay_ns):
+            self.create_timer(0.0005, self._release_delayed, clock=steady)
         # Warm rclpy's logger (its first call costs ≈ 35 ms) before the loop runs.
         self.get_logger().info(f"{'lockstep' if self._lockstep else 'wall clock'}, watchdog on")
 
@@ -123,11 +146,29 @@ class BoardNode(Node):
         except (ContractError, BoardInputError) as error:
             self._reject(f"refused joint state: {error}")
             return
-        for j, w in zip(topics.JOINTS, words, strict=True):
-            self._sensor_pubs[j].publish(sensors_to_msg(j, w))
         self._pending = state.stamp_ns
         self._fresh = set()
         self._sensed_at = steady_ns()
+        delivered = self.board.delivered
+        self._expected = {j for j in topics.JOINTS if delivered[j - 1]}
+        for j, w in zip(topics.JOINTS, words, strict=True):
+            if not delivered[j - 1]:
+                continue  # lost on the way (injected)
+            if self._delay_ns[j - 1]:
+                self._delayed.append((self._sensed_at + self._delay_ns[j - 1], j,
+                                      sensors_to_msg(j, w)))
+            else:
+                self._sensor_pubs[j].publish(sensors_to_msg(j, w))
+        if self._lockstep and not self._expected:
+            self._actuate()  # every sample lost: no reply can come
+
+    def _release_delayed(self) -> None:
+        now = steady_ns()
+        due = [item for item in self._delayed if item[0] <= now]
+        if due:
+            self._delayed = [item for item in self._delayed if item[0] > now]
+            for _, j, msg in due:
+                self._sensor_pubs[j].publish(msg)
 
     def _on_command(self, joint: int, msg: Any) -> None:
         try:
@@ -145,7 +186,7 @@ class BoardNode(Node):
         self.board.command(joint, words)
         if words.stamp_ns == self._pending:
             self._fresh.add(joint)
-            if len(self._fresh) == len(topics.JOINTS):
+            if self._fresh >= self._expected:
                 self._actuate()
 
     def _reject(self, sentence: str) -> None:
