@@ -1,0 +1,29 @@
+# Parameters of the plant node (puma_sim.nodes.plant, console script puma_plant), with their
+# defaults (SI units). Use: puma_plant --ros-args --params-file config/plant.yaml
+# Read-only parameters are fixed at startup; the others can be set while the node runs.
+plant:
+  ros__parameters:
+    # integration and publishing step (s) (read-only)
+    h: 0.005
+    # index of the run's last step
+    last_step: 1200
+    # own /clock and step on replies
+    lockstep: true
+    # scheduled payload (kg)
+    payload_mass: 0.0
+    # when it is added (s; <0 never)
+    payload_time: -1.0
+    # friction factor of the arm's model (read-only)
+    plant_friction_scale: 1.0
+    # gravity factor of the arm's model (read-only)
+    plant_gravity_scale: 1.0
+    # inertia factor of the arm's model (read-only)
+    plant_inertia_scale: 1.0
+    # wall s before a wait for volts is reported
+    reply_timeout_s: 2.0
+    # roles taking part in the run
+    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
+    # wall s before that wait is an ERROR
+    stall_timeout_s: 20.0
+    # arm at rest here at t = 0 (rad)
+    start_q: [0.0, 0.0, 0.0]
