@@ -9,7 +9,7 @@ import pytest
 
 from puma_dsp.build import joint_range
 from puma_dsp.controller import JointController
-from puma_dsp.laws import make_law
+from puma_dsp.laws import Reference, make_law
 from puma_dsp.safety import SafetyError, SafetySettings, Supervisor
 from puma_dsp.setpoints import JointTable
 from puma_msgs_py.faults import FaultKind
@@ -158,3 +158,34 @@ def test_an_injected_nan_is_one_law_fault_and_holds_the_last_word() -> None:
     (event,) = c.drain()
     assert (event.t_ns, event.kind) == (2 * H_NS, FaultKind.LAW)
     assert c.faults == 2
+
+
+class FallingBackLaw:
+    """A law whose fault sentence changes every sample from the 3rd on (a fallback count)."""
+
+    name = "falling_back"
+    h = 0.005
+
+    def __init__(self) -> None:
+        self.k = 0
+
+    @property
+    def fault(self) -> str:
+        return f"kept the last good gains ({self.k - 2} fallbacks)" if self.k > 2 else ""
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def step(self, measurement: float, reference: Reference) -> float:
+        self.k += 1
+        return 0.0
+
+
+def test_an_adaptive_laws_fallback_episode_is_one_event_however_often_it_falls_back() -> None:
+    c = JointController(FallingBackLaw(), SPEC.joints[0], SPEC.dac, SPEC.adc,
+                        joint_range(PARAMS, 1))
+    for k in range(10):
+        c.step_ideal(k * H_NS, 0.0)
+    (event,) = c.drain()
+    assert (event.t_ns, event.kind) == (2 * H_NS, FaultKind.ADAPTATION)  # 3rd sample
+    assert event.detail == "kept the last good gains (1 fallbacks)"

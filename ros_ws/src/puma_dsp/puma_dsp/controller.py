@@ -147,7 +147,7 @@ class JointController:
     def law(self, law: ControlLaw) -> None:
         self._law = law
         self._supervised = law if isinstance(law, Supervised) else None
-        self._fallback = ""  # the law's fallback sentence already reported
+        self._fallback = ""  # the law's fallback sentence when last looked at ("" = healthy)
 
     # -- setpoints ------------------------------------------------------------------------
     def set_table(self, table: JointTable) -> None:
@@ -242,10 +242,11 @@ class JointController:
         event = self._supervisor.saturation(now_ns, self.volts)
         if event is not None:
             self.events.append(event)
-        if self._supervised is not None and self._supervised.fault != self._fallback:
-            self._fallback = self._supervised.fault
-            if self._fallback:
-                self.events.append(Fault(now_ns, FaultKind.ADAPTATION, self._fallback))
+        if self._supervised is not None:
+            fault = self._supervised.fault
+            if fault and not self._fallback:  # one event per episode, not per fallback
+                self.events.append(Fault(now_ns, FaultKind.ADAPTATION, fault))
+            self._fallback = fault
         return self.volts
 
     def _law_fault(self, now_ns: int, sentence: str) -> None:
