@@ -36,8 +36,17 @@ CHAPTER_4 = ("pd", "pid", "lead", "lag", "lag_lead", "optimal", "monoreg", "outp
 VALID = ", ".join(law_names())
 
 
-def test_the_registered_laws_begin_with_chapter_4s_in_order() -> None:
-    assert law_names()[: len(CHAPTER_4)] == CHAPTER_4
+#: The adaptive laws of chapter 5 and computed torque of chapter 6, in Table 7.2's order
+#: (adaptive_pid_frozen: the self-tuning variant of §5.2.2, beside the full adaptive PID).
+CHAPTER_5 = (
+    "adaptive_pd", "adaptive_pid", "adaptive_pid_frozen", "mrac", "str_explicit",
+    "str_implicit", "adaptive_monoreg", "gain_scheduled", "adaptive_output_feedback",
+)
+CHAPTER_6 = ("computed_torque", "computed_torque_apd")
+
+
+def test_the_registered_laws_are_the_theses_in_table_7_2s_order() -> None:
+    assert law_names() == CHAPTER_4 + CHAPTER_5 + CHAPTER_6
     pd, pid = law_info("pd"), law_info("pid")
     assert (pd.section, pd.gains, pd.factory) == ("4.1.1", PdGains, PdLaw)
     assert (pid.section, pid.gains, pid.factory) == ("4.1.2", PidGains, PidLaw)
@@ -159,7 +168,8 @@ def test_bad_h_or_limit_is_refused(h: float, u_limit: float, message: str) -> No
 
 def test_the_shipped_presets_parse_to_the_gains_classes() -> None:
     presets = parse_presets(TEXT)
-    assert tuple(presets) == CHAPTER_4
+    assert tuple(presets) == law_names()  # every registered law, chapter 4 first
+    assert tuple(presets)[: len(CHAPTER_4)] == CHAPTER_4
     assert presets["pd"][0] == PdGains(kp=84.0, kd=1.995)
     assert presets["pid"][1] == PidGains(kg=1000.0, ti=0.275, td=0.06875)
 
@@ -196,6 +206,11 @@ def without(law: str, key: str | None = None) -> str:
 def test_bad_presets_are_refused_naming_law_key_and_joint(text: str, message: str) -> None:
     with pytest.raises(GainError, match=message):
         parse_presets(text)
+
+
+def test_only_computed_torque_holds_an_internal_model_of_the_arm() -> None:
+    # The mismatch scenario (gravity × 0.5 in the law's model) applies to these two only.
+    assert [n for n in law_names() if law_info(n).internal_model] == list(CHAPTER_6)
 
 
 def test_the_model_variant_reaches_a_model_based_laws_gains_only() -> None:

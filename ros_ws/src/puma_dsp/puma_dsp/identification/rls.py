@@ -8,22 +8,33 @@ The model is linear in its parameters, y(k) = θᵀ φ(k−1) + e(k) (eq. 5.4); 
     P(k)  = [P(k−1) − P(k−1) φ φᵀ P(k−1) / (μ + φᵀ P(k−1) φ)] / μ    eq. 5.7
 
 (eq. 5.6 as printed multiplies by P(k) φ; P(k) φ = P(k−1) φ / (μ + φᵀ P(k−1) φ) is the same
-vector, written here in the form that needs no inverse.) μ is the forgetting factor; a
-:class:`Forgetting` schedule gives one value per sample: constant, or the exponential schedule
-μ(k) = ρ μ(k−1) + (1 − ρ) μ∞ (eq. 5.9 — its printed "+ 0.95" and "μ(0) = 0" are OCR/typo
-readings of ρ = 0.95, μ∞ = 1; a μ of 0 would divide P by zero) and §8.4's 0.8 → 0.995.
+vector, written here in the form that needs no inverse.) The rank-one term of eq. 5.7 is
+formed as w wᵀ with w = P(k−1) φ / √(μ + φᵀPφ): a product w_i w_j is the same float either
+way round, so P stays exactly symmetric over any number of samples (the textbook form
+L (Pφ)ᵀ drifts from symmetry by rounding, and with μ < 1 the drift is amplified).
+
+μ is the forgetting factor; a :class:`Forgetting` schedule gives one value per sample:
+constant, or the exponential schedule μ(k) = ρ μ(k−1) + (1 − ρ) μ∞. Eq. 5.9 prints
+"μ(t) = 0.95 μ(t−1) + 0.95 with μ(0) equal to zero": that recursion exceeds 1 as soon as
+μ > 1/19, and μ(0) = 0 would divide P by zero on the first sample, so it is read as ρ = 0.95,
+μ∞ = 1 (the Ljung-Söderström schedule of the thesis's ref. [29]) from a non-zero start,
+``Forgetting(0.95, 1.0, 0.95)``. §8.4's "0.8, increasing exponentially to 0.995 at the end of
+the test" is :meth:`Forgetting.reaching`.
 
 Safeguards (each counted in :class:`RlsHealth`, none silent):
 
-* **covariance bound** — with μ < 1 and no excitation P grows as μ⁻ᵏ ("wind-up"); when
-  trace P exceeds ``trace_max`` P is scaled back to that trace;
+* **covariance bound** — with μ < 1 and a regressor that excites only some directions of the
+  parameter space (a joint at rest: φ constant), P grows as μ⁻ᵏ in the others ("wind-up");
+  when trace P exceeds ``trace_max`` P is scaled back to that trace;
 * **lost excitation** — when φᵀPφ ≤ ``excitation_floor`` the sample carries no new information:
   θ and P are left as they were (no forgetting either), and after ``excitation_window`` such
   samples in a row :attr:`RlsHealth.excited` turns False until an informative sample arrives;
 * **parameter constraints** — optional (lower, upper) bounds per parameter; an estimate
   outside is projected onto the box;
 * **non-finite data or divergence** — a NaN/inf in φ or y is refused (state unchanged); an
-  update that produces a non-finite θ or P is undone and P is reset to p0·I.
+  update that overflows (φᵀPφ or ε not finite), produces a non-finite θ or P, or a P with a
+  non-positive diagonal (lost positive definiteness, from rounding) is undone: θ is kept and
+  P is reset to p0·I.
 
 Pure Python floats: for the 4-7 parameters of the thesis's models this is several times faster
 per sample than numpy on tiny arrays (the laws step it at 200 Hz inside the DSP loop).
@@ -34,6 +45,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from numbers import Real
+from operator import mul
 
 from puma_dsp.laws.base import GainError, check_value
 
@@ -41,7 +54,8 @@ from puma_dsp.laws.base import GainError, check_value
 class Forgetting:
     """A forgetting-factor schedule: μ(k) = ρ μ(k−1) + (1 − ρ) μ∞ from μ(0) = ``initial``.
 
-    ``rate`` ρ = 1 (or ``initial == final``) keeps μ constant. Every μ lies in (0, 1].
+    ``rate`` ρ = 1 (or ``initial == final``) keeps μ constant. Every μ lies in (0, 1]. The
+    schedule moves on only on samples that update the estimate (see :meth:`Rls.update`).
 
     Parameters
     ----------
@@ -51,6 +65,11 @@ class Forgetting:
         μ∞, the value the schedule tends to, in (0, 1].
     rate : float
         ρ in [0, 1]: the fraction of the distance to μ∞ kept each sample.
+
+    Examples
+    --------
+    Eq. 5.9 (as read, see the module notes): ``Forgetting(0.95, 1.0, 0.95)``. §8.4 over a 10 s
+    record at 200 Hz: ``Forgetting.reaching(0.8, 0.995, 2000)``.
     """
 
     __slots__ = ("_final", "_initial", "_mu", "_rate")
@@ -73,11 +92,38 @@ class Forgetting:
     def exponential(cls, initial: float, final: float, samples: float) -> Forgetting:
         """From ``initial`` towards ``final`` with time constant ``samples`` (ρ = e^(−1/samples)).
 
-        §8.4: ``exponential(0.8, 0.995, n)`` rises from 0.8 to within 1/e of the gap to 0.995
-        after n samples.
+        After n samples the gap to ``final`` is e⁻¹ of the initial gap: ``exponential(0.8,
+        0.995, n)`` is at 0.995 − 0.195/e ≈ 0.923 after n samples.
         """
         n = check_value("forgetting time constant", samples, "samples", positive=True)
         return cls(initial, final, math.exp(-1.0 / n))
+
+    @classmethod
+    def reaching(
+        cls, initial: float, final: float, samples: int, remaining: float = 0.01
+    ) -> Forgetting:
+        """From ``initial`` to near ``final`` at the end of a test of ``samples`` updates.
+
+        ρ = ``remaining``^(1/samples), so μ(samples) = final − remaining·(final − initial): the
+        §8.4 schedule "0.8, increasing exponentially to 0.995 at the end of the test" over
+        2000 samples (10 s at 200 Hz) is ``reaching(0.8, 0.995, 2000)``, ρ ≈ 0.99770, ending at
+        0.995 − 0.01·0.195 = 0.99305 (and tending to 0.995 after).
+
+        Parameters
+        ----------
+        initial, final : float
+            μ(0) and μ∞, in (0, 1].
+        samples : int
+            The test's length in updates, ≥ 1.
+        remaining : float
+            The fraction of the gap left at the end, in (0, 1).
+        """
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise GainError(f"forgetting test length is {samples!r}; it must be an integer >= 1")
+        left = check_value("forgetting remaining fraction", remaining, "", positive=True)
+        if left >= 1.0:
+            raise GainError(f"forgetting remaining fraction is {left!r}; it must lie in (0, 1)")
+        return cls(initial, final, left ** (1.0 / samples))
 
     @property
     def mu(self) -> float:
@@ -122,9 +168,10 @@ class RlsHealth:
     constrained : int
         Samples on which the estimate was projected onto the parameter bounds.
     refused : int
-        Samples refused for a non-finite φ or y.
+        Samples refused for a non-finite φ or y (or a regressor of the wrong length).
     diverged : int
-        Updates undone because they gave a non-finite θ or P (P reset to p0·I).
+        Updates undone because they overflowed or gave a non-finite θ or P, or lost P's
+        positive diagonal (P reset to p0·I).
     last_event : str
         One sentence on the latest safeguard action ("" if none yet).
     """
@@ -155,9 +202,9 @@ class RlsSettings:
     Attributes
     ----------
     p0 : float
-        Initial covariance P(0) = p0·I (the thesis: 1000), > 0.
+        Initial covariance P(0) = p0·I (the thesis: 1000 in §8.4, 10 000 in §5.1.5), > 0.
     trace_max : float or None
-        Bound on trace P (wind-up guard); None = n·p0·10 (ten times the start).
+        Bound on trace P (wind-up guard), at least the initial trace n·p0; None = 10·n·p0.
     excitation_floor : float
         φᵀPφ at or below this skips the sample (lost excitation), ≥ 0.
     excitation_window : int
@@ -182,6 +229,13 @@ class RlsSettings:
         if isinstance(window, bool) or not isinstance(window, int) or window < 1:
             raise GainError(f"rls excitation window is {window!r}; it must be an integer >= 1")
         for i, pair in enumerate(self.bounds or ()):
+            if not (
+                isinstance(pair, tuple) and len(pair) == 2
+                and all(isinstance(v, Real) and not isinstance(v, bool) for v in pair)
+            ):
+                raise GainError(
+                    f"rls bounds of parameter {i} are {pair!r}; need a (lower, upper) pair"
+                )
             lower, upper = pair
             if math.isnan(lower) or math.isnan(upper) or lower > upper:
                 raise GainError(f"rls bounds of parameter {i} are {pair!r}; need lower <= upper")
@@ -193,11 +247,18 @@ class Rls:
     Parameters
     ----------
     theta0 : sequence of float
-        The initial estimate θ(0); its length n is the number of parameters (≥ 1).
+        The initial estimate θ(0); its length n is the number of parameters (≥ 1). It must lie
+        inside ``settings.bounds`` if those are given.
     forgetting : Forgetting
         The μ schedule (a fresh object per estimator: it holds the schedule's state).
     settings : RlsSettings
         P0, the covariance bound, the excitation test and the parameter bounds.
+
+    Notes
+    -----
+    With P(0) = p0·I and μ = 1 the estimate after N samples is the regularised least-squares
+    solution θ = (ΦᵀΦ + I/p0)⁻¹ (ΦᵀY + θ(0)/p0): the prior biases it towards θ(0) by
+    O(1/(p0·λmin(ΦᵀΦ))), which is why p0 is made large (1000-10 000 in the thesis).
     """
 
     __slots__ = ("_bounds", "_floor", "_forgetting", "_n", "_p", "_p0", "_theta", "_theta0",
@@ -210,17 +271,33 @@ class Rls:
         settings: RlsSettings | None = None,
     ) -> None:
         s = settings if settings is not None else RlsSettings()
-        theta = [float(v) for v in theta0]
+        try:
+            theta = [float(v) for v in theta0]
+        except (TypeError, ValueError):
+            raise GainError(f"rls initial estimate {theta0!r} must be a sequence of numbers") \
+                from None
         if not theta or not all(math.isfinite(v) for v in theta):
             raise GainError(f"rls initial estimate {list(theta0)!r} must be finite and non-empty")
-        if s.bounds is not None and len(s.bounds) != len(theta):
+        n = len(theta)
+        if s.bounds is not None:
+            if len(s.bounds) != n:
+                raise GainError(f"rls has {n} parameters but {len(s.bounds)} bounds were given")
+            for i, (v, (lo, hi)) in enumerate(zip(theta, s.bounds, strict=True)):
+                if not lo <= v <= hi:
+                    raise GainError(
+                        f"rls initial estimate of parameter {i} is {v!r}, outside its bounds "
+                        f"({lo!r}, {hi!r})"
+                    )
+        trace_max = s.trace_max if s.trace_max is not None else 10.0 * n * s.p0
+        if trace_max < n * s.p0:
             raise GainError(
-                f"rls has {len(theta)} parameters but {len(s.bounds)} bounds were given"
+                f"rls covariance bound trace_max is {trace_max!r}; it must be at least the "
+                f"initial trace n·p0 = {n * s.p0!r}"
             )
-        self._n = len(theta)
+        self._n = n
         self._theta0 = tuple(theta)
         self._p0 = s.p0
-        self._trace_max = s.trace_max if s.trace_max is not None else 10.0 * self._n * s.p0
+        self._trace_max = trace_max
         self._floor = s.excitation_floor
         self._window = s.excitation_window
         self._bounds = s.bounds
@@ -270,7 +347,8 @@ class Rls:
         """Take one sample (φ(k−1), y(k)); return the prediction error ε(k).
 
         Never raises for bad numbers (it runs in the 200 Hz loop): a non-finite φ or y returns
-        NaN with the state unchanged; a diverging update is undone (see the module notes).
+        NaN with the state unchanged; a diverging update is undone (see the module notes). An
+        unexcited sample returns its (finite) ε with θ, P and μ unchanged.
         """
         n = self._n
         health = self.health
@@ -278,14 +356,16 @@ class Rls:
             health.refused += 1
             health.last_event = f"regressor has {len(phi)} entries, the model {n}"
             return math.nan
-        if not (math.isfinite(y) and all(math.isfinite(f) for f in phi)):
+        if not (math.isfinite(y) and all(map(math.isfinite, phi))):
             health.refused += 1
             health.last_event = f"non-finite sample refused (y = {y!r})"
             return math.nan
         p, theta = self._p, self._theta
-        p_phi = [sum(p[i][j] * phi[j] for j in range(n)) for i in range(n)]
-        information = sum(phi[i] * p_phi[i] for i in range(n))
-        error = y - sum(theta[i] * phi[i] for i in range(n))
+        p_phi: list[float] = [sum(map(mul, row, phi)) for row in p]
+        information: float = sum(map(mul, phi, p_phi))
+        error: float = y - sum(map(mul, theta, phi))
+        if not (math.isfinite(information) and math.isfinite(error)):
+            return self._diverged("the sample overflowed (φᵀPφ or ε not finite)", error)
         if not information > self._floor:
             health.unexcited += 1
             health._quiet_run += 1
@@ -295,24 +375,30 @@ class Rls:
             return error
         mu = self._forgetting.advance()
         denominator = mu + information
-        gain = [v / denominator for v in p_phi]
-        new_theta = [theta[i] + gain[i] * error for i in range(n)]
+        step = error / denominator
+        new_theta = [t + v * step for t, v in zip(theta, p_phi, strict=True)]
+        root = 1.0 / math.sqrt(denominator)
+        w = [v * root for v in p_phi]
         inv_mu = 1.0 / mu
-        new_p = [
-            [(p[i][j] - gain[i] * p_phi[j]) * inv_mu for j in range(n)] for i in range(n)
-        ]
-        if not all(math.isfinite(v) for v in new_theta) or not all(
-            math.isfinite(v) for row in new_p for v in row
+        new_p = [[(x - wi * wj) * inv_mu for x, wj in zip(row, w, strict=True)]
+                 for row, wi in zip(p, w, strict=True)]
+        diagonal = [new_p[i][i] for i in range(n)]
+        if not (
+            math.isfinite(sum(new_theta)) and math.isfinite(sum(map(sum, new_p)))
+            and min(diagonal) > 0.0
         ):
-            health.diverged += 1
-            health.last_event = "update diverged; estimate kept, covariance reset to p0·I"
-            self._p = self._identity(self._p0)
-            return error
+            return self._diverged("the update gave a non-finite or indefinite covariance", error)
         self._theta = self._project(new_theta)
-        self._p = self._bound(new_p)
+        self._p = self._bound(new_p, sum(diagonal))
         health.updates += 1
         health._quiet_run = 0
         health.excited = True
+        return error
+
+    def _diverged(self, why: str, error: float) -> float:
+        self.health.diverged += 1
+        self.health.last_event = f"{why}; estimate kept, covariance reset to p0·I"
+        self._p = self._identity(self._p0)
         return error
 
     def _project(self, theta: list[float]) -> list[float]:
@@ -324,8 +410,7 @@ class Rls:
             self.health.last_event = "estimate projected onto the parameter bounds"
         return projected
 
-    def _bound(self, p: list[list[float]]) -> list[list[float]]:
-        trace = sum(p[i][i] for i in range(self._n))
+    def _bound(self, p: list[list[float]], trace: float) -> list[list[float]]:
         if trace <= self._trace_max:
             return p
         scale = self._trace_max / trace

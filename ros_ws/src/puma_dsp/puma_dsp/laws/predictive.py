@@ -36,6 +36,7 @@ from puma_dsp.laws.base import (
     DEFAULT_U_LIMIT,
     ClampedLaw,
     GainError,
+    Gains,
     GainSpec,
     Reference,
     clamp,
@@ -45,14 +46,16 @@ from puma_dsp.laws.model_gains import ModelGains
 from puma_sim.model.linear import DiscreteModel
 
 
-def _check_alpha(gains: ModelGains, alpha: float) -> None:
+def check_alpha(gains: Gains, alpha: float) -> None:
+    """GainError unless 0 < α < 1 (the reference trajectory's decay per sample)."""
     if not 0.0 < alpha < 1.0:
         raise GainError(
             f"{gains.LAW} gain alpha is {alpha!r} per sample; it must lie strictly between 0 and 1"
         )
 
 
-def _check_count(gains: ModelGains, name: str, value: float, minimum: int) -> None:
+def check_count(gains: Gains, name: str, value: float, minimum: int) -> None:
+    """GainError unless gain ``name`` (a number of samples) is a whole number ≥ ``minimum``."""
     if not (value.is_integer() and value >= minimum):
         raise GainError(
             f"{gains.LAW} gain {name} is {value!r} samples; it must be a whole number ≥ {minimum}"
@@ -84,8 +87,8 @@ class MonoregGains(ModelGains):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_alpha(self, self.alpha)
-        _check_count(self, "horizon", self.horizon, 1)
+        check_alpha(self, self.alpha)
+        check_count(self, "horizon", self.horizon, 1)
 
 
 @dataclass(frozen=True)
@@ -117,9 +120,9 @@ class OutputFeedbackGains(ModelGains):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_alpha(self, self.alpha)
-        _check_count(self, "horizon", self.horizon, 1)
-        _check_count(self, "window", self.window, 2)
+        check_alpha(self, self.alpha)
+        check_count(self, "horizon", self.horizon, 1)
+        check_count(self, "window", self.window, 2)
 
 
 @functools.lru_cache(maxsize=64)
@@ -320,4 +323,6 @@ __all__ = [
     "MonoregLaw",
     "OutputFeedbackGains",
     "OutputFeedbackLaw",
+    "check_alpha",
+    "check_count",
 ]

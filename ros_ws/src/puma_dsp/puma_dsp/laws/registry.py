@@ -16,6 +16,21 @@ from typing import Any
 
 import yaml
 
+from puma_dsp.laws.adaptive_pid import (
+    AdaptivePdGains,
+    AdaptivePdLaw,
+    AdaptivePidFrozenGains,
+    AdaptivePidGains,
+    AdaptivePidLaw,
+)
+from puma_dsp.laws.adaptive_predictive import (
+    AdaptiveMonoregGains,
+    AdaptiveMonoregLaw,
+    AdaptiveOutputFeedbackGains,
+    AdaptiveOutputFeedbackLaw,
+    GainScheduledGains,
+    GainScheduledLaw,
+)
 from puma_dsp.laws.base import (
     DEFAULT_H,
     DEFAULT_U_LIMIT,
@@ -27,7 +42,14 @@ from puma_dsp.laws.base import (
     UnknownLawError,
 )
 from puma_dsp.laws.compensators import CompensatorLaw, LagGains, LagLeadGains, LeadGains
+from puma_dsp.laws.computed_torque import (
+    ComputedTorqueApdGains,
+    ComputedTorqueApdLaw,
+    ComputedTorqueGains,
+    ComputedTorqueLaw,
+)
 from puma_dsp.laws.model_gains import ModelGains
+from puma_dsp.laws.mrac import MracGains, MracLaw
 from puma_dsp.laws.optimal import OptimalGains, OptimalLaw
 from puma_dsp.laws.pid import PdGains, PdLaw, PidGains, PidLaw
 from puma_dsp.laws.predictive import (
@@ -35,6 +57,12 @@ from puma_dsp.laws.predictive import (
     MonoregLaw,
     OutputFeedbackGains,
     OutputFeedbackLaw,
+)
+from puma_dsp.laws.self_tuning import (
+    ExplicitStrGains,
+    ExplicitStrLaw,
+    ImplicitStrGains,
+    ImplicitStrLaw,
 )
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
 
@@ -56,7 +84,35 @@ _REGISTERED: tuple[LawInfo[Any], ...] = (
         "output_feedback", "Predictive: output feedback (inverse model)", "4.4.2",
         OutputFeedbackGains, OutputFeedbackLaw,
     ),
-    # -- chapter 5 (adaptive) and chapter 6 (computed torque) laws: added below -------------
+    # -- chapter 5: adaptive laws ------------------------------------------------------------
+    LawInfo("adaptive_pd", "Adaptive PD (RLS + pole cancellation)", "5.2.1", AdaptivePdGains,
+            AdaptivePdLaw),
+    LawInfo("adaptive_pid", "Adaptive PID (RLS + pole placement)", "5.2.2", AdaptivePidGains,
+            AdaptivePidLaw),
+    LawInfo(
+        "adaptive_pid_frozen", "Self-tuning PID (pole placement, frozen after learning)",
+        "5.2.2", AdaptivePidFrozenGains, AdaptivePidLaw,
+    ),
+    LawInfo("mrac", "Model reference adaptive PD (hyperstability)", "5.3", MracGains, MracLaw),
+    LawInfo("str_explicit", "Explicit self-tuning regulator (pole placement)", "5.4.1",
+            ExplicitStrGains, ExplicitStrLaw),
+    LawInfo("str_implicit", "Implicit self-tuning regulator", "5.4.2", ImplicitStrGains,
+            ImplicitStrLaw),
+    LawInfo("adaptive_monoreg", "Adaptive Monoreg predictive control (RLS)", "5.5.1",
+            AdaptiveMonoregGains, AdaptiveMonoregLaw),
+    LawInfo("gain_scheduled", "Gain-scheduled Monoreg predictive control (Table 5.2)", "5.5.2",
+            GainScheduledGains, GainScheduledLaw),
+    LawInfo("adaptive_output_feedback", "Adaptive output-feedback predictive control (RLS)",
+            "5.5.3", AdaptiveOutputFeedbackGains, AdaptiveOutputFeedbackLaw),
+    # -- chapter 6: computed torque -------------------------------------------------------------
+    LawInfo(
+        "computed_torque", "Computed torque (inverse-model feedforward)", "6.2.1",
+        ComputedTorqueGains, ComputedTorqueLaw, internal_model=True,
+    ),
+    LawInfo(
+        "computed_torque_apd", "Computed torque with an adaptive PD feedback layer", "6.2.2",
+        ComputedTorqueApdGains, ComputedTorqueApdLaw, internal_model=True,
+    ),
 )
 _LAWS: dict[str, LawInfo[Any]] = {info.name: info for info in _REGISTERED}
 
