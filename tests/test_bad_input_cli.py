@@ -1,0 +1,65 @@
+"""Every ``puma`` subcommand refuses bad input with exit code 2 and one line naming the value.
+
+The README's "Bad input" table lists these; each row here is one of its CLI entries, run
+in-process through ``puma_upper.cli.main``. Nothing runs: every refusal comes before a node
+starts or a file is written.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from puma_upper.cli import main
+
+GARBAGE = b"not an mcap file at all"
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> Path:
+    (tmp_path / "garbage.mcap").write_bytes(GARBAGE)
+    (tmp_path / "empty.mcap").write_bytes(b"")
+    return tmp_path
+
+
+CASES = [
+    # puma run
+    ("run --law nope", "invalid choice: 'nope'"),
+    ("run --scenario moon", "invalid choice: 'moon'"),
+    ("run --run-length nan", "not a finite number: 'nan'"),
+    ("run --run-length -1", "must be > 0, got '-1'"),
+    ("run --timeout 0", "must be > 0, got '0'"),
+    ("run --sensors ideal", "--sensors ideal is the thesis's simulation: offline only"),
+    ("run --record {d}/empty.mcap", "empty.mcap exists already, not overwriting"),
+    # puma replay / report / info
+    ("replay {d}/missing.mcap", "missing.mcap does not exist"),
+    ("replay {d}/garbage.mcap", "garbage.mcap is not an MCAP file"),
+    ("replay {d}/empty.mcap --rate 0", "must be > 0, got '0'"),
+    ("replay {d}/empty.mcap --remap nope", "remap 'nope' is not of the form /old:=/new"),
+    ("report {d}/missing.mcap", "missing.mcap does not exist"),
+    ("report {d}/garbage.mcap", "garbage.mcap is not an MCAP file"),
+    ("info {d}/garbage.mcap", "garbage.mcap is not an MCAP file"),
+    ("info {d}/empty.mcap", "empty.mcap is cut short before the end of its MCAP header"),
+    # puma plan / fk / ik / model
+    ("plan --duration -1", "must be > 0, got '-1'"),
+    ("plan --from nan 0 0", "not a finite number: 'nan'"),
+    ("plan --h 0", "must be > 0, got '0'"),
+    ("plan --to 9 9 9", "joint 2 at 0.900000 rad, outside its range"),
+    ("fk --q 1 2 3", "expected 6 arguments"),
+    ("fk --q 1 2 3 4 5 inf", "not a finite number: 'inf'"),
+    ("ik --xyz 10 10 10", "beyond the reach 0.8653 m"),
+    ("ik --xyz 0.5 0.1 0.2 --config xyz", "bad configuration 'xyz'"),
+    ("model hold --q 0 0", "expected 3 arguments"),
+]
+
+
+@pytest.mark.parametrize(("argv", "named"), CASES)
+def test_bad_input_exits_2_with_one_line_naming_it(
+    argv: str, named: str, files: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(argv.format(d=files).split())
+    err = capsys.readouterr().err
+    assert code == 2
+    assert named in err
+    assert err.count("\n") == 1  # one line, no usage dump, no traceback
