@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from puma_msgs_py import topics
-from puma_upper.run.options import WALL_LEAD_S, RunPlan
+from puma_upper.run.options import WALL_LEAD_S, RunOptions, RunPlan
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,6 +48,11 @@ def params_document(specs: list[NodeSpec]) -> dict[str, Any]:
     return {spec.name: {"ros__parameters": dict(spec.parameters)} for spec in specs}
 
 
+def _overrides(options: RunOptions, joint: int) -> list[tuple[str, float]]:
+    """The DSP's ``gains.<key>`` overrides of ``joint`` (none: the law's presets)."""
+    return list((options.joint_gains(joint) or {}).items())
+
+
 def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     """The nodes of ``plan``'s run, recorder included when ``record_path`` is given."""
     options = plan.options
@@ -65,6 +70,9 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
             "lockstep": sim,
             "payload_mass": payload.mass if payload else 0.0,
             "payload_time": plan.payload_ns / 1e9 if plan.payload_ns is not None else -1.0,
+            "plant_gravity_scale": options.plant_model.gravity,
+            "plant_inertia_scale": options.plant_model.inertia,
+            "plant_friction_scale": options.plant_model.friction,
         }),
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
             "roles": roles, "start_q": start, "preset": not options.homing,
@@ -79,6 +87,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
                 "model_gravity_scale": plan.scenario.model_gravity_scale,
+                **{f"gains.{key}": value for key, value in _overrides(options, joint)},
             },
         ))
     specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {

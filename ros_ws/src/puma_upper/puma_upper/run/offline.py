@@ -6,12 +6,17 @@ line → the plant advances to k + 1. The graph in simulated time does exactly t
 messages in between, so its recording equals this loop's (``--offline``).
 With ``sensors="ideal"`` (the thesis's own simulations) the DSPs see the exact angles and the
 motors get their continuous volts; there is no board.
+
+:func:`run_offline_batch` runs N arms at once, one batch :class:`~puma_sim.model.plant.Plant`
+step for all of them, each arm with its own DSPs and board (a gain sweep: ``puma evaluate``'s
+robustness test); :func:`run_offline` is the batch of one.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
 from typing import NamedTuple
 
 import numpy as np
@@ -29,7 +34,7 @@ from puma_sim.model.dynamics import ModelVariant
 from puma_sim.model.parameters import load_parameters
 from puma_sim.model.plant import Plant
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
-from puma_upper.run.options import RunOptions, RunPlan, plan_run
+from puma_upper.run.options import RunOptions, RunOptionsError, RunPlan, plan_run
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -39,7 +44,8 @@ class RunRecord:
     """Every sample of a run, k = 0 … last_step at t = k·h.
 
     ``q`` rad, ``qd`` rad/s, ``torque`` N·m (ground truth, as ``/joint_states``), ``volts`` V
-    (the motor volts applied from step k to k + 1), all shape (K, 3).
+    (the motor volts applied from step k to k + 1), all shape (K, 3). ``plant_s`` and
+    ``wall_s``: the loop's wall time in the plant and in all, divided among a batch's arms.
     """
 
     plan: RunPlan
@@ -49,6 +55,9 @@ class RunRecord:
     torque: FloatArray
     volts: FloatArray
     faults: tuple[str, ...]
+    law_faults: tuple[str, ...] = ()  #: the laws' own reports among ``faults``
+    plant_s: float = 0.0  #: wall s spent integrating the plant (a batch's, shared per arm)
+    wall_s: float = 0.0  #: wall s of the whole loop (likewise shared per arm)
 
     def metrics(self) -> list[JointMetrics]:
         """Per-joint tracking metrics over the measured move."""
@@ -67,11 +76,36 @@ def build_controllers(plan: RunPlan) -> list[JointController]:
     controllers = []
     for joint, name in enumerate(JOINT_NAMES, start=1):
         controller = joint_controller(
-            joint, options.law, plan.scenario.h, homing, board=board, params=params, model=model
+            joint, options.law, plan.scenario.h, homing, gains=options.joint_gains(joint),
+            board=board, params=params, model=model,
         )
         controller.set_table(joint_table(arrays, name, plan.h_ns, joint_range(params, joint)))
         controllers.append(controller)
     return controllers
+
+
+ARM_FIELDS = ("law", "gains")
+"""The options in which the arms of one batch may differ; they share everything else."""
+
+
+def check_batch(arms: Sequence[RunOptions]) -> None:
+    """Raise :class:`RunOptionsError` unless ``arms`` can run as one batch of the plant.
+
+    The arms share one plant (its payload, model and step grid), so they must share every
+    option but :data:`ARM_FIELDS`.
+    """
+    if not arms:
+        raise RunOptionsError("a batch of runs needs at least one arm")
+    first = arms[0]
+    shared = [f.name for f in fields(RunOptions) if f.name not in ARM_FIELDS]
+    for index, arm in enumerate(arms[1:], start=1):
+        for name in shared:
+            if getattr(arm, name) != getattr(first, name):
+                raise RunOptionsError(
+                    f"arm {index} of the batch differs from arm 0 in {name} "
+                    f"({getattr(arm, name)!r} against {getattr(first, name)!r}); the arms of "
+                    f"one batch may differ only in {', '.join(ARM_FIELDS)}"
+                )
 
 
 class StepTrace(NamedTuple):
@@ -100,58 +134,119 @@ def run_offline(
     ``observe`` (hardware sensors only) is called once per step with its :class:`StepTrace`,
     e.g. to record the loop's messages or follow the DSPs' internals.
     """
-    plan = plan_run(options)
+    return run_offline_batch([options], observe)[0]
+
+
+class _Arm:
+    """One arm of a batch: its plan, its three DSPs and (hardware sensors) its board."""
+
+    def __init__(self, options: RunOptions) -> None:
+        self.plan = plan_run(options)
+        self.controllers = build_controllers(self.plan)
+        self.board: Board | None = None
+        if options.sensors != "ideal":
+            self.board = Board(
+                load_board_spec(), self.plan.start_q, preset=not options.homing,
+                power_on_words=options.power_on_words,
+            )
+            self.board.set_brake_enable(True)
+        self.faults: list[str] = []
+
+    def step(
+        self, k: int, now_ns: int, state: FloatArray, torque: FloatArray,
+        observe: Callable[[StepTrace], None] | None,
+    ) -> tuple[tuple[float, ...], bool]:
+        """The DSPs' step k for ``state`` (9,): the motor volts and whether the brakes are off."""
+        q = state[0:3].tolist()
+        controllers = self.controllers
+        if self.board is None:
+            return tuple(c.step_ideal(now_ns, q[j]) for j, c in enumerate(controllers)), True
+        words = self.board.sense(now_ns, q)
+        commands = tuple(c.step(now_ns, words[j]) for j, c in enumerate(controllers))
+        for j, command in enumerate(commands, start=1):
+            self.board.command(j, command)
+        out = self.board.actuate()
+        if out.fault:
+            self.faults.append(out.fault)
+        if observe is not None:
+            observe(StepTrace(k, now_ns, state, torque, words, commands, out, tuple(controllers)))
+        return out.volts, out.brake_release
+
+    def law_faults(self) -> tuple[str, ...]:
+        """Each supervised law's last reported fault (its own condition, not the loop's)."""
+        faults = []
+        for j, c in enumerate(self.controllers, 1):
+            law_fault = law_condition(c.law).get("law_fault")
+            if law_fault:
+                faults.append(f"joint {j}: law {c.law.name}: {law_fault}")
+        return tuple(faults)
+
+    def final_faults(self) -> tuple[str, ...]:
+        """The board's faults, then each DSP's and each law's last fault."""
+        faults = list(self.faults)
+        faults.extend(f"joint {j}: {c.fault}" for j, c in enumerate(self.controllers, 1) if c.fault)
+        return (*faults, *self.law_faults())
+
+
+def run_offline_batch(
+    arms: Sequence[RunOptions], observe: Callable[[StepTrace], None] | None = None
+) -> list[RunRecord]:
+    """Run several arms at once on one batch :class:`~puma_sim.model.plant.Plant`.
+
+    Each arm has its own DSPs (and board), built from its options; the plant advances all arms
+    in one step (state (N, 9)). The arms may differ only in :data:`ARM_FIELDS`
+    (:func:`check_batch`), e.g. a gain sweep; one arm is exactly :func:`run_offline`.
+    ``observe`` follows a batch of one arm only.
+    """
+    check_batch(arms)
+    if observe is not None and len(arms) > 1:
+        raise RunOptionsError(f"observe follows one arm; this batch has {len(arms)}")
+    batch = [_Arm(options) for options in arms]
+    plan = batch[0].plan
+    options = plan.options
     h = plan.scenario.h
-    controllers = build_controllers(plan)
-    plant = Plant()
+    n = len(batch)
+    plant = Plant(arms=n, variant=options.plant_model)
     plant.set_positions(plan.start_q)
-    board = Board(
-        load_board_spec(), plan.start_q, preset=not options.homing,
-        power_on_words=options.power_on_words,
-    )
-    board.set_brake_enable(True)
-    ideal = options.sensors == "ideal"
     payload = plan.scenario.payload
     # The plant node's rule: the mass is added before integrating from the first k·h ≥ its time.
     payload_step = None if plan.payload_ns is None else -(-plan.payload_ns // plan.h_ns)
     samples = plan.last_step + 1
-    states = np.empty((samples, 9))
-    torque = np.empty((samples, 3))
-    volts = np.empty((samples, 3))
-    faults: list[str] = []
+    states = np.empty((n, samples, 9))
+    torque = np.empty((n, samples, 3))
+    volts = np.empty((n, samples, 3))
+    braked = np.zeros((n, 1), dtype=bool)
+    plant_s = 0.0
+    started = time.perf_counter()
     for k in range(samples):
         now_ns = k * plan.h_ns
-        states[k] = plant.state[0]
-        torque[k] = plant.torques()[0]
-        q = states[k, 0:3].tolist()
-        if ideal:
-            v = tuple(c.step_ideal(now_ns, q[j]) for j, c in enumerate(controllers))
-            released = True
-        else:
-            words = board.sense(now_ns, q)
-            commands = tuple(c.step(now_ns, words[j]) for j, c in enumerate(controllers))
-            for j, command in enumerate(commands, start=1):
-                board.command(j, command)
-            out = board.actuate()
-            v, released = out.volts, out.brake_release
-            if out.fault:
-                faults.append(out.fault)
-            if observe is not None:
-                observe(StepTrace(k, now_ns, states[k], torque[k], words, commands, out,
-                                  tuple(controllers)))
-        volts[k] = v
+        states[:, k] = plant.state
+        torque[:, k] = plant.torques()
+        for a, arm in enumerate(batch):
+            volts[a, k], released = arm.step(k, now_ns, states[a, k], torque[a, k], observe)
+            braked[a, 0] = not released
         if k < plan.last_step:
-            plant.set_brakes(not released)
+            plant.set_brakes(braked)
             if payload is not None and k == payload_step:
                 plant.set_payload(payload.mass)
-            plant.step(v, h)
-    faults.extend(f"joint {j}: {c.fault}" for j, c in enumerate(controllers, 1) if c.fault)
-    for j, c in enumerate(controllers, 1):
-        law_fault = law_condition(c.law).get("law_fault")
-        if law_fault:
-            faults.append(f"joint {j}: law {c.law.name}: {law_fault}")
+            before = time.perf_counter()
+            plant.step(volts[:, k], h)
+            plant_s += time.perf_counter() - before
+    wall_s = time.perf_counter() - started
     t = np.arange(samples, dtype=np.float64) * h
-    return RunRecord(plan, t, states[:, 0:3], states[:, 3:6], torque, volts, tuple(faults))
+    return [
+        RunRecord(arm.plan, t, states[a, :, 0:3], states[a, :, 3:6], torque[a], volts[a],
+                  arm.final_faults(), arm.law_faults(), plant_s=plant_s / n, wall_s=wall_s / n)
+        for a, arm in enumerate(batch)
+    ]
 
 
-__all__ = ["RunRecord", "StepTrace", "build_controllers", "run_offline"]
+__all__ = [
+    "ARM_FIELDS",
+    "RunRecord",
+    "StepTrace",
+    "build_controllers",
+    "check_batch",
+    "run_offline",
+    "run_offline_batch",
+]

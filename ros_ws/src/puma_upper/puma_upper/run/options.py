@@ -8,7 +8,10 @@ the measured move starts after that, and the run is longer by the same amount.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from numbers import Real
 from typing import Any
 
 from puma_dsp.homing import HomingSettings
@@ -16,6 +19,7 @@ from puma_dsp.laws import law_names
 from puma_msgs_py.codecs.messages import trajectory_to_msg
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.topics import JOINT_NAMES
+from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_upper.trajectory import SCENARIO_NAMES, Scenario, SetpointTable, scenario
 
 CLOCKS = ("sim", "wall")
@@ -34,13 +38,31 @@ def _choice(what: str, value: str, valid: tuple[str, ...]) -> None:
         raise RunOptionsError(f"unknown {what} {value!r}; valid: {', '.join(valid)}")
 
 
+def _joint_gains(joint: int, gains: object) -> dict[str, float]:
+    """One joint's gain overrides as a fresh dict of finite floats, or RunOptionsError."""
+    if not isinstance(gains, Mapping):
+        raise RunOptionsError(f"gains of joint {joint} must be a mapping, got {gains!r}")
+    checked: dict[str, float] = {}
+    for key, value in gains.items():
+        if not isinstance(key, str):
+            raise RunOptionsError(f"gain name {key!r} of joint {joint} is not a string")
+        if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+            raise RunOptionsError(f"gain {key} of joint {joint} is {value!r}; not a finite number")
+        checked[key] = float(value)
+    return checked
+
+
 @dataclass(frozen=True, slots=True)
 class RunOptions:
     """The options of one run (``puma run``'s flags).
 
     ``start_q``: the arm's true start (rad); ``None`` = the scenario's q0. ``power_on_words``:
     the counters' words at power-on (homing runs only). ``run_length``: s of the measured part
-    (``None`` = the scenario's; longer holds the final position longer).
+    (``None`` = the scenario's; longer holds the final position longer). ``gains``: ``()`` for
+    the law's presets, or one mapping per joint (1-3) of gains overriding them key by key (the
+    DSP nodes' ``gains.<key>`` parameters; checked when the law is built). ``plant_model``:
+    scale factors of the *plant's* dynamics (the arm the laws control; the laws' own models
+    keep the nominal parameters).
     """
 
     scenario: str = "standard"
@@ -53,8 +75,20 @@ class RunOptions:
     start_q: tuple[float, float, float] | None = None
     power_on_words: tuple[int, int, int] = (0, 0, 0)
     run_length: float | None = None
+    gains: tuple[Mapping[str, float], ...] = ()
+    plant_model: ModelVariant = NOMINAL
 
     def __post_init__(self) -> None:
+        gains = tuple(self.gains)
+        if len(gains) not in (0, len(JOINT_NAMES)):
+            raise RunOptionsError(
+                f"gains must be empty (presets) or one mapping per joint (3), got {len(gains)}"
+            )
+        object.__setattr__(
+            self, "gains", tuple(_joint_gains(j, g) for j, g in enumerate(gains, start=1))
+        )
+        if not isinstance(self.plant_model, ModelVariant):
+            raise RunOptionsError(f"plant model {self.plant_model!r} is not a ModelVariant")
         _choice("scenario", self.scenario, SCENARIO_NAMES)
         _choice("law", self.law, law_names())
         _choice("clock", self.clock, CLOCKS)
@@ -63,6 +97,10 @@ class RunOptions:
             raise RunOptionsError("--sensors ideal has no encoders to home; use --no-homing")
         if not self.hold_s >= 0.0:
             raise RunOptionsError(f"hold time {self.hold_s!r} s must be >= 0")
+
+    def joint_gains(self, joint: int) -> dict[str, float] | None:
+        """The gain overrides of ``joint`` (1-3) as a fresh dict, or None for the presets."""
+        return dict(self.gains[joint - 1]) if self.gains else None
 
     @property
     def move_start_s(self) -> float:

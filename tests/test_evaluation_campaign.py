@@ -1,0 +1,128 @@
+"""A short campaign (PD and PID, ideal sensors, a one-factor sweep): grades, ranks, the cache."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from puma_upper.evaluation import cases
+from puma_upper.evaluation.cache import CaseCache, case_key
+from puma_upper.evaluation.campaign import Campaign, CampaignError, check_jobs, run_campaign
+from puma_upper.evaluation.cases import Case, CaseError, Settings, cases_of, run_case
+from puma_upper.evaluation.report import campaign_json, write_report
+
+SHORT = Settings(sensors="ideal", factors=(2.0,))
+
+
+@pytest.fixture(scope="module")
+def cache_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("evaluate-cache")
+
+
+@pytest.fixture(scope="module")
+def campaign(cache_dir: Path) -> Campaign:
+    return run_campaign(["pd", "pid"], SHORT, jobs=1, cache_dir=cache_dir)
+
+
+def test_pid_earns_more_points_than_pd_and_ranks_first(campaign: Campaign) -> None:
+    by_law = {r.law: r for r in campaign.laws}
+    pd, pid = by_law["pd"], by_law["pid"]
+    assert pd.points is not None and pid.points is not None
+    assert pid.points > pd.points
+    assert (pid.rank, pd.rank) == (1, 2)
+    assert (pid.thesis_rank, pd.thesis_rank) == (1, 2)  # the thesis: 31 against 15
+    assert pid.grades is not None and pd.grades is not None
+    # PD's standard peak 0.298 rad on joint 2 (> 0.1): transient 3; PID's 0.0108: 2.
+    assert (pd.grades.transient, pid.grades.transient) == (3, 2)
+    # PD leaves joint 2 sagging under gravity: static 3.
+    assert pd.grades.static == 3
+    assert pid.grades.static < pd.grades.static
+
+
+def test_the_payload_figure_is_the_error_the_payload_adds(campaign: Campaign) -> None:
+    pd = next(r for r in campaign.laws if r.law == "pd")
+    added = pd.figures["payload_added_total_rad_s"]
+    # Identical runs up to t = 3 s, then joint 2 (gravity) sags most under the 2.5 kg mass.
+    assert added[1] > added[0] > 0.0
+    assert added[1] < pd.tests["payload"]["total_error_rad_s"][1]
+
+
+def test_every_disagreement_names_its_criterion(campaign: Campaign) -> None:
+    pd = next(r for r in campaign.laws if r.law == "pd")
+    assert pd.thesis is not None and pd.grades is not None
+    differing = [c for c in pd.grades.as_dict() if pd.grades.as_dict()[c] !=
+                 pd.thesis.grades.as_dict()[c]]
+    assert differing  # ours: payload grade 1, the thesis 4
+    assert [d.split(":")[0] for d in pd.disagreements if not d.startswith("rank")] == differing
+    assert any("0.829 / 6.7 / 0.721" in d for d in pd.disagreements)
+
+
+def test_a_second_campaign_computes_nothing(campaign: Campaign, cache_dir: Path) -> None:
+    again = run_campaign(["pd", "pid"], SHORT, jobs=1, cache_dir=cache_dir)
+    assert (again.computed, again.cached) == (0, campaign.cases)
+    assert campaign.computed == campaign.cases
+    assert campaign_json(again)["laws"] == campaign_json(campaign)["laws"]
+
+
+def test_the_cache_key_changes_with_the_inputs_and_the_code(tmp_path: Path) -> None:
+    a = Case("pd", "standard", SHORT)
+    b = Case("pd", "standard", Settings(sensors="hardware", factors=(2.0,)))
+    assert case_key(a, "v1") != case_key(b, "v1")
+    assert case_key(a, "v1") != case_key(a, "v2")
+    # The step cost does not depend on the sensors; the sweep depends on its factors.
+    assert case_key(Case("pd", "cost", SHORT), "v") == case_key(Case("pd", "cost", b.settings),
+                                                              "v")
+    wide = Settings(factors=(2.0, 5.0))
+    assert case_key(Case("pd", "robustness", SHORT), "v") != case_key(
+        Case("pd", "robustness", wide), "v")
+    cache = CaseCache(tmp_path, version="v1")
+    cache.put(a, {"error": "pd/standard: it broke"})  # errors are not kept
+    assert cache.get(a) is None
+    cache.put(a, {"peak_error_rad": [1.0, 2.0, 3.0]})
+    assert cache.get(a) == {"peak_error_rad": [1.0, 2.0, 3.0]}
+    assert CaseCache(tmp_path, version="v2").get(a) is None
+
+
+def test_only_laws_with_an_internal_model_get_the_mismatch_case() -> None:
+    assert "mismatch" not in [c.test for c in cases_of("pid", SHORT)]
+
+
+def test_a_case_that_raises_is_reported_not_fatal(monkeypatch: pytest.MonkeyPatch) -> None:
+    assert "error" not in run_case(Case("pd", "setpoint", SHORT))
+
+    def broken(options: object) -> None:
+        raise ValueError("the law fell over")
+
+    monkeypatch.setattr(cases, "run_offline", broken)
+    result = run_case(Case("pd", "setpoint", SHORT))
+    assert result["error"] == "pd/setpoint: ValueError: the law fell over"
+    # A campaign over it reports the law as failed instead of stopping.
+    failed = run_campaign(["pd"], SHORT)
+    assert failed.laws[0].grades is None and failed.laws[0].errors
+
+
+def test_bad_settings_are_refused_naming_the_value() -> None:
+    with pytest.raises(CampaignError, match="unknown control law 'nope'"):
+        run_campaign(["pd", "nope"], SHORT)
+    with pytest.raises(CampaignError, match="got 0"):
+        check_jobs(0)
+    with pytest.raises(CaseError, match="unknown model 'wobbly'"):
+        Settings(model="wobbly")
+    with pytest.raises(CaseError, match="offline only"):
+        Settings(sensors="ideal", graph=True)
+    with pytest.raises(CaseError, match="> 1"):
+        Settings(factors=(0.5,))
+
+
+def test_the_report_holds_both_tables_the_disagreements_and_the_figures(
+    campaign: Campaign, tmp_path: Path
+) -> None:
+    report = write_report(campaign, tmp_path, figures=True).read_text("utf-8")
+    assert "Order of merit, ours beside the thesis's" in report
+    assert "| 1 | `pid` |" in report and "PID (fixed) | 3 3 2 1 1 2 | 31" in report
+    assert "## Disagreements with the thesis" in report
+    assert "Thesis rows with no registered law" in report or len(campaign.unevaluated_rows) == 0
+    assert (tmp_path / "figures" / "payload-pd.png").stat().st_size > 10_000
+    json.dumps(campaign_json(campaign), allow_nan=False)  # strict JSON

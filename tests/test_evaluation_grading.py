@@ -1,0 +1,180 @@
+"""Table 7.1's grading and points against the thesis's own Table 7.2 (pure: no runs)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from puma_upper.evaluation.grading import (
+    COMPUTATION_BANDS_US,
+    CRITERIA,
+    POINTS,
+    ROBUSTNESS_BANDS,
+    Grades,
+    GradingError,
+    band_grade,
+    computation_grade,
+    order_of_merit,
+    payload_grade,
+    robustness_grade,
+    static_grade,
+    transient_grade,
+)
+from puma_upper.evaluation.thesis import design_grade, thesis_ranks, thesis_rows
+
+ROWS = thesis_rows()
+
+
+def test_the_data_file_holds_all_18_rows_of_table_7_2() -> None:
+    assert len(ROWS) == 18
+    assert set(ROWS) == {
+        "pd", "pid", "lead", "lag", "lag_lead", "optimal", "monoreg", "output_feedback",
+        "adaptive_pd", "adaptive_pid", "mrac", "str_explicit", "str_implicit",
+        "adaptive_monoreg", "gain_scheduled", "adaptive_output_feedback", "computed_torque",
+        "computed_torque_apd",
+    }
+
+
+@pytest.mark.parametrize("law", list(ROWS))
+def test_the_points_key_reproduces_table_7_2s_points_from_its_grades(law: str) -> None:
+    # e.g. PD: grades 3 3 3 3 4 2 → 5 + 5 + 1 + 1 + 0 + 3 = 15; PID 3 3 2 1 1 2 → 31.
+    row = ROWS[law]
+    assert row.grades.points == row.points
+
+
+def test_the_thesis_order_of_merit_follows_points_then_the_bracketed_number() -> None:
+    # Table 7.2: 32 Com-Tor2, 31 PID, 29 (1) Com-Tor1, 29 (2) adaptive PID, 28 Pred1, 26, 24,
+    # 23 (1) adaptive Pred1, 23 (2) adaptive PD, 18 MRAC, 17 (1) lead, 17 (2) lag-lead,
+    # 17 (3) lag, 15 PD, 13 (1) optimal, 13 (2) STR2, 13 (3) Pred2, 13 (4) Pred3.
+    expected = [
+        "computed_torque_apd", "pid", "computed_torque", "adaptive_pid", "monoreg",
+        "gain_scheduled", "str_explicit", "adaptive_monoreg", "adaptive_pd", "mrac", "lead",
+        "lag_lead", "lag", "pd", "optimal", "str_implicit", "output_feedback",
+        "adaptive_output_feedback",
+    ]
+    ranks = thesis_ranks()
+    assert sorted(ranks, key=ranks.__getitem__) == expected
+    # Over a subset the thesis's order is kept: PID above PD.
+    assert thesis_ranks(["pd", "pid"]) == {"pid": 1, "pd": 2}
+
+
+PRINTED_TOTALS = [law for law, row in ROWS.items() if row.payload_totals is not None]
+
+
+@pytest.mark.parametrize("law", PRINTED_TOTALS)
+def test_the_worst_joint_of_the_printed_payload_totals_gives_the_thesis_payload_grade(
+    law: str,
+) -> None:
+    row = ROWS[law]
+    assert row.payload_totals is not None
+    assert payload_grade(row.payload_totals) == row.grades.payload
+
+
+def test_the_sum_of_the_joints_would_not_give_the_thesis_payload_grades() -> None:
+    # Lead 0.347 + 3.35 + 0.189 = 3.886 > 3.5 would be grade 4 (thesis: 3); Monoreg 0.858 would
+    # be 2 (thesis: 1). Hence the worst joint, not the sum.
+    for law, summed in (("lead", 4), ("monoreg", 2)):
+        totals = ROWS[law].payload_totals
+        assert totals is not None
+        assert payload_grade([sum(totals)]) == summed != ROWS[law].grades.payload
+    assert len(PRINTED_TOTALS) == 17  # MRAC's digits are lost in the scan
+
+
+@pytest.mark.parametrize("law", [law for law, row in ROWS.items() if row.peak_rad is not None])
+def test_the_printed_peak_errors_give_the_thesis_transient_grade(law: str) -> None:
+    # PID 0.006 / 0.011 / 0.008 rad is grade 2 only through joint 2's 0.011.
+    row = ROWS[law]
+    assert row.peak_rad is not None
+    assert transient_grade(row.peak_rad) == row.grades.transient
+
+
+@pytest.mark.parametrize(
+    ("peak", "grade"),
+    [(0.0, 1), (1e-2, 1), (math.nextafter(1e-2, 1.0), 2), (1e-1, 2),
+     (math.nextafter(1e-1, 1.0), 3), (5.0, 3), (math.nan, 3), (math.inf, 3)],
+)
+def test_transient_grade_boundaries(peak: float, grade: int) -> None:
+    assert transient_grade([0.0, peak, 0.0]) == grade
+
+
+@pytest.mark.parametrize(
+    ("errors", "grade"),
+    [
+        ((1e-9, 1e-5, 1e-5), 1),
+        ((math.nextafter(1e-9, 1.0), 0.0, 0.0), 2),  # joint 1 alone decides
+        ((0.0, math.nextafter(1e-5, 1.0), 0.0), 2),  # joints 2-3 alone decide
+        ((1e-5, 1e-3, 1e-3), 2),
+        ((math.nextafter(1e-5, 1.0), 0.0, 0.0), 3),
+        ((0.0, 0.0, math.nextafter(1e-3, 1.0)), 3),
+        ((1e-6, 0.0, 0.0), 2),  # 1e-6 would be grade 1 on joints 2-3, not on joint 1
+        ((0.0, 1e-6, 0.0), 1),
+    ],
+)
+def test_static_grade_boundaries_joint_1_against_joints_2_and_3(
+    errors: tuple[float, float, float], grade: int
+) -> None:
+    assert static_grade(errors) == grade
+
+
+@pytest.mark.parametrize(
+    ("total", "grade"),
+    [(0.35, 1), (math.nextafter(0.35, 1.0), 2), (1.75, 2), (math.nextafter(1.75, 9.0), 3),
+     (3.5, 3), (math.nextafter(3.5, 9.0), 4), (31.6, 4)],
+)
+def test_payload_grade_boundaries(total: float, grade: int) -> None:
+    # 0.35 is grade 1: the thesis grades the adaptive PID (0.107 / 0.285 / 0.35) so.
+    assert payload_grade([total, 0.0, 0.0]) == grade
+
+
+def test_computation_and_robustness_grades_at_their_boundaries() -> None:
+    cheap, medium = COMPUTATION_BANDS_US
+    assert computation_grade(cheap) == 3
+    assert computation_grade(math.nextafter(cheap, 1e9)) == 2
+    assert computation_grade(medium) == 2
+    assert computation_grade(math.nextafter(medium, 1e9)) == 1
+    high, low = ROBUSTNESS_BANDS
+    assert robustness_grade(math.inf) == 1  # nothing to vary
+    assert robustness_grade(high) == 1
+    assert robustness_grade(math.nextafter(high, 0.0)) == 2
+    assert robustness_grade(low) == 2
+    assert robustness_grade(math.nextafter(low, 0.0)) == 3
+    assert robustness_grade(1.0) == 3
+
+
+def test_band_grade_counts_the_edges_exceeded() -> None:
+    assert band_grade(0.5, (1.0, 2.0)) == 1
+    assert band_grade(1.5, (1.0, 2.0)) == 2
+    assert band_grade(2.5, (1.0, 2.0)) == 3
+    assert band_grade(math.nan, (1.0, 2.0)) == 3
+
+
+def test_grades_refuse_a_grade_outside_the_key_naming_it() -> None:
+    with pytest.raises(GradingError, match="payload grade 5"):
+        Grades(3, 3, 3, 3, 5, 2)
+    with pytest.raises(GradingError, match="robustness grade 4"):
+        Grades(3, 3, 3, 3, 4, 4)  # only the payload test has a grade 4
+    with pytest.raises(GradingError, match="missing"):
+        Grades.from_mapping({"design": 1})
+
+
+def test_points_and_performance_points() -> None:
+    grades = Grades(design=3, computation=3, transient=2, static=1, payload=1, robustness=2)
+    assert [grades.points_of(c) for c in CRITERIA] == [5, 5, 4, 7, 7, 3]
+    assert grades.points == 31
+    assert grades.performance_points == 4 + 7 + 7
+    assert all(len(POINTS[c]) == (4 if c == "payload" else 3) for c in CRITERIA)
+
+
+def test_order_of_merit_ranks_by_keys_then_name() -> None:
+    ranks = order_of_merit({"a": (20.0, 1.0), "b": (20.0, 3.0), "c": (25.0, 0.0),
+                            "d": (20.0, 3.0)})
+    assert ranks == {"c": 1, "b": 2, "d": 3, "a": 4}
+
+
+def test_design_grades_come_from_the_thesis_or_are_marked_assumed() -> None:
+    assert design_grade("optimal").grade == 1
+    assert design_grade("optimal").source == "Table 7.2"
+    assert "cost function" in design_grade("optimal").reason
+    unknown = design_grade("no_such_law")
+    assert (unknown.grade, unknown.source) == (2, "assumed")
