@@ -43,20 +43,29 @@ def test_pid_earns_more_points_than_pd_and_ranks_first(campaign: Campaign) -> No
 
 def test_the_payload_figure_is_the_error_the_payload_adds(campaign: Campaign) -> None:
     pd = next(r for r in campaign.laws if r.law == "pd")
-    added = pd.figures["payload_added_total_rad_s"]
-    # Identical runs up to t = 3 s, then joint 2 (gravity) sags most under the 2.5 kg mass.
+    added = pd.figures["payload_added_sum_rad"]
+    # Identical runs up to t = 3 s, then joint 2 (gravity) sags most under the 2.5 kg mass;
+    # a sample sum, so below the payload run's whole error summed (its e_total / h).
     assert added[1] > added[0] > 0.0
-    assert added[1] < pd.tests["payload"]["total_error_rad_s"][1]
+    assert added[1] < pd.tests["payload"]["total_error_rad_s"][1] / 0.005
 
 
 def test_every_disagreement_names_its_criterion(campaign: Campaign) -> None:
+    for law in campaign.laws:
+        assert law.thesis is not None and law.grades is not None
+        ours, theirs = law.grades.as_dict(), law.thesis.grades.as_dict()
+        differing = [c for c in ours if ours[c] != theirs[c]]
+        assert [d.split(":")[0] for d in law.disagreements if not d.startswith("rank")] == (
+            differing
+        )
+
+
+def test_pds_payload_grade_is_the_theses(campaign: Campaign) -> None:
+    # The thesis's PD total 0.829 / 6.7 / 0.721 is grade 4 (6.7 > 3.5); ours, the added error
+    # summed over the samples, is far above 3.5 rad on joint 2 (gravity sag): grade 4 too.
     pd = next(r for r in campaign.laws if r.law == "pd")
-    assert pd.thesis is not None and pd.grades is not None
-    differing = [c for c in pd.grades.as_dict() if pd.grades.as_dict()[c] !=
-                 pd.thesis.grades.as_dict()[c]]
-    assert differing  # ours: payload grade 1, the thesis 4
-    assert [d.split(":")[0] for d in pd.disagreements if not d.startswith("rank")] == differing
-    assert any("0.829 / 6.7 / 0.721" in d for d in pd.disagreements)
+    assert pd.grades is not None and pd.thesis is not None
+    assert pd.grades.payload == pd.thesis.grades.payload == 4
 
 
 def test_a_second_campaign_computes_nothing(campaign: Campaign, cache_dir: Path) -> None:

@@ -37,7 +37,7 @@ def test_json_has_every_law_with_grades_points_rank_and_tests(
         assert set(entry) >= {"law", "grades", "points", "rank", "tests", "thesis"}
         assert list(entry["grades"]) == list(CRITERIA)
         assert set(entry["tests"]) == {"standard", "setpoint", "payload", "robustness", "cost"}
-        assert len(entry["tests"]["payload"]["added_total_rad_s"]) == 3
+        assert len(entry["tests"]["payload"]["added_sum_rad"]) == 3
         assert "error_trace_rad" not in entry["tests"]["standard"]
         assert entry["thesis"]["points"] in (15, 31)
     assert laws[0]["rank"] == 1 and laws[0]["points"] > laws[1]["points"]

@@ -7,8 +7,10 @@ processes, the slowest first, with a progress bar on stderr) and turns them into
 
 * transient grade ← the ``standard`` run's peak |e| per joint;
 * static grade ← the ``setpoint`` run's |e| at the end, per joint;
-* payload grade ← e_total of the error the payload *adds*: Σ|e_payload(k) − e_standard(k)|·h
-  per joint (thesis ch. 7's varying-load test);
+* payload grade ← the error the payload *adds*, summed over the samples:
+  Σ_k |e_payload(k) − e_standard(k)| per joint (rad; thesis ch. 7's varying-load test — its
+  printed "total error" has this sample sum's magnitude: fixed PID 0.066 / 0.148 / 0.043
+  against our 0.009 / 0.107 / 0.009; Σ|e|·h would be 200× smaller than any of its figures);
 * robustness grade ← the sweep's factor (:mod:`puma_upper.evaluation.robustness`);
 * computation grade ← the median ``step`` cost;
 * design grade ← the thesis's own (:func:`puma_upper.evaluation.thesis.design_grade`).
@@ -199,25 +201,24 @@ def run_cases(
 
 # -- from results to grades ------------------------------------------------------------------
 
-def _added_total(standard: dict[str, Any], payload: dict[str, Any]) -> tuple[list[float], Any]:
-    """Per joint Σ|e_payload − e_standard|·h (rad·s), and the added error (K, 3)."""
+def _added_sum(standard: dict[str, Any], payload: dict[str, Any]) -> tuple[list[float], Any]:
+    """Per joint Σ_k |e_payload(k) − e_standard(k)| (rad), and the added error (K, 3)."""
     added = np.asarray(payload["error_trace_rad"], dtype=np.float64) - np.asarray(
         standard["error_trace_rad"], dtype=np.float64
     )
-    h = float(payload["h"])
-    return [float(v) for v in np.sum(np.abs(added), axis=0) * h], added
+    return [float(v) for v in np.sum(np.abs(added), axis=0)], added
 
 
 def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
     standard, payload = tests["standard"], tests["payload"]
-    added_total, _ = _added_total(standard, payload)
+    added_sum, _ = _added_sum(standard, payload)
     robustness = tests["robustness"]
     figures: dict[str, Any] = {
         "peak_error_rad": standard["peak_error_rad"],
         "standard_static_error_rad": standard["static_error_rad"],
         "total_error_rad_s": standard["total_error_rad_s"],
         "static_error_rad": tests["setpoint"]["static_error_rad"],
-        "payload_added_total_rad_s": added_total,
+        "payload_added_sum_rad": added_sum,
         "robustness_factor": robustness["factor"],
         "step_us": tests["cost"]["step_us"],
     }
@@ -234,7 +235,7 @@ def _grades(design: DesignGrade, figures: dict[str, Any]) -> Grades:
         computation=computation_grade(figures["step_us"]),
         transient=transient_grade(figures["peak_error_rad"]),
         static=static_grade(figures["static_error_rad"]),
-        payload=payload_grade(figures["payload_added_total_rad_s"]),
+        payload=payload_grade(figures["payload_added_sum_rad"]),
         robustness=robustness_grade(math.inf if factor is None else factor),
     )
 

@@ -126,8 +126,8 @@ def disagreements(result: LawResult, evaluated: int) -> list[str]:
             out.append(_static(ours, theirs, fig["static_error_rad"],
                                fig["standard_static_error_rad"]))
         elif criterion == "payload":
-            out.append(_banded("payload", ours, theirs, fig["payload_added_total_rad_s"],
-                               PAYLOAD_BANDS, "rad·s", row.payload_totals))
+            out.append(_banded("payload", ours, theirs, fig["payload_added_sum_rad"],
+                               PAYLOAD_BANDS, "rad", row.payload_totals))
         else:
             out.append(_robustness(result, ours, theirs))
     if result.rank is not None and result.thesis_rank is not None \

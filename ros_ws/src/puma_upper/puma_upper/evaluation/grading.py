@@ -11,13 +11,13 @@ computation    high / medium / low                        1 / 3 / 5
 transient      peak |e| ≤ 1e-2 / ≤ 1e-1 / more (rad)      7 / 4 / 1
 static         joint 1 ≤ 1e-9 / ≤ 1e-5 / more;            7 / 4 / 1
                joints 2, 3 ≤ 1e-5 / ≤ 1e-3 / more (rad)
-payload        e_total ≤ 0.35 / ≤ 1.75 / ≤ 3.5 / more     7 / 4 / 1 / 0
+payload        Σ|e| ≤ 0.35 / ≤ 1.75 / ≤ 3.5 / more       7 / 4 / 1 / 0
 robustness     very robust / ok / poor                    5 / 3 / 1
 ============== ======================================== ================
 
 How the joints combine: **the worst joint** sets the grade, for every criterion. The thesis's
 own figures decide it. Its printed payload totals (§7.2) give its payload grades only so: Lead
-0.347 / 3.35 / 0.189 rad·s is grade 3 (worst joint 3.35 ≤ 3.5; the sum 3.886 would be 4),
+0.347 / 3.35 / 0.189 rad is grade 3 (worst joint 3.35 ≤ 3.5; the sum 3.886 would be 4),
 Monoreg 0.212 / 0.317 / 0.329 is grade 1 (the sum 0.858 would be 2); all 17 printed rows
 agree with the worst joint. Likewise the printed peaks: PID 0.006 / 0.011 / 0.008 rad is
 transient grade 2 only through joint 2's 0.011.
@@ -62,7 +62,8 @@ STATIC_BANDS_JOINT1 = (1e-9, 1e-5)
 STATIC_BANDS_JOINTS23 = (1e-5, 1e-3)
 """rad: joints 2 and 3's static |e| ≤ 1e-5 → 1, ≤ 1e-3 → 2, more → 3."""
 PAYLOAD_BANDS = (0.35, 1.75, 3.5)
-"""rad·s: the worst joint's e_total added by the payload ≤ 0.35 → 1, ≤ 1.75 → 2, ≤ 3.5 → 3."""
+"""rad: the worst joint's error added by the payload, summed over the samples (the thesis's
+"total error"), ≤ 0.35 → 1, ≤ 1.75 → 2, ≤ 3.5 → 3."""
 
 COMPUTATION_BANDS_US = (5.0, 50.0)
 """µs, ours: the law's median ``step`` cost ≤ 5 → grade 3 (low), ≤ 50 → 2 (medium), more → 1.
@@ -111,7 +112,7 @@ def static_grade(errors: Sequence[float]) -> int:
 
 
 def payload_grade(totals: Sequence[float]) -> int:
-    """Grade of the per-joint e_total added by the payload (rad·s): the worst joint's."""
+    """Grade of the per-joint error sum added by the payload (rad): the worst joint's."""
     return band_grade(_worst(totals), PAYLOAD_BANDS)
 
 

@@ -57,8 +57,11 @@ def _tests_json(result: LawResult) -> dict[str, dict[str, Any]]:
     out: dict[str, Any] = {}
     for test, data in result.tests.items():
         out[test] = {k: v for k, v in data.items() if k != "error_trace_rad"}
-    if "payload_added_total_rad_s" in result.figures:
-        out["payload"]["added_total_rad_s"] = result.figures["payload_added_total_rad_s"]
+    if "payload_added_sum_rad" in result.figures:
+        added = result.figures["payload_added_sum_rad"]
+        out["payload"]["added_sum_rad"] = added
+        h = float(out["payload"]["h"])
+        out["payload"]["added_total_rad_s"] = [v * h for v in added]  # e_total, rad·s
     return out
 
 
@@ -162,8 +165,8 @@ def _order_table(campaign: Campaign) -> list[str]:
 
 def _figures_table(campaign: Campaign) -> list[str]:
     lines = [
-        "| law | peak \\|e\\| (rad) | static \\|e\\|, setpoint (rad) | payload: added e_total "
-        "(rad·s) | thesis's printed totals | robustness factor | step (µs) | mismatch: peak; "
+        "| law | peak \\|e\\| (rad) | static \\|e\\|, setpoint (rad) | payload: added Σ\\|e\\| "
+        "(rad) | thesis's printed totals | robustness factor | step (µs) | mismatch: peak; "
         "static (rad) |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -180,7 +183,7 @@ def _figures_table(campaign: Campaign) -> list[str]:
         lines.append(
             f"| `{r.law}` | {_joints(f['peak_error_rad'], '.4f')} | "
             f"{_joints(f['static_error_rad'], '.2g')} | "
-            f"{_joints(f['payload_added_total_rad_s'], '.3g')} | {_joints(printed)} | "
+            f"{_joints(f['payload_added_sum_rad'], '.3g')} | {_joints(printed)} | "
             f"{'— (nothing to vary)' if factor is None else f'{factor:g}'} | "
             f"{f['step_us']:.3g} | {mismatch} |"
         )
@@ -192,7 +195,7 @@ def _payload_scale(campaign: Campaign) -> str:
     for r in campaign.laws:
         printed = r.thesis.payload_totals if r.thesis is not None else None
         if printed and r.figures:
-            ours = max(r.figures["payload_added_total_rad_s"])
+            ours = max(r.figures["payload_added_sum_rad"])
             ratios.append(max(printed) / ours if ours > 0 else math.inf)
     if not ratios:
         return ""
@@ -200,9 +203,10 @@ def _payload_scale(campaign: Campaign) -> str:
             f"median {statistics.median(ratios):.3g}× ours (range {min(ratios):.3g}–"
             f"{max(ratios):.3g}×). The thesis computes its total by \"adding the error at each "
             f"sampling interval and multiplying the answer by the product of the time interval "
-            f"and the sampling interval\", which is not Σ|e|·h; graded on its thresholds, our "
-            f"totals (Σ|e_payload − e_standard|·h, the scenario file's definition) are far "
-            f"smaller, so most payload grades come out better than the thesis's.")
+            f"and the sampling interval\"; its figures have the magnitude of the plain sum "
+            f"Σ_k |e(k)| (rad), which is what we grade on its thresholds. The scenario file's "
+            f"e_total = Σ|e|·h (rad·s) is that sum × h = 0.005 s (in the JSON as "
+            f"payload.added_total_rad_s).")
 
 
 def _robustness_section(campaign: Campaign) -> list[str]:
@@ -269,8 +273,9 @@ def _rules() -> list[str]:
         f"- Static (setpoint run, |e| at its end): joint 1 ≤ {STATIC_BANDS_JOINT1[0]:g} / ≤ "
         f"{STATIC_BANDS_JOINT1[1]:g}, joints 2-3 ≤ {STATIC_BANDS_JOINTS23[0]:g} / ≤ "
         f"{STATIC_BANDS_JOINTS23[1]:g} rad for grades 1 / 2, else 3; the worse group counts.",
-        f"- Payload: Σ|e_payload − e_standard|·h per joint ≤ {PAYLOAD_BANDS[0]:g} / "
-        f"{PAYLOAD_BANDS[1]:g} / {PAYLOAD_BANDS[2]:g} rad·s → 1 / 2 / 3, else 4.",
+        f"- Payload: Σ_k |e_payload(k) − e_standard(k)| per joint (the added error summed "
+        f"over the samples) ≤ {PAYLOAD_BANDS[0]:g} / {PAYLOAD_BANDS[1]:g} / "
+        f"{PAYLOAD_BANDS[2]:g} rad → 1 / 2 / 3, else 4.",
         f"- Computation (ours; the thesis judged arithmetic burden): median step ≤ {cheap:g} µs "
         f"→ 3 (low), ≤ {medium:g} µs → 2, else 1, measured in this Python on this machine.",
         f"- Robustness (ours; the thesis gives no figure): factor ≥ {high:g} → 1, ≥ {low:g} → "
@@ -292,7 +297,7 @@ def _changes(campaign: Campaign, baseline: Campaign) -> list[str]:
         "|---|---|---|---|",
     ]
     keys = {"transient": ("peak_error_rad", ".3g"), "static": ("static_error_rad", ".2g"),
-            "payload": ("payload_added_total_rad_s", ".3g"),
+            "payload": ("payload_added_sum_rad", ".3g"),
             "robustness": ("robustness_factor", "g"), "computation": ("step_us", ".3g")}
     changed = 0
     for r in campaign.laws:
