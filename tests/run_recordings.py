@@ -98,6 +98,7 @@ def record_offline(
                 zip(trace.sensors, trace.commands, strict=True), start=1
             ):
                 write(topics.sensors_topic(j), k, sensors_to_msg(j, sensed), now)
+                assert command is not None  # no injected faults: every sample is answered
                 words[k, j - 1] = command.dac_word
                 write(topics.command_topic(j), k, command_to_msg(j, command), now)
             write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(now, trace.out.volts), now)

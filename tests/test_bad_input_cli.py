@@ -32,6 +32,13 @@ CASES = [
     ("run --timeout 0", "must be > 0, got '0'"),
     ("run --sensors ideal", "--sensors ideal is the thesis's simulation: offline only"),
     ("run --record {d}/empty.mcap", "empty.mcap exists already, not overwriting"),
+    ("run --inject gremlins", "--inject 'gremlins': not a fault this run can inject"),
+    ("run --inject drop:dac2=1.5", "probability 1.5 is above 1"),
+    ("run --offline --inject kill:dsp2@1", "--inject kill/stall acts on node processes"),
+    ("run --composed --inject stall:board@1+0.1", "--inject kill/stall acts on node processes"),
+    ("run --offline --inject delay:encoder1=2ms", "--inject delay acts on the node graph"),
+    ("run --path-tolerance -1", "must be >= 0, got '-1'"),
+    ("run --abort-action panic", "invalid choice: 'panic'"),
     # puma replay / report / info
     ("replay {d}/missing.mcap", "missing.mcap does not exist"),
     ("replay {d}/garbage.mcap", "garbage.mcap is not an MCAP file"),

@@ -21,6 +21,7 @@ from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.homing import Homing, HomingPhase, HomingSettings
 from puma_msgs_py.codecs.dac_adc import volts_to_adc_word
 from puma_msgs_py.codecs.messages import SensorWords
+from puma_msgs_py.faults import FaultKind
 from puma_sim.board import Board, load_board_spec
 from puma_sim.model.parameters import load_parameters
 from puma_upper.run.offline import StepTrace, run_offline
@@ -235,9 +236,10 @@ def test_run_offline_reports_a_joint_that_found_no_index() -> None:
             start_q=midway_between_indexes(5, -10, 20),
         )
     )
-    assert record.faults == tuple(
-        f"joint {j}: no index pulse found within 0.1 s of homing" for j in (1, 2, 3)
-    )
+    assert [(f.node, f.kind, f.detail) for f in record.faults] == [
+        (f"dsp{j}", FaultKind.HOMING, "no index pulse found within 0.1 s of homing")
+        for j in (1, 2, 3)
+    ]
 
 
 def test_run_offline_homes_every_joint_without_a_fault() -> None:

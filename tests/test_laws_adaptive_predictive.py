@@ -42,6 +42,7 @@ from puma_dsp.laws.predictive import (
     OutputFeedbackGains,
     OutputFeedbackLaw,
 )
+from puma_msgs_py.faults import FaultKind
 from puma_sim.model.linear import LinearJointModel, holding_voltages, linear_models
 from puma_sim.model.parameters import load_parameters
 from puma_upper.run.offline import RunRecord, run_offline_batch
@@ -536,7 +537,7 @@ def test_on_the_card_the_laws_track_as_with_ideal_sensors(
     if name != "adaptive_output_feedback":  # its estimate wanders either way (see above)
         assert_allclose(peaks(hardware), peaks(ideal), rtol=0.1)
     assert np.all(np.isfinite(hardware.volts))
-    assert all(": law " in fault and "keeping the last good gains" in fault
+    assert all(fault.kind is FaultKind.ADAPTATION and "keeping the last good gains" in fault.detail
                for fault in hardware.faults)
 
 

@@ -360,4 +360,4 @@ def test_on_the_arm_the_implicit_str_is_worse_and_freezes() -> None:
     record = run_offline(RunOptions(law="str_implicit", sensors="ideal"))
     peaks = [m.peak_error_rad for m in record.metrics()]
     assert all(0.008 < p < 0.02 for p in peaks)
-    assert any("keeping the last good controller" in f for f in record.faults)
+    assert any("keeping the last good controller" in f.detail for f in record.faults)

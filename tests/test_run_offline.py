@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import json
 import re
 
 import numpy as np
@@ -11,9 +12,11 @@ import pytest
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import law_names
 from puma_dsp.laws.model_gains import ModelGains
+from puma_msgs_py.codecs.messages import CommandWords
 from puma_upper.analysis.metrics import JointMetrics
+from puma_upper.cli import main
 from puma_upper.run.graph import describe_graph
-from puma_upper.run.offline import RunRecord, build_controllers, run_offline
+from puma_upper.run.offline import RunRecord, StepTrace, build_controllers, run_offline
 from puma_upper.run.options import RunOptions, RunOptionsError, plan_run
 from puma_upper.trajectory import SCENARIO_NAMES
 
@@ -169,11 +172,18 @@ def test_a_move_start_off_the_grid_is_refused() -> None:
         plan_run(options)
 
 
+def commanded(trace: StepTrace) -> CommandWords:
+    """DSP 2's reply of a step (every sample is delivered: no faults injected)."""
+    command = trace.commands[1]
+    assert command is not None
+    return command
+
+
 def test_an_observer_sees_every_step_of_the_hardware_loop_in_order() -> None:
     traces: list[tuple[int, int, int]] = []
     record = run_offline(
         RunOptions(law="pd"),
-        lambda t: traces.append((t.k, t.now_ns, t.commands[1].stamp_ns)),
+        lambda t: traces.append((t.k, t.now_ns, commanded(t).stamp_ns)),
     )
     # Steps 0 … 1200 of the 6 s run, each at k·5 ms, each DSP reply stamped with its step.
     assert traces == [(k, k * 5_000_000, k * 5_000_000) for k in range(len(record.t))]
@@ -189,3 +199,18 @@ def test_the_mismatch_scenario_halves_gravity_in_every_dsps_internal_model() -> 
         assert gains.variant.gravity == 0.5
     dsps = [spec for spec in describe_graph(plan, None) if spec.name.startswith("dsp")]
     assert [spec.parameters["model_gravity_scale"] for spec in dsps] == [0.5, 0.5, 0.5]
+
+
+def test_an_offline_fault_is_reported_in_the_json_with_exit_code_5(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # nan:law2@1.0: one `law` fault of dsp2 at t = 1 s; the arm brakes; exit code 5.
+    code = main(["run", "--offline", "--json", "--inject", "nan:law2@1.0"])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == summary["exit_code"] == 5
+    assert summary["faults"] == [{
+        "time": 1.0, "node": "dsp2", "kind": "law",
+        "detail": summary["faults"][0]["detail"],
+    }]
+    assert summary["faults"][0]["detail"].startswith("law pid gave nan V at t = 1.000 s")
+    assert summary["outcome"].startswith("dsp2: law: law pid gave nan V")

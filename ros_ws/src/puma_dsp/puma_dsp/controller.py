@@ -274,10 +274,11 @@ class JointController:
         arm = self._homing is not None and self._homing.arm_reset
         return CommandWords(words.stamp_ns, self._last_word, arm)
 
-    def step_ideal(self, now_ns: int, angle: float) -> float:
-        """The thesis's simulation: exact angle in, continuous volts out (0 V if not finite)."""
+    def step_ideal(self, now_ns: int, angle: float, brakes_released: bool = True) -> float:
+        """The thesis's simulation: exact angle in, continuous volts out (0 V if not finite;
+        0 V with the law reset while the brakes are applied, as in :meth:`step`)."""
         self.angle = angle
-        volts = self.control(now_ns, angle, True)
+        volts = self.control(now_ns, angle, brakes_released)
         if math.isfinite(volts):
             self._supervisor.finite()
             return volts

@@ -33,6 +33,13 @@ class FaultKind(enum.StrEnum):
 WARNING_KINDS = frozenset({FaultKind.SATURATION, FaultKind.LIMIT, FaultKind.ADAPTATION})
 """Kinds published at WARN level (the run goes on); every other kind is an ERROR."""
 
+BRAKING_KINDS = frozenset({
+    FaultKind.LAW, FaultKind.SENSOR_TIMEOUT, FaultKind.WATCHDOG, FaultKind.KILLED,
+    FaultKind.STALLED,
+})
+"""Serious kinds after which a joint cannot hold position (its law, its counts or its DSP are
+gone): the upper level applies the brakes whatever its ``abort_action``."""
+
 
 _KINDS = frozenset(FaultKind)
 
@@ -71,4 +78,6 @@ def fault_from_status(status: Status) -> Fault | None:
     return Fault(t_ns, FaultKind(kind), status.message, status.name)
 
 
-__all__ = ["WARNING_KINDS", "Fault", "FaultKind", "fault_from_status", "fault_status"]
+__all__ = [
+    "BRAKING_KINDS", "WARNING_KINDS", "Fault", "FaultKind", "fault_from_status", "fault_status",
+]

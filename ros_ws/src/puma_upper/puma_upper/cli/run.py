@@ -5,8 +5,15 @@ scripts, one process each (``--composed``: all in this process), on a DDS domain
 In simulated time (``--clock sim``, the default) the run is lockstep and deterministic; with
 ``--clock wall`` it runs in real time. ``--offline`` runs the same loop with no ROS.
 
+Safety and faults: ``--path-tolerance RAD`` aborts a move whose error leaves it (the arm then
+holds, or brakes with ``--abort-action brake``); ``--inject SPEC`` (repeatable) injects a fault
+(``kill:dsp2@2.0``, ``stall:board@1.5+0.1``, ``drop:dac3=0.2``, ``drop:encoder1=0.1``,
+``delay:encoder1=2ms``, ``noise:adc=3lsb``, ``nan:law1@2.5``; see puma_upper.run.inject). Every
+fault is listed in the JSON's "faults" with time, node, kind and detail.
+
 Exit codes: 0 finished; 1 a node reported an error; 2 bad arguments; 3 a node process exited
-early; 4 timed out; 130 interrupted.
+early; 4 timed out; 5 a fault (tolerance, watchdog, sensor timeout, non-finite law output …);
+130 interrupted.
 """
 
 from __future__ import annotations
@@ -19,9 +26,11 @@ from pathlib import Path
 from typing import Any
 
 from puma_dsp.laws import law_names
+from puma_msgs_py.faults import Fault
 from puma_upper.analysis.metrics import JointMetrics
-from puma_upper.cli.parser import CliError, positive_float, print_json
-from puma_upper.run.options import CLOCKS, SENSORS, RunOptions, RunPlan, plan_run
+from puma_upper.cli.parser import CliError, non_negative_float, positive_float, print_json
+from puma_upper.run.inject import FORMS, parse_injections
+from puma_upper.run.options import ABORT_ACTIONS, CLOCKS, SENSORS, RunOptions, RunPlan, plan_run
 from puma_upper.trajectory import SCENARIO_NAMES
 
 
@@ -48,6 +57,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="s of the measured run (default: the scenario's; longer holds qf)")
     parser.add_argument("--timeout", type=positive_float, metavar="S",
                         help="wall seconds before the run is abandoned (default: 60 + 10×run)")
+    parser.add_argument("--path-tolerance", type=non_negative_float, default=0.0, metavar="RAD",
+                        help="largest |error| of a joint during the move (default 0: unchecked)")
+    parser.add_argument("--abort-action", choices=ABORT_ACTIONS, default="hold",
+                        help="after a serious fault: every joint holds (default) or brakes")
+    parser.add_argument("--inject", action="append", default=[], metavar="SPEC",
+                        help=f"inject a fault ({', '.join(FORMS)}); repeatable")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the injected link faults (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
 
@@ -55,9 +72,15 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _options(args: argparse.Namespace) -> RunOptions:
     if args.sensors == "ideal" and not args.offline:
         raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
+    injections = parse_injections(args.inject, args.seed)
+    if injections.processes and (args.offline or args.composed):
+        raise CliError(
+            "--inject kill/stall acts on node processes: run without --offline and --composed"
+        )
     return RunOptions(
         scenario=args.scenario, law=args.law, clock=args.clock, sensors=args.sensors,
-        homing=args.homing, run_length=args.run_length,
+        homing=args.homing, run_length=args.run_length, injections=injections,
+        path_tolerance_rad=args.path_tolerance, abort_action=args.abort_action,
     )
 
 
@@ -71,9 +94,11 @@ def _record_path(args: argparse.Namespace) -> Path:
     return Path("runs") / f"{stamp}-{args.scenario}-{args.law}.mcap"
 
 
-def _run_graph(
-    args: argparse.Namespace, plan: RunPlan, path: Path
-) -> tuple[int, str, dict[str, Any], list[JointMetrics] | None]:
+RunOutcome = tuple[int, str, dict[str, Any], list[JointMetrics] | None, list[Fault]]
+"""A run's exit code, reason, loop figures, per-joint metrics (None: none recorded), faults."""
+
+
+def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcome:
     """Run the graph; the loop figures include each node process's peak RSS (MB)."""
     from puma_msgs_py.isolation import isolate  # noqa: PLC0415 - before rclpy loads
     from puma_upper.run.graph import describe_graph  # noqa: PLC0415 - imports rclpy
@@ -88,22 +113,27 @@ def _run_graph(
         result = run_composed(specs, timeout, sim)
     else:
         workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
-        result = run_processes(specs, timeout, sim, workdir)
+        result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes)
     loop = {**result.loop, "peak_rss_mb": result.peak_rss_mb or None}
     try:
         metrics = read_run(path).metrics() if path.exists() else None
     except RecordingError as error:
-        return max(int(result.outcome), 1), f"{result.reason}; {error}", loop, None
-    return int(result.outcome), result.reason, loop, metrics
+        code = max(int(result.outcome), 1)
+        return code, f"{result.reason}; {error}", loop, None, result.faults
+    return int(result.outcome), result.reason, loop, metrics, result.faults
 
 
-def _run_offline(plan: RunPlan) -> tuple[int, str, dict[str, Any], list[JointMetrics]]:
+def _run_offline(plan: RunPlan) -> RunOutcome:
     from puma_upper.run.offline import run_offline  # noqa: PLC0415
 
     record = run_offline(plan.options)
     loop = {"ticks": 3 * (plan.last_step + 1), "missed": 0, "jitter_p99_ms": None}
-    reason = "; ".join(record.faults) or "finished"
-    return (1 if record.faults else 0), reason, loop, record.metrics()
+    faults = list(record.faults)
+    serious = record.serious_faults
+    if not serious:
+        return 0, "finished", loop, record.metrics(), faults
+    first = serious[0]
+    return 5, f"{first.node}: {first.kind}: {first.detail}", loop, record.metrics(), faults
 
 
 def _print_table(summary: dict[str, Any]) -> None:
@@ -131,17 +161,17 @@ def run(args: argparse.Namespace) -> int:
     """Handler of ``puma run``."""
     plan = plan_run(_options(args))
     path = None if args.offline else _record_path(args)
-    metrics: list[JointMetrics] | None
     if path is None:
-        code, reason, loop, metrics = _run_offline(plan)
+        code, reason, loop, metrics, faults = _run_offline(plan)
     else:
-        code, reason, loop, metrics = _run_graph(args, plan, path)
+        code, reason, loop, metrics, faults = _run_graph(args, plan, path)
     summary = {
         "scenario": plan.scenario.name, "law": args.law, "clock": args.clock,
         "sensors": args.sensors, "homing": args.homing,
         "mode": "offline" if args.offline else "composed" if args.composed else "processes",
         "joints": [m.as_dict() for m in metrics or []],
         "loop": loop, "recording": str(path) if path is not None else None,
+        "faults": [f.as_dict() for f in faults],
         "outcome": reason, "exit_code": code,
     }
     if args.json:

@@ -33,6 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from puma_dsp.laws import law_info, make_law
+from puma_msgs_py.faults import Fault, FaultKind
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_upper.analysis.metrics import tracking_metrics
 from puma_upper.evaluation.robustness import (
@@ -189,9 +190,14 @@ class _Run:
 def _from_record(record: RunRecord) -> _Run:
     k0 = record.plan.start_step
     error = np.asarray(record.plan.table.q - record.q[k0:], dtype=np.float64)
-    loop_faults = [f for f in record.faults if f not in record.law_faults]
-    return _Run(error, loop_faults, list(record.law_faults), record.plan.scenario.h,
+    loop_faults = [_sentence(f) for f in record.serious_faults]
+    law_faults = [_sentence(f) for f in record.faults if f.kind is FaultKind.ADAPTATION]
+    return _Run(error, loop_faults, law_faults, record.plan.scenario.h,
                 record.wall_s, record.plant_s)
+
+
+def _sentence(fault: Fault) -> str:
+    return f"{fault.node} {fault.kind} at {fault.t_ns / 1e9:.3f} s: {fault.detail}"
 
 
 def _graph_run(options: RunOptions) -> _Run:

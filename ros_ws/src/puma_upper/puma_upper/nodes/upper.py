@@ -20,7 +20,9 @@ A thin adapter around :mod:`puma_upper.goals`: message → arrays → library ca
   or a DSP aborts the current move's status; a serious fault event from them (a joint out of
   its path tolerance, a watchdog trip, :mod:`puma_msgs_py.faults`) also applies
   ``abort_action``: ``hold`` publishes an empty trajectory (every DSP stops and holds where it
-  is, joint_trajectory_controller's convention) and ``brake`` applies the brakes.
+  is, joint_trajectory_controller's convention) and ``brake`` applies the brakes. After a fault
+  that leaves a joint unable to hold (a non-finite law, lost counts, a silent or dead DSP:
+  ``BRAKING_KINDS``) it brakes whatever ``abort_action`` says.
 - A goal is refused while a DSP (or the recorder) the run expects is not listening on
   ``/upper/setpoints``, naming the missing nodes: no move starts on a partial arm.
 """
@@ -54,7 +56,7 @@ from puma_msgs_py.codecs.diagnostics import (
 from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.faults import fault_from_status
+from puma_msgs_py.faults import BRAKING_KINDS, fault_from_status
 from puma_msgs_py.runtime import Matched, declare, publisher, run_node, subscription
 from puma_msgs_py.topics import topic_spec
 from puma_upper.goals import (
@@ -308,7 +310,8 @@ class UpperNode(Node):
                     sentence = (
                         f"Move {current.number} aborted: {where} {fault.kind}: {fault.detail}"
                     )
-                    self._react(str(self.get_parameter("abort_action").value))
+                    action = str(self.get_parameter("abort_action").value)
+                    self._react("brake" if fault.kind in BRAKING_KINDS else action)
                 else:
                     detail = f": {status.message}" if status.message else ""
                     sentence = f"Move {current.number} aborted: {where} reports an error{detail}"

@@ -53,6 +53,23 @@ def _overrides(options: RunOptions, joint: int) -> list[tuple[str, float]]:
     return list((options.joint_gains(joint) or {}).items())
 
 
+def _board_injections(options: RunOptions) -> dict[str, Any]:
+    """The board's ``inject_*`` parameters (its link faults and sample delays)."""
+    injections = options.injections
+    link = injections.link
+    return {
+        "inject_drop_encoder": list(link.drop_encoder), "inject_drop_dac": list(link.drop_dac),
+        "inject_adc_noise_lsb": link.adc_noise_lsb, "inject_seed": link.seed,
+        "inject_encoder_delay_s": list(injections.encoder_delay_s),
+    }
+
+
+def _nan_at(options: RunOptions, joint: int) -> float:
+    """The DSP's ``inject_nan_at`` (s; −1 = none)."""
+    at = options.injections.nan_at_s[joint - 1]
+    return -1.0 if at is None else at
+
+
 def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     """The nodes of ``plan``'s run, recorder included when ``record_path`` is given."""
     options = plan.options
@@ -77,6 +94,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
             "roles": roles, "start_q": start, "preset": not options.homing,
             "power_on_words": list(options.power_on_words), "lockstep": sim,
+            **_board_injections(options),
         }),
     ]
     settings = options.homing_settings
@@ -87,13 +105,15 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
                 "model_gravity_scale": plan.scenario.model_gravity_scale,
+                "path_tolerance": options.path_tolerance_rad,
+                "inject_nan_at": _nan_at(options, joint),
                 **{f"gains.{key}": value for key, value in _overrides(options, joint)},
             },
         ))
     specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {
         **common, "scenario": plan.scenario.name, "h": h,
         "start_delay": options.move_start_s, "release_brakes": True,
-        "run_length": options.run_length or 0.0,
+        "run_length": options.run_length or 0.0, "abort_action": options.abort_action,
     }))
     if record_path is not None:
         specs.append(NodeSpec(

@@ -37,17 +37,20 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
-from puma_msgs_py.faults import Fault
+from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.runtime import make_executor
 from puma_upper.nodes.recorder import RecorderNode, drain
 from puma_upper.run.graph import NodeSpec, params_document
+from puma_upper.run.inject import ProcessFault
 from puma_upper.run.monitor import RunMonitor
 
 _PR_SET_PDEATHSIG = 1
 _STOP_GRACE_S = 5.0
 _FINAL_REPORTS_S = 3.0
-_FAULT_GRACE_S = 1.0
-"""Wall s the graph runs on after a serious fault, so the recording shows the reaction."""
+_FAULT_GRACE_S = 2.0
+"""Wall s the graph runs on after its latest serious fault, so that the safety chain's
+reaction (a watchdog trip after a kill: 3 missed periods of 0.5 s each in lockstep) is
+recorded and reported before the run ends."""
 
 
 class Outcome(enum.IntEnum):
@@ -117,22 +120,27 @@ def _wait_finished(
     deadline: float,
     interrupt: _Interrupt,
     exited: Callable[[], str],
+    tick: Callable[[], None] = lambda: None,
 ) -> tuple[Outcome, str]:
     """Spin until the plant finished; the outcome and reason otherwise.
 
-    After a serious fault the graph runs on for ``_FAULT_GRACE_S`` (or to the finish) so the
-    recording shows what the safety chain did (the hold, the brakes), then the run ends.
+    After a serious fault the graph runs on until ``_FAULT_GRACE_S`` after the latest one (or to
+    the finish) so the recording shows what the safety chain did (the hold, the brakes, the
+    watchdog), then the run ends.
     """
     fault_deadline: float | None = None
+    seen = 0
     while not monitor.finished:
+        tick()
         if interrupt.received:
             return Outcome.INTERRUPTED, "interrupted"
-        if monitor.serious_faults():
-            if fault_deadline is None:
-                fault_deadline = time.monotonic() + _FAULT_GRACE_S
-            elif time.monotonic() > fault_deadline:
-                return _fault_outcome(monitor)
-        elif monitor.errors:  # a stall or a refused input: the run is spoilt
+        serious = len(monitor.serious_faults())
+        if serious > seen:
+            seen = serious
+            fault_deadline = time.monotonic() + _FAULT_GRACE_S
+        if fault_deadline is not None and time.monotonic() > fault_deadline:
+            return _fault_outcome(monitor)
+        if fault_deadline is None and monitor.errors:  # a stall or a refused input: spoilt
             name, message = next(iter(monitor.errors.items()))
             return Outcome.NODE_ERROR, f"{name}: {message}"
         if time.monotonic() > deadline:
@@ -235,10 +243,67 @@ def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -
                 processes[name].wait(timeout=max(0.0, deadline - time.monotonic()))
 
 
+class _ProcessFaults:
+    """Injected process faults (``kill``, ``stall``), applied when the run's clock reaches them.
+
+    Each is one fault event, recorded under the node name ``launcher`` (the process that acts).
+    A killed or stalled process is expected to stop answering: it does not end the run as a
+    crash would; the graph's own safety chain (watchdogs, the upper level) reacts to it.
+    """
+
+    def __init__(
+        self, faults: Sequence[ProcessFault], processes: dict[str, subprocess.Popen[bytes]],
+        monitor: RunMonitor,
+    ) -> None:
+        self._pending = sorted(faults, key=lambda f: f.at_s)
+        self._processes = processes
+        self._monitor = monitor
+        self._resume: list[tuple[float, str]] = []  # (monotonic time, node) to SIGCONT
+        self.targets: set[str] = set()  #: nodes killed or stopped on purpose
+
+    def __call__(self) -> None:
+        now = time.monotonic()
+        for when, name in [r for r in self._resume if r[0] <= now]:
+            self._resume.remove((when, name))
+            self._signal(name, signal.SIGCONT)
+        t = self._monitor.run_time_s
+        while self._pending and self._pending[0].at_s <= t:
+            fault = self._pending.pop(0)
+            if fault.node not in self._processes:
+                continue
+            self.targets.add(fault.node)
+            if fault.action == "kill":
+                self._signal(fault.node, signal.SIGKILL)
+                detail = f"{fault.node} killed (SIGKILL) by --inject at t = {t:.3f} s"
+                kind = FaultKind.KILLED
+            else:
+                self._signal(fault.node, signal.SIGSTOP)
+                self._resume.append((now + fault.for_s, fault.node))
+                detail = (f"{fault.node} stopped (SIGSTOP) for {fault.for_s:g} s by --inject "
+                          f"at t = {t:.3f} s")
+                kind = FaultKind.STALLED
+            self._monitor.faults.append(Fault(round(t * 1e9), kind, detail, "launcher"))
+
+    def _signal(self, name: str, signum: int) -> None:
+        process = self._processes[name]
+        if process.poll() is None:
+            process.send_signal(signum)
+
+    def release(self) -> None:
+        """SIGCONT every node still stopped (so that it can be stopped cleanly)."""
+        for _, name in self._resume:
+            self._signal(name, signal.SIGCONT)
+        self._resume.clear()
+
+
 def run_processes(
-    specs: Sequence[NodeSpec], timeout_s: float, sim: bool, workdir: Path
+    specs: Sequence[NodeSpec], timeout_s: float, sim: bool, workdir: Path,
+    process_faults: Sequence[ProcessFault] = (),
 ) -> GraphResult:
-    """One process per node of ``specs`` (``sim``: lockstep); logs and params in ``workdir``."""
+    """One process per node of ``specs`` (``sim``: lockstep); logs and params in ``workdir``.
+
+    ``process_faults``: injected kills and stalls (:class:`~puma_upper.run.inject.ProcessFault`).
+    """
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = workdir / "params.yaml"
     params_file.write_text(
@@ -250,11 +315,14 @@ def run_processes(
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
-    monitor = RunMonitor(context=context)
+    monitor = RunMonitor(context=context, follow_clock=bool(process_faults))
     executor.add_node(monitor)
+    injected = _ProcessFaults(process_faults, processes, monitor)
 
     def exited() -> str:
         for name, process in processes.items():
+            if name in injected.targets:
+                continue  # killed on purpose: the safety chain's to handle, not a crash
             code = process.poll()
             if code is not None:
                 log = workdir / f"{name}.log"
@@ -271,8 +339,9 @@ def run_processes(
                         preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
                     )
             outcome, reason = _wait_finished(
-                executor, monitor, time.monotonic() + timeout_s, interrupt, exited
+                executor, monitor, time.monotonic() + timeout_s, interrupt, exited, injected
             )
+            injected.release()
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
             faults = list(monitor.faults)
             rss = {name: _peak_rss_mb(p.pid) for name, p in processes.items()}

@@ -24,7 +24,7 @@ DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
 class RunMonitor(Node):
     """Latest ``/diagnostics`` status per node name, and how many came after the finish."""
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, *, follow_clock: bool = False, **kwargs: Any) -> None:
         super().__init__("run_monitor", **kwargs)
         self.latest: dict[str, Status] = {}
         self.errors: dict[str, str] = {}  #: first ERROR message per node
@@ -33,6 +33,18 @@ class RunMonitor(Node):
         self.finished = False
         self.settled = Future()  #: done once the plant has finished or a node reported ERROR
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
+        #: s on the run's clock since its first step (``follow_clock`` only): the stamps of
+        #: ``/joint_states``, which the plant publishes every step in both clock modes
+        self.run_time_s = 0.0
+        self._first_stamp_ns: int | None = None
+        if follow_clock:
+            subscription(self, topics.JOINT_STATES, self._on_state)
+
+    def _on_state(self, msg: Any) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self._first_stamp_ns is None:
+            self._first_stamp_ns = stamp
+        self.run_time_s = (stamp - self._first_stamp_ns) / 1e9
 
     def _on_diagnostics(self, msg: Any) -> None:
         _, statuses = diagnostics_from_msg(msg)

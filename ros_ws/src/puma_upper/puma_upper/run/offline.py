@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -25,15 +25,19 @@ import numpy.typing as npt
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
-from puma_dsp.laws import law_condition
+from puma_dsp.safety import SafetySettings
 from puma_dsp.setpoints import joint_table
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_msg
+from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.faults import BRAKING_KINDS, WARNING_KINDS, Fault, FaultKind
 from puma_msgs_py.topics import JOINT_NAMES
 from puma_sim.board import Board, BoardOutput, load_board_spec
 from puma_sim.model.dynamics import ModelVariant
 from puma_sim.model.parameters import load_parameters
 from puma_sim.model.plant import Plant
+from puma_sim.model.stops import StopArrivals
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
+from puma_upper.run.inject import Injections
 from puma_upper.run.options import RunOptions, RunOptionsError, RunPlan, plan_run
 
 FloatArray = npt.NDArray[np.float64]
@@ -44,8 +48,10 @@ class RunRecord:
     """Every sample of a run, k = 0 … last_step at t = k·h.
 
     ``q`` rad, ``qd`` rad/s, ``torque`` N·m (ground truth, as ``/joint_states``), ``volts`` V
-    (the motor volts applied from step k to k + 1), all shape (K, 3). ``plant_s`` and
-    ``wall_s``: the loop's wall time in the plant and in all, divided among a batch's arms.
+    (the motor volts applied from step k to k + 1), all shape (K, 3). ``faults``: every fault
+    event in step order, the records the graph's nodes publish (board watchdog trips, the
+    DSPs' tolerance, saturation, law and adaptation events, hard-stop arrivals). ``plant_s``
+    and ``wall_s``: the loop's wall time in the plant and in all, divided among a batch's arms.
     """
 
     plan: RunPlan
@@ -54,10 +60,15 @@ class RunRecord:
     qd: FloatArray
     torque: FloatArray
     volts: FloatArray
-    faults: tuple[str, ...]
-    law_faults: tuple[str, ...] = ()  #: the laws' own reports among ``faults``
+    faults: tuple[Fault, ...]
     plant_s: float = 0.0  #: wall s spent integrating the plant (a batch's, shared per arm)
     wall_s: float = 0.0  #: wall s of the whole loop (likewise shared per arm)
+
+    @property
+    def serious_faults(self) -> tuple[Fault, ...]:
+        """The faults at ERROR level (every kind but the warnings: saturation, hard stops, an
+        adaptive law's fallback): what gives ``puma run`` its fault exit code."""
+        return tuple(f for f in self.faults if f.kind not in WARNING_KINDS)
 
     def metrics(self) -> list[JointMetrics]:
         """Per-joint tracking metrics over the measured move."""
@@ -78,8 +89,12 @@ def build_controllers(plan: RunPlan) -> list[JointController]:
         controller = joint_controller(
             joint, options.law, plan.scenario.h, homing, gains=options.joint_gains(joint),
             board=board, params=params, model=model,
+            safety=SafetySettings(path_tolerance_rad=options.path_tolerance_rad),
         )
         controller.set_table(joint_table(arrays, name, plan.h_ns, joint_range(params, joint)))
+        nan_at = options.injections.nan_at_s[joint - 1]
+        if nan_at is not None:
+            controller.nan_from_ns = seconds_to_ns(nan_at)
         controllers.append(controller)
     return controllers
 
@@ -112,7 +127,8 @@ class StepTrace(NamedTuple):
     """What one step of the hardware-word loop exchanged, for an observer of the loop.
 
     ``state`` (9,) q, q̇, i of step k; ``torque`` (3,) N·m; ``sensors`` / ``commands`` the
-    board's words and the DSPs' replies (stamped k·h); ``out`` the board's output;
+    board's words and the DSPs' replies (stamped k·h; None for a DSP whose sample was lost, an
+    injected fault); ``out`` the board's output;
     ``controllers`` the three DSPs after their step.
     """
 
@@ -121,7 +137,7 @@ class StepTrace(NamedTuple):
     state: FloatArray
     torque: FloatArray
     sensors: tuple[SensorWords, ...]
-    commands: tuple[CommandWords, ...]
+    commands: tuple[CommandWords | None, ...]
     out: BoardOutput
     controllers: tuple[JointController, ...]
 
@@ -137,20 +153,37 @@ def run_offline(
     return run_offline_batch([options], observe)[0]
 
 
+def offline_only(injections: Injections) -> None:
+    """Refuse the injected faults that need the node graph (processes, a late sample)."""
+    if injections.processes or any(injections.encoder_delay_s):
+        kinds = sorted({p.action for p in injections.processes}
+                       | ({"delay"} if any(injections.encoder_delay_s) else set()))
+        raise RunOptionsError(
+            f"--inject {', '.join(kinds)} acts on the node graph; the offline loop has no "
+            "processes or message timing (run without --offline)"
+        )
+
+
 class _Arm:
     """One arm of a batch: its plan, its three DSPs and (hardware sensors) its board."""
 
     def __init__(self, options: RunOptions) -> None:
+        offline_only(options.injections)
         self.plan = plan_run(options)
         self.controllers = build_controllers(self.plan)
         self.board: Board | None = None
         if options.sensors != "ideal":
             self.board = Board(
                 load_board_spec(), self.plan.start_q, preset=not options.homing,
-                power_on_words=options.power_on_words,
+                power_on_words=options.power_on_words, link=options.injections.link,
             )
             self.board.set_brake_enable(True)
-        self.faults: list[str] = []
+        self.faults: list[Fault] = []
+        self._abort_action = options.abort_action
+        self._aborted = False
+        self._braked = False  # ideal sensors (no board): the brakes applied by a fault
+        self._tripped = False
+        self._stops = StopArrivals()
 
     def step(
         self, k: int, now_ns: int, state: FloatArray, torque: FloatArray,
@@ -160,32 +193,50 @@ class _Arm:
         q = state[0:3].tolist()
         controllers = self.controllers
         if self.board is None:
-            return tuple(c.step_ideal(now_ns, q[j]) for j, c in enumerate(controllers)), True
+            released = not self._braked
+            volts = tuple(
+                c.step_ideal(now_ns, q[j], released) for j, c in enumerate(controllers)
+            )
+            self._collect(now_ns)
+            return volts, not self._braked
         words = self.board.sense(now_ns, q)
-        commands = tuple(c.step(now_ns, words[j]) for j, c in enumerate(controllers))
+        delivered = self.board.delivered
+        # A lost sample (injected) never reaches its DSP, which therefore does not reply.
+        commands = tuple(
+            c.step(now_ns, words[j]) if delivered[j] else None for j, c in enumerate(controllers)
+        )
         for j, command in enumerate(commands, start=1):
-            self.board.command(j, command)
+            if command is not None:
+                self.board.command(j, command)
         out = self.board.actuate()
-        if out.fault:
-            self.faults.append(out.fault)
+        if out.tripped and not self._tripped:
+            self.faults.append(Fault(now_ns, FaultKind.WATCHDOG, out.fault, "board"))
+        self._tripped = out.tripped
+        self._collect(now_ns)
         if observe is not None:
             observe(StepTrace(k, now_ns, state, torque, words, commands, out, tuple(controllers)))
         return out.volts, out.brake_release
 
-    def law_faults(self) -> tuple[str, ...]:
-        """Each supervised law's last reported fault (its own condition, not the loop's)."""
-        faults = []
-        for j, c in enumerate(self.controllers, 1):
-            law_fault = law_condition(c.law).get("law_fault")
-            if law_fault:
-                faults.append(f"joint {j}: law {c.law.name}: {law_fault}")
-        return tuple(faults)
+    def _collect(self, now_ns: int) -> None:
+        """Drain the DSPs' events under their node names (as the DSP nodes publish them); at
+        the first serious one, do what the upper node does: every joint holds, or brakes."""
+        for j, c in enumerate(self.controllers, start=1):
+            if c.events:
+                self.faults.extend(replace(f, node=f"dsp{j}") for f in c.drain())
+        serious = [f for f in self.faults if f.kind not in WARNING_KINDS]
+        if not self._aborted and serious:
+            self._aborted = True
+            if self._abort_action == "brake" or serious[0].kind in BRAKING_KINDS:
+                if self.board is not None:
+                    self.board.set_brake_enable(False)
+                self._braked = True
+            else:
+                for c in self.controllers:
+                    c.hold()
 
-    def final_faults(self) -> tuple[str, ...]:
-        """The board's faults, then each DSP's and each law's last fault."""
-        faults = list(self.faults)
-        faults.extend(f"joint {j}: {c.fault}" for j, c in enumerate(self.controllers, 1) if c.fault)
-        return (*faults, *self.law_faults())
+    def stops(self, hits: Sequence[bool], t_ns: int, step: int) -> None:
+        """The plant's hard-stop arrivals of this arm's last step (as the plant node's)."""
+        self.faults.extend(replace(f, node="plant") for f in self._stops.update(hits, t_ns, step))
 
 
 def run_offline_batch(
@@ -230,13 +281,15 @@ def run_offline_batch(
             if payload is not None and k == payload_step:
                 plant.set_payload(payload.mass)
             before = time.perf_counter()
-            plant.step(volts[:, k], h)
+            hits = plant.step(volts[:, k], h).limit_hits.tolist()
             plant_s += time.perf_counter() - before
+            for a, arm in enumerate(batch):
+                arm.stops(hits[a], (k + 1) * plan.h_ns, k + 1)
     wall_s = time.perf_counter() - started
     t = np.arange(samples, dtype=np.float64) * h
     return [
         RunRecord(arm.plan, t, states[a, :, 0:3], states[a, :, 3:6], torque[a], volts[a],
-                  arm.final_faults(), arm.law_faults(), plant_s=plant_s / n, wall_s=wall_s / n)
+                  tuple(arm.faults), plant_s=plant_s / n, wall_s=wall_s / n)
         for a, arm in enumerate(batch)
     ]
 

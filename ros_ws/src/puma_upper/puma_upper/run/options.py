@@ -20,6 +20,7 @@ from puma_msgs_py.codecs.messages import trajectory_to_msg
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.topics import JOINT_NAMES
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
+from puma_upper.run.inject import Injections
 from puma_upper.trajectory import SCENARIO_NAMES, Scenario, SetpointTable, scenario
 
 CLOCKS = ("sim", "wall")
@@ -27,6 +28,7 @@ WALL_LEAD_S = 1.0
 """Wall clock: s from the download to the move's start, so the DSPs have loaded it and the
 board has released the brakes before it begins (a lockstep run starts at step 0 exactly)."""
 SENSORS = ("hardware", "ideal")
+ABORT_ACTIONS = ("hold", "brake")
 
 
 class RunOptionsError(ValueError):
@@ -62,7 +64,10 @@ class RunOptions:
     the law's presets, or one mapping per joint (1-3) of gains overriding them key by key (the
     DSP nodes' ``gains.<key>`` parameters; checked when the law is built). ``plant_model``:
     scale factors of the *plant's* dynamics (the arm the laws control; the laws' own models
-    keep the nominal parameters).
+    keep the nominal parameters). ``injections``: the faults ``--inject`` asks for
+    (:mod:`puma_upper.run.inject`; none by default). ``path_tolerance_rad``: the DSPs' path
+    tolerance (rad, 0 = unchecked); ``abort_action``: what a serious fault does to the arm,
+    ``hold`` or ``brake`` (the upper node's parameter).
     """
 
     scenario: str = "standard"
@@ -77,6 +82,9 @@ class RunOptions:
     run_length: float | None = None
     gains: tuple[Mapping[str, float], ...] = ()
     plant_model: ModelVariant = NOMINAL
+    injections: Injections = field(default_factory=Injections)
+    path_tolerance_rad: float = 0.0
+    abort_action: str = "hold"
 
     def __post_init__(self) -> None:
         gains = tuple(self.gains)
@@ -93,6 +101,11 @@ class RunOptions:
         _choice("law", self.law, law_names())
         _choice("clock", self.clock, CLOCKS)
         _choice("sensors", self.sensors, SENSORS)
+        _choice("abort action", self.abort_action, ABORT_ACTIONS)
+        if not (math.isfinite(self.path_tolerance_rad) and self.path_tolerance_rad >= 0.0):
+            raise RunOptionsError(
+                f"path tolerance {self.path_tolerance_rad!r} rad must be >= 0 (0 = unchecked)"
+            )
         if self.sensors == "ideal" and self.homing:
             raise RunOptionsError("--sensors ideal has no encoders to home; use --no-homing")
         if not self.hold_s >= 0.0:

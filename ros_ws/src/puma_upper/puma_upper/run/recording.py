@@ -73,7 +73,9 @@ class RunCollector:
             self.stamp_ns.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
             self.q.append(msg.position.tolist())
         elif message.topic == topics.SETPOINTS:
-            self.move = trajectory_from_msg(decode(message.data, message.type))
+            msg = decode(message.data, message.type)
+            if msg.points:  # an empty trajectory is a "stop and hold", not a move
+                self.move = trajectory_from_msg(msg)
 
     def run(self, name: str) -> RecordedRun:
         """The recorded run; :class:`RecordingError` naming ``name`` if a topic had nothing."""

@@ -1,0 +1,171 @@
+"""Injected faults (``puma run --inject``, ``--path-tolerance``) in the node graph: what the
+safety chain does, what the run reports, what the recording keeps.
+
+Composed runs (one process, lockstep) for the faults that act inside the nodes; ``puma run``
+as a subprocess for the ones that act on processes (kill, stall). Times are on the run's clock
+(simulated seconds from step 0); h = 5 ms.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from puma_msgs_py import topics
+from puma_msgs_py.bag import BagReader
+from puma_msgs_py.faults import FaultKind
+from puma_upper.analysis.cdr import decode
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.inject import parse_injections
+from puma_upper.run.launcher import GraphResult, Outcome, run_composed
+from puma_upper.run.offline import run_offline
+from puma_upper.run.options import RunOptions, plan_run
+from puma_upper.run.recording import read_run
+
+pytestmark = pytest.mark.ros
+
+PUMA = str(Path(sys.executable).with_name("puma"))
+H = 0.005
+
+
+def composed(options: RunOptions, path: Path) -> GraphResult:
+    return run_composed(describe_graph(plan_run(options), path), timeout_s=90.0, sim=True)
+
+
+def brake_line(path: Path) -> list[tuple[float, bool]]:
+    """(log time s, released) of every /plant/brake_release message recorded."""
+    with BagReader(path) as bag:
+        return [(m.log_time / 1e9, bool(decode(m.data, m.type).data))
+                for m in bag.messages([topics.PLANT_BRAKE_RELEASE])]
+
+
+def last_motion_s(path: Path) -> float:
+    """Stamp (s) of the last /joint_states with a joint still moving."""
+    with BagReader(path) as bag:
+        moving = [0.0]
+        for m in bag.messages([topics.JOINT_STATES]):
+            msg = decode(m.data, m.type)
+            if np.any(np.abs(msg.velocity) > 1e-9):
+                moving.append(msg.header.stamp.sec + msg.header.stamp.nanosec / 1e9)
+    return moving[-1]
+
+
+def puma_run(*args: str, cwd: Path) -> tuple[int, dict[str, Any]]:
+    out = subprocess.run(
+        [PUMA, "run", "--json", *args], capture_output=True, text=True, timeout=180, cwd=cwd,
+        env=os.environ.copy(), check=False,
+    )
+    return out.returncode, json.loads(out.stdout)
+
+
+def no_orphans() -> bool:
+    """No node process of a run is left (their console scripts)."""
+    found = subprocess.run(
+        ["pgrep", "-f", "puma_(plant|board|dsp|upper|recorder) --ros-args"],
+        capture_output=True, text=True, check=False,
+    )
+    return found.stdout.strip() == ""
+
+
+def test_a_non_finite_law_output_brakes_the_arm_within_a_period(tmp_path: Path) -> None:
+    # nan:law2@1.0: DSP 2 holds its last word and reports one `law` fault; that fault leaves
+    # joint 2 unable to hold, so the upper level applies the brakes (whatever abort_action).
+    path = tmp_path / "nan.mcap"
+    result = composed(RunOptions(injections=parse_injections(["nan:law2@1.0"])), path)
+    assert result.outcome is Outcome.FAULT
+    assert [(f.node, f.kind, f.t_ns) for f in result.faults] == [
+        ("dsp2", FaultKind.LAW, 1_000_000_000)
+    ]
+    applied = [t for t, released in brake_line(path) if not released and t > 0.0]
+    assert applied and applied[0] <= 1.0 + 3 * H  # braked within 3 periods of the fault
+    assert last_motion_s(path) <= 1.0 + 3 * H  # and the arm stopped
+    assert read_run(path).stamp_ns[-1] > 2_000_000_000  # recorded on after the fault
+
+
+def test_leaving_the_path_tolerance_aborts_the_move_and_every_joint_holds(
+    tmp_path: Path,
+) -> None:
+    # PID's joint-2 start-up sag (0.0108 rad peak) leaves a 5 mrad tolerance at t = 0.055 s,
+    # as offline; the upper level sends the empty trajectory and the three DSPs hold.
+    path = tmp_path / "tolerance.mcap"
+    options = RunOptions(path_tolerance_rad=0.005)
+    result = composed(options, path)
+    assert result.outcome is Outcome.FAULT
+    first = result.faults[0]
+    assert (first.node, first.kind) == ("dsp2", FaultKind.TOLERANCE)
+    offline = run_offline(options)
+    assert offline.faults[0].t_ns == first.t_ns == 55_000_000
+    with BagReader(path) as bag:
+        stops = [m for m in bag.messages([topics.SETPOINTS])
+                 if not decode(m.data, m.type).points]
+    assert len(stops) == 1  # the upper level's "stop and hold"
+    q = read_run(path).q
+    assert np.abs(q[-1] - q[-41]).max() < 1e-3  # holding: < 1 mrad over the last 0.2 s
+
+
+def test_the_lockstep_graph_with_link_faults_equals_the_offline_loop(tmp_path: Path) -> None:
+    # The board draws lost samples and lost replies from seeded generators per link, so the
+    # graph (DSP 1 not answering a lost sample; the board waiting only for the delivered)
+    # repeats the offline loop exactly. p = 0.02 on joint 1's samples, 0.02 on DSP 3's words,
+    # seed 1: no three losses in a row (checked below), so no watchdog trip.
+    options = RunOptions(injections=parse_injections(
+        ["drop:encoder1=0.02", "drop:dac3=0.02"], seed=1
+    ))
+    offline = run_offline(options)
+    assert offline.faults == ()
+    path = tmp_path / "lossy.mcap"
+    result = composed(options, path)
+    assert result.outcome is Outcome.OK, result.reason
+    np.testing.assert_allclose(read_run(path).q, offline.q, rtol=0.0, atol=1e-9)
+    assert not np.array_equal(offline.q, run_offline(RunOptions()).q)  # the losses tell
+
+
+def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) -> None:
+    record = tmp_path / "kill.mcap"
+    code, summary = puma_run("--inject", "kill:dsp2@1.0", "--record", str(record), cwd=tmp_path)
+    assert code == 5
+    kinds = [(f["node"], f["kind"]) for f in summary["faults"]]
+    assert kinds[:2] == [("launcher", "killed"), ("board", "watchdog")]
+    killed, tripped = summary["faults"][0]["time"], summary["faults"][1]["time"]
+    assert killed >= 1.0 and tripped <= killed + 3 * H + 1e-9
+    assert "joint 2 missed 3 consecutive command periods" in summary["faults"][1]["detail"]
+    assert any(not released and t >= killed for t, released in brake_line(record))
+    assert no_orphans()
+
+
+def test_a_recorder_killed_mid_run_leaves_a_file_report_reads_to_its_last_chunk(
+    tmp_path: Path,
+) -> None:
+    record = tmp_path / "cut.mcap"
+    code, summary = puma_run("--inject", "kill:recorder@2.0", "--record", str(record),
+                             cwd=tmp_path)
+    assert code == 5
+    assert summary["faults"][0]["kind"] == "killed"
+    killed = summary["faults"][0]["time"]
+    report = subprocess.run([PUMA, "report", str(record), "--json"], capture_output=True,
+                            text=True, timeout=60, check=False)
+    assert report.returncode == 0, report.stderr
+    document = json.loads(report.stdout)
+    assert document["truncated"] is True
+    # Chunks close at most every second of log time: at most 1 s (plus a step) is lost.
+    assert killed - 1.0 - H <= document["duration_s"] <= killed
+    assert no_orphans()
+
+
+def test_a_stalled_board_is_one_fault_and_the_run_goes_on_after_it(tmp_path: Path) -> None:
+    # SIGSTOP for 0.2 wall s: in lockstep the whole loop waits for the board, and resumes.
+    code, summary = puma_run("--inject", "stall:board@1.0+0.2", "--record",
+                             str(tmp_path / "stall.mcap"), cwd=tmp_path)
+    assert code == 5
+    (stall, *rest) = summary["faults"]
+    assert (stall["node"], stall["kind"]) == ("launcher", "stalled")
+    assert "board stopped (SIGSTOP) for 0.2 s" in stall["detail"]
+    assert rest == []  # the lockstep loop waited: no watchdog, no lost sample
+    assert no_orphans()
