@@ -38,7 +38,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
+import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ def reference_model(am: float, bm: float, h: float) -> ReferenceModel:
             raise ValueError(f"reference model {label} is {value!r}; it must be finite and > 0")
     a = np.array([[0.0, 1.0], [-1.0 / am, -bm / am]])
     b = np.array([[0.0], [1.0 / am]])
-    phi, gamma, *_ = signal.cont2discrete((a, b, np.eye(2), np.zeros((2, 1))), h, "zoh")
+    phi, gamma, *_ = scipy.signal.cont2discrete((a, b, np.eye(2), np.zeros((2, 1))), h, "zoh")
     return ReferenceModel(
         am=am,
         bm=bm,
