@@ -12,10 +12,20 @@ import os
 import sys
 from collections.abc import Sequence
 
-from puma_upper.cli import evaluate, info, kinematics, model, plan, replay, report, run
+from puma_upper.cli import (
+    evaluate,
+    identify,
+    info,
+    kinematics,
+    model,
+    plan,
+    replay,
+    report,
+    run,
+)
 from puma_upper.cli.parser import CliError, Parser
 
-SUBCOMMAND_MODULES = (model, kinematics, plan, run, replay, info, report, evaluate)
+SUBCOMMAND_MODULES = (model, kinematics, plan, run, replay, info, report, evaluate, identify)
 
 
 def build_parser() -> argparse.ArgumentParser:

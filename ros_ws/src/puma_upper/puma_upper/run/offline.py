@@ -17,7 +17,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, replace
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -142,15 +142,24 @@ class StepTrace(NamedTuple):
     controllers: tuple[JointController, ...]
 
 
+PlantFactory = Callable[..., Any]
+"""Builds the loop's plant as ``factory(arms=N, variant=ModelVariant)``: :class:`Plant` by
+default, or another arm with its interface (state, set_positions, set_brakes, set_payload,
+torques, step; e.g. :class:`puma_upper.identify.model.IdentifiedPlant`)."""
+
+
 def run_offline(
-    options: RunOptions, observe: Callable[[StepTrace], None] | None = None
+    options: RunOptions,
+    observe: Callable[[StepTrace], None] | None = None,
+    plant_factory: PlantFactory = Plant,
 ) -> RunRecord:
     """Run ``options`` in one Python loop and return every sample.
 
     ``observe`` (hardware sensors only) is called once per step with its :class:`StepTrace`,
-    e.g. to record the loop's messages or follow the DSPs' internals.
+    e.g. to record the loop's messages or follow the DSPs' internals. ``plant_factory``: the
+    arm the laws control (:data:`PlantFactory`).
     """
-    return run_offline_batch([options], observe)[0]
+    return run_offline_batch([options], observe, plant_factory)[0]
 
 
 def offline_only(injections: Injections) -> None:
@@ -240,7 +249,9 @@ class _Arm:
 
 
 def run_offline_batch(
-    arms: Sequence[RunOptions], observe: Callable[[StepTrace], None] | None = None
+    arms: Sequence[RunOptions],
+    observe: Callable[[StepTrace], None] | None = None,
+    plant_factory: PlantFactory = Plant,
 ) -> list[RunRecord]:
     """Run several arms at once on one batch :class:`~puma_sim.model.plant.Plant`.
 
@@ -257,7 +268,7 @@ def run_offline_batch(
     options = plan.options
     h = plan.scenario.h
     n = len(batch)
-    plant = Plant(arms=n, variant=options.plant_model)
+    plant = plant_factory(arms=n, variant=options.plant_model)
     plant.set_positions(plan.start_q)
     payload = plan.scenario.payload
     # The plant node's rule: the mass is added before integrating from the first k·h ≥ its time.
