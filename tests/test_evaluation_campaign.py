@@ -123,6 +123,17 @@ def test_bad_settings_are_refused_naming_the_value() -> None:
         Settings(sensors="ideal", graph=True)
     with pytest.raises(CaseError, match="> 1"):
         Settings(factors=(0.5,))
+    with pytest.raises(CaseError, match="--model identified is an offline arm"):
+        Settings(sensors="hardware", graph=True, model="identified")
+
+
+def test_section_8_5_on_the_identified_arm_ranks_the_str_above_pid(tmp_path: Path) -> None:
+    # Thesis §8.5: on the identified time-varying model "the STR performs best ... the PID is
+    # the least efficient". Ours (hardware words): explicit STR 29 points, PID 26.
+    identified = Settings(sensors="hardware", model="identified", factors=(2.0,))
+    campaign = run_campaign(["pid", "str_explicit"], identified, jobs=1, cache_dir=tmp_path)
+    ranks = {r.law: r.rank for r in campaign.laws}
+    assert ranks == {"str_explicit": 1, "pid": 2}
 
 
 def test_the_report_holds_both_tables_the_disagreements_and_the_figures(

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from puma_upper.cli.parser import print_json
 from puma_upper.evaluation.campaign import Campaign, run_campaign
-from puma_upper.evaluation.cases import PLANT_MODELS, Settings
+from puma_upper.evaluation.cases import MODELS, Settings
 from puma_upper.evaluation.report import campaign_json, write_report
 from puma_upper.evaluation.robustness import DEFAULT_FACTORS
 from puma_upper.run.options import SENSORS
@@ -70,7 +70,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                              "(the card's words; default with --graph)")
     parser.add_argument("--graph", action="store_true",
                         help="run every case through the node graph in simulated time")
-    parser.add_argument("--model", choices=tuple(PLANT_MODELS), default="nominal",
+    parser.add_argument("--model", choices=MODELS, default="nominal",
                         help="the plant under the laws (default: nominal)")
     parser.add_argument("--jobs", type=positive_int, metavar="N",
                         help="worker processes (default: the machine's cores; 1 with --graph)")

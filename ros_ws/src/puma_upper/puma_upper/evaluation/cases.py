@@ -21,6 +21,7 @@ A case's result is a JSON-able dict (:func:`run_case`); a case that raises gives
 
 from __future__ import annotations
 
+import functools
 import math
 import statistics
 import tempfile
@@ -35,6 +36,7 @@ import numpy.typing as npt
 from puma_dsp.laws import law_info, make_law
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
+from puma_sim.model.plant import Plant
 from puma_upper.analysis.metrics import tracking_metrics
 from puma_upper.evaluation.robustness import (
     DEFAULT_FACTORS,
@@ -45,7 +47,13 @@ from puma_upper.evaluation.robustness import (
     scaled_gains,
     sweep_parameters,
 )
-from puma_upper.run.offline import RunRecord, build_controllers, run_offline, run_offline_batch
+from puma_upper.run.offline import (
+    PlantFactory,
+    RunRecord,
+    build_controllers,
+    run_offline,
+    run_offline_batch,
+)
 from puma_upper.run.options import SENSORS, RunOptions, plan_run
 
 FloatArray = npt.NDArray[np.float64]
@@ -59,7 +67,26 @@ PLANT_MODELS: dict[str, ModelVariant] = {
     "light": ModelVariant(inertia=0.8, friction=0.5),
 }
 """The arms ``--model`` can put under the laws (which keep their nominal designs): the shipped
-model, one with the link inertias × 1.25 and friction × 1.5, and one with × 0.8 and × 0.5."""
+model, one with the link inertias × 1.25 and friction × 1.5, and one with × 0.8 and × 0.5.
+``identified`` (:data:`IDENTIFIED`) is the time-varying second-order arm that ``puma identify``
+estimates (§8.5's comparison)."""
+
+IDENTIFIED = "identified"
+MODELS = (*PLANT_MODELS, IDENTIFIED)
+"""Every ``--model``."""
+
+
+@functools.cache
+def _identified_plant() -> PlantFactory:
+    """The identified arm's factory: the §8.4 large-motion experiment on the card's words, once
+    per process (≈ 1.5 s)."""
+    from puma_upper.identify.model import identified_model, plant_factory  # noqa: PLC0415
+
+    return plant_factory(identified_model())
+
+
+def _plant(settings: Settings) -> PlantFactory:
+    return _identified_plant() if settings.model == IDENTIFIED else Plant
 
 TRACE_TESTS = ("standard", "payload")
 """The tests whose result keeps the whole error trace (the payload's added error, figures)."""
@@ -83,10 +110,10 @@ class Settings:
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
             raise CaseError(f"unknown sensors {self.sensors!r}; valid: {', '.join(SENSORS)}")
-        if self.model not in PLANT_MODELS:
-            raise CaseError(
-                f"unknown model {self.model!r}; valid: {', '.join(PLANT_MODELS)}"
-            )
+        if self.model not in MODELS:
+            raise CaseError(f"unknown model {self.model!r}; valid: {', '.join(MODELS)}")
+        if self.graph and self.model == IDENTIFIED:
+            raise CaseError("--model identified is an offline arm; the graph runs the plant node")
         if self.graph and self.sensors == "ideal":
             raise CaseError(
                 "--sensors ideal is the thesis's simulation, offline only; the graph speaks "
@@ -167,7 +194,7 @@ def _isolate() -> None:
 def _options(case: Case, scenario: str, gains: tuple[dict[str, float], ...] = ()) -> RunOptions:
     s = case.settings
     return RunOptions(scenario=scenario, law=case.law, sensors=s.sensors,
-                      plant_model=PLANT_MODELS[s.model], gains=gains)
+                      plant_model=PLANT_MODELS.get(s.model, NOMINAL), gains=gains)
 
 
 @dataclass
@@ -226,7 +253,9 @@ def _graph_run(options: RunOptions) -> _Run:
 
 def _run(case: Case, scenario: str) -> _Run:
     options = _options(case, scenario)
-    return _graph_run(options) if case.settings.graph else _from_record(run_offline(options))
+    if case.settings.graph:
+        return _graph_run(options)
+    return _from_record(run_offline(options, plant_factory=_plant(case.settings)))
 
 
 def _tracking(case: Case) -> dict[str, Any]:
@@ -272,14 +301,16 @@ def _batch(case: Case, arms: list[_Arm]) -> list[_Run | str]:
     options = [_options(case, "standard", arms[i].gains) for i in runnable]
     try:
         with np.errstate(all="ignore"):
-            records = run_offline_batch(options)
+            records = run_offline_batch(options, plant_factory=_plant(case.settings))
         for i, record in zip(runnable, records, strict=True):
             results[i] = _from_record(record)
     except (ArithmeticError, ValueError):  # one arm's law raised: run them apart
         for i, arm_options in zip(runnable, options, strict=True):
             try:
                 with np.errstate(all="ignore"):
-                    results[i] = _from_record(run_offline(arm_options))
+                    results[i] = _from_record(
+                        run_offline(arm_options, plant_factory=_plant(case.settings))
+                    )
             except (ArithmeticError, ValueError) as error:
                 results[i] = f"raised {type(error).__name__}: {error}"
     return results
@@ -388,5 +419,7 @@ def run_case(case: Case) -> dict[str, Any]:
     return result
 
 
-__all__ = ["PLANT_MODELS", "TESTS", "Case", "CaseError", "Settings", "cases_of", "run_case",
-           "worker_init"]
+__all__ = [
+    "IDENTIFIED", "MODELS", "PLANT_MODELS", "TESTS", "Case", "CaseError", "Settings", "cases_of",
+    "run_case", "worker_init",
+]
