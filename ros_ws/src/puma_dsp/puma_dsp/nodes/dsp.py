@@ -86,7 +86,7 @@ class DspNode(Node):
         saturation = declare(
             self, "saturation_s", 0.5, "s on the rail before it is reported", read_only=True
         )
-        self._sensor_timeout_ns = seconds_to_ns(self._h) * int(declare(
+        self._sensor_timeout = int(declare(
             self, "sensor_timeout_periods", 3, "periods without counts before 0 V (wall time)",
             read_only=True,
         ))
@@ -114,7 +114,7 @@ class DspNode(Node):
         self._sim = sim
         self._h_ns = seconds_to_ns(self._h)
         self._sample: SensorWords | None = None
-        self._sample_at_ns = 0  # steady time of the sample's arrival
+        self._stale_ticks = 0  # wall time: ticks in a row that found no new sample
         self._starved = False  # wall time: writing 0 V for want of fresh counts
         self._zero_word = volts_to_dac_word(0.0, board.dac)
         self._answered: int | None = None  # stamp of the last sample answered
@@ -196,7 +196,6 @@ class DspNode(Node):
     def _on_sensors(self, msg: Any) -> None:
         try:
             self._sample = sensors_from_msg(self.joint, msg)
-            self._sample_at_ns = steady_ns()
         except ContractError as error:
             self.rejected += 1
             self.last_rejection = f"refused sensor sample: {error}"
@@ -248,10 +247,18 @@ class DspNode(Node):
             self._publish_faults(self.controller.drain())
 
     def _starving(self, now_ns: int, sample: SensorWords) -> bool:
-        """Wall time: True (0 V written, reported once) while the latest counts are stale."""
-        age_ns = steady_ns() - self._sample_at_ns
-        if age_ns <= self._sensor_timeout_ns:
+        """Wall time: True (0 V written, reported once) after ``sensor_timeout_periods`` ticks
+        in a row found no sample newer than the one already answered.
+
+        Counted in ticks, not wall time: a tick this node itself delayed (a download being
+        decoded) finds the samples queued meanwhile right after it, so it is no gap.
+        """
+        if sample.stamp_ns != self._answered:
+            self._stale_ticks = 0
             self._starved = False
+            return False
+        self._stale_ticks += 1
+        if self._stale_ticks < self._sensor_timeout:
             return False
         self._command_pub.publish(
             command_to_msg(self.joint, CommandWords(sample.stamp_ns, self._zero_word, False))
@@ -259,8 +266,8 @@ class DspNode(Node):
         if not self._starved:
             self._starved = True
             self._publish_faults([Fault(now_ns, FaultKind.SENSOR_TIMEOUT, (
-                f"no fresh counts for {age_ns / 1e6:.1f} ms "
-                f"(> {self._sensor_timeout_ns / 1e6:g} ms); writing 0 V"
+                f"no fresh counts for {self._stale_ticks} periods in a row "
+                f"(limit {self._sensor_timeout}); writing 0 V"
             ))])
         return True
 

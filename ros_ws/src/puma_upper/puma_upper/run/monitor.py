@@ -28,7 +28,10 @@ class RunMonitor(Node):
         super().__init__("run_monitor", **kwargs)
         self.latest: dict[str, Status] = {}
         self.errors: dict[str, str] = {}  #: first ERROR message per node
-        self.faults: list[Fault] = []  #: every fault event, in arrival order
+        #: every fault event of the run, in arrival order; those arriving after the plant has
+        #: finished are left out (a wall-clock DSP then rightly misses its counts: the end of
+        #: the run, not a fault of it)
+        self.faults: list[Fault] = []
         self.after_finish: dict[str, int] = {}
         self.finished = False
         self.settled = Future()  #: done once the plant has finished or a node reported ERROR
@@ -50,10 +53,11 @@ class RunMonitor(Node):
         _, statuses = diagnostics_from_msg(msg)
         for status in statuses:
             fault = fault_from_status(status)
-            if fault is not None:
-                self.faults.append(fault)
-            else:
-                self.latest[status.name] = status  # a report; an event is not a node's state
+            if fault is not None:  # an event, not a node's state
+                if not self.finished:
+                    self.faults.append(fault)
+                continue
+            self.latest[status.name] = status
             if status.level >= ERROR:
                 self.errors.setdefault(status.name, status.message)
                 self._settle()
