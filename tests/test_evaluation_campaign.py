@@ -101,7 +101,7 @@ def test_only_laws_with_an_internal_model_get_the_mismatch_case() -> None:
 def test_a_case_that_raises_is_reported_not_fatal(monkeypatch: pytest.MonkeyPatch) -> None:
     assert "error" not in run_case(Case("pd", "setpoint", SHORT))
 
-    def broken(options: object) -> None:
+    def broken(options: object, **_: object) -> None:
         raise ValueError("the law fell over")
 
     monkeypatch.setattr(cases, "run_offline", broken)

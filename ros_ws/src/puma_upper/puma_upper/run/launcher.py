@@ -315,7 +315,7 @@ def run_processes(
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
-    monitor = RunMonitor(context=context, follow_clock=bool(process_faults))
+    monitor = RunMonitor(context=context, follow_clock=bool(process_faults), sim=sim)
     executor.add_node(monitor)
     injected = _ProcessFaults(process_faults, processes, monitor)
 

@@ -24,7 +24,7 @@ DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
 class RunMonitor(Node):
     """Latest ``/diagnostics`` status per node name, and how many came after the finish."""
 
-    def __init__(self, *, follow_clock: bool = False, **kwargs: Any) -> None:
+    def __init__(self, *, follow_clock: bool = False, sim: bool = True, **kwargs: Any) -> None:
         super().__init__("run_monitor", **kwargs)
         self.latest: dict[str, Status] = {}
         self.errors: dict[str, str] = {}  #: first ERROR message per node
@@ -36,10 +36,12 @@ class RunMonitor(Node):
         self.finished = False
         self.settled = Future()  #: done once the plant has finished or a node reported ERROR
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
-        #: s on the run's clock since its first step (``follow_clock`` only): the stamps of
-        #: ``/joint_states``, which the plant publishes every step in both clock modes
+        #: s on the run's clock since its first step (``follow_clock`` only), from the stamps
+        #: of ``/joint_states``, which the plant publishes every step: in simulated time the
+        #: stamp itself (step k is k·h); in wall time the stamp less the first one seen here
+        #: (the launcher may discover the plant a little after it started)
         self.run_time_s = 0.0
-        self._first_stamp_ns: int | None = None
+        self._first_stamp_ns: int | None = 0 if sim else None
         if follow_clock:
             subscription(self, topics.JOINT_STATES, self._on_state)
 
