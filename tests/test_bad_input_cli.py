@@ -39,6 +39,9 @@ CASES = [
     ("run --offline --inject delay:encoder1=2ms", "--inject delay acts on the node graph"),
     ("run --path-tolerance -1", "must be >= 0, got '-1'"),
     ("run --abort-action panic", "invalid choice: 'panic'"),
+    ("run --nodes plant,arm", "names no node or unknown ones (arm)"),
+    ("run --offline --nodes plant", "--nodes starts some node processes here"),
+    ("run --discovery internet", "invalid choice: 'internet'"),
     # puma replay / report / info
     ("replay {d}/missing.mcap", "missing.mcap does not exist"),
     ("replay {d}/garbage.mcap", "garbage.mcap is not an MCAP file"),

@@ -3,7 +3,8 @@
 - ``ROS_DOMAIN_ID``: :func:`claim_domain_id` locks a domain id in 1..100 with an exclusive
   ``flock`` on a file in the temp directory, held until the process exits, so two concurrent
   runs or test processes on this machine never share one.
-- ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``: Fast DDS stays on this host.
+- ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``: Fast DDS stays on this host (``SUBNET`` for a
+  graph split across hosts, ``puma run --nodes … --discovery subnet``).
 - ``AMENT_PREFIX_PATH``: the PyPI wheels do not set it; rclpy's ``ament_index_python`` needs it.
 - ``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS`` (unless set): Fast DDS sends from the
   publishing thread instead of handing each message to its own sender thread; measured here,
@@ -38,19 +39,25 @@ def claim_domain_id() -> int:
     raise RuntimeError(f"no free ROS_DOMAIN_ID in {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1}")
 
 
-def isolate(*, keep_domain: bool) -> int:
+DISCOVERY_RANGES = ("LOCALHOST", "SUBNET")
+
+
+def isolate(*, keep_domain: bool, discovery: str = "LOCALHOST") -> int:
     """Set the isolation (and transport) variables in ``os.environ``, which children inherit;
     return the domain id.
 
     ``keep_domain``: keep a ``ROS_DOMAIN_ID`` already set (a user's or a test's choice)
-    instead of claiming a fresh one.
+    instead of claiming a fresh one. ``discovery``: ``LOCALHOST`` (this host only) or
+    ``SUBNET`` (the hosts of the local network: a graph split across machines).
     """
+    if discovery not in DISCOVERY_RANGES:
+        raise ValueError(f"discovery range {discovery!r} is not one of {DISCOVERY_RANGES}")
     if not (keep_domain and os.environ.get("ROS_DOMAIN_ID")):
         os.environ["ROS_DOMAIN_ID"] = str(claim_domain_id())
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery
     os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
     return int(os.environ["ROS_DOMAIN_ID"])
 
 
-__all__ = ["DOMAIN_IDS", "claim_domain_id", "isolate"]
+__all__ = ["DISCOVERY_RANGES", "DOMAIN_IDS", "claim_domain_id", "isolate"]

@@ -65,13 +65,35 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help=f"inject a fault ({', '.join(FORMS)}); repeatable")
     parser.add_argument("--seed", type=int, default=0,
                         help="seed of the injected link faults (default 0)")
+    parser.add_argument("--nodes", type=_node_list, metavar="NAME,NAME",
+                        help="start only these nodes of the graph here (the others run on "
+                             f"another host): {', '.join(GRAPH_NODES)}; processes only")
+    parser.add_argument("--discovery", choices=("localhost", "subnet"), default="localhost",
+                        help="DDS discovery range: this host only (default) or the local "
+                             "network (a graph split across hosts; same ROS_DOMAIN_ID on each)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
+
+
+GRAPH_NODES = ("plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder")
+
+
+def _node_list(text: str) -> tuple[str, ...]:
+    names = tuple(n for n in text.split(",") if n)
+    unknown = [n for n in names if n not in GRAPH_NODES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} names no node or unknown ones ({', '.join(unknown)}); the nodes are "
+            f"{', '.join(GRAPH_NODES)}"
+        )
+    return names
 
 
 def _options(args: argparse.Namespace) -> RunOptions:
     if args.sensors == "ideal" and not args.offline:
         raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
+    if args.nodes is not None and (args.offline or args.composed):
+        raise CliError("--nodes starts some node processes here: not with --offline or --composed")
     injections = parse_injections(args.inject, args.seed)
     if injections.processes and (args.offline or args.composed):
         raise CliError(
@@ -105,8 +127,10 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
     from puma_upper.run.launcher import run_composed, run_processes  # noqa: PLC0415
     from puma_upper.run.recording import RecordingError, read_run  # noqa: PLC0415
 
-    isolate(keep_domain=True)
+    isolate(keep_domain=True, discovery=args.discovery.upper())
     specs = describe_graph(plan, path)
+    if args.nodes is not None:
+        specs = [s for s in specs if s.name in args.nodes]
     sim = plan.options.clock == "sim"
     timeout = args.timeout or 60.0 + 10.0 * plan.last_step * plan.scenario.h
     if args.composed:
@@ -170,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
         "sensors": args.sensors, "homing": args.homing,
         "mode": "offline" if args.offline else "composed" if args.composed else "processes",
         "joints": [m.as_dict() for m in metrics or []],
-        "loop": loop, "recording": str(path) if path is not None else None,
+        "loop": loop, "recording": str(path) if path is not None and path.exists() else None,
         "faults": [f.as_dict() for f in faults],
         "outcome": reason, "exit_code": code,
     }
