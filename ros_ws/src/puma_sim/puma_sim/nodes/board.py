@@ -38,7 +38,7 @@ from rclpy.node import Node
 from std_msgs.msg import Bool
 
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import (
     command_from_msg,
     joint_state_from_msg,
@@ -100,6 +100,7 @@ class BoardNode(Node):
         self._fault = ""
         self._tripped = False  # the watchdog latch as last seen (a trip is one fault event)
         self._rejected = 0
+        self._last_rejection = ""
         self._throttle = Throttle()
 
         self._sensor_pubs = {j: publisher(self, topics.sensors_topic(j)) for j in topics.JOINTS}
@@ -190,8 +191,9 @@ class BoardNode(Node):
                 self._actuate()
 
     def _reject(self, sentence: str) -> None:
+        """A refused input: counted and reported (WARN); the card goes on with what it has."""
         self._rejected += 1
-        self._fault = sentence
+        self._last_rejection = sentence
         if self._throttle.ready("reject"):
             self.get_logger().error(sentence)
 
@@ -233,8 +235,10 @@ class BoardNode(Node):
             "rejected": str(self._rejected),
             "stale_commands": " ".join(map(str, self.board.stale_commands)),
         }
-        level = ERROR if self._fault else OK
-        message = self._fault or ("ready" if self._ready else "waiting for subscribers")
+        level = ERROR if self._fault else WARN if self._last_rejection else OK
+        message = self._fault or self._last_rejection or (
+            "ready" if self._ready else "waiting for subscribers"
+        )
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds, [Status("board", level, message, values)]
         ))

@@ -36,6 +36,7 @@ from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.runtime import (
     Matched,
+    Throttle,
     declare,
     publish_faults,
     publisher,
@@ -87,6 +88,9 @@ class PlantNode(Node):
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
         self._stops = StopArrivals()
+        self._rejected = 0  #: inputs refused (volts, payload)
+        self._last_rejection = ""
+        self._throttle = Throttle()
         self._run_wall_ns = [0, 0]  # steady time of the start and of the finish
 
         self._state_pub = publisher(self, topics.JOINT_STATES)
@@ -110,10 +114,17 @@ class PlantNode(Node):
         self._released = bool(msg.data)
         self.plant.set_brakes(not self._released)
 
+    def _reject(self, sentence: str) -> None:
+        """A refused input: counted, logged (throttled) and shown in the status (WARN)."""
+        self._rejected += 1
+        self._last_rejection = sentence
+        if self._throttle.ready("reject"):
+            self.get_logger().error(sentence)
+
     def _on_payload(self, msg: Any) -> None:
         mass = float(msg.data)
         if not (math.isfinite(mass) and mass >= 0.0):
-            self.get_logger().error(f"refused payload {mass!r} kg: not a finite mass >= 0")
+            self._reject(f"refused payload {mass!r} kg: not a finite mass >= 0")
             return
         self.plant.set_payload(mass)
 
@@ -121,7 +132,7 @@ class PlantNode(Node):
         try:
             stamp_ns, volts = motor_volts_from_msg(msg)
         except ContractError as error:
-            self.get_logger().error(f"refused motor volts: {error}")
+            self._reject(f"refused motor volts: {error}")
             return
         self._volts = volts
         if self._lockstep and self._state == _RUNNING and stamp_ns == self._step * self._h_ns:
@@ -183,7 +194,8 @@ class PlantNode(Node):
 
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
-        values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step)}
+        values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step),
+                  "rejected": str(self._rejected)}
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
             values["sim_s"] = f"{self._last_step * self._h:.4f}"
@@ -193,6 +205,8 @@ class PlantNode(Node):
                 "plant", self._stall_level,
                 f"no motor volts for step {self._step} within {limit / 1e9:g} s", values,
             )
+        if self._last_rejection:
+            return Status("plant", WARN, self._last_rejection, values)
         return Status("plant", OK, f"{self._state} at step {self._step}", values)
 
     def _publish_diagnostics(self) -> None:

@@ -1,0 +1,112 @@
+"""Soak (``make bench`` only): 10 minutes of repeated moves in wall-clock time, recorded.
+
+Issue (safety): no memory growth beyond 10 %, missed periods within the node graph's bound
+(0.2 % per node), a complete and consistent MCAP. ``puma run --clock wall`` runs as a user
+starts it; this test process plays the operator, sending a new joint goal every
+``MOVE_EVERY_S`` and sampling each node process's resident memory. Figures are printed and
+kept in the benchmark's extra info; nothing about time is asserted, the memory and the
+recording are.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import rclpy
+from pytest_benchmark.fixture import BenchmarkFixture
+from rclpy.context import Context
+from rclpy.node import Node
+
+from puma_msgs_py import topics
+from puma_msgs_py.bag import BagReader
+from puma_msgs_py.codecs.messages import trajectory_to_msg
+from puma_msgs_py.runtime import make_executor, publisher
+
+pytestmark = pytest.mark.ros
+
+PUMA = str(Path(sys.executable).with_name("puma"))
+SOAK_S = 600.0
+MOVE_EVERY_S = 6.0
+POSES = ([0.6, -0.8, 0.5], [-0.4, -0.3, 1.0])  # rad: the moves alternate between these
+NODES = ("plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder")
+
+
+@pytest.fixture(autouse=True)
+def _soak_only_in_make_bench(request: pytest.FixtureRequest) -> None:
+    if not request.config.getoption("benchmark_only"):
+        pytest.skip("the 10-minute soak runs with make bench")
+
+
+def rss_mb() -> dict[str, float]:
+    """Resident memory (MB) of each node process of the run, by node name."""
+    out: dict[str, float] = {}
+    for name in NODES:
+        found = subprocess.run(["pgrep", "-f", f"__node:={name}$"], capture_output=True,
+                               text=True, check=False).stdout.split()
+        for pid in found:
+            try:
+                status = Path(f"/proc/{pid}/status").read_text()
+            except OSError:
+                continue
+            kb = next(int(line.split()[1]) for line in status.splitlines()
+                      if line.startswith("VmRSS:"))
+            out[name] = kb / 1024.0
+    return out
+
+
+def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    record = tmp_path / "soak.mcap"
+    run = subprocess.Popen(
+        [PUMA, "run", "--clock", "wall", "--run-length", str(SOAK_S), "--json",
+         "--record", str(record), "--timeout", str(SOAK_S + 120.0)],
+        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=os.environ.copy(),
+    )
+    context = Context()
+    rclpy.init(context=context)
+    operator = Node("soak_operator", context=context)
+    goals = publisher(operator, topics.GOAL)
+    executor = make_executor(context)
+    executor.add_node(operator)
+    samples: list[tuple[float, dict[str, float]]] = []
+    started = time.monotonic()
+    try:
+        k = 0
+        while run.poll() is None and time.monotonic() - started < SOAK_S + 120.0:
+            executor.spin_once(timeout_sec=0.5)
+            elapsed = time.monotonic() - started
+            if elapsed > MOVE_EVERY_S * (k + 2) and elapsed < SOAK_S - MOVE_EVERY_S:
+                here, there = POSES[k % 2], POSES[(k + 1) % 2]
+                goals.publish(trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 3.0],
+                                                [here, there]))
+                k += 1
+            if not samples or elapsed - samples[-1][0] > 30.0:
+                samples.append((elapsed, rss_mb()))
+        out, _ = run.communicate(timeout=180)
+    finally:
+        run.kill()
+        executor.remove_node(operator)
+        operator.destroy_node()  # type: ignore[no-untyped-call]
+        executor.shutdown()
+        rclpy.shutdown(context=context)
+    summary: dict[str, Any] = json.loads(out)
+    early = next(s for t, s in samples if t > 60.0)  # after start-up and the first moves
+    late = samples[-2][1]  # the last sample with every node alive
+    growth = {name: late[name] / early[name] - 1.0 for name in early if name in late}
+    benchmark.extra_info.update({"loop": summary["loop"], "rss_growth": growth, "moves": k})
+    print(f"\nsoak: {k} moves, loop {summary['loop']}, outcome {summary['outcome']}\n"
+          f"RSS early {early}\nRSS late {late}\ngrowth {growth}")
+    assert max(growth.values()) <= 0.10
+    with BagReader(record) as bag:
+        stamps = [m.log_time for m in bag.messages([topics.JOINT_STATES])]
+        truncated = bag.truncated
+    assert not truncated
+    gaps = np.diff(np.asarray(stamps)) / 1e9
+    assert len(stamps) > 0.95 * SOAK_S / 0.005 and gaps.min() >= 0.0
