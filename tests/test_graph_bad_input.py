@@ -7,6 +7,7 @@ tests/test_bad_input_cli.py, the files' in the loaders' own tests.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from typing import Any
@@ -82,6 +83,14 @@ def refused_by(graph: ComposedGraph, node: str) -> Callable[[], tuple[int, str]]
     return lambda: (n._rejected, n._last_rejection)  # the nodes keep these private
 
 
+def _grew(count: Callable[[], tuple[int, str]], before: int) -> bool:
+    return count()[0] > before
+
+
+def _longer(items: list[Any], length: int) -> bool:
+    return len(items) > length
+
+
 def test_bad_messages_and_parameters_are_refused_and_the_run_equals_the_offline_loop() -> None:
     options = RunOptions(law="pid")
     plan = plan_run(options)
@@ -107,7 +116,7 @@ def test_bad_messages_and_parameters_are_refused_and_the_run_equals_the_offline_
             count = refused_by(graph, node)
             before = count()[0]
             send()
-            assert graph.spin_until(lambda c=count, b=before: c()[0] > b, 10.0), sentence
+            assert graph.spin_until(functools.partial(_grew, count, before), 10.0), sentence
             assert sentence in count()[1] and value in count()[1], count()[1]
         # Goals the upper level refuses, one sentence each (the move in progress goes on).
         upper_statuses = probe.messages[topics.STATUS]
@@ -115,17 +124,20 @@ def test_bad_messages_and_parameters_are_refused_and_the_run_equals_the_offline_
                            (bad_goal(0.1, points=3), "3")]:
             shown = len(upper_statuses)
             goal.publish(msg)
-            assert graph.spin_until(lambda s=shown: len(upper_statuses) > s, 10.0)
+            assert graph.spin_until(functools.partial(_longer, upper_statuses, shown), 10.0)
             rejection = upper_statuses[-1]
             assert named in rejection.message, rejection.message
             assert {kv.key: kv.value for kv in rejection.values}["state"] == "rejected"
         # Parameters with a wrong type, NaN, out of range or an unknown law: refused with the
         # reason (an undeclared name rclpy refuses itself: "parameter not declared").
         dsp = graph.nodes["dsp2"]
-        for name, value in [("gains.kg", math.nan), ("gains.kg", -800.0), ("law", "lqr"),
-                            ("gains.kg", "fast"), ("path_tolerance", 0.1)]:
-            (result,) = dsp.set_parameters([parameter(name, value)])
-            assert not result.successful, (name, value)
+        bad_parameters: list[tuple[str, object]] = [
+            ("gains.kg", math.nan), ("gains.kg", -800.0), ("law", "lqr"), ("gains.kg", "fast"),
+            ("path_tolerance", 0.1),
+        ]
+        for name, bad in bad_parameters:
+            (result,) = dsp.set_parameters([parameter(name, bad)])
+            assert not result.successful, (name, bad)
             assert result.reason
         assert dsp.controller.law.name == "pid"
         assert graph.spin_until(lambda: len(states) == plan.last_step + 1, timeout_s=90.0)
