@@ -5,7 +5,10 @@ Issue (safety): no memory growth beyond 10 %, missed periods within the node gra
 starts it; this test process plays the operator, sending a new joint goal every
 ``MOVE_EVERY_S`` and sampling each node process's resident memory. Figures are printed and
 kept in the benchmark's extra info; nothing about time is asserted, the memory and the
-recording are.
+recording are. This shared 2-core host is no real-time system: a stall of its scheduler for
+tens of milliseconds happens a few times a minute and would trip the card's 3-period watchdog
+(rightly) and end the soak, so the soak runs with ``--watchdog-periods 40`` (200 ms) and
+reports the missed periods instead.
 """
 
 from __future__ import annotations
@@ -66,6 +69,7 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
     record = tmp_path / "soak.mcap"
     run = subprocess.Popen(
         [PUMA, "run", "--clock", "wall", "--run-length", str(SOAK_S), "--json",
+         "--watchdog-periods", "40",
          "--record", str(record), "--timeout", str(SOAK_S + 120.0)],
         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=os.environ.copy(),
     )
@@ -97,6 +101,7 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
         executor.shutdown()
         rclpy.shutdown(context=context)
     summary: dict[str, Any] = json.loads(out)
+    assert summary["exit_code"] == 0, summary["outcome"]
     early = next(s for t, s in samples if t > 60.0)  # after start-up and the first moves
     late = samples[-2][1]  # the last sample with every node alive
     growth = {name: late[name] / early[name] - 1.0 for name in early if name in late}

@@ -25,3 +25,5 @@ board:
     roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
     # arm's true start (rad)
     start_q: [0.0, 0.0, 0.0]
+    # missed periods before 0 V and the brakes (the card's 3; more on a host that is not real-time) (read-only)
+    watchdog_periods: 3

@@ -29,6 +29,7 @@ sample is published that much later).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from typing import Any
 
@@ -86,9 +87,15 @@ class BoardNode(Node):
             self, "inject_encoder_delay_s", [0.0, 0.0, 0.0], "sample delay (s), joints 1-3",
             read_only=True,
         )]
+        spec = load_board_spec()
+        periods = int(declare(
+            self, "watchdog_periods", spec.watchdog_periods,
+            "missed periods before 0 V and the brakes (the card's 3; more on a host that is "
+            "not real-time)", read_only=True,
+        ))
         self.board = Board(
-            load_board_spec(), list(start_q), preset=bool(preset), power_on_words=list(words),
-            link=link,
+            dataclasses.replace(spec, watchdog_periods=periods), list(start_q),
+            preset=bool(preset), power_on_words=list(words), link=link,
         )
         self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
         self._fresh: set[int] = set()

@@ -19,7 +19,7 @@ import os
 import sys
 from pathlib import Path
 
-from puma_upper.cli.parser import print_json
+from puma_upper.cli.parser import positive_int, print_json
 from puma_upper.evaluation.campaign import Campaign, run_campaign
 from puma_upper.evaluation.cases import MODELS, Settings
 from puma_upper.evaluation.report import campaign_json, write_report
@@ -28,16 +28,6 @@ from puma_upper.run.options import SENSORS
 
 DEFAULT_ROOT = Path("runs") / "evaluate"
 
-
-def positive_int(text: str) -> int:
-    """argparse type: a whole number >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
-    return value
 
 
 def _names(text: str) -> list[str]:

@@ -28,7 +28,13 @@ from typing import Any
 from puma_dsp.laws import law_names
 from puma_msgs_py.faults import Fault
 from puma_upper.analysis.metrics import JointMetrics
-from puma_upper.cli.parser import CliError, non_negative_float, positive_float, print_json
+from puma_upper.cli.parser import (
+    CliError,
+    non_negative_float,
+    positive_float,
+    positive_int,
+    print_json,
+)
 from puma_upper.run.inject import FORMS, parse_injections
 from puma_upper.run.options import ABORT_ACTIONS, CLOCKS, SENSORS, RunOptions, RunPlan, plan_run
 from puma_upper.trajectory import SCENARIO_NAMES
@@ -63,6 +69,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="after a serious fault: every joint holds (default) or brakes")
     parser.add_argument("--inject", action="append", default=[], metavar="SPEC",
                         help=f"inject a fault ({', '.join(FORMS)}); repeatable")
+    parser.add_argument("--watchdog-periods", type=positive_int, default=3, metavar="N",
+                        help="missed periods before the watchdogs act (default: the card's 3)")
     parser.add_argument("--seed", type=int, default=0,
                         help="seed of the injected link faults (default 0)")
     parser.add_argument("--nodes", type=_node_list, metavar="NAME,NAME",
@@ -103,6 +111,7 @@ def _options(args: argparse.Namespace) -> RunOptions:
         scenario=args.scenario, law=args.law, clock=args.clock, sensors=args.sensors,
         homing=args.homing, run_length=args.run_length, injections=injections,
         path_tolerance_rad=args.path_tolerance, abort_action=args.abort_action,
+        watchdog_periods=args.watchdog_periods,
     )
 
 

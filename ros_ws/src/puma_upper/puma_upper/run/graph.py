@@ -94,6 +94,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
             "roles": roles, "start_q": start, "preset": not options.homing,
             "power_on_words": list(options.power_on_words), "lockstep": sim,
+            "watchdog_periods": options.watchdog_periods,
             **_board_injections(options),
         }),
     ]
@@ -106,6 +107,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
                 "model_gravity_scale": plan.scenario.model_gravity_scale,
                 "path_tolerance": options.path_tolerance_rad,
+                "sensor_timeout_periods": options.watchdog_periods,
                 "inject_nan_at": _nan_at(options, joint),
                 **{f"gains.{key}": value for key, value in _overrides(options, joint)},
             },

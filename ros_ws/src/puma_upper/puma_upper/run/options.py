@@ -67,7 +67,9 @@ class RunOptions:
     keep the nominal parameters). ``injections``: the faults ``--inject`` asks for
     (:mod:`puma_upper.run.inject`; none by default). ``path_tolerance_rad``: the DSPs' path
     tolerance (rad, 0 = unchecked); ``abort_action``: what a serious fault does to the arm,
-    ``hold`` or ``brake`` (the upper node's parameter).
+    ``hold`` or ``brake`` (the upper node's parameter). ``watchdog_periods``: missed periods
+    before the board's watchdog (and a wall-clock DSP's sensor timeout) act: the card's 3, or
+    more on a host that is not real-time (a long wall-clock soak on a shared machine).
     """
 
     scenario: str = "standard"
@@ -85,6 +87,7 @@ class RunOptions:
     injections: Injections = field(default_factory=Injections)
     path_tolerance_rad: float = 0.0
     abort_action: str = "hold"
+    watchdog_periods: int = 3
 
     def __post_init__(self) -> None:
         gains = tuple(self.gains)
@@ -102,6 +105,10 @@ class RunOptions:
         _choice("clock", self.clock, CLOCKS)
         _choice("sensors", self.sensors, SENSORS)
         _choice("abort action", self.abort_action, ABORT_ACTIONS)
+        if isinstance(self.watchdog_periods, bool) or not (
+            isinstance(self.watchdog_periods, int) and self.watchdog_periods >= 1
+        ):
+            raise RunOptionsError(f"watchdog periods {self.watchdog_periods!r} must be >= 1")
         if not (math.isfinite(self.path_tolerance_rad) and self.path_tolerance_rad >= 0.0):
             raise RunOptionsError(
                 f"path tolerance {self.path_tolerance_rad!r} rad must be >= 0 (0 = unchecked)"
