@@ -65,6 +65,7 @@ def rss_mb() -> dict[str, float]:
     return out
 
 
+@pytest.mark.timeout(SOAK_S + 300.0)
 def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
     record = tmp_path / "soak.mcap"
     run = subprocess.Popen(
