@@ -75,6 +75,7 @@ from puma_dsp.laws.base import (
     DEFAULT_H,
     DEFAULT_U_LIMIT,
     ClampedLaw,
+    FallsBack,
     GainError,
     GainSpec,
     Reference,
@@ -208,7 +209,7 @@ class SecondOrderIdentifier:
         self._y2, self._y1, self._u2 = y1, y, applied
 
 
-class AdaptivePdFeedback:
+class AdaptivePdFeedback(FallsBack):
     """The adaptive PD of §5.2.1 as a reusable feedback term: identify, redesign, apply.
 
     Parameters
@@ -283,8 +284,7 @@ class AdaptivePdFeedback:
         self._identifier = SecondOrderIdentifier(start, mu, p0, forcing)
         self._kp = self._kd = self._g0 = self._g1 = self._e1 = 0.0
         self._countdown = 0
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
         self.reset()
 
     # -- state ----------------------------------------------------------------------------
@@ -319,15 +319,7 @@ class AdaptivePdFeedback:
         """True while the learning period lasts (the gains are the initial design)."""
         return self._countdown > 0
 
-    @property
-    def fault(self) -> str:
-        """"" if every design since :meth:`reset` succeeded, else the latest fallback."""
-        return self._fault
 
-    @property
-    def fallbacks(self) -> int:
-        """Samples since :meth:`reset` whose estimate gave no valid design."""
-        return self._fallbacks
 
     def reset(self) -> None:
         """Back to θ0, the initial design's gains, e(k−1) = 0 and a new learning period."""
@@ -335,8 +327,7 @@ class AdaptivePdFeedback:
         self._set_gains(*self._initial)
         self._e1 = 0.0
         self._countdown = self._learning
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     def _set_gains(self, kp: float, kd: float) -> None:
         h = self._h
@@ -375,8 +366,7 @@ class AdaptivePdFeedback:
             why = f"Kp = {design[0]:.4g} V/rad, outside [{low:.4g}, {high:.4g}]"
         else:
             why = "complex or unstable pole, or no positive gain"
-        self._fallbacks += 1
-        self._fault = (
+        self._fall_back(
             f"PD design on estimate θ = {_fmt(estimate)} failed ({why}); keeping "
             f"Kp = {self._kp:.4g} V/rad, Kd = {self._kd:.4g} V·s/rad"
         )
@@ -457,10 +447,7 @@ class AdaptivePdLaw(ClampedLaw[AdaptivePdGains]):
         self, gains: AdaptivePdGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
         super().__init__(gains.LAW, gains, h, u_limit)
-        self._feedback = AdaptivePdFeedback(
-            initial_estimate(_joint(gains), self._h), gains.kv, self._h,
-            mu=gains.mu, p0=gains.p0, learning=gains.learning, forcing=gains.forcing == 1.0,
-        )
+        self._feedback = adaptive_pd_feedback(_joint(gains), gains, self._h)
         self._u1 = 0.0
 
     @property
@@ -494,6 +481,15 @@ class AdaptivePdLaw(ClampedLaw[AdaptivePdGains]):
         u = clamp(u, self._limit)
         self._u1 = u
         return u
+
+
+def adaptive_pd_feedback(joint: int, gains: AdaptivePdGains, h: float) -> AdaptivePdFeedback:
+    """The §5.2.1 feedback layer of ``joint`` (1-3) at ``h`` s, tuned by ``gains``, starting
+    from the joint's reduced ZOH model (:func:`initial_estimate`)."""
+    return AdaptivePdFeedback(
+        initial_estimate(joint, h), gains.kv, h,
+        mu=gains.mu, p0=gains.p0, learning=gains.learning, forcing=gains.forcing == 1.0,
+    )
 
 
 def _joint(gains: ModelGains) -> int:
@@ -558,7 +554,7 @@ class AdaptivePidFrozenGains(AdaptivePidGains):
     FROZEN: ClassVar[bool] = True
 
 
-class AdaptivePidLaw(ClampedLaw[AdaptivePidGains]):
+class AdaptivePidLaw(FallsBack, ClampedLaw[AdaptivePidGains]):
     """The pole-placement PID of §5.2.2 on an identified model, in velocity form, clamped:
 
     u(k) = (1 − s1)·u(k−1) + s1·u(k−2) + r0·e(k) + r1·e(k−1) + r2·e(k−2)     (eq. 5.31-5.33)
@@ -614,8 +610,7 @@ class AdaptivePidLaw(ClampedLaw[AdaptivePidGains]):
         self._coefficients = design
         self._countdown = self._learning
         self._u1 = self._u2 = self._e1 = self._e2 = 0.0
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     @property
     def estimator(self) -> Rls:
@@ -637,15 +632,7 @@ class AdaptivePidLaw(ClampedLaw[AdaptivePidGains]):
         """True while the learning period lasts."""
         return self._countdown > 0
 
-    @property
-    def fault(self) -> str:
-        """"" if every design since :meth:`reset` succeeded, else the latest fallback."""
-        return self._fault
 
-    @property
-    def fallbacks(self) -> int:
-        """Samples since :meth:`reset` whose estimate gave no valid design."""
-        return self._fallbacks
 
     def reset(self) -> None:
         """Back to θ0, the initial design, no past errors or outputs, a new learning period."""
@@ -653,8 +640,7 @@ class AdaptivePidLaw(ClampedLaw[AdaptivePidGains]):
         self._coefficients = self._initial
         self._countdown = self._learning
         self._u1 = self._u2 = self._e1 = self._e2 = 0.0
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample: the clamped voltage (V), or NaN (state unchanged) for unusable inputs."""
@@ -694,9 +680,8 @@ class AdaptivePidLaw(ClampedLaw[AdaptivePidGains]):
             why = f"r0 = {design[1]:.4g} V/rad, outside [{low:.4g}, {high:.4g}]"
         else:
             why = "singular system or unstable controller"
-        self._fallbacks += 1
         s1, r0, r1, r2 = self._coefficients
-        self._fault = (
+        self._fall_back(
             f"PID pole placement on estimate θ = {_fmt(estimate)} failed ({why}); keeping "
             f"s1 = {s1:.4g}, r = ({r0:.4g}, {r1:.4g}, {r2:.4g}) V/rad"
         )
@@ -712,6 +697,7 @@ __all__ = [
     "AdaptivePidGains",
     "AdaptivePidLaw",
     "SecondOrderIdentifier",
+    "adaptive_pd_feedback",
     "initial_estimate",
     "pd_from_estimate",
 ]

@@ -91,6 +91,7 @@ from puma_dsp.laws.base import (
     DEFAULT_H,
     DEFAULT_U_LIMIT,
     ClampedLaw,
+    FallsBack,
     GainError,
     Gains,
     GainSpec,
@@ -559,7 +560,7 @@ class GainScheduledLaw(_PolynomialMonoreg[GainScheduledGains]):
         return self._control(y, reference.q, self._poly, 0.0)
 
 
-class AdaptiveMonoregLaw(_PolynomialMonoreg[AdaptiveMonoregGains]):
+class AdaptiveMonoregLaw(FallsBack, _PolynomialMonoreg[AdaptiveMonoregGains]):
     """The adaptive Monoreg law, eq. (5.90): identify, redesign eq. (4.63), apply.
 
     Each sample: (1) the estimator takes Δy(k) and u(k−1); (2) if the estimate changed, the
@@ -609,8 +610,7 @@ class AdaptiveMonoregLaw(_PolynomialMonoreg[AdaptiveMonoregGains]):
             )
         self._initial = (theta, self._identifier.model(theta), design)
         self._theta, self._model, self._poly = self._initial
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     @property
     def estimator(self) -> Rls:
@@ -622,15 +622,7 @@ class AdaptiveMonoregLaw(_PolynomialMonoreg[AdaptiveMonoregGains]):
         """The increment-model identifier around :attr:`estimator`."""
         return self._identifier
 
-    @property
-    def fault(self) -> str:
-        """"" or the latest design fallback since reset, one sentence."""
-        return self._fault
 
-    @property
-    def fallbacks(self) -> int:
-        """Samples since reset whose estimate was not designed on."""
-        return self._fallbacks
 
     @property
     def model(self) -> IdentifiedModel:
@@ -654,8 +646,7 @@ class AdaptiveMonoregLaw(_PolynomialMonoreg[AdaptiveMonoregGains]):
         self._forget()
         self._identifier.reset()
         self._theta, self._model, self._poly = self._initial
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (5.90): the clamped voltage (V), or NaN for unusable inputs."""
@@ -672,8 +663,7 @@ class AdaptiveMonoregLaw(_PolynomialMonoreg[AdaptiveMonoregGains]):
                 self._theta = theta
                 design = self._design(theta)
                 if isinstance(design, str):
-                    self._fallbacks += 1
-                    self._fault = (
+                    self._fall_back(
                         f"estimate θ = {_fmt(theta)} {design}; keeping the last good gains"
                     )
                 else:
@@ -682,7 +672,7 @@ class AdaptiveMonoregLaw(_PolynomialMonoreg[AdaptiveMonoregGains]):
         return self._control(y, reference.q, self._poly, self._model.offset)
 
 
-class AdaptiveOutputFeedbackLaw(ClampedLaw[AdaptiveOutputFeedbackGains]):
+class AdaptiveOutputFeedbackLaw(FallsBack, ClampedLaw[AdaptiveOutputFeedbackGains]):
     """The adaptive output-feedback law, eq. (5.91): identify, redesign §4.4.2's law, apply.
 
     Each sample the estimator takes Δy(k) and u(k−1); a changed estimate that passes the checks
@@ -748,8 +738,7 @@ class AdaptiveOutputFeedbackLaw(ClampedLaw[AdaptiveOutputFeedbackGains]):
         self._window = (0.0,) * n  # ε(k−1) … ε(k−N)
         self._y1 = 0.0
         self._rest = True
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     @property
     def estimator(self) -> Rls:
@@ -761,15 +750,7 @@ class AdaptiveOutputFeedbackLaw(ClampedLaw[AdaptiveOutputFeedbackGains]):
         """The increment-model identifier around :attr:`estimator`."""
         return self._identifier
 
-    @property
-    def fault(self) -> str:
-        """"" or the latest design fallback since reset, one sentence."""
-        return self._fault
 
-    @property
-    def fallbacks(self) -> int:
-        """Samples since reset whose estimate was not designed on."""
-        return self._fallbacks
 
     @property
     def model(self) -> IdentifiedModel:
@@ -801,8 +782,7 @@ class AdaptiveOutputFeedbackLaw(ClampedLaw[AdaptiveOutputFeedbackGains]):
         self._window = (0.0,) * len(self._slopes)
         self._y1 = 0.0
         self._rest = True
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (5.91) with compensation: the clamped voltage (V), or NaN."""
@@ -820,8 +800,7 @@ class AdaptiveOutputFeedbackLaw(ClampedLaw[AdaptiveOutputFeedbackGains]):
                 self._theta = theta
                 terms = self._design(theta)
                 if isinstance(terms, str):
-                    self._fallbacks += 1
-                    self._fault = (
+                    self._fall_back(
                         f"estimate θ = {_fmt(theta)} {terms}; keeping the last good gains"
                     )
                 else:

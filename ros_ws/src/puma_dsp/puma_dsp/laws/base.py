@@ -132,6 +132,37 @@ class Supervised(Protocol):
         ...
 
 
+class FallsBack:
+    """Mixin of a law that keeps its last good design when a redesign fails, and says so.
+
+    It gives the law :class:`Supervised`'s ``fault`` (the latest fallback, one sentence, ""
+    since :meth:`_clear_fallbacks`) and a ``fallbacks`` count; the law calls
+    :meth:`_fall_back` with the sentence each time it keeps its last good design. (No
+    ``__slots__`` here: the laws keep ``_fault`` and ``_fallbacks`` in their own.)
+    """
+
+    _fault: str
+    _fallbacks: int
+
+    @property
+    def fault(self) -> str:
+        """"" if every design since the last reset succeeded, else the latest fallback."""
+        return self._fault
+
+    @property
+    def fallbacks(self) -> int:
+        """Samples since the last reset on which a design failed and the last good one stayed."""
+        return self._fallbacks
+
+    def _clear_fallbacks(self) -> None:
+        self._fault = ""
+        self._fallbacks = 0
+
+    def _fall_back(self, sentence: str) -> None:
+        self._fallbacks += 1
+        self._fault = sentence
+
+
 def law_condition(law: object) -> dict[str, str]:
     """Diagnostic key-values of a law: ``law_fault`` if it is :class:`Supervised`, and the
     health counters (``estimator_<counter>``, ``estimator_excited``) of its ``estimator``."""
@@ -368,6 +399,7 @@ __all__ = [
     "DEFAULT_U_LIMIT",
     "ClampedLaw",
     "ControlLaw",
+    "FallsBack",
     "GainError",
     "GainSpec",
     "Gains",

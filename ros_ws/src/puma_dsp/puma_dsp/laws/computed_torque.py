@@ -45,7 +45,7 @@ from math import isfinite, isnan, nan
 from typing import ClassVar, NamedTuple
 
 from puma_dsp.identification.rls import Rls
-from puma_dsp.laws.adaptive_pid import AdaptivePdFeedback, AdaptivePdGains, initial_estimate
+from puma_dsp.laws.adaptive_pid import AdaptivePdFeedback, AdaptivePdGains, adaptive_pd_feedback
 from puma_dsp.laws.base import (
     DEFAULT_H,
     DEFAULT_U_LIMIT,
@@ -405,10 +405,7 @@ class ComputedTorqueApdLaw(ClampedLaw[ComputedTorqueApdGains]):
         super().__init__("computed_torque_apd", gains, h, u_limit)
         joint = _model_joint(gains)
         self._ff = Feedforward(joint_inverse(joint, gains.variant), self._h)
-        self._fb = AdaptivePdFeedback(
-            initial_estimate(joint, self._h), gains.kv, self._h,
-            mu=gains.mu, p0=gains.p0, learning=gains.learning, forcing=gains.forcing == 1.0,
-        )
+        self._fb = adaptive_pd_feedback(joint, gains, self._h)
         self._u1 = 0.0
 
     @property

@@ -53,6 +53,7 @@ from puma_dsp.laws.base import (
     DEFAULT_H,
     DEFAULT_U_LIMIT,
     ClampedLaw,
+    FallsBack,
     GainError,
     GainSpec,
     Reference,
@@ -194,7 +195,7 @@ def _initial_estimate(model: DiscreteModel) -> tuple[float, float, float, float]
 G = TypeVar("G", bound=ModelGains)
 
 
-class _SelfTuningLaw(ClampedLaw[G]):
+class _SelfTuningLaw(FallsBack, ClampedLaw[G]):
     """What both regulators share: the estimator, the controller in use, history and faults."""
 
     __slots__ = ("_controller", "_fallbacks", "_fault", "_forcing", "_initial", "_model",
@@ -232,23 +233,11 @@ class _SelfTuningLaw(ClampedLaw[G]):
         """The reference model Hm (p1, p2) the design aims for."""
         return self._model
 
-    @property
-    def fault(self) -> str:
-        """"" if every redesign since :meth:`reset` succeeded, else the latest fallback."""
-        return self._fault
-
-    @property
-    def fallbacks(self) -> int:
-        """Samples since :meth:`reset` on which the redesign failed and the last good
-        controller was kept."""
-        return self._fallbacks
-
     def reset(self) -> None:
         """Back to θ(0), P(0) and its controller; the next step starts at rest where it measures."""
         self._rls.reset()
         self._controller = self._initial
-        self._fault = ""
-        self._fallbacks = 0
+        self._clear_fallbacks()
         self._samples = 0
         self._y1 = self._y2 = self._u1 = self._u2 = self._uc1 = 0.0
         self._rest = True
@@ -258,10 +247,9 @@ class _SelfTuningLaw(ClampedLaw[G]):
         try:
             self._controller = self._design(self._rls.theta)
         except DesignError as error:
-            self._fallbacks += 1
-            self._fault = (
+            self._fall_back(
                 f"sample {self._samples}: {error}; keeping the last good controller "
-                f"({self._fallbacks} fallbacks since reset)"
+                f"({self._fallbacks + 1} fallbacks since reset)"
             )
 
     def _control(self, y: float, uc: float) -> float:
@@ -277,8 +265,7 @@ class _SelfTuningLaw(ClampedLaw[G]):
         c = self._controller
         u = clamp(-c.r1 * u1 + c.t0 * uc + c.t1 * uc1 - c.s0 * y - c.s1 * y1 - c.v, self._limit)
         if isnan(u):
-            self._fallbacks += 1
-            self._fault = (f"sample {self._samples}: the controller {tuple(c)!r} gave NaN V; "
+            self._fall_back(f"sample {self._samples}: the controller {tuple(c)!r} gave NaN V; "
                            f"holding the last output")
             u = u1
         self._y2, self._y1 = y1, y
