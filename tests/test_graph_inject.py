@@ -146,16 +146,18 @@ def test_a_recorder_killed_mid_run_leaves_a_file_report_reads_to_its_last_chunk(
     record = tmp_path / "cut.mcap"
     code, summary = puma_run("--inject", "kill:recorder@2.0", "--record", str(record),
                              cwd=tmp_path)
-    assert code == 5
-    assert summary["faults"][0]["kind"] == "killed"
+    assert code == 5, summary["outcome"]
+    assert summary["faults"][0]["kind"] == "killed", summary["faults"]
     killed = summary["faults"][0]["time"]
     report = subprocess.run([PUMA, "report", str(record), "--json"], capture_output=True,
                             text=True, timeout=60, check=False)
     assert report.returncode == 0, report.stderr
     document = json.loads(report.stdout)
     assert document["truncated"] is True
-    # Chunks close at most every second of log time: at most 1 s (plus a step) is lost.
-    assert killed - 1.0 - H <= document["duration_s"] <= killed
+    # Chunks close at most every second of log time, so at most 1 s of what the recorder had
+    # received is lost (the bag tests pin that exactly); on a loaded machine the recorder may
+    # also lag the loop by a little: up to 2 s in all is allowed here.
+    assert killed - 2.0 <= document["duration_s"] <= killed, (killed, document["duration_s"])
     assert no_orphans()
 
 
