@@ -16,6 +16,7 @@ Sensor geometry (joint angle q in rad, gear ratio N motor rad per joint rad)
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from importlib import resources
@@ -292,11 +293,20 @@ def load_board_spec(
 
     ``parameters``: the plant's (gear ratios, joint ranges); ``None`` loads the shipped ones.
     """
+    if path is None and parameters is None:
+        return _shipped_board_spec()
     if path is None:
         text = resources.files("puma_sim").joinpath("data/board.yaml").read_text("utf-8")
     else:
         text = Path(path).read_text("utf-8")
     return parse_board_spec(text, parameters)
+
+
+@functools.cache
+def _shipped_board_spec() -> BoardSpec:
+    """The shipped board with the shipped plant, parsed once per process (frozen)."""
+    text = resources.files("puma_sim").joinpath("data/board.yaml").read_text("utf-8")
+    return parse_board_spec(text, None)
 
 
 __all__ = [

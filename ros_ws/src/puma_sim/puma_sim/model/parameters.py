@@ -6,6 +6,7 @@ number raises :class:`ParameterError` naming the key (``links.mass[2]``, ``motor
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from importlib import resources
@@ -184,9 +185,15 @@ def parse_parameters(text: str) -> PlantParameters:
 
 
 def load_parameters(path: str | Path | None = None) -> PlantParameters:
-    """Load the plant parameters; ``None`` loads the shipped ``puma_sim/data/puma560.yaml``."""
+    """Load the plant parameters; ``None`` loads the shipped ``puma_sim/data/puma560.yaml``
+    (parsed once per process: the result is frozen, and every run and node asks for it)."""
     if path is None:
-        text = resources.files("puma_sim").joinpath("data/puma560.yaml").read_text("utf-8")
-    else:
-        text = Path(path).read_text("utf-8")
-    return parse_parameters(text)
+        return _shipped_parameters()
+    return parse_parameters(Path(path).read_text("utf-8"))
+
+
+@functools.cache
+def _shipped_parameters() -> PlantParameters:
+    return parse_parameters(
+        resources.files("puma_sim").joinpath("data/puma560.yaml").read_text("utf-8")
+    )
