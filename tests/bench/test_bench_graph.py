@@ -56,8 +56,10 @@ def test_bench_lockstep_composed(benchmark: BenchmarkFixture, tmp_path: Path) ->
 
 
 def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
-    specs = describe_graph(
-        plan_run(RunOptions(clock="wall", run_length=60.0)), tmp_path / "run.mcap"
-    )
+    # Watchdogs at 40 periods (200 ms): this shared host stalls for tens of ms now and then,
+    # which the card's 3 would (rightly) turn into a fault ending the run; the benchmark
+    # measures the jitter and the missed periods instead.
+    options = RunOptions(clock="wall", run_length=60.0, watchdog_periods=40)
+    specs = describe_graph(plan_run(options), tmp_path / "run.mcap")
     result = _once(benchmark, run_processes, specs, 200.0, False, tmp_path / "logs")
     _report(benchmark, result)
