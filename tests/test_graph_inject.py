@@ -171,3 +171,24 @@ def test_a_stalled_board_is_one_fault_and_the_run_goes_on_after_it(tmp_path: Pat
     assert "board stopped (SIGSTOP) for 0.2 s" in stall["detail"]
     assert rest == []  # the lockstep loop waited: no watchdog, no lost sample
     assert no_orphans()
+
+
+def test_late_samples_slow_the_lockstep_graph_but_change_nothing(tmp_path: Path) -> None:
+    # delay:encoder1=2ms: joint 1's samples go out 2 ms (wall) late; lockstep waits for them,
+    # so every step still uses its own sample: the run equals the undelayed offline loop.
+    path = tmp_path / "late.mcap"
+    result = composed(RunOptions(injections=parse_injections(["delay:encoder1=2ms"])), path)
+    assert result.outcome is Outcome.OK, result.reason
+    np.testing.assert_allclose(read_run(path).q, run_offline(RunOptions()).q, rtol=0.0, atol=1e-9)
+
+
+def test_pot_noise_during_homing_is_the_same_in_the_graph_as_offline(tmp_path: Path) -> None:
+    # noise:adc=3lsb with homing (the only reader of the pots): the seeded noise gives the
+    # graph and the offline loop the same pot words, hence the same homing and the same run.
+    options = RunOptions(homing=True, injections=parse_injections(["noise:adc=3lsb"], seed=2))
+    path = tmp_path / "noisy.mcap"
+    result = composed(options, path)
+    assert result.outcome is Outcome.OK, result.reason
+    offline = run_offline(options)
+    assert offline.faults == ()  # homing still finds every joint's index
+    np.testing.assert_allclose(read_run(path).q, offline.q, rtol=0.0, atol=1e-9)
