@@ -31,6 +31,8 @@ CASES = [
     ("run --run-length -1", "must be > 0, got '-1'"),
     ("run --timeout 0", "must be > 0, got '0'"),
     ("run --sensors ideal", "--sensors ideal is the thesis's simulation: offline only"),
+    ("run --offline --homing --law computed_torque",
+     "computed_torque is feedforward only and cannot follow the homing search"),
     ("run --record {d}/empty.mcap", "empty.mcap exists already, not overwriting"),
     ("run --inject gremlins", "--inject 'gremlins': not a fault this run can inject"),
     ("run --inject drop:dac2=1.5", "probability 1.5 is above 1"),

@@ -9,6 +9,8 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
+from puma_dsp.build import check_homing, joint_controller
+from puma_dsp.homing import HomingSettings
 from puma_dsp.identification.rls import RlsHealth
 from puma_dsp.laws import (
     ControlLaw,
@@ -237,3 +239,10 @@ def test_law_condition_reports_a_laws_fallback_and_its_estimators_health() -> No
     assert (values["estimator_updates"], values["estimator_bounded"]) == ("7", "1")
     assert values["estimator_event"] == "covariance scaled back"
     assert law_condition(make_law("pid", 1)) == {}  # a fixed law reports nothing extra
+
+
+def test_only_pure_computed_torque_is_feedforward_only_and_cannot_home() -> None:
+    assert [n for n in law_names() if law_info(n).feedforward_only] == ["computed_torque"]
+    with pytest.raises(LawError, match="computed_torque is feedforward only"):
+        joint_controller(2, "computed_torque", homing=HomingSettings())
+    check_homing("computed_torque_apd")  # its feedback layer can follow the search

@@ -10,11 +10,21 @@ from collections.abc import Mapping
 
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
-from puma_dsp.laws import make_law
+from puma_dsp.laws import LawError, law_info, make_law
 from puma_dsp.safety import SafetySettings
 from puma_sim.board import BoardSpec, load_board_spec
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_sim.model.parameters import PlantParameters, load_parameters
+
+
+def check_homing(law: str) -> None:
+    """Raise :class:`LawError` if ``law`` cannot run the startup homing (a feedforward-only
+    law has no trajectory for the search, so it would never reach the index)."""
+    if law_info(law).feedforward_only:
+        raise LawError(
+            f"{law} is feedforward only and cannot follow the homing search; run it with "
+            "counters preset (--no-homing) or use a law with feedback (computed_torque_apd)"
+        )
 
 
 def joint_range(params: PlantParameters, joint: int) -> tuple[float, float]:
@@ -41,6 +51,8 @@ def joint_controller(
     that has one (the ``mismatch`` scenario); ``safety`` the path tolerance and saturation time
     (None: defaults, no tolerance). Raises the laws' errors for a bad name or gain.
     """
+    if homing is not None:
+        check_homing(law)
     spec = board if board is not None else load_board_spec()
     plant = params if params is not None else load_parameters()
     return JointController(
@@ -54,4 +66,4 @@ def joint_controller(
     )
 
 
-__all__ = ["joint_controller", "joint_range"]
+__all__ = ["check_homing", "joint_controller", "joint_range"]

@@ -384,6 +384,9 @@ class LawInfo(Generic[G]):
     internal_model : bool
         True if the law holds a nonlinear model of the arm (computed torque), which the
         ``mismatch`` scenario builds with a scaled variant (:class:`ModelGains` ``variant``).
+    feedforward_only : bool
+        True if the law has no feedback at all (pure computed torque): it cannot follow a
+        reference it has no trajectory for, such as the homing search, so it cannot home.
     """
 
     name: str
@@ -392,6 +395,7 @@ class LawInfo(Generic[G]):
     gains: type[G]
     factory: Callable[[G, float, float], ControlLaw]
     internal_model: bool = False
+    feedforward_only: bool = False
 
 
 __all__ = [

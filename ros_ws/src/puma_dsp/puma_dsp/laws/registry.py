@@ -107,7 +107,7 @@ _REGISTERED: tuple[LawInfo[Any], ...] = (
     # -- chapter 6: computed torque -------------------------------------------------------------
     LawInfo(
         "computed_torque", "Computed torque (inverse-model feedforward)", "6.2.1",
-        ComputedTorqueGains, ComputedTorqueLaw, internal_model=True,
+        ComputedTorqueGains, ComputedTorqueLaw, internal_model=True, feedforward_only=True,
     ),
     LawInfo(
         "computed_torque_apd", "Computed torque with an adaptive PD feedback layer", "6.2.2",

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from numbers import Real
 from typing import Any
 
+from puma_dsp.build import check_homing
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import law_names
 from puma_msgs_py.codecs.messages import trajectory_to_msg
@@ -113,6 +114,8 @@ class RunOptions:
             raise RunOptionsError(
                 f"path tolerance {self.path_tolerance_rad!r} rad must be >= 0 (0 = unchecked)"
             )
+        if self.homing:
+            check_homing(self.law)
         if self.sensors == "ideal" and self.homing:
             raise RunOptionsError("--sensors ideal has no encoders to home; use --no-homing")
         if not self.hold_s >= 0.0:
