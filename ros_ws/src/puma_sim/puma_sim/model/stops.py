@@ -21,6 +21,8 @@ class StopArrivals:
 
     def update(self, hits: Sequence[bool], t_ns: int, step: int) -> list[Fault]:
         """Faults for the joints that arrived at a stop in this step (``t_ns`` its end)."""
+        if not (any(hits) or any(self._at_stop)):
+            return []  # the usual step: nothing at a stop, before or now
         faults = [
             Fault(t_ns, FaultKind.LIMIT, f"joint {j} hit its hard stop at step {step}")
             for j, (hit, was) in enumerate(zip(hits, self._at_stop, strict=True), start=1)

@@ -190,6 +190,7 @@ class _Arm:
         self.faults: list[Fault] = []
         self._abort_action = options.abort_action
         self._aborted = False
+        self._seen = 0  # faults already looked at for the first serious one
         self._braked = False  # ideal sensors (no board): the brakes applied by a fault
         self._tripped = False
         self._stops = StopArrivals()
@@ -206,7 +207,7 @@ class _Arm:
             volts = tuple(
                 c.step_ideal(now_ns, q[j], released) for j, c in enumerate(controllers)
             )
-            self._collect(now_ns)
+            self._collect()
             return volts, not self._braked
         words = self.board.sense(now_ns, q)
         delivered = self.board.delivered
@@ -221,21 +222,24 @@ class _Arm:
         if out.tripped and not self._tripped:
             self.faults.append(Fault(now_ns, FaultKind.WATCHDOG, out.fault, "board"))
         self._tripped = out.tripped
-        self._collect(now_ns)
+        self._collect()
         if observe is not None:
             observe(StepTrace(k, now_ns, state, torque, words, commands, out, tuple(controllers)))
         return out.volts, out.brake_release
 
-    def _collect(self, now_ns: int) -> None:
+    def _collect(self) -> None:
         """Drain the DSPs' events under their node names (as the DSP nodes publish them); at
         the first serious one, do what the upper node does: every joint holds, or brakes."""
         for j, c in enumerate(self.controllers, start=1):
             if c.events:
                 self.faults.extend(replace(f, node=f"dsp{j}") for f in c.drain())
-        serious = [f for f in self.faults if f.kind not in WARNING_KINDS]
-        if not self._aborted and serious:
+        if self._aborted or self._seen == len(self.faults):
+            return
+        new, self._seen = self.faults[self._seen :], len(self.faults)
+        serious = next((f for f in new if f.kind not in WARNING_KINDS), None)
+        if serious is not None:
             self._aborted = True
-            if self._abort_action == "brake" or serious[0].kind in BRAKING_KINDS:
+            if self._abort_action == "brake" or serious.kind in BRAKING_KINDS:
                 if self.board is not None:
                     self.board.set_brake_enable(False)
                 self._braked = True
