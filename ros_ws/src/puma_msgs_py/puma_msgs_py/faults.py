@@ -53,6 +53,21 @@ class Fault:
     detail: str
     node: str = ""
 
+    @property
+    def serious(self) -> bool:
+        """True at ERROR level (every kind but :data:`WARNING_KINDS`): it spoils the run."""
+        return self.kind not in WARNING_KINDS
+
+    @property
+    def summary(self) -> str:
+        """``node: kind: detail``, the run's outcome when this fault ends it."""
+        return f"{self.node}: {self.kind}: {self.detail}"
+
+    def reaction(self, abort_action: str) -> str:
+        """What the upper level does to the arm after this serious fault: ``abort_action``
+        (``hold`` or ``brake``), but ``brake`` if the fault leaves a joint unable to hold."""
+        return "brake" if self.kind in BRAKING_KINDS else abort_action
+
     def as_dict(self) -> dict[str, Any]:
         """The JSON form of ``puma run``'s ``"faults"`` list."""
         return {"time": self.t_ns / 1e9, "node": self.node, "kind": str(self.kind),
@@ -61,7 +76,7 @@ class Fault:
 
 def fault_status(fault: Fault, hardware_id: str = "") -> Status:
     """The ``/diagnostics`` status that publishes ``fault`` (see the module notes)."""
-    level = WARN if fault.kind in WARNING_KINDS else ERROR
+    level = ERROR if fault.serious else WARN
     values = {"fault": str(fault.kind), "fault_t": repr(fault.t_ns / 1e9)}
     return Status(fault.node, level, fault.detail, values, hardware_id)
 

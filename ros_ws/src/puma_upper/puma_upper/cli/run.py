@@ -166,7 +166,7 @@ def _run_offline(plan: RunPlan) -> RunOutcome:
     if not serious:
         return 0, "finished", loop, record.metrics(), faults
     first = serious[0]
-    return 5, f"{first.node}: {first.kind}: {first.detail}", loop, record.metrics(), faults
+    return 5, first.summary, loop, record.metrics(), faults
 
 
 def _print_table(summary: dict[str, Any]) -> None:

@@ -56,7 +56,7 @@ from puma_msgs_py.codecs.diagnostics import (
 from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.faults import BRAKING_KINDS, fault_from_status
+from puma_msgs_py.faults import fault_from_status
 from puma_msgs_py.runtime import Matched, declare, publisher, run_node, subscription
 from puma_msgs_py.topics import topic_spec
 from puma_upper.goals import (
@@ -310,8 +310,7 @@ class UpperNode(Node):
                     sentence = (
                         f"Move {current.number} aborted: {where} {fault.kind}: {fault.detail}"
                     )
-                    action = str(self.get_parameter("abort_action").value)
-                    self._react("brake" if fault.kind in BRAKING_KINDS else action)
+                    self._react(fault.reaction(str(self.get_parameter("abort_action").value)))
                 else:
                     detail = f": {status.message}" if status.message else ""
                     sentence = f"Move {current.number} aborted: {where} reports an error{detail}"

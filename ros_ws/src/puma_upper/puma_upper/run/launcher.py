@@ -166,7 +166,7 @@ def _wait_finished(
 
 def _fault_outcome(monitor: RunMonitor) -> tuple[Outcome, str]:
     first = monitor.serious_faults()[0]
-    return Outcome.FAULT, f"{first.node}: {first.kind}: {first.detail}"
+    return Outcome.FAULT, first.summary
 
 
 def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[Any]:

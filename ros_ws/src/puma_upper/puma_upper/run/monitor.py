@@ -14,7 +14,7 @@ from rclpy.task import Future
 
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
-from puma_msgs_py.faults import WARNING_KINDS, Fault, fault_from_status
+from puma_msgs_py.faults import Fault, fault_from_status
 from puma_msgs_py.runtime import subscription
 from puma_upper.analysis.loop import dsp_report_totals
 
@@ -75,7 +75,7 @@ class RunMonitor(Node):
 
     def serious_faults(self) -> list[Fault]:
         """The faults that spoil the run (ERROR level: all kinds but the warnings)."""
-        return [f for f in self.faults if f.kind not in WARNING_KINDS]
+        return [f for f in self.faults if f.serious]
 
     def dsp_reports_in(self) -> bool:
         """True once every DSP has reported after the plant finished (final loop figures)."""

@@ -29,7 +29,7 @@ from puma_dsp.safety import SafetySettings
 from puma_dsp.setpoints import joint_table
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_msg
 from puma_msgs_py.codecs.stamps import seconds_to_ns
-from puma_msgs_py.faults import BRAKING_KINDS, WARNING_KINDS, Fault, FaultKind
+from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.topics import JOINT_NAMES
 from puma_sim.board import Board, BoardOutput, load_board_spec
 from puma_sim.model.dynamics import ModelVariant
@@ -68,7 +68,7 @@ class RunRecord:
     def serious_faults(self) -> tuple[Fault, ...]:
         """The faults at ERROR level (every kind but the warnings: saturation, hard stops, an
         adaptive law's fallback): what gives ``puma run`` its fault exit code."""
-        return tuple(f for f in self.faults if f.kind not in WARNING_KINDS)
+        return tuple(f for f in self.faults if f.serious)
 
     def metrics(self) -> list[JointMetrics]:
         """Per-joint tracking metrics over the measured move."""
@@ -236,10 +236,10 @@ class _Arm:
         if self._aborted or self._seen == len(self.faults):
             return
         new, self._seen = self.faults[self._seen :], len(self.faults)
-        serious = next((f for f in new if f.kind not in WARNING_KINDS), None)
+        serious = next((f for f in new if f.serious), None)
         if serious is not None:
             self._aborted = True
-            if self._abort_action == "brake" or serious.kind in BRAKING_KINDS:
+            if serious.reaction(self._abort_action) == "brake":
                 if self.board is not None:
                     self.board.set_brake_enable(False)
                 self._braked = True
