@@ -12,9 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from graph_harness import composed_graph
 from puma_dsp.laws import law_names
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
+from puma_msgs_py.codecs.wire import clock_from_cdr, joint_state_from_cdr
 from puma_upper.run.graph import describe_graph
 from puma_upper.run.launcher import Outcome, run_composed
 from puma_upper.run.offline import run_offline
@@ -91,3 +93,30 @@ def test_two_lockstep_runs_record_the_same_loop_messages(tmp_path: Path) -> None
         # 6 s at h = 5 ms: steps 0 … 1200, one message of each loop topic per step.
         assert len(a[name]) == 1201, name
         assert a[name] == b[name], f"{name} differs between two runs"
+
+
+def _stamp_ns(topic: str, data: bytes) -> int:
+    return clock_from_cdr(data) if topic == topics.CLOCK else joint_state_from_cdr(data).stamp_ns
+
+
+def test_every_loop_message_is_logged_at_its_own_step(tmp_path: Path) -> None:
+    # The recorder's lockstep log time is the latest /clock it recorded; the plant sends
+    # /clock = k·h before anything of step k, so each message's log time is its stamp.
+    path = tmp_path / "run.mcap"
+    _graph_run(RunOptions(law="pid"), path)
+    with BagReader(path) as bag:
+        off = [(m.topic, m.log_time) for m in bag.messages(LOOP_TOPICS)
+               if m.log_time != _stamp_ns(m.topic, m.data)]
+    assert off == []
+
+
+def test_in_lockstep_only_the_upper_level_and_the_recorder_take_the_clock(
+    tmp_path: Path,
+) -> None:
+    # The DSPs and the board answer the stamped message of each step; they need no /clock.
+    specs = describe_graph(plan_run(RunOptions()), tmp_path / "run.mcap")
+    with composed_graph(specs, []) as graph:
+        plant = graph.nodes["plant"]
+        assert plant.count_subscribers(topics.CLOCK) == 2
+        names = {info.node_name for info in plant.get_subscriptions_info_by_topic(topics.CLOCK)}
+        assert names == {"upper", "recorder"}

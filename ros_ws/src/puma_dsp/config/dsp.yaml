@@ -26,6 +26,8 @@ dsp1:
     joint: 1
     # control law: a registry name (puma_dsp.laws.law_names(); the README's law table)
     law: "pid"
+    # answer each stamped sample as it arrives (simulated time); false: a timer every h (read-only)
+    lockstep: true
     # gravity factor of the law's internal model (mismatch: 0.5) (read-only)
     model_gravity_scale: 1.0
     # largest |error| in a move (rad), 0 off (read-only)

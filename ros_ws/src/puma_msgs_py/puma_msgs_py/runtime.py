@@ -101,15 +101,25 @@ class Throttle:
 
 
 def publish_faults(
-    node: Node, diagnostics: Any, faults: Sequence[Fault], hardware_id: str = ""
+    node: Node,
+    diagnostics: Any,
+    faults: Sequence[Fault],
+    hardware_id: str = "",
+    *,
+    stamp_ns: int | None = None,
 ) -> None:
     """Publish each fault at once on ``/diagnostics`` (``diagnostics``: its publisher) under
-    ``node``'s name, and log it; a fault is rare by construction (one per episode)."""
+    ``node``'s name, and log it; a fault is rare by construction (one per episode).
+
+    ``stamp_ns``: the array's header stamp (default: the node's clock now).
+    """
     name = node.get_name()
     statuses = [fault_status(dataclasses.replace(f, node=name), hardware_id) for f in faults]
     for fault in faults:
         node.get_logger().error(f"{fault.kind}: {fault.detail}")
-    diagnostics.publish(diagnostics_to_msg(node.get_clock().now().nanoseconds, statuses))
+    if stamp_ns is None:
+        stamp_ns = node.get_clock().now().nanoseconds
+    diagnostics.publish(diagnostics_to_msg(stamp_ns, statuses))
 
 
 def steady_ns() -> int:

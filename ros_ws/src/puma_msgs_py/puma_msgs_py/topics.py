@@ -120,14 +120,17 @@ def _table() -> dict[str, TopicSpec]:
     specs = [
         TopicSpec(
             CLOCK, "rosgraph_msgs/msg/Clock", qos.CLOCK_PUBLISHER, ("plant",),
-            (*_DSPS, "upper", "recorder"),
+            ("upper", "recorder"),
             "clock = simulated time of step k, k·h (sim mode only; absent in wall mode); the "
-            "board is event-driven (it answers each stamped state) and needs no clock",
+            "board and the DSPs are event-driven in lockstep (each answers the stamped "
+            "message of its step) and need no clock",
         ),
         TopicSpec(
-            JOINT_STATES, _JOINT_STATE, qos.LOOP, ("plant",), ("board", "recorder"),
+            JOINT_STATES, _JOINT_STATE, qos.LOOP, ("plant",), ("board", "recorder", "operator"),
             "ground truth of step k; name joint1..3, position q (rad), velocity q̇ (rad/s), "
-            "effort = motor torque referred to the joint, kt·i (N·m); stamp = k·h",
+            "effort = motor torque referred to the joint, kt·i (N·m); stamp = k·h (the "
+            "operator role: puma run's monitor, which follows the run's clock here when it "
+            "injects process faults)",
         ),
         TopicSpec(
             MOTOR_VOLTS, _JOINT_STATE, qos.LOOP, ("board",), ("plant", "recorder"),

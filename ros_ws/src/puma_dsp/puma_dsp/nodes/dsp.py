@@ -1,13 +1,20 @@
 """The DSP node: one joint's µPD77230 board (thesis §8.1) as an rclpy node.
 
-A timer every h (200 Hz) runs :meth:`puma_dsp.controller.JointController.step` on the latest
-``/board/joint{j}/sensors`` sample and publishes the DAC word on ``/board/joint{j}/command``,
-stamped with the sample it answers. In simulated time a tick is *deferred until the sample of
-the current step has arrived* (the executor may run the timer before the sample's callback)
-and each step's sample is answered exactly once, when it arrives or at the timer, so every
-step uses its own sample: the lockstep graph equals the offline loop. With
-``wait_for_setpoints`` (default) the DSP waits for the move's download before its first reply
-(the board keeps the brakes on until every DSP has replied).
+Each sample of ``/board/joint{j}/sensors`` goes through
+:meth:`puma_dsp.controller.JointController.step`, and the DAC word goes out on
+``/board/joint{j}/command``, stamped with the sample it answers. Two modes (``lockstep``):
+
+* **lockstep** (simulated time, default): the sample's arrival is the tick. Each step's
+  sample, stamped k·h, is answered once, at once, so every step uses its own sample and the
+  lockstep graph equals the offline loop. The node's time is the stamp of its latest sample
+  (no ``/clock`` subscription, no timer: the thesis's 5 ms interrupt is the plant's step,
+  the way the board answers each stamped state).
+* **timer** (``lockstep: false``): a timer every h (200 Hz) on the node's clock (wall time,
+  or a simulated clock with ``use_sim_time``) controls on the latest sample.
+
+With ``wait_for_setpoints`` (default) the DSP waits for the move's download before its first
+reply (the board keeps the brakes on until every DSP has replied). Loop messages travel as
+CDR bytes (:mod:`puma_msgs_py.codecs.wire`).
 
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
 ``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings,
@@ -18,7 +25,7 @@ jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also at o
 
 Safety: an error outside the path tolerance aborts the move and holds the joint; an empty
 ``/upper/setpoints`` trajectory means "stop and hold" (as joint_trajectory_controller reads
-one). In wall time, a sample older than ``sensor_timeout_periods`` periods is not controlled
+one). In timer mode, a sample older than ``sensor_timeout_periods`` periods is not controlled
 on: the DSP writes 0 V until fresh counts arrive, and reports it once.
 """
 
@@ -46,8 +53,8 @@ from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics
 from puma_msgs_py.codecs.messages import (
     CommandWords,
     SensorWords,
-    command_to_msg,
-    sensors_from_msg,
+    command_to_cdr,
+    sensors_from_cdr,
     trajectory_from_msg,
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
@@ -94,7 +101,11 @@ class DspNode(Node):
             self, "model_gravity_scale", 1.0,
             "gravity factor of the law's internal model (mismatch: 0.5)", read_only=True,
         )))
-        sim = bool(self.get_parameter("use_sim_time").value)
+        lockstep = bool(declare(
+            self, "lockstep", True,
+            "answer each stamped sample as it arrives (simulated time); false: a timer every h",
+            read_only=True,
+        ))
         self._wait_for_setpoints = declare(
             self, "wait_for_setpoints", True, "first reply only once a move is downloaded"
         )
@@ -111,7 +122,7 @@ class DspNode(Node):
                                read_only=True))
         if nan_at >= 0.0:
             self.controller.nan_from_ns = seconds_to_ns(nan_at)
-        self._sim = sim
+        self._lockstep = lockstep
         self._h_ns = seconds_to_ns(self._h)
         self._sample: SensorWords | None = None
         self._stale_ticks = 0  # wall time: ticks in a row that found no new sample
@@ -126,10 +137,11 @@ class DspNode(Node):
         self._command_pub = publisher(self, topics.command_topic(self.joint))
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
         self._matched = Matched([(self._command_pub, topics.command_topic(self.joint))], roles)
-        subscription(self, topics.sensors_topic(self.joint), self._on_sensors)
+        subscription(self, topics.sensors_topic(self.joint), self._on_sensors, raw=True)
         subscription(self, topics.SETPOINTS, self._on_setpoints)
         self.add_on_set_parameters_callback(self._check_parameters)
-        self.create_timer(self._h, self._on_timer)
+        if not lockstep:
+            self.create_timer(self._h, self._on_timer)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
@@ -193,20 +205,20 @@ class DspNode(Node):
         self.controller.set_table(table)
         self._try_tick()
 
-    def _on_sensors(self, msg: Any) -> None:
+    def _on_sensors(self, data: bytes) -> None:
         try:
-            self._sample = sensors_from_msg(self.joint, msg)
+            self._sample = sensors_from_cdr(self.joint, data)
         except ContractError as error:
             self.rejected += 1
             self.last_rejection = f"refused sensor sample: {error}"
             if self._throttle.ready("sensors"):
                 self.get_logger().error(self.last_rejection)
             return
-        if self._sim:
+        if self._lockstep:
             self._try_tick()
 
     def _on_timer(self) -> None:
-        if not self._sim and self._answered is not None:  # wall-clock figures, once running
+        if self._answered is not None:  # wall-clock figures, once running
             missed = self._stats.missed
             interval_ns = self._stats.callback_at(steady_ns())
             if self._stats.missed > missed and self._throttle.ready("overrun"):
@@ -227,20 +239,17 @@ class DspNode(Node):
         sample = self._sample
         if sample is None or not self._can_answer():
             return
-        if self._sim:
+        if self._lockstep:
             if sample.stamp_ns == self._answered:
                 return  # this step is answered; wait for the next sample
-            # Step k's period has begun: the plant publishes /clock = k·h before the state of
-            # step k, so the sample's arrival proves it even if this node's clock, fed by a
-            # best-effort /clock subscription, has not caught up yet.
             now_ns = sample.stamp_ns
         else:
-            now_ns = self.get_clock().now().nanoseconds
+            now_ns = self._now_ns()
             if self._starving(now_ns, sample):
                 return
         started = time.perf_counter_ns()
         command = self.controller.step(now_ns, sample)
-        self._command_pub.publish(command_to_msg(self.joint, command))
+        self._command_pub.publish(command_to_cdr(self.joint, command))
         self._stats.computed(time.perf_counter_ns() - started)
         self._answered = sample.stamp_ns
         if self.controller.events:
@@ -261,7 +270,7 @@ class DspNode(Node):
         if self._stale_ticks < self._sensor_timeout:
             return False
         self._command_pub.publish(
-            command_to_msg(self.joint, CommandWords(sample.stamp_ns, self._zero_word, False))
+            command_to_cdr(self.joint, CommandWords(sample.stamp_ns, self._zero_word, False))
         )
         if not self._starved:
             self._starved = True
@@ -271,8 +280,17 @@ class DspNode(Node):
             ))])
         return True
 
+    def _now_ns(self) -> int:
+        """The node's time (ns): lockstep, its latest sample's stamp (0 before any); else the
+        clock's."""
+        if self._lockstep:
+            return self._sample.stamp_ns if self._sample is not None else 0
+        return int(self.get_clock().now().nanoseconds)
+
     def _publish_faults(self, faults: list[Fault]) -> None:
-        publish_faults(self, self._diag_pub, faults, topics.joint_name(self.joint))
+        publish_faults(
+            self, self._diag_pub, faults, topics.joint_name(self.joint), stamp_ns=self._now_ns()
+        )
 
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
@@ -297,7 +315,7 @@ class DspNode(Node):
 
     def _publish_diagnostics(self) -> None:
         self._diag_pub.publish(
-            diagnostics_to_msg(self.get_clock().now().nanoseconds, [self._status()])
+            diagnostics_to_msg(self._now_ns(), [self._status()])
         )
 
 

@@ -28,6 +28,7 @@ from puma_msgs_py.codecs._words import as_word
 from puma_msgs_py.codecs.dac_adc import ADC_BITS, DAC_BITS
 from puma_msgs_py.codecs.encoder import ENCODER_BITS
 from puma_msgs_py.codecs.stamps import NS_PER_S, ns_to_sec_nanosec, stamp_to_ns
+from puma_msgs_py.codecs.wire import JointStateCodec, JointStateFields
 from puma_msgs_py.errors import JointError, MessageLayoutError, NonFiniteError, TrajectoryError
 from puma_msgs_py.topics import JOINT_NAMES, JOINTS, command_word_names, sensor_word_names
 
@@ -111,20 +112,47 @@ def _check_names(got: Sequence[str], expected: Sequence[str], what: str) -> None
         )
 
 
+def _fields_of(msg: Any) -> JointStateFields:
+    """The plain values of a typed ``sensor_msgs/JointState``."""
+    stamp = msg.header.stamp
+    return JointStateFields(
+        stamp.sec * NS_PER_S + stamp.nanosec, tuple(msg.name),
+        tuple(msg.position), tuple(msg.velocity), tuple(msg.effort),
+    )
+
+
+def _arrays_of(fields: JointStateFields, expected_names: Sequence[str] | None) -> JointStateArrays:
+    """Check a JointState's layout (and names, when expected) and return its arrays."""
+    if expected_names is not None:
+        _check_names(fields.names, expected_names, "JointState")
+    arrays = []
+    for field, values in zip(("position", "velocity", "effort"), fields[2:], strict=True):
+        if values and len(values) != len(fields.names):
+            raise MessageLayoutError(
+                f"JointState {field} has {len(values)} values for {len(fields.names)} names"
+            )
+        arrays.append(np.array(values, dtype=np.float64))
+    return JointStateArrays(fields.stamp_ns, fields.names, *arrays)
+
+
 def joint_state_from_msg(msg: Any, expected_names: Sequence[str] | None = None) -> JointStateArrays:
     """Decode a JointState; with ``expected_names``, the names must be exactly those, in order."""
-    names = tuple(msg.name)
-    if expected_names is not None:
-        _check_names(names, expected_names, "JointState")
-    fields = []
-    for field in ("position", "velocity", "effort"):
-        values = np.array(getattr(msg, field), dtype=np.float64)
-        if values.size and values.size != len(names):
-            raise MessageLayoutError(
-                f"JointState {field} has {values.size} values for {len(names)} names"
-            )
-        fields.append(values)
-    return JointStateArrays(stamp_to_ns(msg.header.stamp), names, *fields)
+    return _arrays_of(_fields_of(msg), expected_names)
+
+
+_JOINT_STATES = JointStateCodec(JOINT_NAMES, (3, 3, 3))
+
+
+def joint_states_to_cdr(
+    stamp_ns: int, position: Sequence[float], velocity: Sequence[float], effort: Sequence[float]
+) -> bytes:
+    """``/joint_states`` (names joint1..3; q rad, q̇ rad/s, effort N·m) as CDR bytes."""
+    return _JOINT_STATES.encode(stamp_ns, position, velocity, effort)
+
+
+def joint_states_from_cdr(data: bytes) -> JointStateArrays:
+    """Decode ``/joint_states`` CDR bytes; the names must be joint1..3 in order."""
+    return _arrays_of(_JOINT_STATES.decode(data), JOINT_NAMES)
 
 
 # --- hardware words: board → DSP ------------------------------------------------------------
@@ -160,41 +188,61 @@ def _flag(value: object, what: str) -> bool:
     return bool(as_word(value, 0, 1, what))
 
 
-def sensors_to_msg(joint: int, words: SensorWords) -> Any:
-    """The ``/board/joint{j}/sensors`` JointState of ``words`` (values checked against ranges)."""
+def _sensor_values(joint: int, words: SensorWords) -> tuple[int, ...]:
+    """The five words of a sensor message, each checked against its register's range."""
     names = _names_of(_SENSOR_NAMES, joint)
-    values = (
+    return (
         as_word(words.encoder_count, 0, _ENCODER_MAX, names[0]),
         as_word(words.pot_adc, 0, _ADC_MAX, names[1]),
         int(bool(words.index_pulse)),
         int(bool(words.armed)),
         int(bool(words.brake_release)),
     )
-    return joint_state_to_msg(words.stamp_ns, names, position=values)
 
 
-def _words_of(msg: Any, names: tuple[str, ...], what: str) -> tuple[int, Any]:
-    """The stamp (ns) and word values of a hardware-word JointState, its layout checked."""
-    _check_names(msg.name, names, what)
-    p = msg.position
+def sensors_to_msg(joint: int, words: SensorWords) -> Any:
+    """The ``/board/joint{j}/sensors`` JointState of ``words`` (values checked against ranges)."""
+    values = _sensor_values(joint, words)
+    return joint_state_to_msg(words.stamp_ns, _SENSOR_NAMES[joint], position=values)
+
+
+def sensors_to_cdr(joint: int, words: SensorWords) -> bytes:
+    """The CDR bytes of :func:`sensors_to_msg`'s message."""
+    values = _sensor_values(joint, words)
+    return _SENSOR_CODECS[joint].encode(words.stamp_ns, [float(v) for v in values])
+
+
+def _words_of(fields: JointStateFields, names: tuple[str, ...], what: str) -> tuple[float, ...]:
+    """The word values of a hardware-word JointState, its layout checked."""
+    _check_names(fields.names, names, what)
+    p = fields.position
     if len(p) != len(names):
         raise MessageLayoutError(f"{what} position has {len(p)} values, expected {len(names)}")
-    stamp = msg.header.stamp
-    return stamp.sec * NS_PER_S + stamp.nanosec, p
+    return p
 
 
-def sensors_from_msg(joint: int, msg: Any) -> SensorWords:
-    """Decode a ``/board/joint{j}/sensors`` message (names, length, integer ranges checked)."""
+def _sensors_of(joint: int, fields: JointStateFields) -> SensorWords:
     names = _names_of(_SENSOR_NAMES, joint)
-    stamp_ns, p = _words_of(msg, names, f"joint {joint} sensor")
+    p = _words_of(fields, names, f"joint {joint} sensor")
     return SensorWords(
-        stamp_ns,
+        fields.stamp_ns,
         as_word(p[0], 0, _ENCODER_MAX, names[0]),
         as_word(p[1], 0, _ADC_MAX, names[1]),
         _flag(p[2], names[2]),
         _flag(p[3], names[3]),
         _flag(p[4], names[4]),
     )
+
+
+def sensors_from_msg(joint: int, msg: Any) -> SensorWords:
+    """Decode a ``/board/joint{j}/sensors`` message (names, length, integer ranges checked)."""
+    return _sensors_of(joint, _fields_of(msg))
+
+
+def sensors_from_cdr(joint: int, data: bytes) -> SensorWords:
+    """Decode ``/board/joint{j}/sensors`` CDR bytes, checked as :func:`sensors_from_msg`."""
+    _names_of(_SENSOR_NAMES, joint)
+    return _sensors_of(joint, _SENSOR_CODECS[joint].decode(data))
 
 
 # --- hardware words: DSP → board ------------------------------------------------------------
@@ -212,48 +260,91 @@ class CommandWords(NamedTuple):
     arm_reset: bool
 
 
+def _command_values(joint: int, words: CommandWords) -> tuple[int, int]:
+    names = _names_of(_COMMAND_NAMES, joint)
+    return as_word(words.dac_word, _DAC_MIN, _DAC_MAX, names[0]), int(bool(words.arm_reset))
+
+
 def command_to_msg(joint: int, words: CommandWords) -> Any:
     """The ``/board/joint{j}/command`` JointState of ``words``."""
-    names = _names_of(_COMMAND_NAMES, joint)
-    values = (as_word(words.dac_word, _DAC_MIN, _DAC_MAX, names[0]), int(bool(words.arm_reset)))
-    return joint_state_to_msg(words.stamp_ns, names, position=values)
+    values = _command_values(joint, words)
+    return joint_state_to_msg(words.stamp_ns, _COMMAND_NAMES[joint], position=values)
 
 
-def command_from_msg(joint: int, msg: Any) -> CommandWords:
-    """Decode a ``/board/joint{j}/command`` message (names, length, integer ranges checked)."""
+def command_to_cdr(joint: int, words: CommandWords) -> bytes:
+    """The CDR bytes of :func:`command_to_msg`'s message."""
+    word, reset = _command_values(joint, words)
+    return _COMMAND_CODECS[joint].encode(words.stamp_ns, (float(word), float(reset)))
+
+
+def _command_of(joint: int, fields: JointStateFields) -> CommandWords:
     names = _names_of(_COMMAND_NAMES, joint)
-    stamp_ns, p = _words_of(msg, names, f"joint {joint} command")
+    p = _words_of(fields, names, f"joint {joint} command")
     return CommandWords(
-        stamp_ns,
+        fields.stamp_ns,
         as_word(p[0], _DAC_MIN, _DAC_MAX, names[0]),
         _flag(p[1], names[1]),
     )
 
 
+def command_from_msg(joint: int, msg: Any) -> CommandWords:
+    """Decode a ``/board/joint{j}/command`` message (names, length, integer ranges checked)."""
+    return _command_of(joint, _fields_of(msg))
+
+
+def command_from_cdr(joint: int, data: bytes) -> CommandWords:
+    """Decode ``/board/joint{j}/command`` CDR bytes, checked as :func:`command_from_msg`."""
+    _names_of(_COMMAND_NAMES, joint)
+    return _command_of(joint, _COMMAND_CODECS[joint].decode(data))
+
+
 # --- motor volts: board → plant -------------------------------------------------------------
+
+
+def _finite_volts(volts: Sequence[float]) -> tuple[float, ...]:
+    values = tuple(float(v) for v in volts)
+    if len(values) != len(JOINT_NAMES):
+        raise MessageLayoutError(
+            f"{len(values)} motor voltages given for {len(JOINT_NAMES)} joints"
+        )
+    for name, v in zip(JOINT_NAMES, values, strict=True):
+        if not math.isfinite(v):
+            raise NonFiniteError(f"motor voltage of {name} {v!r} V is not finite")
+    return values
 
 
 def motor_volts_to_msg(stamp_ns: int, volts: Sequence[float]) -> Any:
     """``/plant/motor_volts``: names joint1..3, ``effort`` = motor terminal volts (V)."""
-    if len(volts) != len(JOINT_NAMES):
-        raise MessageLayoutError(f"{len(volts)} motor voltages given for {len(JOINT_NAMES)} joints")
-    for name, v in zip(JOINT_NAMES, volts, strict=True):
-        if not math.isfinite(v):
-            raise NonFiniteError(f"motor voltage of {name} {v!r} V is not finite")
-    return joint_state_to_msg(stamp_ns, JOINT_NAMES, effort=volts)
+    return joint_state_to_msg(stamp_ns, JOINT_NAMES, effort=_finite_volts(volts))
+
+
+def motor_volts_to_cdr(stamp_ns: int, volts: Sequence[float]) -> bytes:
+    """The CDR bytes of :func:`motor_volts_to_msg`'s message."""
+    return _MOTOR_VOLTS.encode(stamp_ns, effort=_finite_volts(volts))
+
+
+def _volts_of(fields: JointStateFields) -> tuple[int, tuple[float, ...]]:
+    _check_names(fields.names, JOINT_NAMES, "motor volts")
+    if len(fields.effort) != len(JOINT_NAMES):
+        raise MessageLayoutError(
+            f"motor volts effort has {len(fields.effort)} values, expected 3"
+        )
+    return fields.stamp_ns, _finite_volts(fields.effort)
 
 
 def motor_volts_from_msg(msg: Any) -> tuple[int, tuple[float, ...]]:
     """Decode ``/plant/motor_volts`` into (stamp ns, volts per joint)."""
-    _check_names(msg.name, JOINT_NAMES, "motor volts")
-    effort = msg.effort
-    if len(effort) != len(JOINT_NAMES):
-        raise MessageLayoutError(f"motor volts effort has {len(effort)} values, expected 3")
-    volts = tuple(float(v) for v in effort)
-    for name, v in zip(JOINT_NAMES, volts, strict=True):
-        if not math.isfinite(v):
-            raise NonFiniteError(f"motor voltage of {name} {v!r} V is not finite")
-    return stamp_to_ns(msg.header.stamp), volts
+    return _volts_of(_fields_of(msg))
+
+
+def motor_volts_from_cdr(data: bytes) -> tuple[int, tuple[float, ...]]:
+    """Decode ``/plant/motor_volts`` CDR bytes, checked as :func:`motor_volts_from_msg`."""
+    return _volts_of(_MOTOR_VOLTS.decode(data))
+
+
+_SENSOR_CODECS = {j: JointStateCodec(names, (5, 0, 0)) for j, names in _SENSOR_NAMES.items()}
+_COMMAND_CODECS = {j: JointStateCodec(names, (2, 0, 0)) for j, names in _COMMAND_NAMES.items()}
+_MOTOR_VOLTS = JointStateCodec(JOINT_NAMES, (0, 0, 3))
 
 
 # --- JointTrajectory ↔ arrays ---------------------------------------------------------------
@@ -424,16 +515,24 @@ __all__ = [
     "JointStateArrays",
     "SensorWords",
     "TrajectoryArrays",
+    "command_from_cdr",
     "command_from_msg",
+    "command_to_cdr",
     "command_to_msg",
     "joint_state_from_msg",
     "joint_state_to_msg",
+    "joint_states_from_cdr",
+    "joint_states_to_cdr",
     "make_duration",
     "make_header",
     "make_time",
+    "motor_volts_from_cdr",
     "motor_volts_from_msg",
+    "motor_volts_to_cdr",
     "motor_volts_to_msg",
+    "sensors_from_cdr",
     "sensors_from_msg",
+    "sensors_to_cdr",
     "sensors_to_msg",
     "trajectory_from_msg",
     "trajectory_to_msg",

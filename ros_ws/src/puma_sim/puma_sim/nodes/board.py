@@ -41,10 +41,10 @@ from std_msgs.msg import Bool
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import (
-    command_from_msg,
-    joint_state_from_msg,
-    motor_volts_to_msg,
-    sensors_to_msg,
+    command_from_cdr,
+    joint_states_from_cdr,
+    motor_volts_to_cdr,
+    sensors_to_cdr,
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
@@ -100,7 +100,7 @@ class BoardNode(Node):
         self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
         self._fresh: set[int] = set()
         self._expected: set[int] = set()  # joints whose sample of the step went out
-        self._delayed: list[tuple[int, int, Any]] = []  # (due steady ns, joint, message)
+        self._delayed: list[tuple[int, int, bytes]] = []  # (due steady ns, joint, message)
         self._requested = False  # the operator's / upper level's BRAKE RELEASE request
         self._sensed_at = 0
         self._line: bool | None = None  # brake line as last published
@@ -121,9 +121,11 @@ class BoardNode(Node):
         ]
         self._matched = Matched(watched, roles)
         self._ready = False
-        subscription(self, topics.JOINT_STATES, self._on_state)
+        subscription(self, topics.JOINT_STATES, self._on_state, raw=True)
         for j in topics.JOINTS:
-            subscription(self, topics.command_topic(j), functools.partial(self._on_command, j))
+            subscription(
+                self, topics.command_topic(j), functools.partial(self._on_command, j), raw=True
+            )
         subscription(self, topics.BOARD_BRAKE_RELEASE, self._on_brake_request)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=steady)
@@ -145,11 +147,11 @@ class BoardNode(Node):
             self.board.set_brake_enable(self._requested and alive)
         self._publish_line()
 
-    def _on_state(self, msg: Any) -> None:
+    def _on_state(self, data: bytes) -> None:
         if self._pending is not None:
             self._actuate()  # the previous step did not get all its replies: misses counted
         try:
-            state = joint_state_from_msg(msg, topics.JOINT_NAMES)
+            state = joint_states_from_cdr(data)
             words = self.board.sense(state.stamp_ns, state.position.tolist())
         except (ContractError, BoardInputError) as error:
             self._reject(f"refused joint state: {error}")
@@ -164,9 +166,9 @@ class BoardNode(Node):
                 continue  # lost on the way (injected)
             if self._delay_ns[j - 1]:
                 self._delayed.append((self._sensed_at + self._delay_ns[j - 1], j,
-                                      sensors_to_msg(j, w)))
+                                      sensors_to_cdr(j, w)))
             else:
-                self._sensor_pubs[j].publish(sensors_to_msg(j, w))
+                self._sensor_pubs[j].publish(sensors_to_cdr(j, w))
         if self._lockstep and not self._expected:
             self._actuate()  # every sample lost: no reply can come
 
@@ -178,9 +180,9 @@ class BoardNode(Node):
             for _, j, msg in due:
                 self._sensor_pubs[j].publish(msg)
 
-    def _on_command(self, joint: int, msg: Any) -> None:
+    def _on_command(self, joint: int, data: bytes) -> None:
         try:
-            words = command_from_msg(joint, msg)
+            words = command_from_cdr(joint, data)
         except ContractError as error:
             self._reject(f"refused joint {joint} command: {error}")
             return
@@ -209,7 +211,7 @@ class BoardNode(Node):
         out: BoardOutput = self.board.actuate()
         self._pending = None
         self._apply_enable()
-        self._volts_pub.publish(motor_volts_to_msg(out.stamp_ns, out.volts))
+        self._volts_pub.publish(motor_volts_to_cdr(out.stamp_ns, out.volts))
         if out.tripped and not self._tripped:
             trip = Fault(out.stamp_ns, FaultKind.WATCHDOG, out.fault)
             publish_faults(self, self._diag_pub, [trip])

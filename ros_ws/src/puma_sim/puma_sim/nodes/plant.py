@@ -16,7 +16,9 @@ variant of the arm's model (:class:`~puma_sim.model.dynamics.ModelVariant`; ``pu
 
 The run starts once every subscriber the run's ``roles`` expect has matched and, in lockstep,
 the brakes are released (in wall time the plant runs from then on, braked until the board
-releases it), and ends after step ``last_step`` (state ``finished``).
+releases it), and ends ``last_step`` steps after its start (state ``finished``); in wall time
+those steps count from the first brake release, the start of the arm's run, however long the
+other nodes took to come up.
 """
 
 from __future__ import annotations
@@ -27,12 +29,12 @@ from typing import Any
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
 
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
-from puma_msgs_py.codecs.messages import joint_state_to_msg, make_time, motor_volts_from_msg
+from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.runtime import (
     Matched,
@@ -84,6 +86,8 @@ class PlantNode(Node):
         self._step = 0
         self._state = _WAITING
         self._released = False
+        self._ever_released = False
+        self._first_step = 0  # wall time: the step of the first brake release
         self._waiting_since = 0
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
@@ -100,7 +104,7 @@ class PlantNode(Node):
         if self._clock_pub is not None:
             watched.append((self._clock_pub, topics.CLOCK))
         self._matched = Matched(watched, roles)
-        subscription(self, topics.MOTOR_VOLTS, self._on_volts)
+        subscription(self, topics.MOTOR_VOLTS, self._on_volts, raw=True)
         subscription(self, topics.PLANT_BRAKE_RELEASE, self._on_brakes)
         subscription(self, topics.PAYLOAD, self._on_payload)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -111,6 +115,11 @@ class PlantNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brakes(self, msg: Any) -> None:
+        if msg.data and not self._ever_released:
+            self._ever_released = True
+            if not self._lockstep:  # wall time: the run's steps count from the first release
+                self._first_step = self._step
+                self._run_wall_ns[0] = steady_ns()
         self._released = bool(msg.data)
         self.plant.set_brakes(not self._released)
 
@@ -128,9 +137,9 @@ class PlantNode(Node):
             return
         self.plant.set_payload(mass)
 
-    def _on_volts(self, msg: Any) -> None:
+    def _on_volts(self, data: bytes) -> None:
         try:
-            stamp_ns, volts = motor_volts_from_msg(msg)
+            stamp_ns, volts = motor_volts_from_cdr(data)
         except ContractError as error:
             self._reject(f"refused motor volts: {error}")
             return
@@ -164,7 +173,7 @@ class PlantNode(Node):
                 self.plant.set_payload(self._payload_mass)
 
     def _advance(self) -> None:
-        if self._step >= self._last_step:
+        if self._ever_released and self._step - self._first_step >= self._last_step:
             self._state = _FINISHED
             self._run_wall_ns[1] = steady_ns()
             self._publish_diagnostics()
@@ -184,10 +193,10 @@ class PlantNode(Node):
     def _publish_state(self) -> None:
         stamp_ns = self._step * self._h_ns if self._lockstep else self.get_clock().now().nanoseconds
         if self._clock_pub is not None:
-            self._clock_pub.publish(ClockMsg(clock=make_time(stamp_ns)))
-        x = self.plant.state[0]
-        self._state_pub.publish(joint_state_to_msg(
-            stamp_ns, topics.JOINT_NAMES, x[0:3], x[3:6], self.plant.torques()[0]
+            self._clock_pub.publish(clock_to_cdr(stamp_ns))
+        x = self.plant.state[0].tolist()
+        self._state_pub.publish(joint_states_to_cdr(
+            stamp_ns, x[0:3], x[3:6], self.plant.torques()[0].tolist()
         ))
         self._waiting_since = steady_ns()
         self._stall_level = OK
@@ -198,7 +207,7 @@ class PlantNode(Node):
                   "rejected": str(self._rejected)}
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
-            values["sim_s"] = f"{self._last_step * self._h:.4f}"
+            values["sim_s"] = f"{self._last_step * self._h:.4f}"  # steps since the start
         if self._stall_level != OK:
             limit = self._stall_ns if self._stall_level == ERROR else self._timeout_ns
             return Status(

@@ -2,9 +2,12 @@
 
 Raw subscriptions hand over the CDR bytes as they came off the wire (no deserialise /
 serialise); each channel's ``offered_qos_profiles`` is the contract's profile of the topic.
-Log time is the receive time on the clock in use (simulated time in lockstep runs; publish
-time, which rclpy does not report on that clock, is stored equal to it). Chunks span at most
-1 s of log time, so a recorder killed mid-way leaves a file readable up to its last chunk.
+Log time is the receive time on the clock in use (publish time, which rclpy does not report
+on that clock, is stored equal to it): the node's clock, or with ``lockstep`` the stamp of the
+latest ``/clock`` message received, i.e. the lockstep graph's simulated time, read from the
+recorded ``/clock`` itself (what ``use_sim_time`` would give, without a second ``/clock``
+subscription and its cost at 200 Hz). Chunks span at most 1 s of log time, so a recorder
+killed mid-way leaves a file readable up to its last chunk.
 
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
 come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
@@ -17,6 +20,7 @@ import functools
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +31,8 @@ from rclpy.utilities import try_shutdown
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagWriter
+from puma_msgs_py.codecs.wire import clock_from_cdr
+from puma_msgs_py.errors import ContractError
 from puma_msgs_py.qos import offered_qos_profiles_yaml
 from puma_msgs_py.runtime import declare, make_executor, subscription
 
@@ -42,22 +48,44 @@ class RecorderNode(Node):
         super().__init__("recorder", **kwargs)
         path = declare(self, "path", "", "output .mcap file (must not exist)", read_only=True)
         names = declare(self, "topics", list(topics.TOPICS), "topics to record", read_only=True)
+        self._lockstep = bool(declare(
+            self, "lockstep", False,
+            "log time = stamp of the latest /clock (simulated time); false: the node's clock",
+            read_only=True,
+        ))
         if not path:
             raise ValueError("recorder parameter path is empty; give the output .mcap file")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._bag = BagWriter(self.path)
         self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
+        self._clock_ns = 0  # lockstep: stamp of the latest /clock
         for name in names:
             spec = topics.topic_spec(name)
             self._bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
-            subscription(
-                self, name, functools.partial(self._write, name), raw=True,
-                min_depth=QUEUE_DEPTH,
-            )
+        if self._lockstep and topics.CLOCK not in names:
+            subscription(self, topics.CLOCK, self._on_clock, raw=True, min_depth=QUEUE_DEPTH)
+        for name in names:
+            callback: Callable[[bytes], None] = functools.partial(self._write, name)
+            if self._lockstep and name == topics.CLOCK:
+                callback = self._write_clock
+            subscription(self, name, callback, raw=True, min_depth=QUEUE_DEPTH)
+
+    def _now_ns(self) -> int:
+        return self._clock_ns if self._lockstep else self.get_clock().now().nanoseconds
+
+    def _on_clock(self, data: bytes) -> None:
+        try:
+            self._clock_ns = clock_from_cdr(data)
+        except ContractError as error:
+            self.get_logger().error(f"refused /clock: {error}")
+
+    def _write_clock(self, data: bytes) -> None:
+        self._on_clock(data)
+        self._write(topics.CLOCK, data)
 
     def _write(self, topic: str, data: bytes) -> None:
-        now = self.get_clock().now().nanoseconds
+        now = self._now_ns()
         self._bag.write(topic, data, now, now)
         self.last_message_ns = time.monotonic_ns()
 

@@ -75,6 +75,8 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     options = plan.options
     sim = options.clock == "sim"
     roles = [role for role in topics.GRAPH_ROLES if role != "recorder" or record_path]
+    if options.injections.processes:  # puma run's monitor follows the clock to inject them:
+        roles.append("operator")  # the plant starts once it listens, so none comes late
     h = plan.scenario.h
     start = [float(q) for q in plan.start_q]
     common = {"use_sim_time": sim, "roles": roles}
@@ -102,7 +104,9 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     for joint in topics.JOINTS:
         specs.append(NodeSpec(
             f"dsp{joint}", "puma_dsp", "puma_dsp", "puma_dsp.nodes.dsp:DspNode", {
-                **common, "joint": joint, "law": options.law, "h": h,
+                # lockstep: a DSP ticks on each stamped sample and needs no /clock
+                "roles": roles, "use_sim_time": False, "lockstep": sim,
+                "joint": joint, "law": options.law, "h": h,
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
                 "model_gravity_scale": plan.scenario.model_gravity_scale,
@@ -120,7 +124,8 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     if record_path is not None:
         specs.append(NodeSpec(
             "recorder", "puma_upper", "puma_recorder", "puma_upper.nodes.recorder:RecorderNode",
-            {"use_sim_time": sim, "path": str(record_path)},
+            # lockstep: log time from the recorded /clock (no second /clock subscription)
+            {"use_sim_time": False, "lockstep": sim, "path": str(record_path)},
         ))
     return specs
 

@@ -1,0 +1,250 @@
+"""The control loop's messages as CDR bytes: ``sensor_msgs/JointState`` and ``rosgraph_msgs/Clock``.
+
+Pure (standard library only; no ROS package). The loop's nodes publish these bytes with
+``Publisher.publish(bytes)`` and take them with raw subscriptions, so a message never becomes
+a Python message object on its way: measured here (2 cores, rclpy 7.1.6) a typed JointState
+publish costs ≈ 160 µs and a raw one ≈ 65 µs, and a 4-process ring of JointState hops runs
+at 830 µs per loop typed against 530 µs raw. On the wire nothing changes: the bytes are the
+ones rclpy serialises (plain CDR, XCDR1), which any subscriber, typed or raw, rosbag2,
+Foxglove and the recorder read as the standard type.
+
+Layout (OMG CDR 1, alignment counted from the byte after the 4-byte encapsulation header
+``00 01 00 00`` = little-endian; ``00 00 …`` = big-endian, accepted when decoding):
+
+* ``Clock``: ``clock.sec`` int32, ``clock.nanosec`` uint32.
+* ``JointState``: ``header.stamp`` (int32 sec, uint32 nanosec), ``header.frame_id`` (string),
+  ``name`` (uint32 count, then each string), ``position``, ``velocity``, ``effort`` (each a
+  uint32 count aligned to 4, then float64 values aligned to 8).
+* a string: uint32 length including the terminating NUL (aligned to 4), the UTF-8 bytes, NUL.
+
+Encoding of a given layout (names, field lengths) is one ``struct.pack`` of a cached format.
+Decoding accepts any JointState, names and lengths unchecked (the contract's checks, in
+:mod:`puma_msgs_py.codecs.messages`, follow); bytes that are not a JointState raise
+:class:`~puma_msgs_py.errors.MessageLayoutError` naming where they end or what is wrong.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+from functools import lru_cache
+from typing import NamedTuple
+
+from puma_msgs_py.codecs.stamps import NS_PER_S, ns_to_sec_nanosec
+from puma_msgs_py.errors import MessageLayoutError
+
+_LITTLE_ENDIAN = b"\x00\x01\x00\x00"
+_CLOCK = struct.Struct("<4siI")
+
+
+class JointStateFields(NamedTuple):
+    """A JointState as plain values: stamp (ns), names, and each value field (empty if absent)."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    position: tuple[float, ...]
+    velocity: tuple[float, ...]
+    effort: tuple[float, ...]
+
+
+def clock_to_cdr(stamp_ns: int) -> bytes:
+    """``rosgraph_msgs/Clock`` of ``stamp_ns`` (ns ≥ 0) as CDR bytes."""
+    return _CLOCK.pack(_LITTLE_ENDIAN, *ns_to_sec_nanosec(stamp_ns))
+
+
+def clock_from_cdr(data: bytes | memoryview) -> int:
+    """The stamp (ns) of ``rosgraph_msgs/Clock`` CDR bytes (either byte order)."""
+    if len(data) < _CLOCK.size or data[0] != 0 or data[1] > 1:
+        raise MessageLayoutError(
+            f"Clock bytes {bytes(data[:12])!r} are not a CDR rosgraph_msgs/Clock"
+        )
+    sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
+    if sec < 0:
+        raise MessageLayoutError(f"Clock stamp {sec} s is negative")
+    return int(sec) * NS_PER_S + int(nanosec)
+
+
+def _pad(offset: int, alignment: int) -> int:
+    """Bytes of padding before a value of ``alignment`` at body ``offset``."""
+    return -offset % alignment
+
+
+def _string_format(text: str, offset: int) -> tuple[str, list[object], int]:
+    """struct format, values and the offset after ``text`` serialised at ``offset``."""
+    data = text.encode()
+    pad = _pad(offset, 4)
+    return f"{pad}xI{len(data) + 1}s", [len(data) + 1, data], offset + pad + 4 + len(data) + 1
+
+
+@lru_cache(maxsize=64)
+def _joint_state_layout(names: tuple[str, ...], lengths: tuple[int, int, int]) -> tuple[
+    bytes, struct.Struct
+]:
+    """The constant bytes after the stamp (frame_id, names) and the format of the values."""
+    formats: list[str] = ["<"]
+    values: list[object] = []
+    fmt, vals, offset = _string_format("", 8)  # frame_id, after stamp.sec and .nanosec
+    formats.append(fmt + f"{_pad(offset, 4)}xI")
+    values.extend([*vals, len(names)])
+    offset += _pad(offset, 4) + 4
+    for text in names:
+        fmt, vals, offset = _string_format(text, offset)
+        formats.append(fmt)
+        values.extend(vals)
+    prefix = struct.pack("".join(formats), *values)
+    body: list[str] = ["<"]
+    for n in lengths:
+        pad = _pad(offset, 4)
+        body.append(f"{pad}xI")
+        offset += pad + 4
+        if n:
+            pad = _pad(offset, 8)
+            body.append(f"{pad}x{n}d")
+            offset += pad + 8 * n
+    return prefix, struct.Struct("".join(body))
+
+
+class JointStateCodec:
+    """CDR of one topic's JointState layout: fixed ``names``, expected field ``lengths``.
+
+    :meth:`encode` packs the layout in one ``struct`` call (≈ 2 µs). :meth:`decode` takes any
+    JointState: bytes in this layout (the prefix of names and the counts match) are unpacked
+    in one call (≈ 2 µs), others go through the general reader (≈ 20 µs), so a message from a
+    foreign publisher is decoded all the same and the contract's checks can name its fault.
+    """
+
+    def __init__(self, names: Sequence[str], lengths: tuple[int, int, int]) -> None:
+        self.names = tuple(names)
+        self.lengths = lengths
+        self._prefix, self._body = _joint_state_layout(self.names, lengths)
+        self._start = _CLOCK.size + len(self._prefix)
+        self._size = self._start + self._body.size
+        self._counts = lengths
+        position, velocity = lengths[0], lengths[1]
+        # indices of the three counts among the unpacked values
+        self._at = (0, 1 + position, 2 + position + velocity)
+
+    def encode(
+        self,
+        stamp_ns: int,
+        position: Sequence[float] = (),
+        velocity: Sequence[float] = (),
+        effort: Sequence[float] = (),
+    ) -> bytes:
+        """The bytes of this layout (values as given, unchecked; lengths must be the layout's)."""
+        if (len(position), len(velocity), len(effort)) != self.lengths:
+            return joint_state_to_cdr(stamp_ns, self.names, position, velocity, effort)
+        sec, nanosec = ns_to_sec_nanosec(stamp_ns)
+        return b"".join((
+            _CLOCK.pack(_LITTLE_ENDIAN, sec, nanosec),
+            self._prefix,
+            self._body.pack(
+                len(position), *position, len(velocity), *velocity, len(effort), *effort
+            ),
+        ))
+
+    def decode(self, data: bytes | memoryview) -> JointStateFields:
+        """Decode any JointState's CDR bytes (fast when they are in this layout)."""
+        if (
+            len(data) >= self._size
+            and data[:4] == _LITTLE_ENDIAN
+            and data[_CLOCK.size:self._start] == self._prefix
+        ):
+            values = self._body.unpack_from(data, self._start)
+            a, b, c = self._at
+            if (values[a], values[b], values[c]) == self._counts:
+                _, sec, nanosec = _CLOCK.unpack_from(data)
+                return JointStateFields(
+                    sec * NS_PER_S + nanosec, self.names,
+                    values[a + 1:b], values[b + 1:c], values[c + 1:],
+                )
+        return joint_state_from_cdr(data)
+
+
+def joint_state_to_cdr(
+    stamp_ns: int,
+    names: Sequence[str],
+    position: Sequence[float] = (),
+    velocity: Sequence[float] = (),
+    effort: Sequence[float] = (),
+) -> bytes:
+    """``sensor_msgs/JointState`` as CDR bytes (frame_id empty; values as given, unchecked)."""
+    sec, nanosec = ns_to_sec_nanosec(stamp_ns)
+    prefix, body = _joint_state_layout(tuple(names), (len(position), len(velocity), len(effort)))
+    return b"".join((
+        _CLOCK.pack(_LITTLE_ENDIAN, sec, nanosec),
+        prefix,
+        body.pack(len(position), *position, len(velocity), *velocity, len(effort), *effort),
+    ))
+
+
+class _Reader:
+    """Sequential CDR reader over a message body (offsets relative to the body's start)."""
+
+    def __init__(self, data: bytes | memoryview) -> None:
+        if len(data) < 4 or data[0] != 0 or data[1] > 1:
+            raise MessageLayoutError(
+                f"JointState bytes start with {bytes(data[:4])!r}, not a CDR encapsulation header"
+            )
+        self._data = data
+        self._order = "<" if data[1] else ">"
+        self._offset = 0
+
+    def _take(self, fmt: str, size: int, alignment: int, what: str) -> tuple[object, ...]:
+        start = self._offset + _pad(self._offset, alignment)
+        end = start + size
+        if 4 + end > len(self._data):
+            raise MessageLayoutError(
+                f"JointState bytes end at {len(self._data)} bytes, inside its {what}"
+            )
+        self._offset = end
+        return struct.unpack_from(self._order + fmt, self._data, 4 + start)
+
+    def uint32(self, what: str) -> int:
+        value = self._take("I", 4, 4, what)[0]
+        assert isinstance(value, int)
+        return value
+
+    def string(self, what: str) -> str:
+        size = self.uint32(what)
+        if size == 0:  # some writers send an empty string as length 0
+            return ""
+        raw = self._take(f"{size}s", size, 1, what)[0]
+        assert isinstance(raw, bytes)
+        try:
+            return raw[:-1].decode()
+        except UnicodeDecodeError:
+            raise MessageLayoutError(f"JointState {what} is not UTF-8 text: {raw!r}") from None
+
+    def float64s(self, what: str) -> tuple[float, ...]:
+        n = self.uint32(f"{what} length")
+        if not n:
+            return ()
+        values = self._take(f"{n}d", 8 * n, 8, what)
+        return values  # type: ignore[return-value]
+
+
+def joint_state_from_cdr(data: bytes | memoryview) -> JointStateFields:
+    """Decode CDR bytes of a ``sensor_msgs/JointState`` (bytes past its end are ignored)."""
+    reader = _Reader(data)
+    sec, nanosec = reader._take("iI", 8, 4, "header.stamp")
+    reader.string("header.frame_id")
+    count = reader.uint32("name count")
+    if count > len(data):
+        raise MessageLayoutError(f"JointState name count {count} exceeds its {len(data)} bytes")
+    names = tuple(reader.string(f"name[{i}]") for i in range(count))
+    position = reader.float64s("position")
+    velocity = reader.float64s("velocity")
+    effort = reader.float64s("effort")
+    assert isinstance(sec, int) and isinstance(nanosec, int)
+    return JointStateFields(sec * NS_PER_S + nanosec, names, position, velocity, effort)
+
+
+__all__ = [
+    "JointStateCodec",
+    "JointStateFields",
+    "clock_from_cdr",
+    "clock_to_cdr",
+    "joint_state_from_cdr",
+    "joint_state_to_cdr",
+]
