@@ -7,6 +7,7 @@ whatever the layout (the fast path of a topic's layout or the general reader).
 
 from __future__ import annotations
 
+import struct
 from typing import Any
 
 import pytest
@@ -195,3 +196,19 @@ def test_joint_states_with_other_names_are_refused() -> None:
     data = serialize_message(_typed(5, ["a", "b", "c"], (0, 0, 0), (), ()))
     with pytest.raises(MessageLayoutError, match=r"names \['a', 'b', 'c'\] do not match"):
         joint_states_from_cdr(data)
+
+
+def test_a_codec_given_other_field_lengths_still_writes_a_valid_message() -> None:
+    # The volts layout (0, 0, 3) asked to write positions and velocities: the general packer.
+    codec = JointStateCodec(JOINT_NAMES, (0, 0, 3))
+    data = codec.encode(5, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0))
+    assert data == joint_state_to_cdr(5, JOINT_NAMES, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0))
+    assert codec.decode(data) == JointStateFields(
+        5, JOINT_NAMES, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0), ())
+
+
+def test_an_empty_string_sent_as_length_zero_reads_as_empty() -> None:
+    # Some CDR writers send "" as length 0 (no NUL): header, stamp 3 s + 7 ns, frame_id
+    # length 0, no names, three empty sequences.
+    data = b"\x00\x01\x00\x00" + struct.pack("<iIIIIII", 3, 7, 0, 0, 0, 0, 0)
+    assert joint_state_from_cdr(data) == JointStateFields(3_000_000_007, (), (), (), ())
