@@ -34,7 +34,7 @@ from puma_msgs_py.bag import BagWriter
 from puma_msgs_py.codecs.wire import clock_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.qos import offered_qos_profiles_yaml
-from puma_msgs_py.runtime import declare, make_executor, subscription
+from puma_msgs_py.runtime import Throttle, declare, make_executor, subscription
 
 QUEUE_DEPTH = 1000
 """Samples each subscription queues: closing a zstd chunk blocks the node's thread for
@@ -60,6 +60,7 @@ class RecorderNode(Node):
         self._bag = BagWriter(self.path)
         self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
         self._clock_ns = 0  # lockstep: stamp of the latest /clock
+        self._throttle = Throttle()
         for name in names:
             spec = topics.topic_spec(name)
             self._bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
@@ -77,8 +78,9 @@ class RecorderNode(Node):
     def _on_clock(self, data: bytes) -> None:
         try:
             self._clock_ns = clock_from_cdr(data)
-        except ContractError as error:
-            self.get_logger().error(f"refused /clock: {error}")
+        except ContractError as error:  # the log time stays where it was
+            if self._throttle.ready("clock"):
+                self.get_logger().error(f"refused /clock: {error}")
 
     def _write_clock(self, data: bytes) -> None:
         self._on_clock(data)
