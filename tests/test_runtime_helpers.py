@@ -1,8 +1,13 @@
-"""Node-support helpers of the loop nodes: the log throttle and the readiness latch."""
+"""Node-support helpers of the loop nodes: the log throttle, the readiness latch, priority."""
 
 from __future__ import annotations
 
-from puma_msgs_py.runtime import Matched, Throttle
+import ast
+import os
+import subprocess
+import sys
+
+from puma_msgs_py.runtime import Matched, Throttle, realtime_priority
 
 
 def test_a_key_passes_once_per_period_and_keys_are_independent() -> None:
@@ -38,3 +43,34 @@ def test_matched_waits_for_every_expected_subscriber_then_stays_true() -> None:
     pub.subscriptions = 0  # latched: the publisher is not asked again
     asked = pub.asked
     assert matched() and pub.asked == asked
+
+
+def test_a_priority_outside_sched_fifo_is_refused_naming_it() -> None:
+    assert realtime_priority(0) == "thread_priority 0 is not 1..99 (SCHED_FIFO)"
+    assert realtime_priority(100) == "thread_priority 100 is not 1..99 (SCHED_FIFO)"
+
+
+_PRIORITY_PROBE = """
+import os, threading
+from puma_msgs_py.runtime import realtime_priority
+stop = threading.Event()
+before = threading.Thread(target=stop.wait)  # a DDS thread's stand-in: started before
+before.start()
+refused = realtime_priority(10)
+after = threading.Thread(target=stop.wait)  # an executor thread's stand-in: started after
+after.start()
+print(repr(refused))
+print([os.sched_getscheduler(t.native_id) for t in (threading.main_thread(), before, after)])
+stop.set()
+"""
+
+
+def test_realtime_priority_puts_the_calling_thread_under_sched_fifo_or_says_why_not() -> None:
+    # In a child process: this test process keeps its ordinary scheduling.
+    out = subprocess.run([sys.executable, "-c", _PRIORITY_PROBE], capture_output=True,
+                         text=True, timeout=60, check=True).stdout.splitlines()
+    refused, policies = ast.literal_eval(out[0]), ast.literal_eval(out[1])
+    if refused:  # an unprivileged host: the sentence says what to grant, nothing changed
+        assert "CAP_SYS_NICE" in refused and policies == [os.SCHED_OTHER] * 3
+    else:  # the caller and the threads it starts afterwards; not the threads already running
+        assert policies == [os.SCHED_FIFO, os.SCHED_OTHER, os.SCHED_FIFO]

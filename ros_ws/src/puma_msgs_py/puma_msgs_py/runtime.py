@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import gc
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -122,6 +123,25 @@ def publish_faults(
     diagnostics.publish(diagnostics_to_msg(stamp_ns, statuses))
 
 
+def realtime_priority(priority: int) -> str:
+    """Put the calling thread under ``SCHED_FIFO`` at ``priority`` (1..99).
+
+    What ros2_control's controller manager does for its update loop (``thread_priority``, 50
+    by default): a node's executor thread, which runs its timers, then preempts the ordinary
+    processes sharing the cores. Only this thread: the node's DDS threads keep their policy.
+    Returns "" when set, else the sentence saying why not (no CAP_SYS_NICE or rtprio limit,
+    or not Linux); the thread then runs as before.
+    """
+    if not 1 <= priority <= 99:
+        return f"thread_priority {priority!r} is not 1..99 (SCHED_FIFO)"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as error:
+        return (f"SCHED_FIFO priority {priority} refused ({error}); running unprioritised "
+                "(grant CAP_SYS_NICE or an rtprio limit, e.g. in /etc/security/limits.conf)")
+    return ""
+
+
 def steady_ns() -> int:
     """Monotonic wall time (ns), for timeouts and loop statistics, never for recorded data."""
     return time.monotonic_ns()
@@ -171,6 +191,7 @@ __all__ = [
     "declare",
     "make_executor",
     "publisher",
+    "realtime_priority",
     "run_node",
     "steady_ns",
     "subscription",
