@@ -151,6 +151,12 @@ class DspNode(Node):
             self._prioritise(priority)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        # Lockstep: the first sample may come before this node may answer it (its command
+        # writer not yet matched by the board, which discovery reports to each side on its
+        # own); nothing else would bring it back, so retry every 10 ms until the first answer.
+        self._first_answer: Any = (
+            self.create_timer(0.01, self._try_tick, clock=steady) if lockstep else None
+        )
         # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
         # now, not at the first overrun inside the 5 ms loop (that would trip the watchdog).
         self.get_logger().info(
@@ -270,6 +276,9 @@ class DspNode(Node):
         self._command_pub.publish(command_to_cdr(self.joint, command))
         self._stats.computed(time.perf_counter_ns() - started)
         self._answered = sample.stamp_ns
+        if self._first_answer is not None:  # answering from now on as each sample arrives
+            self.destroy_timer(self._first_answer)
+            self._first_answer = None
         if self.controller.events:
             self._publish_faults(self.controller.drain())
 
