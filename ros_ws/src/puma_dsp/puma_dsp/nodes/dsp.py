@@ -20,8 +20,11 @@ Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused wit
 ``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings,
 ``path_tolerance`` (rad, 0 = off) and ``saturation_s`` (:mod:`puma_dsp.safety`),
 ``sensor_timeout_periods``, ``inject_nan_at`` (s; the law's output is NaN from then on, an
-injected fault; < 0 off). Diagnostics every wall second: ticks, missed periods, period
-jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also at once.
+injected fault; < 0 off), ``lockstep``, ``thread_priority`` (timer mode: the executor thread
+under SCHED_FIFO at this priority, as ros2_control's controller manager runs its loop; 0 off;
+refused without CAP_SYS_NICE, with a warning). Diagnostics every wall second: ticks, missed
+periods, period jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also
+at once.
 
 Safety: an error outside the path tolerance aborts the move and holds the joint; an empty
 ``/upper/setpoints`` trajectory means "stop and hold" (as joint_trajectory_controller reads
