@@ -116,10 +116,9 @@ class JointStateCodec:
     def __init__(self, names: Sequence[str], lengths: tuple[int, int, int]) -> None:
         self.names = tuple(names)
         self.lengths = lengths
-        self._prefix, self._body = _joint_state_layout(self.names, lengths)
-        self._start = _CLOCK.size + len(self._prefix)
-        self._size = self._start + self._body.size
-        self._counts = lengths
+        self._layout = _joint_state_layout(self.names, lengths)
+        self._start = _CLOCK.size + len(self._layout[0])
+        self._size = self._start + self._layout[1].size
         position, velocity = lengths[0], lengths[1]
         # indices of the three counts among the unpacked values
         self._at = (0, 1 + position, 2 + position + velocity)
@@ -131,34 +130,45 @@ class JointStateCodec:
         velocity: Sequence[float] = (),
         effort: Sequence[float] = (),
     ) -> bytes:
-        """The bytes of this layout (values as given, unchecked; lengths must be the layout's)."""
+        """The bytes of this layout (values as given, unchecked; other lengths: the general
+        packer)."""
         if (len(position), len(velocity), len(effort)) != self.lengths:
             return joint_state_to_cdr(stamp_ns, self.names, position, velocity, effort)
-        sec, nanosec = ns_to_sec_nanosec(stamp_ns)
-        return b"".join((
-            _CLOCK.pack(_LITTLE_ENDIAN, sec, nanosec),
-            self._prefix,
-            self._body.pack(
-                len(position), *position, len(velocity), *velocity, len(effort), *effort
-            ),
-        ))
+        return _pack(self._layout, stamp_ns, position, velocity, effort)
 
     def decode(self, data: bytes | memoryview) -> JointStateFields:
         """Decode any JointState's CDR bytes (fast when they are in this layout)."""
         if (
             len(data) >= self._size
             and data[:4] == _LITTLE_ENDIAN
-            and data[_CLOCK.size:self._start] == self._prefix
+            and data[_CLOCK.size:self._start] == self._layout[0]
         ):
-            values = self._body.unpack_from(data, self._start)
+            values = self._layout[1].unpack_from(data, self._start)
             a, b, c = self._at
-            if (values[a], values[b], values[c]) == self._counts:
+            if (values[a], values[b], values[c]) == self.lengths:
                 _, sec, nanosec = _CLOCK.unpack_from(data)
                 return JointStateFields(
                     sec * NS_PER_S + nanosec, self.names,
                     values[a + 1:b], values[b + 1:c], values[c + 1:],
                 )
         return joint_state_from_cdr(data)
+
+
+def _pack(
+    layout: tuple[bytes, struct.Struct],
+    stamp_ns: int,
+    position: Sequence[float],
+    velocity: Sequence[float],
+    effort: Sequence[float],
+) -> bytes:
+    """Header and stamp, the layout's constant prefix, then its counts and values."""
+    prefix, body = layout
+    sec, nanosec = ns_to_sec_nanosec(stamp_ns)
+    return b"".join((
+        _CLOCK.pack(_LITTLE_ENDIAN, sec, nanosec),
+        prefix,
+        body.pack(len(position), *position, len(velocity), *velocity, len(effort), *effort),
+    ))
 
 
 def joint_state_to_cdr(
@@ -169,13 +179,8 @@ def joint_state_to_cdr(
     effort: Sequence[float] = (),
 ) -> bytes:
     """``sensor_msgs/JointState`` as CDR bytes (frame_id empty; values as given, unchecked)."""
-    sec, nanosec = ns_to_sec_nanosec(stamp_ns)
-    prefix, body = _joint_state_layout(tuple(names), (len(position), len(velocity), len(effort)))
-    return b"".join((
-        _CLOCK.pack(_LITTLE_ENDIAN, sec, nanosec),
-        prefix,
-        body.pack(len(position), *position, len(velocity), *velocity, len(effort), *effort),
-    ))
+    layout = _joint_state_layout(tuple(names), (len(position), len(velocity), len(effort)))
+    return _pack(layout, stamp_ns, position, velocity, effort)
 
 
 class _Reader:

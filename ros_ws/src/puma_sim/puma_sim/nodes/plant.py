@@ -86,8 +86,7 @@ class PlantNode(Node):
         self._step = 0
         self._state = _WAITING
         self._released = False
-        self._ever_released = False
-        self._first_step = 0  # wall time: the step of the first brake release
+        self._first_step: int | None = None  # the step of the first brake release
         self._waiting_since = 0
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
@@ -115,10 +114,9 @@ class PlantNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brakes(self, msg: Any) -> None:
-        if msg.data and not self._ever_released:
-            self._ever_released = True
-            if not self._lockstep:  # wall time: the run's steps count from the first release
-                self._first_step = self._step
+        if msg.data and self._first_step is None:  # the run's steps count from here (in
+            self._first_step = self._step  # lockstep the plant has not stepped before it)
+            if not self._lockstep:
                 self._run_wall_ns[0] = steady_ns()
         self._released = bool(msg.data)
         self.plant.set_brakes(not self._released)
@@ -173,7 +171,7 @@ class PlantNode(Node):
                 self.plant.set_payload(self._payload_mass)
 
     def _advance(self) -> None:
-        if self._ever_released and self._step - self._first_step >= self._last_step:
+        if self._first_step is not None and self._step - self._first_step >= self._last_step:
             self._state = _FINISHED
             self._run_wall_ns[1] = steady_ns()
             self._publish_diagnostics()
