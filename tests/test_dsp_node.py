@@ -1,4 +1,5 @@
-"""The DSP node on its own, in lockstep: a sample that came too early is still answered."""
+"""The DSP node on its own, in lockstep: a sample that came too early is answered when its
+step comes again."""
 
 from __future__ import annotations
 
@@ -30,10 +31,10 @@ def _spin(executor: Any, seconds: float, until: Callable[[], bool] = lambda: Fal
     return until()
 
 
-def test_a_sample_that_came_before_the_board_listened_is_answered_once_it_does() -> None:
+def test_a_sample_that_came_before_the_board_listened_is_answered_when_the_step_repeats() -> None:
     # The DSP has its move and step 0's sample, but its command writer has not matched the
-    # board yet (discovery tells each side on its own): it must answer when the board comes,
-    # with nothing else arriving (in lockstep the plant waits for this very answer).
+    # board yet (discovery tells each side on its own): it answers nothing into the void, and
+    # answers step 0 when the plant repeats it (the board sending the sample again).
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -50,14 +51,25 @@ def test_a_sample_that_came_before_the_board_listened_is_answered_once_it_does()
         publisher(operator, topics.SETPOINTS).publish(
             trajectory_to_msg(0, topics.JOINT_NAMES, t, np.zeros((21, 3))))
         sensors = publisher(operator, topics.sensors_topic(1))
-        assert _spin(executor, 5.0, lambda: sensors.get_subscription_count() == 1)
-        sensors.publish(sensors_to_msg(1, SensorWords(0, 0, 2048, False, False, True)))
+        reader = next(s for s in dsp.subscriptions if s.topic_name == sensors.topic_name)
+        assert _spin(executor, 5.0, lambda: (
+            sensors.get_subscription_count() == 1 and reader.get_publisher_count() == 1
+        ))
+        sample = sensors_to_msg(1, SensorWords(0, 0, 2048, False, False, True))
+        sensors.publish(sample)
         _spin(executor, 0.3)  # sample and move taken, nobody to answer to yet
         board = Node("board", context=context)
         nodes.append(board)
         executor.add_node(board)
         answers: list[Any] = []
         subscription(board, topics.command_topic(1), answers.append)
+        writer = next(p for p in dsp.publishers if p.topic_name == topics.command_topic(1))
+        board_reader = next(iter(board.subscriptions))
+        assert _spin(executor, 5.0, lambda: (
+            writer.get_subscription_count() == 1 and board_reader.get_publisher_count() == 1
+        ))
+        assert not _spin(executor, 0.2, lambda: len(answers) > 0)
+        sensors.publish(sample)  # the step again
         assert _spin(executor, 5.0, lambda: len(answers) > 0)
         assert answers[0].header.stamp.sec == answers[0].header.stamp.nanosec == 0  # step 0
     finally:

@@ -30,10 +30,11 @@ ROSBAG2_KEYS = [  # rosbag2_storage qos.cpp, convert<rclcpp::QoS>::encode, in it
 ]
 INFINITE = {"sec": 9223372036, "nsec": 854775807}  # RMW_DURATION_INFINITE as Jazzy writes it
 QoSProfile: Any = _QoSProfile  # rclpy is untyped
-LOOP_TOPICS = [
-    "/joint_states", "/plant/motor_volts",
+BUS_TOPICS = [
+    "/plant/motor_volts",
     *(f"/board/joint{j}/{kind}" for j in (1, 2, 3) for kind in ("sensors", "command")),
 ]
+LOOP_TOPICS = ["/joint_states", *BUS_TOPICS]
 
 
 # --- names ----------------------------------------------------------------------------------
@@ -90,12 +91,14 @@ def test_each_topic_type_is_a_standard_message_class(name: str) -> None:
     assert "recorder" in spec.subscribers
 
 
-def test_loop_topics_are_reliable_volatile_depth_10_joint_states() -> None:
+def test_loop_topics_are_joint_states_the_public_one_reliable_the_card_buses_best_effort() -> None:
     for name in LOOP_TOPICS:
-        assert TOPICS[name].qos == qos.LOOP
         assert TOPICS[name].type_name == "sensor_msgs/msg/JointState"
-    loop = qos.LOOP
+    assert TOPICS["/joint_states"].qos == qos.LOOP
+    assert all(TOPICS[name].qos == qos.BUS for name in BUS_TOPICS)
+    loop, bus = qos.LOOP, qos.BUS
     assert (loop.reliability, loop.durability, loop.depth) == ("reliable", "volatile", 10)
+    assert (bus.reliability, bus.durability, bus.depth) == ("best_effort", "volatile", 10)
 
 
 def test_setpoints_are_reliable_transient_local_depth_1() -> None:

@@ -10,7 +10,9 @@ Profiles (see ``topics.TOPICS`` for which topic uses which):
 ========================  ===========  ===============  =====  ==================================
 constant                  reliability  durability       depth  used for
 ========================  ===========  ===============  =====  ==================================
-``LOOP``                  reliable     volatile         10     every message of the control loop
+``LOOP``                  reliable     volatile         10     ``/joint_states`` (the public state)
+``BUS``                   best_effort  volatile         10     the card's words and the amplifier:
+                                                               sensors, commands, motor volts
 ``LATCHED``               reliable     transient_local  1     setpoint table, status, brake line,
                                                                payload (late joiners get the last)
 ``COMMAND``               reliable     volatile         10     goals sent to the upper level
@@ -164,8 +166,15 @@ class QosSpec:
         )
 
 
-#: Control-loop messages: lockstep must lose nothing; a slow reader is 10 steps (50 ms) deep.
+#: The public ground truth (``/joint_states``): reliable, so that reliable and best-effort
+#: readers alike (rviz, robot_state_publisher, ``ros2 topic echo``) match it; 10 steps deep.
 LOOP: Final = QosSpec(reliability="reliable", durability="volatile", depth=10)
+#: The card's buses (board ↔ DSPs, amplifier → plant): best effort. Hardware registers are
+#: read and written each tick with no retransmission (a late word is stale; the card's
+#: watchdog counts a missing one), and a reliable writer's acknowledgements cost each step
+#: about a fifth of its time here. Lockstep repairs a loss itself: the plant repeats a step
+#: that got no reply (see ``puma_sim.nodes.plant``), and each node answers a repeat again.
+BUS: Final = QosSpec(reliability="best_effort", durability="volatile", depth=10)
 #: Latest-value topics: the setpoint download (a late DSP still gets it), status, brake, payload.
 LATCHED: Final = QosSpec(reliability="reliable", durability="transient_local", depth=1)
 #: The setpoint table (thesis §8.3 download): reliable + transient-local, depth 1.
@@ -235,6 +244,7 @@ def offered_qos_profiles_yaml(profiles: QosSpec | Sequence[QosSpec], version: in
 
 
 __all__ = [
+    "BUS",
     "CLOCK_PUBLISHER",
     "CLOCK_SUBSCRIBER",
     "COMMAND",

@@ -133,7 +133,7 @@ def _table() -> dict[str, TopicSpec]:
             "injects process faults)",
         ),
         TopicSpec(
-            MOTOR_VOLTS, _JOINT_STATE, qos.LOOP, ("board",), ("plant", "recorder"),
+            MOTOR_VOLTS, _JOINT_STATE, qos.BUS, ("board",), ("plant", "recorder"),
             "amplifier output of step k; name joint1..3, effort = motor terminal volts (V, "
             "after ×4 gain and ±40 V saturation), position and velocity empty; stamp = k·h",
         ),
@@ -189,14 +189,14 @@ def _table() -> dict[str, TopicSpec]:
     ]
     for j, dsp in zip(JOINTS, _DSPS, strict=True):
         specs.append(TopicSpec(
-            sensors_topic(j), _JOINT_STATE, qos.LOOP, ("board",), (dsp, "recorder"),
+            sensors_topic(j), _JOINT_STATE, qos.BUS, ("board",), (dsp, "recorder"),
             f"hardware words of step k (thesis §8.2); name = {', '.join(sensor_word_names(j))}; "
             "position = each word as an exact integer: 16-bit counter 0..65535, 12-bit pot "
             "ADC 0..4095, index pulse seen since last step 0/1, ARMED STATUS 0/1, brake "
             "line 0/1; stamp = k·h",
         ))
         specs.append(TopicSpec(
-            command_topic(j), _JOINT_STATE, qos.LOOP, (dsp,), ("board", "recorder"),
+            command_topic(j), _JOINT_STATE, qos.BUS, (dsp,), ("board", "recorder"),
             f"DSP output for step k; name = {', '.join(command_word_names(j))}; position = "
             "12-bit DAC word −2048..2047 (signed, 0 = 0 V), ARM RESET 0/1 (the board arms on "
             "0→1); stamp = k·h of the sensor sample it answers",
@@ -218,6 +218,13 @@ def topic_spec(name: str) -> TopicSpec:
 
 #: Every role of a full graph run (``puma run`` with recording).
 GRAPH_ROLES: Final = ("plant", "board", *_DSPS, "upper", "recorder")
+
+#: The topics of the lockstep exchange, stamped with their step: a step the plant publishes
+#: again (a reply lost on the best-effort buses) repeats each of their messages byte for byte.
+STEP_TOPICS: Final = frozenset({
+    CLOCK, JOINT_STATES, MOTOR_VOLTS,
+    *(sensors_topic(j) for j in JOINTS), *(command_topic(j) for j in JOINTS),
+})
 
 
 def expected_subscribers(topic: str, roles: Sequence[str]) -> int:
@@ -246,6 +253,7 @@ __all__ = [
     "SENSOR_WORDS",
     "SETPOINTS",
     "STATUS",
+    "STEP_TOPICS",
     "TOPICS",
     "TopicSpec",
     "check_joint",

@@ -21,6 +21,8 @@ plant:
     plant_inertia_scale: 1.0
     # wall s before a wait for volts is reported
     reply_timeout_s: 2.0
+    # wall s without volts before a step repeats (lockstep: a reply lost on the buses)
+    retry_period_s: 0.05
     # roles taking part in the run
     roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
     # wall s before that wait is an ERROR

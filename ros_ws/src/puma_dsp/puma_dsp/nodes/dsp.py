@@ -6,7 +6,9 @@ Each sample of ``/board/joint{j}/sensors`` goes through
 
 * **lockstep** (simulated time, default): the sample's arrival is the tick. Each step's
   sample, stamped k·h, is answered once, at once, so every step uses its own sample and the
-  lockstep graph equals the offline loop. The node's time is the stamp of its latest sample
+  lockstep graph equals the offline loop; the same sample again (the plant repeating a step
+  whose reply was lost) gets the same answer again, byte for byte, with no second law step.
+  The node's time is the stamp of its latest sample
   (no ``/clock`` subscription, no timer: the thesis's 5 ms interrupt is the plant's step,
   the way the board answers each stamped state).
 * **timer** (``lockstep: false``): a timer every h (200 Hz) on the node's clock (wall time,
@@ -138,6 +140,7 @@ class DspNode(Node):
         self._starved = False  # wall time: writing 0 V for want of fresh counts
         self._zero_word = volts_to_dac_word(0.0, board.dac)
         self._answered: int | None = None  # stamp of the last sample answered
+        self._sent = b""  # that answer, as sent
         self._stats = LoopStats(self._h_ns)
         self._throttle = Throttle()
         self.rejected = 0  #: inputs refused (setpoint tables, sensor samples)
@@ -154,12 +157,6 @@ class DspNode(Node):
             self._prioritise(priority)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
-        # Lockstep: the first sample may come before this node may answer it (its command
-        # writer not yet matched by the board, which discovery reports to each side on its
-        # own); nothing else would bring it back, so retry every 10 ms until the first answer.
-        self._first_answer: Any = (
-            self.create_timer(0.01, self._try_tick, clock=steady) if lockstep else None
-        )
         # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
         # now, not at the first overrun inside the 5 ms loop (that would trip the watchdog).
         self.get_logger().info(
@@ -241,7 +238,11 @@ class DspNode(Node):
             if self._throttle.ready("sensors"):
                 self.get_logger().error(self.last_rejection)
             return
-        if self._lockstep:
+        if not self._lockstep:
+            return
+        if self._sample.stamp_ns == self._answered:
+            self._command_pub.publish(self._sent)  # a repeat (a reply was lost): same answer
+        else:
             self._try_tick()
 
     def _on_timer(self) -> None:
@@ -276,12 +277,10 @@ class DspNode(Node):
                 return
         started = time.perf_counter_ns()
         command = self.controller.step(now_ns, sample)
-        self._command_pub.publish(command_to_cdr(self.joint, command))
+        self._sent = command_to_cdr(self.joint, command)
+        self._command_pub.publish(self._sent)
         self._stats.computed(time.perf_counter_ns() - started)
         self._answered = sample.stamp_ns
-        if self._first_answer is not None:  # answering from now on as each sample arrives
-            self.destroy_timer(self._first_answer)
-            self._first_answer = None
         if self.controller.events:
             self._publish_faults(self.controller.drain())
 

@@ -9,6 +9,9 @@ operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_
   went out counts as a missed period for that joint (the card's watchdog: 3 missed → 0 V and
   brakes applied), and the step goes on without it, so a dead DSP stops the arm, not the run.
   (Before that, a DSP still starting up is waited for; the plant reports the stall.)
+  A state the plant publishes again (the same stamp: a reply was lost on the best-effort
+  buses) is not sensed again: the card re-sends the samples still unanswered, or the volts
+  if the step is done, byte for byte.
 * **wall**: the DAC register holds the last word written, whatever sample it answered: a
   word is fresh for the sample in hand when it arrives. The volts go out once all three DSPs
   have written; a joint that has not written by the next sample counts a missed period. The
@@ -98,6 +101,8 @@ class BoardNode(Node):
             preset=bool(preset), power_on_words=list(words), link=link,
         )
         self._pending: int | None = None  # stamp of the step waiting for replies (lockstep)
+        self._sent: dict[int, bytes] = {}  # lockstep: the pending step's samples, as sent
+        self._volts_sent: tuple[int, bytes] | None = None  # lockstep: last step's volts
         self._fresh: set[int] = set()
         self._expected: set[int] = set()  # joints whose sample of the step went out
         self._delayed: list[tuple[int, int, bytes]] = []  # (due steady ns, joint, message)
@@ -148,15 +153,22 @@ class BoardNode(Node):
         self._publish_line()
 
     def _on_state(self, data: bytes) -> None:
+        try:
+            state = joint_states_from_cdr(data)
+        except ContractError as error:
+            self._reject(f"refused joint state: {error}")
+            return
+        if self._lockstep and self._answer_repeat(state.stamp_ns):
+            return
         if self._pending is not None:
             self._actuate()  # the previous step did not get all its replies: misses counted
         try:
-            state = joint_states_from_cdr(data)
             words = self.board.sense(state.stamp_ns, state.position.tolist())
-        except (ContractError, BoardInputError) as error:
+        except BoardInputError as error:
             self._reject(f"refused joint state: {error}")
             return
         self._pending = state.stamp_ns
+        self._sent = {}
         self._fresh = set()
         self._sensed_at = steady_ns()
         delivered = self.board.delivered
@@ -164,13 +176,26 @@ class BoardNode(Node):
         for j, w in zip(topics.JOINTS, words, strict=True):
             if not delivered[j - 1]:
                 continue  # lost on the way (injected)
+            sample = self._sent[j] = sensors_to_cdr(j, w)
             if self._delay_ns[j - 1]:
-                self._delayed.append((self._sensed_at + self._delay_ns[j - 1], j,
-                                      sensors_to_cdr(j, w)))
+                self._delayed.append((self._sensed_at + self._delay_ns[j - 1], j, sample))
             else:
-                self._sensor_pubs[j].publish(sensors_to_cdr(j, w))
+                self._sensor_pubs[j].publish(sample)
         if self._lockstep and not self._expected:
             self._actuate()  # every sample lost: no reply can come
+
+    def _answer_repeat(self, stamp_ns: int) -> bool:
+        """Lockstep: answer a state published again (``stamp_ns`` already seen) with what
+        was sent for it: the samples still unanswered, or the volts. True if it was one."""
+        if stamp_ns == self._pending:
+            delayed = {j for _, j, _ in self._delayed}  # still to go out for the first time
+            for j in self._expected - self._fresh - delayed:
+                self._sensor_pubs[j].publish(self._sent[j])
+            return True
+        if self._volts_sent is not None and stamp_ns == self._volts_sent[0]:
+            self._volts_pub.publish(self._volts_sent[1])
+            return True
+        return False
 
     def _release_delayed(self) -> None:
         now = steady_ns()
@@ -211,7 +236,9 @@ class BoardNode(Node):
         out: BoardOutput = self.board.actuate()
         self._pending = None
         self._apply_enable()
-        self._volts_pub.publish(motor_volts_to_cdr(out.stamp_ns, out.volts))
+        volts = motor_volts_to_cdr(out.stamp_ns, out.volts)
+        self._volts_pub.publish(volts)
+        self._volts_sent = (out.stamp_ns, volts)
         if out.tripped and not self._tripped:
             trip = Fault(out.stamp_ns, FaultKind.WATCHDOG, out.fault)
             publish_faults(self, self._diag_pub, [trip])

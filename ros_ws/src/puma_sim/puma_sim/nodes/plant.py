@@ -5,9 +5,13 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
 
 * **lockstep** (``lockstep: true``, the simulated-time mode): the node owns ``/clock``. Step k:
   publish ``/clock`` = k·h and the state stamped k·h, then wait for the motor volts stamped
-  k·h; only then integrate to k + 1. A wait longer than ``reply_timeout_s`` (wall time) is
-  reported on ``/diagnostics`` (level WARN, naming the step: e.g. a large download that DDS
-  is still repairing), one longer than ``stall_timeout_s`` at level ERROR; never a silent hang.
+  k·h; only then integrate to k + 1. The card's buses are best effort (``qos.BUS``): a step
+  with no reply after ``retry_period_s`` (wall) is published again, byte for byte, and every
+  node answers a repeat with its answer to the first copy (the only losses on one host are
+  a reader's first samples, which its side of discovery may drop before it has matched; the
+  recorder keeps one copy). A wait longer than ``reply_timeout_s`` is reported on
+  ``/diagnostics`` (level WARN, naming the step), one longer than ``stall_timeout_s`` at
+  level ERROR; never a silent hang.
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
 ``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1): a
@@ -68,6 +72,9 @@ class PlantNode(Node):
         self._stall_ns = seconds_to_ns(
             declare(self, "stall_timeout_s", 20.0, "wall s before that wait is an ERROR")
         )
+        self._retry_ns = seconds_to_ns(
+            declare(self, "retry_period_s", 0.05, "wall s without volts before a step repeats")
+        )
         self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)")
         payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)")
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
@@ -88,6 +95,9 @@ class PlantNode(Node):
         self._released = False
         self._first_step: int | None = None  # the step of the first brake release
         self._waiting_since = 0
+        self._sent: tuple[bytes, ...] = ()  # lockstep: this step's /clock and state, as sent
+        self._resent_at = 0  # steady ns of the last send of this step
+        self._repeats = 0  #: steps published again for want of a reply
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
         self._stops = StopArrivals()
@@ -157,7 +167,10 @@ class PlantNode(Node):
             self._publish_state()
             self._publish_diagnostics()
         elif self._lockstep and self._state == _RUNNING:
-            waited = steady_ns() - self._waiting_since
+            now = steady_ns()
+            if now - self._resent_at > self._retry_ns:
+                self._repeat()
+            waited = now - self._waiting_since
             level = ERROR if waited > self._stall_ns else WARN if waited > self._timeout_ns else OK
             if level > self._stall_level:
                 self._stall_level = level
@@ -190,19 +203,30 @@ class PlantNode(Node):
 
     def _publish_state(self) -> None:
         stamp_ns = self._step * self._h_ns if self._lockstep else self.get_clock().now().nanoseconds
-        if self._clock_pub is not None:
-            self._clock_pub.publish(clock_to_cdr(stamp_ns))
         x = self.plant.state[0].tolist()
-        self._state_pub.publish(joint_states_to_cdr(
-            stamp_ns, x[0:3], x[3:6], self.plant.torques()[0].tolist()
-        ))
-        self._waiting_since = steady_ns()
+        state = joint_states_to_cdr(stamp_ns, x[0:3], x[3:6], self.plant.torques()[0].tolist())
+        if self._clock_pub is not None:
+            clock = clock_to_cdr(stamp_ns)
+            self._clock_pub.publish(clock)
+            self._sent = (clock, state)
+        self._state_pub.publish(state)
+        self._waiting_since = self._resent_at = steady_ns()
         self._stall_level = OK
+
+    def _repeat(self) -> None:
+        """Lockstep: publish this step's /clock and state again (no reply came in time)."""
+        if self._clock_pub is None:
+            return  # wall time: nothing waits for a reply, nothing repeats
+        clock, state = self._sent
+        self._clock_pub.publish(clock)
+        self._state_pub.publish(state)
+        self._resent_at = steady_ns()
+        self._repeats += 1
 
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
         values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step),
-                  "rejected": str(self._rejected)}
+                  "rejected": str(self._rejected), "repeats": str(self._repeats)}
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
             values["sim_s"] = f"{self._last_step * self._h:.4f}"  # steps since the start

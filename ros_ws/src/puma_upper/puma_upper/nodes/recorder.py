@@ -6,7 +6,10 @@ Log time is the receive time on the clock in use (publish time, which rclpy does
 on that clock, is stored equal to it): the node's clock, or with ``lockstep`` the stamp of the
 latest ``/clock`` message received, i.e. the lockstep graph's simulated time, read from the
 recorded ``/clock`` itself (what ``use_sim_time`` would give, without a second ``/clock``
-subscription and its cost at 200 Hz). Chunks span at most 1 s of log time, so a recorder
+subscription and its cost at 200 Hz). In lockstep a step the plant published again (a reply
+lost on the best-effort buses; see ``puma_sim.nodes.plant``) is recorded once: a message of
+a :data:`~puma_msgs_py.topics.STEP_TOPICS` topic equal to that topic's previous one is a
+repeat, counted in :attr:`RecorderNode.repeats`. Chunks span at most 1 s of log time, so a recorder
 killed mid-way leaves a file readable up to its last chunk.
 
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
@@ -60,6 +63,8 @@ class RecorderNode(Node):
         self._bag = BagWriter(self.path)
         self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
         self._clock_ns = 0  # lockstep: stamp of the latest /clock
+        self._previous: dict[str, bytes] = {}  # lockstep: each step topic's latest message
+        self.repeats = 0  #: lockstep: repeated step messages not written again
         self._throttle = Throttle()
         for name in names:
             spec = topics.topic_spec(name)
@@ -70,6 +75,8 @@ class RecorderNode(Node):
             callback: Callable[[bytes], None] = functools.partial(self._write, name)
             if self._lockstep and name == topics.CLOCK:
                 callback = self._write_clock
+            elif self._lockstep and name in topics.STEP_TOPICS:
+                callback = functools.partial(self._write_step, name)
             subscription(self, name, callback, raw=True, min_depth=QUEUE_DEPTH)
 
     def _now_ns(self) -> int:
@@ -84,7 +91,15 @@ class RecorderNode(Node):
 
     def _write_clock(self, data: bytes) -> None:
         self._on_clock(data)
-        self._write(topics.CLOCK, data)
+        self._write_step(topics.CLOCK, data)
+
+    def _write_step(self, topic: str, data: bytes) -> None:
+        """Lockstep: write a step topic's message unless it repeats the topic's last one."""
+        if data == self._previous.get(topic):
+            self.repeats += 1
+            return
+        self._previous[topic] = data
+        self._write(topic, data)
 
     def _write(self, topic: str, data: bytes) -> None:
         now = self._now_ns()
