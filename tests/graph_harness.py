@@ -16,6 +16,7 @@ from typing import Any
 import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
@@ -87,3 +88,67 @@ def composed_graph(
             node.destroy_node()
         executor.shutdown()
         try_shutdown(context=context)
+
+
+class NodeSet:
+    """Nodes spun by one EventsExecutor in a context of their own (a node tested alone, with
+    an ``operator`` node playing its neighbours)."""
+
+    def __init__(self) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.executor = make_executor(self.context)
+        self.nodes: list[Node] = []
+
+    def add(self, factory: Callable[..., Node], *args: Any, **parameters: Any) -> Any:
+        """Build ``factory(*args)`` with ``parameters`` as overrides and spin it."""
+        node = factory(*args, context=self.context, parameter_overrides=[
+            Parameter(name, value=value)  # type: ignore[no-untyped-call]
+            for name, value in parameters.items()
+        ])
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def operator(self) -> Node:
+        """A plain node named ``operator``."""
+        node: Node = self.add(Node, "operator")
+        return node
+
+    def spin(self, seconds: float, until: Callable[[], bool] = lambda: False) -> bool:
+        """Spin until ``until()`` holds or ``seconds`` (wall) pass; ``until()`` at the end."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline and not until():
+            self.executor.spin_once(timeout_sec=0.01)
+        return until()
+
+    def link(self, pub: Any, node: Node) -> None:
+        """Spin until ``pub`` and ``node``'s subscription to its topic have matched each other
+        (best effort drops what comes before the reader's side has matched)."""
+        sub = next(s for s in node.subscriptions if s.topic_name == pub.topic_name)
+        assert self.spin(5.0, lambda: (
+            pub.get_subscription_count() >= 1 and sub.get_publisher_count() >= 1
+        )), f"{pub.topic_name} did not match both ways"
+
+    def close(self) -> None:
+        """Destroy the nodes, the executor and the context."""
+        for node in self.nodes:
+            self.executor.remove_node(node)
+            node.destroy_node()  # type: ignore[no-untyped-call]
+        self.executor.shutdown()
+        try_shutdown(context=self.context)
+
+
+@contextmanager
+def node_set() -> Iterator[NodeSet]:
+    """A :class:`NodeSet`, closed afterwards."""
+    nodes = NodeSet()
+    try:
+        yield nodes
+    finally:
+        nodes.close()
+
+
+def publisher_of(node: Node, topic: str) -> Any:
+    """``node``'s publisher on ``topic``."""
+    return next(p for p in node.publishers if p.topic_name == topic)

@@ -8,21 +8,15 @@ own; a sample sent before the reader's side has matched is dropped, the loss rep
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.signals import SignalHandlerOptions
-from rclpy.utilities import try_shutdown
 from std_msgs.msg import Bool
 
+from graph_harness import NodeSet, node_set, publisher_of
 from puma_dsp.nodes.dsp import DspNode
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import (
@@ -37,7 +31,7 @@ from puma_msgs_py.codecs.messages import (
     sensors_to_cdr,
     trajectory_to_msg,
 )
-from puma_msgs_py.runtime import make_executor, publisher, subscription
+from puma_msgs_py.runtime import publisher, subscription
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
 from puma_upper.nodes.recorder import RecorderNode
@@ -47,66 +41,15 @@ pytestmark = pytest.mark.ros
 H_NS = 5_000_000  # h = 5 ms
 
 
-class Graph:
-    """Nodes spun by one EventsExecutor in a context of their own."""
-
-    def __init__(self) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-        self.executor = make_executor(self.context)
-        self.nodes: list[Node] = []
-
-    def add(self, factory: Callable[..., Node], *args: Any, **parameters: Any) -> Any:
-        node = factory(*args, context=self.context, parameter_overrides=[
-            Parameter(name, value=value)  # type: ignore[no-untyped-call]
-            for name, value in parameters.items()
-        ])
-        self.nodes.append(node)
-        self.executor.add_node(node)
-        return node
-
-    def spin(self, seconds: float, until: Callable[[], bool] = lambda: False) -> bool:
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline and not until():
-            self.executor.spin_once(timeout_sec=0.01)
-        return until()
-
-    def link(self, pub: Any, node: Node) -> None:
-        """Spin until ``pub`` and ``node``'s subscription to its topic have matched each other."""
-        sub = next(s for s in node.subscriptions if s.topic_name == pub.topic_name)
-        assert self.spin(5.0, lambda: (
-            pub.get_subscription_count() >= 1 and sub.get_publisher_count() >= 1
-        )), f"{pub.topic_name} did not match both ways"
-
-    def close(self) -> None:
-        for node in self.nodes:
-            self.executor.remove_node(node)
-            node.destroy_node()  # type: ignore[no-untyped-call]
-        self.executor.shutdown()
-        try_shutdown(context=self.context)
-
-
 @pytest.fixture
-def graph() -> Iterator[Graph]:
-    g = Graph()
-    try:
-        yield g
-    finally:
-        g.close()
+def graph() -> Iterator[NodeSet]:
+    with node_set() as nodes:
+        yield nodes
 
 
-def _operator(graph: Graph) -> Node:
-    node: Node = graph.add(Node, "operator")
-    return node
-
-
-def _publisher_of(node: Node, topic: str) -> Any:
-    return next(p for p in node.publishers if p.topic_name == topic)
-
-
-def test_the_plant_repeats_a_step_without_reply_until_its_volts_come(graph: Graph) -> None:
+def test_the_plant_repeats_a_step_without_reply_until_its_volts_come(graph: NodeSet) -> None:
     graph.add(PlantNode, roles=["plant"], retry_period_s=0.05)
-    operator = _operator(graph)
+    operator = graph.operator()
     states: list[bytes] = []
     subscription(operator, topics.JOINT_STATES, states.append, raw=True)
     publisher(operator, topics.PLANT_BRAKE_RELEASE).publish(Bool(data=True))
@@ -121,10 +64,10 @@ def test_the_plant_repeats_a_step_without_reply_until_its_volts_come(graph: Grap
 
 
 def test_the_board_answers_a_repeated_state_with_what_it_sent_not_a_second_reading(
-    graph: Graph,
+    graph: NodeSet,
 ) -> None:
     board = graph.add(BoardNode, roles=["board"])
-    operator = _operator(graph)
+    operator = graph.operator()
     samples: dict[int, list[bytes]] = {j: [] for j in topics.JOINTS}
     volts: list[bytes] = []
     for j in topics.JOINTS:
@@ -135,7 +78,7 @@ def test_the_board_answers_a_repeated_state_with_what_it_sent_not_a_second_readi
     for pub in (*commands.values(), state):
         graph.link(pub, board)
     for topic in (*map(topics.sensors_topic, topics.JOINTS), topics.MOTOR_VOLTS):
-        graph.link(_publisher_of(board, topic), operator)
+        graph.link(publisher_of(board, topic), operator)
     step0 = joint_states_to_cdr(0, [0.1, 0.2, 0.3], [0.0] * 3, [0.0] * 3)
 
     def counts() -> list[int]:
@@ -160,9 +103,9 @@ def test_the_board_answers_a_repeated_state_with_what_it_sent_not_a_second_readi
     assert counts() == [2, 2, 3]
 
 
-def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: Graph) -> None:
+def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: NodeSet) -> None:
     dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
-    operator = _operator(graph)
+    operator = graph.operator()
     steps: list[int] = []
     controller_step = dsp.controller.step
 
@@ -178,7 +121,7 @@ def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: Graph)
         trajectory_to_msg(0, topics.JOINT_NAMES, t, np.zeros((21, 3))))
     sensors = publisher(operator, topics.sensors_topic(1))
     graph.link(sensors, dsp)
-    graph.link(_publisher_of(dsp, topics.command_topic(1)), operator)
+    graph.link(publisher_of(dsp, topics.command_topic(1)), operator)
 
     def sample(stamp_ns: int) -> bytes:
         return sensors_to_cdr(1, SensorWords(stamp_ns, 0, 2048, False, False, True))
@@ -194,11 +137,11 @@ def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: Graph)
 
 
 def test_the_lockstep_recorder_writes_a_repeated_step_message_once(
-    graph: Graph, tmp_path: Path
+    graph: NodeSet, tmp_path: Path
 ) -> None:
     recorder = graph.add(RecorderNode, path=str(tmp_path / "run.mcap"), lockstep=True,
                          topics=[topics.JOINT_STATES])
-    operator = _operator(graph)
+    operator = graph.operator()
     state = publisher(operator, topics.JOINT_STATES)
     graph.link(state, recorder)
     step0 = joint_states_to_cdr(0, [0.0] * 3, [0.0] * 3, [0.0] * 3)

@@ -95,7 +95,7 @@ class PlantNode(Node):
         self._released = False
         self._first_step: int | None = None  # the step of the first brake release
         self._waiting_since = 0
-        self._sent: tuple[bytes, ...] = ()  # lockstep: this step's /clock and state, as sent
+        self._sent: tuple[tuple[Any, bytes], ...] = ()  # lockstep: (publisher, bytes) sent
         self._resent_at = 0  # steady ns of the last send of this step
         self._repeats = 0  #: steps published again for want of a reply
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
@@ -208,18 +208,15 @@ class PlantNode(Node):
         if self._clock_pub is not None:
             clock = clock_to_cdr(stamp_ns)
             self._clock_pub.publish(clock)
-            self._sent = (clock, state)
+            self._sent = ((self._clock_pub, clock), (self._state_pub, state))
         self._state_pub.publish(state)
         self._waiting_since = self._resent_at = steady_ns()
         self._stall_level = OK
 
     def _repeat(self) -> None:
         """Lockstep: publish this step's /clock and state again (no reply came in time)."""
-        if self._clock_pub is None:
-            return  # wall time: nothing waits for a reply, nothing repeats
-        clock, state = self._sent
-        self._clock_pub.publish(clock)
-        self._state_pub.publish(state)
+        for pub, data in self._sent:
+            pub.publish(data)
         self._resent_at = steady_ns()
         self._repeats += 1
 
