@@ -21,12 +21,18 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
 from puma_msgs_py.runtime import make_executor, subscription
+from puma_msgs_py.topics import STEP_TOPICS
 from puma_upper.run.graph import NodeSpec
 from puma_upper.run.launcher import compose
 
 
 class Probe(Node):
-    """Records the messages of some topics, in arrival order, per topic."""
+    """Records the messages of some topics, in arrival order, per topic.
+
+    As the lockstep recorder does, a step the plant published again (no reply in time: a
+    loss on the best-effort buses, or a host stall) is kept once: a message of a
+    :data:`~puma_msgs_py.topics.STEP_TOPICS` topic equal to its predecessor is a repeat.
+    """
 
     def __init__(self, topics: Sequence[str], **kwargs: Any) -> None:
         super().__init__("probe", **kwargs)
@@ -35,7 +41,10 @@ class Probe(Node):
             subscription(self, name, functools.partial(self._record, name))
 
     def _record(self, topic: str, msg: Any) -> None:
-        self.messages[topic].append(msg)
+        kept = self.messages[topic]
+        if topic in STEP_TOPICS and kept and kept[-1] == msg:
+            return
+        kept.append(msg)
 
 
 @dataclass

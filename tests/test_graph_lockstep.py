@@ -25,11 +25,7 @@ from puma_upper.run.recording import read_run
 
 pytestmark = pytest.mark.ros
 
-LOOP_TOPICS = (
-    topics.CLOCK, topics.JOINT_STATES, topics.MOTOR_VOLTS,
-    *(topics.sensors_topic(j) for j in topics.JOINTS),
-    *(topics.command_topic(j) for j in topics.JOINTS),
-)
+LOOP_TOPICS = sorted(topics.STEP_TOPICS)
 
 
 def _graph_run(options: RunOptions, path: Path) -> None:
@@ -58,6 +54,29 @@ def test_lockstep_graph_reproduces_the_offline_loop(law: str, homing: bool, tmp_
     # One /joint_states per step k = 0 … last_step, stamped k·h, nothing missing or repeated.
     expected_stamps = np.arange(offline.plan.last_step + 1) * offline.plan.h_ns
     np.testing.assert_array_equal(recorded.stamp_ns, expected_stamps)
+    np.testing.assert_allclose(recorded.q, offline.q, rtol=0.0, atol=1e-9)
+
+
+def test_steps_the_plant_repeats_change_neither_the_loop_nor_the_recording(
+    tmp_path: Path,
+) -> None:
+    # A retry period far below the plant's 10 ms watch: each watch tick finds a step waiting
+    # and publishes it again. Board, DSPs and recorder answer or drop each repeat.
+    options = RunOptions(law="pid")
+    path = tmp_path / "run.mcap"
+    specs = describe_graph(plan_run(options), path)
+    next(s for s in specs if s.name == "plant").parameters["retry_period_s"] = 1e-6
+    with composed_graph(specs, [topics.JOINT_STATES]) as graph:
+        states = graph.probe.messages[topics.JOINT_STATES]
+        last = plan_run(options).last_step
+        assert graph.spin_until(lambda: len(states) == last + 1, timeout_s=90.0)
+        graph.spin_until(lambda: False, timeout_s=0.3)  # the recorder's last messages
+        repeats = graph.nodes["plant"].repeats
+    assert repeats > 0
+    offline = run_offline(options)
+    recorded = read_run(path)
+    np.testing.assert_array_equal(
+        recorded.stamp_ns, np.arange(offline.plan.last_step + 1) * offline.plan.h_ns)
     np.testing.assert_allclose(recorded.q, offline.q, rtol=0.0, atol=1e-9)
 
 

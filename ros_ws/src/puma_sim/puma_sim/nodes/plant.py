@@ -97,7 +97,7 @@ class PlantNode(Node):
         self._waiting_since = 0
         self._sent: tuple[tuple[Any, bytes], ...] = ()  # lockstep: (publisher, bytes) sent
         self._resent_at = 0  # steady ns of the last send of this step
-        self._repeats = 0  #: steps published again for want of a reply
+        self.repeats = 0  #: lockstep: steps published again for want of a reply
         self._stall_level = OK  # WARN after reply_timeout_s, ERROR after stall_timeout_s
         self._payload_applied = False
         self._stops = StopArrivals()
@@ -218,12 +218,12 @@ class PlantNode(Node):
         for pub, data in self._sent:
             pub.publish(data)
         self._resent_at = steady_ns()
-        self._repeats += 1
+        self.repeats += 1
 
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
         values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step),
-                  "rejected": str(self._rejected), "repeats": str(self._repeats)}
+                  "rejected": str(self._rejected), "repeats": str(self.repeats)}
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
             values["sim_s"] = f"{self._last_step * self._h:.4f}"  # steps since the start
