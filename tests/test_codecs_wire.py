@@ -37,10 +37,10 @@ from puma_msgs_py.codecs.messages import (
 from puma_msgs_py.codecs.wire import (
     JointStateCodec,
     JointStateFields,
-    clock_from_cdr,
     clock_to_cdr,
     joint_state_from_cdr,
     joint_state_to_cdr,
+    stamp_from_cdr,
 )
 from puma_msgs_py.errors import ContractError, MessageLayoutError
 from puma_msgs_py.topics import JOINT_NAMES
@@ -119,8 +119,8 @@ def test_cut_short_bytes_are_refused_naming_where_they_end() -> None:
 def test_bytes_without_a_cdr_header_are_refused() -> None:
     with pytest.raises(MessageLayoutError, match="not a CDR encapsulation header"):
         joint_state_from_cdr(b"\x07\x01\x00\x00" + bytes(40))
-    with pytest.raises(MessageLayoutError, match="not a CDR rosgraph_msgs/Clock"):
-        clock_from_cdr(b"\x00\x01")
+    with pytest.raises(MessageLayoutError, match="do not begin with a CDR header and a stamp"):
+        stamp_from_cdr(b"\x00\x01")
 
 
 def test_a_name_count_beyond_the_message_is_refused_not_allocated() -> None:
@@ -138,7 +138,15 @@ def test_clock_bytes_are_rosgraph_clock() -> None:
     assert (msg.clock.sec, msg.clock.nanosec) == (12, 345_000_007)
     typed = Clock()
     typed.clock.sec, typed.clock.nanosec = 3, 5_000_000
-    assert clock_from_cdr(serialize_message(typed)) == 3_005_000_000
+    assert stamp_from_cdr(serialize_message(typed)) == 3_005_000_000
+
+
+def test_the_leading_stamp_of_a_joint_state_is_its_header_stamp() -> None:
+    # JointState begins with std_msgs/Header, whose first field is the stamp, as in Clock.
+    msg = JointState()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 7, 25_000_000
+    msg.name, msg.position = ["joint1"], [0.5]
+    assert stamp_from_cdr(serialize_message(msg)) == 7_025_000_000
 
 
 # --- the contract's codecs: the CDR path checks as the typed one does -----------------------

@@ -16,7 +16,7 @@ from graph_harness import composed_graph
 from puma_dsp.laws import law_names
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
-from puma_msgs_py.codecs.wire import clock_from_cdr, joint_state_from_cdr
+from puma_msgs_py.codecs.wire import joint_state_from_cdr, stamp_from_cdr
 from puma_upper.run.graph import describe_graph
 from puma_upper.run.launcher import Outcome, run_composed
 from puma_upper.run.offline import run_offline
@@ -115,12 +115,12 @@ def test_two_lockstep_runs_record_the_same_loop_messages(tmp_path: Path) -> None
 
 
 def _stamp_ns(topic: str, data: bytes) -> int:
-    return clock_from_cdr(data) if topic == topics.CLOCK else joint_state_from_cdr(data).stamp_ns
+    return stamp_from_cdr(data) if topic == topics.CLOCK else joint_state_from_cdr(data).stamp_ns
 
 
 def test_every_loop_message_is_logged_at_its_own_step(tmp_path: Path) -> None:
-    # The recorder's lockstep log time is the latest /clock it recorded; the plant sends
-    # /clock = k·h before anything of step k, so each message's log time is its stamp.
+    # The lockstep recorder logs a step topic's message at its stamp (k·h), whichever
+    # /clock it received last (tests/test_recorder_node.py).
     path = tmp_path / "run.mcap"
     _graph_run(RunOptions(law="pid"), path)
     with BagReader(path) as bag:

@@ -1,4 +1,5 @@
-"""Node-support helpers of the loop nodes: the log throttle, the readiness latch, priority."""
+"""Node-support helpers of the loop nodes: the log throttle, the readiness latch, priority,
+spinning."""
 
 from __future__ import annotations
 
@@ -7,7 +8,10 @@ import os
 import subprocess
 import sys
 
-from puma_msgs_py.runtime import Matched, Throttle, realtime_priority
+import pytest
+
+from graph_harness import node_set
+from puma_msgs_py.runtime import Matched, Throttle, realtime_priority, spin_for
 
 
 def test_a_key_passes_once_per_period_and_keys_are_independent() -> None:
@@ -74,3 +78,13 @@ def test_realtime_priority_puts_the_calling_thread_under_sched_fifo_or_says_why_
         assert "CAP_SYS_NICE" in refused and policies == [os.SCHED_OTHER] * 3
     else:  # the caller and the threads it starts afterwards; not the threads already running
         assert policies == [os.SCHED_FIFO, os.SCHED_OTHER, os.SCHED_FIFO]
+
+
+@pytest.mark.ros
+def test_spin_for_runs_every_callback_that_comes_due_not_just_one() -> None:
+    # A 2 ms timer over 0.5 s comes due ≈ 250 times; spin_once would run one callback.
+    with node_set() as graph:
+        ticks: list[int] = []
+        graph.operator().create_timer(0.002, lambda: ticks.append(1))
+        spin_for(graph.executor, 0.5)
+    assert len(ticks) >= 2

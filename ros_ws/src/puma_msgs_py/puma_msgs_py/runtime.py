@@ -23,6 +23,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
+from rclpy.task import Future
 from rclpy.utilities import ok, try_shutdown
 
 from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
@@ -155,6 +156,24 @@ def make_executor(context: Any = None) -> Any:
     return EventsExecutor(context=context)
 
 
+def freeze_startup_objects() -> None:
+    """Move every object built so far out of the garbage collector's way (``gc.freeze``):
+    the collections during the run scan only what the run allocates, so they pause less."""
+    gc.collect()
+    gc.freeze()
+
+
+def spin_for(executor: Any, seconds: float) -> None:
+    """Run ``executor``'s callbacks for ``seconds`` (wall), all in one call into rclpy.
+
+    The EventsExecutor's ``spin_once`` comes back to Python after every callback (Jazzy's
+    ``spin`` takes no timeout); waiting on a future that never completes keeps it in C++
+    until the timeout: the loop's nodes use ≈ 10 % less CPU per lockstep step (README,
+    Performance).
+    """
+    executor.spin_until_future_complete(Future(), timeout_sec=seconds)
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Init rclpy, build the node with ``factory``, spin until Ctrl-C / SIGTERM / shutdown.
 
@@ -170,11 +189,10 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         return 2
     executor = make_executor()
     executor.add_node(node)
-    gc.collect()
-    gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
+    freeze_startup_objects()
     try:
-        while ok():  # EventsExecutor.spin() busy-waits and misses signals: spin_once
-            executor.spin_once(timeout_sec=0.1)
+        while ok():
+            spin_for(executor, 0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -189,10 +207,12 @@ __all__ = [
     "Matched",
     "Throttle",
     "declare",
+    "freeze_startup_objects",
     "make_executor",
     "publisher",
     "realtime_priority",
     "run_node",
+    "spin_for",
     "steady_ns",
     "subscription",
 ]

@@ -52,15 +52,17 @@ def clock_to_cdr(stamp_ns: int) -> bytes:
     return _CLOCK.pack(_LITTLE_ENDIAN, *ns_to_sec_nanosec(stamp_ns))
 
 
-def clock_from_cdr(data: bytes | memoryview) -> int:
-    """The stamp (ns) of ``rosgraph_msgs/Clock`` CDR bytes (either byte order)."""
+def stamp_from_cdr(data: bytes | memoryview) -> int:
+    """The leading stamp (ns) of CDR bytes (either byte order): ``rosgraph_msgs/Clock``'s
+    ``clock``, or the ``header.stamp`` of a message that begins with a ``std_msgs/Header``
+    (every step topic's ``JointState``); both are a ``builtin_interfaces/Time`` first."""
     if len(data) < _CLOCK.size or data[0] != 0 or data[1] > 1:
         raise MessageLayoutError(
-            f"Clock bytes {bytes(data[:12])!r} are not a CDR rosgraph_msgs/Clock"
+            f"bytes {bytes(data[:12])!r} do not begin with a CDR header and a stamp"
         )
     sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
     if sec < 0:
-        raise MessageLayoutError(f"Clock stamp {sec} s is negative")
+        raise MessageLayoutError(f"stamp {sec} s is negative")
     return int(sec) * NS_PER_S + int(nanosec)
 
 
@@ -248,8 +250,8 @@ def joint_state_from_cdr(data: bytes | memoryview) -> JointStateFields:
 __all__ = [
     "JointStateCodec",
     "JointStateFields",
-    "clock_from_cdr",
     "clock_to_cdr",
     "joint_state_from_cdr",
     "joint_state_to_cdr",
+    "stamp_from_cdr",
 ]

@@ -3,14 +3,16 @@
 Raw subscriptions hand over the CDR bytes as they came off the wire (no deserialise /
 serialise); each channel's ``offered_qos_profiles`` is the contract's profile of the topic.
 Log time is the receive time on the clock in use (publish time, which rclpy does not report
-on that clock, is stored equal to it): the node's clock, or with ``lockstep`` the stamp of the
-latest ``/clock`` message received, i.e. the lockstep graph's simulated time, read from the
+on that clock, is stored equal to it): the node's clock, or with ``lockstep`` the graph's
+simulated time. In lockstep a message of a :data:`~puma_msgs_py.topics.STEP_TOPICS` topic is
+logged at its own step, the stamp it carries (``/clock`` included), whatever it arrived
+between; any other message at the stamp of the latest ``/clock`` received, read from the
 recorded ``/clock`` itself (what ``use_sim_time`` would give, without a second ``/clock``
-subscription and its cost at 200 Hz). In lockstep a step the plant published again (a reply
-lost on the best-effort buses; see ``puma_sim.nodes.plant``) is recorded once: a message of
-a :data:`~puma_msgs_py.topics.STEP_TOPICS` topic equal to that topic's previous one is a
-repeat, counted in :attr:`RecorderNode.repeats`. Chunks span at most 1 s of log time, so a recorder
-killed mid-way leaves a file readable up to its last chunk.
+subscription and its cost at 200 Hz). A step the plant published again (a reply lost on the
+best-effort buses; see ``puma_sim.nodes.plant``) is recorded once: a step topic's message
+equal to that topic's previous one is a repeat, counted in :attr:`RecorderNode.repeats`.
+Chunks span at most 1 s of log time, so a recorder killed mid-way leaves a file readable up
+to its last chunk.
 
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
 come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
@@ -34,10 +36,17 @@ from rclpy.utilities import try_shutdown
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagWriter
-from puma_msgs_py.codecs.wire import clock_from_cdr
+from puma_msgs_py.codecs.wire import stamp_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.qos import offered_qos_profiles_yaml
-from puma_msgs_py.runtime import Throttle, declare, make_executor, subscription
+from puma_msgs_py.runtime import (
+    Throttle,
+    declare,
+    freeze_startup_objects,
+    make_executor,
+    spin_for,
+    subscription,
+)
 
 QUEUE_DEPTH = 1000
 """Samples each subscription queues: closing a zstd chunk blocks the node's thread for
@@ -82,27 +91,37 @@ class RecorderNode(Node):
     def _now_ns(self) -> int:
         return self._clock_ns if self._lockstep else self.get_clock().now().nanoseconds
 
-    def _on_clock(self, data: bytes) -> None:
+    def _stamp_ns(self, topic: str, data: bytes) -> int | None:
+        """The leading stamp of ``data`` (ns); None, logged, if it has none."""
         try:
-            self._clock_ns = clock_from_cdr(data)
-        except ContractError as error:  # the log time stays where it was
-            if self._throttle.ready("clock"):
-                self.get_logger().error(f"refused /clock: {error}")
+            return stamp_from_cdr(data)
+        except ContractError as error:
+            if self._throttle.ready(topic):
+                self.get_logger().error(f"{topic} message without a stamp: {error}")
+            return None
+
+    def _on_clock(self, data: bytes) -> None:
+        stamp = self._stamp_ns(topics.CLOCK, data)
+        if stamp is not None:  # otherwise the log time stays where it was
+            self._clock_ns = stamp
 
     def _write_clock(self, data: bytes) -> None:
         self._on_clock(data)
         self._write_step(topics.CLOCK, data)
 
     def _write_step(self, topic: str, data: bytes) -> None:
-        """Lockstep: write a step topic's message unless it repeats the topic's last one."""
+        """Lockstep: write a step topic's message at its stamp, unless it repeats the
+        topic's last one (a message without a stamp: at the latest /clock)."""
         if data == self._previous.get(topic):
             self.repeats += 1
             return
         self._previous[topic] = data
-        self._write(topic, data)
+        stamp = self._stamp_ns(topic, data)
+        self._write(topic, data, self._clock_ns if stamp is None else stamp)
 
-    def _write(self, topic: str, data: bytes) -> None:
-        now = self._now_ns()
+    def _write(self, topic: str, data: bytes, log_ns: int | None = None) -> None:
+        """Write ``data`` at ``log_ns`` (default: now on the clock in use)."""
+        now = self._now_ns() if log_ns is None else log_ns
         self._bag.write(topic, data, now, now)
         self.last_message_ns = time.monotonic_ns()
 
@@ -128,7 +147,7 @@ def drain(executor: Any, recorder: RecorderNode, quiet_s: float, max_s: float) -
     while time.monotonic() < deadline:
         if time.monotonic_ns() - recorder.last_message_ns > quiet_s * 1e9:
             return
-        executor.spin_once(timeout_sec=0.01)
+        spin_for(executor, 0.01)
 
 
 def main() -> int:
@@ -147,9 +166,10 @@ def main() -> int:
     longest = declare(recorder, "drain_max_s", 5.0, "drain at most this long (wall s)")
     executor = make_executor()
     executor.add_node(recorder)
+    freeze_startup_objects()
     try:
         while not stop:
-            executor.spin_once(timeout_sec=0.05)
+            spin_for(executor, 0.05)
         drain(executor, recorder, quiet, longest)
     finally:
         executor.remove_node(recorder)

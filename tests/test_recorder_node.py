@@ -1,0 +1,45 @@
+"""The lockstep recorder's log time: a step message at its own step, anything else at the
+latest ``/clock``, whatever order the two arrive in."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+
+from graph_harness import node_set
+from puma_msgs_py import topics
+from puma_msgs_py.bag import BagReader
+from puma_msgs_py.codecs.messages import joint_states_to_cdr
+from puma_msgs_py.codecs.wire import clock_to_cdr
+from puma_msgs_py.runtime import publisher
+from puma_upper.nodes.recorder import RecorderNode
+
+pytestmark = pytest.mark.ros
+
+H_NS = 5_000_000  # h = 5 ms
+
+
+def test_a_step_message_is_logged_at_its_stamp_even_before_its_clock(tmp_path: Path) -> None:
+    # /clock says step 0 when the state of step 1 and then a diagnostics array arrive: the
+    # state is logged at its own stamp (1·h), the diagnostics at the latest /clock (0).
+    path = tmp_path / "run.mcap"
+    with node_set() as graph:
+        recorder = graph.add(RecorderNode, path=str(path), lockstep=True,
+                             topics=[topics.CLOCK, topics.JOINT_STATES, topics.DIAGNOSTICS])
+        operator = graph.operator()
+        sent = [(publisher(operator, name), data) for name, data in (
+            (topics.CLOCK, clock_to_cdr(0)),
+            (topics.JOINT_STATES, joint_states_to_cdr(H_NS, [0.0] * 3, [0.0] * 3, [0.0] * 3)),
+            (topics.DIAGNOSTICS, DiagnosticArray()),
+        )]
+        for pub, _ in sent:
+            graph.link(pub, recorder)
+        for count, (pub, data) in enumerate(sent, start=1):  # one at a time, in this order
+            pub.publish(data)
+            assert graph.spin(5.0, lambda n=count: recorder.message_count == n)
+        recorder.close()
+    with BagReader(path) as bag:
+        logged = {m.topic: m.log_time for m in bag.messages()}
+    assert logged == {topics.CLOCK: 0, topics.JOINT_STATES: H_NS, topics.DIAGNOSTICS: 0}
