@@ -3,6 +3,7 @@ latest ``/clock``, whatever order the two arrive in."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
@@ -19,6 +20,10 @@ from puma_upper.nodes.recorder import RecorderNode
 pytestmark = pytest.mark.ros
 
 H_NS = 5_000_000  # h = 5 ms
+
+
+def _has_written(recorder: RecorderNode, count: int) -> bool:
+    return bool(recorder.message_count == count)
 
 
 def test_a_step_message_is_logged_at_its_stamp_even_before_its_clock(tmp_path: Path) -> None:
@@ -38,7 +43,7 @@ def test_a_step_message_is_logged_at_its_stamp_even_before_its_clock(tmp_path: P
             graph.link(pub, recorder)
         for count, (pub, data) in enumerate(sent, start=1):  # one at a time, in this order
             pub.publish(data)
-            assert graph.spin(5.0, lambda n=count: recorder.message_count == n)
+            assert graph.spin(5.0, functools.partial(_has_written, recorder, count))
         recorder.close()
     with BagReader(path) as bag:
         logged = {m.topic: m.log_time for m in bag.messages()}
