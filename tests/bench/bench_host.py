@@ -1,0 +1,43 @@
+"""How much of the machine the host took back during a benchmark: CPU steal time.
+
+On a virtual machine the hypervisor runs other guests on "our" cores; ``/proc/stat`` counts
+the time a vCPU wanted to run and could not as *steal*. A graph benchmark taken while the host
+steals 20 % of the CPUs is not comparable with one taken at 1 %, so each reports it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+_STAT = Path("/proc/stat")
+
+
+def cpu_ticks(stat: str) -> tuple[int, int]:
+    """(steal, total) clock ticks of the aggregate ``cpu`` line of ``/proc/stat`` text.
+
+    Fields: user nice system idle iowait irq softirq steal guest guest_nice; guest time is
+    already inside user, so the total is the sum of the first eight.
+    """
+    fields = [int(v) for v in stat.splitlines()[0].split()[1:9]]
+    return fields[7], sum(fields)
+
+
+class StealMeter:
+    """Steal time between construction and :meth:`percent` (None where /proc/stat is absent)."""
+
+    def __init__(self) -> None:
+        self._start = self._read()
+
+    @staticmethod
+    def _read() -> tuple[int, int] | None:
+        try:
+            return cpu_ticks(_STAT.read_text())
+        except OSError:
+            return None
+
+    def percent(self) -> float | None:
+        """Steal time since construction, % of all CPU time."""
+        end = self._read()
+        if self._start is None or end is None or end[1] == self._start[1]:
+            return None
+        return 100.0 * (end[0] - self._start[0]) / (end[1] - self._start[1])
