@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tracemalloc
+
 import numpy as np
 import pytest
 
@@ -118,3 +120,45 @@ def test_callback_at_returns_the_interval_since_the_previous_callback() -> None:
     stats = LoopStats(5_000_000)
     # The first callback has no predecessor (0); then 5.2 ms and 20 ms later.
     assert [stats.callback_at(t) for t in (0, 5_200_000, 25_200_000)] == [0, 5_200_000, 20_000_000]
+
+
+def test_a_long_run_reports_the_exact_maxima_and_mean_and_the_p99_to_the_microsecond() -> None:
+    # 100 000 periods (8 min 20 s at 5 ms) of random lateness, 0.3 % of them 12–30 ms (kept
+    # exactly beyond the 10 ms of bins): the maxima and the mean are exact, the 99th
+    # percentile (the ⌈0.99·n⌉-th smallest jitter) is the exact one rounded down to 1 µs.
+    rng = np.random.default_rng(7)
+    late = rng.integers(0, 900_000, 100_000)
+    late[rng.choice(100_000, 300, replace=False)] = rng.integers(12 * MS, 30 * MS, 300)
+    compute = rng.integers(5_000, 60_000, 100_000)
+    stats = LoopStats(PERIOD)
+    t = 0
+    stats.callback_at(t)
+    for lateness, cost in zip(late.tolist(), compute.tolist(), strict=True):
+        t += PERIOD + lateness
+        stats.callback_at(t)
+        stats.computed(cost)
+    summary = stats.summary()
+    jitter = np.sort(late)
+    p99 = int(jitter[int(np.ceil(0.99 * len(jitter))) - 1])
+    assert summary.jitter_p99_ms == pytest.approx((p99 // 1000) * 1e-3, abs=1e-12)
+    assert summary.jitter_max_ms == pytest.approx(jitter[-1] * 1e-6, abs=1e-12)
+    assert summary.compute_mean_us == pytest.approx(compute.mean() * 1e-3, rel=1e-12)
+    assert summary.compute_max_us == pytest.approx(compute.max() * 1e-3, abs=1e-12)
+
+
+def test_the_statistics_of_a_long_run_take_bounded_memory() -> None:
+    # 100 000 periods with up to 0.9 ms of lateness add counts to at most 900 existing bins
+    # (≈ 25 kB of int objects); keeping every sample would take 100 000 × 2 values (> 5 MB).
+    stats = LoopStats(PERIOD)
+    tracemalloc.start()
+    try:
+        before, _ = tracemalloc.get_traced_memory()
+        t = 0
+        for k in range(100_000):
+            t += PERIOD + (k * 7919) % 900_000
+            stats.callback_at(t)
+            stats.computed(20_000)
+        after, _ = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert after - before < 200_000
