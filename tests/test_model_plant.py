@@ -153,6 +153,21 @@ def test_adding_the_payload_between_steps_makes_the_holding_voltage_insufficient
     assert plant.payload is None
 
 
+def test_one_arm_steps_alike_whatever_form_its_volts_take() -> None:
+    # A tuple, a list, a (3,) array and a (1, 3) array of the same volts: the same state.
+    volts = (3.0, -45.0, 0.5)  # joint 2 beyond the ±40 V rails: clipped the same way too
+    states = []
+    for form in (volts, list(volts), np.array(volts), np.array([volts])):
+        plant = Plant(PARAMS)
+        plant.set_positions([0.2, -0.4, 0.6])
+        for _ in range(20):
+            report = plant.step(form, H)
+        assert report.saturated.tolist() == [[False, True, False]]
+        states.append(plant.state)
+    for state in states[1:]:
+        assert_allclose(state, states[0], rtol=0, atol=0)
+
+
 def test_volts_beyond_the_rails_are_clipped_and_reported() -> None:
     plant = Plant(PARAMS)
     report = plant.step((50.0, 0.0, -40.0), H)

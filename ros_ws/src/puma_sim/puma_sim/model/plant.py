@@ -244,15 +244,25 @@ class Plant:
             raise PlantInputError(f"step h must be a finite number > 0 s, got {h!r}")
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise PlantInputError(f"substeps must be an integer >= 1, got {substeps!r}")
+        if self.arms == 1:
+            return self._step_one(volts, h / substeps, substeps)
         v = self._volts(volts)
         limit = self.params.voltage_limit
         saturated = np.abs(v) > limit
         v = np.clip(v, -limit, limit)
-        if self.arms == 1:
-            hits = self._step_single(v[0], h / substeps, substeps)
-        else:
-            hits = self._step_batch(v, h / substeps, substeps)
+        hits = self._step_batch(v, h / substeps, substeps)
         return StepReport(limit_hits=hits, saturated=saturated)
+
+    def _step_one(self, volts: ArrayLike, h: float, substeps: int) -> StepReport:
+        """One arm, in floats: the volts checked and clipped with ``math``, not numpy (the
+        graph's plant steps once per 5 ms; numpy's per-call cost was half of a step)."""
+        v = _three_floats(volts)
+        if v is None or not all(map(math.isfinite, v)):
+            v = self._volts(volts)[0].tolist()  # raises the error naming the bad value
+        limit = self.params.voltage_limit
+        saturated = [abs(x) > limit for x in v]
+        hits = self._step_single([min(max(x, -limit), limit) for x in v], h, substeps)
+        return StepReport(limit_hits=hits, saturated=np.array([saturated]))
 
     def _volts(self, volts: ArrayLike) -> NDArray[np.float64]:
         array = np.asarray(volts, dtype=np.float64)
@@ -271,9 +281,8 @@ class Plant:
         free = (~self._brakes).astype(np.float64)
         return [free[:, 0], free[:, 1], free[:, 2]]
 
-    def _step_single(self, v: NDArray[np.float64], h: float, substeps: int) -> NDArray[np.bool_]:
+    def _step_single(self, volts: list[float], h: float, substeps: int) -> NDArray[np.bool_]:
         terms = self._terms
-        volts = v.tolist()
         braked = self._brakes[0]
         free = None if not braked.any() else [0.0 if b else 1.0 for b in braked]
         x: list[Any] = self._state[0].tolist()
@@ -314,6 +323,21 @@ class Plant:
                     hits[:, j] |= out
         self._state = np.stack(x, axis=-1)
         return hits
+
+
+def _three_floats(volts: object) -> list[float] | None:
+    """``volts`` as three floats if it is a list or tuple of three numbers or an array of
+    shape (3,) or (1, 3); None otherwise (the general check then names what is wrong)."""
+    if isinstance(volts, np.ndarray):
+        if volts.shape not in ((JOINTS,), (1, JOINTS)):
+            return None
+        volts = volts.ravel().tolist()
+    elif not isinstance(volts, list | tuple) or len(volts) != JOINTS:
+        return None
+    try:
+        return [float(x) for x in volts]
+    except (TypeError, ValueError):
+        return None
 
 
 def _map3(fn: Callable[[int], float]) -> tuple[float, float, float]:
