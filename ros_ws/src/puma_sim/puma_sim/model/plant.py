@@ -283,8 +283,8 @@ class Plant:
 
     def _step_single(self, volts: list[float], h: float, substeps: int) -> NDArray[np.bool_]:
         terms = self._terms
-        braked = self._brakes[0]
-        free = None if not braked.any() else [0.0 if b else 1.0 for b in braked]
+        braked = self._brakes[0].tolist()
+        free = [0.0 if b else 1.0 for b in braked] if any(braked) else None
         x: list[Any] = self._state[0].tolist()
         lows, highs = self._limits[:, 0].tolist(), self._limits[:, 1].tolist()
         hits = [False, False, False]
