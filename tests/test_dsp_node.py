@@ -41,3 +41,17 @@ def test_a_sample_that_came_before_the_board_listened_is_answered_when_the_step_
         sensors.publish(sample)  # the step again
         assert graph.spin(5.0, lambda: len(answers) > 0)
         assert answers[0].header.stamp.sec == answers[0].header.stamp.nanosec == 0  # step 0
+
+
+def test_a_dsp_listens_for_setpoints_only_once_it_hears_its_card() -> None:
+    # The upper level downloads and releases the brakes only when every DSP listens on
+    # /upper/setpoints; a DSP joins once its own side of discovery has matched the card's
+    # sample writer, so that the run's first (best-effort) samples reach it.
+    with node_set() as graph:
+        dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
+        operator = graph.operator()
+        graph.spin(0.3)
+        assert operator.count_subscribers(topics.SETPOINTS) == 0  # no card yet
+        sensors = publisher(operator, topics.sensors_topic(1))
+        graph.link(sensors, dsp)
+        assert graph.spin(5.0, lambda: operator.count_subscribers(topics.SETPOINTS) == 1)

@@ -49,6 +49,25 @@ def test_matched_waits_for_every_expected_subscriber_then_stays_true() -> None:
     assert matched() and pub.asked == asked
 
 
+class _FakeSubscription:
+    def __init__(self) -> None:
+        self.publishers = 0
+
+    def get_publisher_count(self) -> int:
+        return self.publishers
+
+
+def test_matched_also_waits_for_its_readers_to_match_every_expected_publisher() -> None:
+    # /plant/motor_volts: the board publishes. Its writer sees the plant's reader first; the
+    # plant's own side of discovery, which best effort needs, may match it later.
+    pub, sub = _FakePublisher(), _FakeSubscription()
+    matched = Matched([(pub, "/joint_states")], ["plant", "board"], [(sub, "/plant/motor_volts")])
+    pub.subscriptions = 1
+    assert not matched()
+    sub.publishers = 1
+    assert matched()
+
+
 def test_a_priority_outside_sched_fifo_is_refused_naming_it() -> None:
     assert realtime_priority(0) == "thread_priority 0 is not 1..99 (SCHED_FIFO)"
     assert realtime_priority(100) == "thread_priority 100 is not 1..99 (SCHED_FIFO)"

@@ -28,7 +28,7 @@ from rclpy.utilities import ok, try_shutdown
 
 from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
 from puma_msgs_py.faults import Fault, fault_status
-from puma_msgs_py.topics import expected_subscribers, topic_spec
+from puma_msgs_py.topics import expected_publishers, expected_subscribers, topic_spec
 
 
 def publisher(node: Node, topic: str) -> Any:
@@ -64,19 +64,30 @@ def declare(
 
 
 class Matched:
-    """Whether publishers have matched every subscriber the run's roles expect on their topics.
+    """Whether publishers have matched every subscriber the run's roles expect on their topics,
+    and subscriptions every publisher: both sides of discovery (a best-effort reader drops
+    what a writer sends before the reader's own side has matched it).
 
-    ``pairs``: (publisher, topic) of the node. Latched: once all have matched it stays true
-    (a node waits on it to take part in a run; after that it costs nothing, even at 200 Hz).
+    ``pairs``: (publisher, topic) of the node; ``readers``: (subscription, topic). Latched:
+    once all have matched it stays true (a node waits on it to take part in a run; after that
+    it costs nothing, even at 200 Hz).
     """
 
-    def __init__(self, pairs: Sequence[tuple[Any, str]], roles: Sequence[str]) -> None:
+    def __init__(
+        self,
+        pairs: Sequence[tuple[Any, str]],
+        roles: Sequence[str],
+        readers: Sequence[tuple[Any, str]] = (),
+    ) -> None:
         self._expected = [(pub, expected_subscribers(topic, roles)) for pub, topic in pairs]
+        self._heard = [(sub, expected_publishers(topic, roles)) for sub, topic in readers]
         self._done = False
 
     def __call__(self) -> bool:
         if not self._done:
-            self._done = all(pub.get_subscription_count() >= n for pub, n in self._expected)
+            self._done = all(
+                pub.get_subscription_count() >= n for pub, n in self._expected
+            ) and all(sub.get_publisher_count() >= n for sub, n in self._heard)
         return self._done
 
 

@@ -236,6 +236,15 @@ def expected_subscribers(topic: str, roles: Sequence[str]) -> int:
     return sum(1 for role in topic_spec(topic).subscribers if role in roles)
 
 
+def expected_publishers(topic: str, roles: Sequence[str]) -> int:
+    """How many of the ``roles`` present in a run publish on ``topic`` (``operator`` aside).
+
+    A best-effort reader drops the samples of a writer its own side of discovery has not
+    matched yet, so a node also waits until its loop subscriptions have matched this many.
+    """
+    return sum(1 for role in topic_spec(topic).publishers if role in roles)
+
+
 __all__ = [
     "BOARD_BRAKE_RELEASE",
     "CLOCK",
@@ -259,6 +268,7 @@ __all__ = [
     "check_joint",
     "command_topic",
     "command_word_names",
+    "expected_publishers",
     "expected_subscribers",
     "joint_index",
     "joint_name",

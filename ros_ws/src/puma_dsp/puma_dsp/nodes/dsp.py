@@ -149,13 +149,16 @@ class DspNode(Node):
         self._command_pub = publisher(self, topics.command_topic(self.joint))
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
         self._matched = Matched([(self._command_pub, topics.command_topic(self.joint))], roles)
-        subscription(self, topics.sensors_topic(self.joint), self._on_sensors, raw=True)
-        subscription(self, topics.SETPOINTS, self._on_setpoints)
+        sensors = topics.sensors_topic(self.joint)
+        self._hears_card = Matched(
+            [], roles, readers=[(subscription(self, sensors, self._on_sensors, raw=True), sensors)]
+        )
         self.add_on_set_parameters_callback(self._check_parameters)
         if not lockstep:
             self.create_timer(self._h, self._on_timer)
             self._prioritise(priority)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._join_timer = self.create_timer(0.01, self._join, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
         # now, not at the first overrun inside the 5 ms loop (that would trip the watchdog).
@@ -212,6 +215,14 @@ class DspNode(Node):
         return {name: float(self.get_parameter(f"gains.{name}").value) for name in names}
 
     # -- inputs -------------------------------------------------------------------------
+    def _join(self) -> None:
+        """Listen for setpoints once the card's samples can reach this node (its own side of
+        discovery has matched the board's writer): the upper level downloads the move and
+        releases the brakes only when every DSP listens, so no first sample is dropped."""
+        if self._hears_card():
+            self.destroy_timer(self._join_timer)
+            subscription(self, topics.SETPOINTS, self._on_setpoints)
+
     def _on_setpoints(self, msg: Any) -> None:
         name = topics.joint_name(self.joint)
         if not msg.points:

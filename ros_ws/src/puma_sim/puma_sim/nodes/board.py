@@ -124,13 +124,14 @@ class BoardNode(Node):
             (self._volts_pub, topics.MOTOR_VOLTS),
             (self._brake_pub, topics.PLANT_BRAKE_RELEASE),
         ]
-        self._matched = Matched(watched, roles)
-        self._ready = False
-        subscription(self, topics.JOINT_STATES, self._on_state, raw=True)
+        readers = [(subscription(self, topics.JOINT_STATES, self._on_state, raw=True),
+                    topics.JOINT_STATES)]
         for j in topics.JOINTS:
-            subscription(
+            readers.append((subscription(
                 self, topics.command_topic(j), functools.partial(self._on_command, j), raw=True
-            )
+            ), topics.command_topic(j)))
+        self._matched = Matched(watched, roles, readers)
+        self._ready = False
         subscription(self, topics.BOARD_BRAKE_RELEASE, self._on_brake_request)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=steady)

@@ -112,8 +112,8 @@ class PlantNode(Node):
         watched = [(self._state_pub, topics.JOINT_STATES)]
         if self._clock_pub is not None:
             watched.append((self._clock_pub, topics.CLOCK))
-        self._matched = Matched(watched, roles)
-        subscription(self, topics.MOTOR_VOLTS, self._on_volts, raw=True)
+        volts = subscription(self, topics.MOTOR_VOLTS, self._on_volts, raw=True)
+        self._matched = Matched(watched, roles, readers=[(volts, topics.MOTOR_VOLTS)])
         subscription(self, topics.PLANT_BRAKE_RELEASE, self._on_brakes)
         subscription(self, topics.PAYLOAD, self._on_payload)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
