@@ -216,10 +216,11 @@ class DspNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
     def _join(self) -> None:
-        """Listen for setpoints once the card's samples can reach this node (its own side of
-        discovery has matched the board's writer): the upper level downloads the move and
-        releases the brakes only when every DSP listens, so no first sample is dropped."""
-        if self._hears_card():
+        """Listen for setpoints once this node can take part in the loop: the card's samples
+        reach it (its own side of discovery has matched the board's writer) and its words
+        reach the card and the recorder. The upper level downloads the move and releases the
+        brakes only when every DSP listens, so no first sample or word is dropped."""
+        if self._hears_card() and self._matched():
             self.destroy_timer(self._join_timer)
             subscription(self, topics.SETPOINTS, self._on_setpoints)
 
