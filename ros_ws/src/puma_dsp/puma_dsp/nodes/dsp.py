@@ -148,10 +148,10 @@ class DspNode(Node):
 
         self._command_pub = publisher(self, topics.command_topic(self.joint))
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
-        self._matched = Matched([(self._command_pub, topics.command_topic(self.joint))], roles)
         sensors = topics.sensors_topic(self.joint)
-        self._hears_card = Matched(
-            [], roles, readers=[(subscription(self, sensors, self._on_sensors, raw=True), sensors)]
+        self._matched = Matched(  # this node is heard by the card and hears it
+            [(self._command_pub, topics.command_topic(self.joint))], roles,
+            readers=[(subscription(self, sensors, self._on_sensors, raw=True), sensors)],
         )
         self.add_on_set_parameters_callback(self._check_parameters)
         if not lockstep:
@@ -220,7 +220,7 @@ class DspNode(Node):
         reach it (its own side of discovery has matched the board's writer) and its words
         reach the card and the recorder. The upper level downloads the move and releases the
         brakes only when every DSP listens, so no first sample or word is dropped."""
-        if self._hears_card() and self._matched():
+        if self._matched():
             self.destroy_timer(self._join_timer)
             subscription(self, topics.SETPOINTS, self._on_setpoints)
 

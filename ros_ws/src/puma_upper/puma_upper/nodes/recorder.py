@@ -82,9 +82,7 @@ class RecorderNode(Node):
             subscription(self, topics.CLOCK, self._on_clock, raw=True, min_depth=QUEUE_DEPTH)
         for name in names:
             callback: Callable[[bytes], None] = functools.partial(self._write, name)
-            if self._lockstep and name == topics.CLOCK:
-                callback = self._write_clock
-            elif self._lockstep and name in topics.STEP_TOPICS:
+            if self._lockstep and name in topics.STEP_TOPICS:  # /clock among them
                 callback = functools.partial(self._write_step, name)
             subscription(self, name, callback, raw=True, min_depth=QUEUE_DEPTH)
 
@@ -105,19 +103,20 @@ class RecorderNode(Node):
         if stamp is not None:  # otherwise the log time stays where it was
             self._clock_ns = stamp
 
-    def _write_clock(self, data: bytes) -> None:
-        self._on_clock(data)
-        self._write_step(topics.CLOCK, data)
-
     def _write_step(self, topic: str, data: bytes) -> None:
         """Lockstep: write a step topic's message at its stamp, unless it repeats the
-        topic's last one (a message without a stamp: at the latest /clock)."""
+        topic's last one (a message without a stamp: at the latest /clock). A /clock
+        message also sets the log time of everything else."""
         if data == self._previous.get(topic):
             self.repeats += 1
             return
         self._previous[topic] = data
         stamp = self._stamp_ns(topic, data)
-        self._write(topic, data, self._clock_ns if stamp is None else stamp)
+        if stamp is None:
+            stamp = self._clock_ns
+        elif topic == topics.CLOCK:
+            self._clock_ns = stamp
+        self._write(topic, data, stamp)
 
     def _write(self, topic: str, data: bytes, log_ns: int | None = None) -> None:
         """Write ``data`` at ``log_ns`` (default: now on the clock in use)."""
