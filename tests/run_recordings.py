@@ -81,7 +81,7 @@ def record_offline(
             if (topic, k) in skip:
                 return
             log = t_ns + delays.get((topic, k), 0)
-            data = serialize_message(msg)
+            data = msg if isinstance(msg, bytes) else serialize_message(msg)
             bag.write(topic, data, log, log)
             counts[topic] += 1
             if (topic, k) in repeat:
@@ -103,7 +103,7 @@ def record_offline(
                 write(topics.command_topic(j), k, command_to_msg(j, command), now)
             write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(now, trace.out.volts), now)
 
-        write(topics.SETPOINTS, 0, plan.setpoints_message(), 0)
+        write(topics.SETPOINTS, 0, plan.setpoints_cdr(), 0)
         write(topics.BOARD_BRAKE_RELEASE, 0, Bool(data=True), 0)
         record = run_offline(plan.options, step)
         end = plan.last_step * h_ns

@@ -23,7 +23,9 @@ from puma_msgs_py.codecs.messages import (
     motor_volts_to_msg,
     sensors_from_msg,
     sensors_to_msg,
+    trajectory_from_cdr,
     trajectory_from_msg,
+    trajectory_to_cdr,
     trajectory_to_msg,
 )
 from puma_msgs_py.codecs.stamps import (
@@ -241,11 +243,32 @@ def _table(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return t, q, qd, qdd
 
 
-def test_setpoint_table_round_trips_with_exact_step_times() -> None:
-    # A 6 s move at h = 5 ms: 1200 points, time_from_start = k · 5 000 000 ns exactly.
+def _from_rclpy_bytes(msg: Any, **kwargs: Any) -> Any:
+    """Decode a typed message as a raw subscriber does: rclpy's CDR bytes, column-wise."""
+    return trajectory_from_cdr(serialize_message(msg), **kwargs)
+
+
+#: The two decoders of a received table; both must accept and refuse alike.
+DECODERS = [pytest.param(trajectory_from_msg, id="typed"),
+            pytest.param(_from_rclpy_bytes, id="cdr")]
+
+
+def _typed_via_rclpy(*args: Any) -> Any:
+    return _cdr_round_trip(trajectory_to_msg(*args))
+
+
+def _cdr_via_rclpy(*args: Any) -> Any:
+    return deserialize_message(trajectory_to_cdr(*args), JointTrajectory)
+
+
+@pytest.mark.parametrize("encode", [_typed_via_rclpy, _cdr_via_rclpy], ids=["typed", "cdr"])
+@pytest.mark.parametrize("decode", DECODERS)
+def test_setpoint_table_round_trips_with_exact_step_times(encode: Any, decode: Any) -> None:
+    # A 6 s move at h = 5 ms: 1200 points, time_from_start = k · 5 000 000 ns exactly. Either
+    # encoder's bytes are a JointTrajectory to rclpy, and either decoder gets the table back.
     t, q, qd, qdd = _table(1200)
-    msg = trajectory_to_msg(step_to_ns(40, H_NS), JOINT_NAMES, t, q, qd, qdd)
-    decoded = trajectory_from_msg(_cdr_round_trip(msg), expected_joints=JOINT_NAMES)
+    msg = encode(step_to_ns(40, H_NS), JOINT_NAMES, t, q, qd, qdd)
+    decoded = decode(msg, expected_joints=JOINT_NAMES)
     assert decoded.start_ns == 200_000_000
     assert decoded.joint_names == JOINT_NAMES
     np.testing.assert_array_equal(decoded.t_ns, np.arange(1200) * H_NS)
@@ -256,22 +279,44 @@ def test_setpoint_table_round_trips_with_exact_step_times() -> None:
     np.testing.assert_array_equal(decoded.qdd, qdd)
 
 
-def test_knots_without_velocities_decode_to_none() -> None:
+@pytest.mark.parametrize("decode", DECODERS)
+def test_knots_without_velocities_decode_to_none(decode: Any) -> None:
     msg = trajectory_to_msg(0, JOINT_NAMES, [0.0, 1.0, 3.0, 4.0], np.zeros((4, 3)))
     assert all(len(p.velocities) == 0 for p in msg.points)
-    decoded = trajectory_from_msg(msg)
+    decoded = decode(msg)
     assert decoded.qd is None and decoded.qdd is None
     np.testing.assert_array_equal(decoded.t_ns, [0, 1_000_000_000, 3_000_000_000, 4_000_000_000])
 
 
-def test_times_that_do_not_increase_are_rejected_naming_the_points() -> None:
+ENCODERS = [pytest.param(trajectory_to_msg, id="typed"),
+            pytest.param(trajectory_to_cdr, id="cdr")]
+
+
+@pytest.mark.parametrize("encode", ENCODERS)
+def test_times_that_do_not_increase_are_rejected_naming_the_points(encode: Any) -> None:
     with pytest.raises(TrajectoryError, match="Time between points 1 and 2 is not strictly"):
-        trajectory_to_msg(0, JOINT_NAMES, [0.0, 0.5, 0.5], np.zeros((3, 3)))
+        encode(0, JOINT_NAMES, [0.0, 0.5, 0.5], np.zeros((3, 3)))
     # Two times 0.1 ns apart collapse to the same nanosecond: also not increasing.
     with pytest.raises(TrajectoryError, match="Time between points 0 and 1"):
-        trajectory_to_msg(0, JOINT_NAMES, [1.0, 1.0 + 1e-10], np.zeros((2, 3)))
+        encode(0, JOINT_NAMES, [1.0, 1.0 + 1e-10], np.zeros((2, 3)))
     with pytest.raises(TrajectoryError, match="point 0 is negative"):
-        trajectory_to_msg(0, JOINT_NAMES, [-0.005, 0.0], np.zeros((2, 3)))
+        encode(0, JOINT_NAMES, [-0.005, 0.0], np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("decode", DECODERS)
+def test_received_times_that_do_not_increase_are_rejected(decode: Any) -> None:
+    msg = trajectory_to_msg(0, JOINT_NAMES, [0.0, 0.005, 0.01], np.zeros((3, 3)))
+    msg.points[2].time_from_start = make_duration(5_000_000)
+    with pytest.raises(TrajectoryError, match="Time between points 1 and 2 is not strictly"):
+        decode(msg)
+
+
+@pytest.mark.parametrize("decode", DECODERS)
+def test_received_values_that_are_not_finite_are_rejected_naming_the_point(decode: Any) -> None:
+    msg = trajectory_to_msg(0, JOINT_NAMES, [0.0, 0.005], np.zeros((2, 3)), np.zeros((2, 3)))
+    msg.points[1].velocities[2] = np.nan
+    with pytest.raises(TrajectoryError, match="velocity of joint3 at point 1 is nan"):
+        decode(msg)
 
 
 @pytest.mark.parametrize(
@@ -286,32 +331,36 @@ def test_times_that_do_not_increase_are_rejected_naming_the_points() -> None:
         ({"t": [0.0, np.nan]}, "time_from_start nan s"),
     ],
 )
+@pytest.mark.parametrize("encode", ENCODERS)
 def test_malformed_tables_are_rejected_naming_the_fault(
-    kwargs: dict[str, Any], message: str
+    kwargs: dict[str, Any], message: str, encode: Any
 ) -> None:
     args: dict[str, Any] = {"joint_names": JOINT_NAMES, "t": [0.0, 0.005], "q": np.zeros((2, 3))}
     args.update(kwargs)
     with pytest.raises(TrajectoryError, match=message):
-        trajectory_to_msg(0, **args)
+        encode(0, **args)
 
 
-def test_received_trajectory_for_other_joints_is_rejected() -> None:
+@pytest.mark.parametrize("decode", DECODERS)
+def test_received_trajectory_for_other_joints_is_rejected(decode: Any) -> None:
     msg = trajectory_to_msg(0, ["joint1", "joint2"], [0.0], np.zeros((1, 2)))
     with pytest.raises(TrajectoryError, match="don't match the expected"):
-        trajectory_from_msg(msg, expected_joints=JOINT_NAMES)
+        decode(msg, expected_joints=JOINT_NAMES)
 
 
-def test_received_trajectory_with_velocities_on_some_points_only_is_rejected() -> None:
+@pytest.mark.parametrize("decode", DECODERS)
+def test_received_trajectory_with_velocities_on_some_points_only_is_rejected(decode: Any) -> None:
     msg = trajectory_to_msg(0, JOINT_NAMES, [0.0, 0.005], np.zeros((2, 3)), np.zeros((2, 3)))
     msg.points[1].velocities = msg.points[1].velocities[:0]
     with pytest.raises(TrajectoryError, match="point 1 has 0 velocities for 3 joints"):
-        trajectory_from_msg(msg)
+        decode(msg)
 
 
-def test_received_trajectory_without_points_is_rejected() -> None:
+@pytest.mark.parametrize("decode", DECODERS)
+def test_received_trajectory_without_points_is_rejected(decode: Any) -> None:
     msg = JointTrajectory(joint_names=list(JOINT_NAMES))
     with pytest.raises(TrajectoryError, match="no points"):
-        trajectory_from_msg(msg)
+        decode(msg)
     msg.points = [JointTrajectoryPoint(positions=[0.0, 0.0])]
     with pytest.raises(TrajectoryError, match="point 0 has 2 positions for 3 joints"):
-        trajectory_from_msg(msg)
+        decode(msg)

@@ -52,7 +52,6 @@ def test_a_silent_dsp_gets_zero_volts_and_the_brakes_within_three_periods() -> N
 
 def _bad_tables() -> dict[str, Any]:
     """Setpoint downloads each DSP must refuse, by the fault they carry."""
-    good = plan_run(RunOptions()).setpoints_message()
     wrong_names = trajectory_to_msg(0, ("jointA", "jointB", "jointC"), [0.0, 0.005],
                                     [[0.0] * 3, [0.0] * 3])
     out_of_range = trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 0.005], [[0.0] * 3, [9.0] * 3])
@@ -63,7 +62,6 @@ def _bad_tables() -> dict[str, Any]:
     nan = JointTrajectory(joint_names=list(topics.JOINT_NAMES), points=[
         JointTrajectoryPoint(positions=[0.0, math.nan, 0.0], time_from_start=make_duration(0)),
     ])
-    assert good.points  # the run's own table stays in force throughout
     return {
         "have no joint": wrong_names,
         "outside the joint range": out_of_range,

@@ -60,9 +60,10 @@ from puma_msgs_py.codecs.messages import (
     SensorWords,
     command_to_cdr,
     sensors_from_cdr,
-    trajectory_from_msg,
+    trajectory_arrays,
 )
 from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.runtime import (
@@ -222,16 +223,19 @@ class DspNode(Node):
         brakes only when every DSP listens, so no first sample or word is dropped."""
         if self._matched():
             self.destroy_timer(self._join_timer)
-            subscription(self, topics.SETPOINTS, self._on_setpoints)
+            subscription(self, topics.SETPOINTS, self._on_setpoints, raw=True)
 
-    def _on_setpoints(self, msg: Any) -> None:
+    def _on_setpoints(self, data: bytes) -> None:
+        """A download: decoded column-wise from its CDR bytes (≈ 1 ms for a minute's table;
+        rclpy's typed message would hold this loop ≈ 240 ms)."""
         name = topics.joint_name(self.joint)
-        if not msg.points:
-            self.controller.hold()
-            self.get_logger().info(f"empty trajectory: joint {self.joint} stops and holds")
-            return
         try:
-            arrays = trajectory_from_msg(msg)
+            fields = trajectory_fields_from_cdr(data)
+            if not fields.time_from_start_ns.size:
+                self.controller.hold()
+                self.get_logger().info(f"empty trajectory: joint {self.joint} stops and holds")
+                return
+            arrays = trajectory_arrays(fields)
             table = joint_table(arrays, name, self._h_ns, joint_range(self._params, self.joint))
         except (ContractError, SetpointError) as error:
             self.rejected += 1

@@ -12,6 +12,7 @@ Hardware words (thesis §8.2) travel in ``sensor_msgs/JointState``: ``name`` nam
 
 from __future__ import annotations
 
+import itertools
 import math
 from array import array
 from collections.abc import Sequence
@@ -24,10 +25,17 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from puma_msgs_py.codecs import trajectory_cdr
 from puma_msgs_py.codecs._words import as_word
 from puma_msgs_py.codecs.dac_adc import ADC_BITS, DAC_BITS
 from puma_msgs_py.codecs.encoder import ENCODER_BITS
 from puma_msgs_py.codecs.stamps import NS_PER_S, ns_to_sec_nanosec, stamp_to_ns
+from puma_msgs_py.codecs.trajectory_cdr import (
+    POINT_FIELDS,
+    Ragged,
+    TrajectoryFields,
+    trajectory_fields_from_cdr,
+)
 from puma_msgs_py.codecs.wire import JointStateCodec, JointStateFields
 from puma_msgs_py.errors import JointError, MessageLayoutError, NonFiniteError, TrajectoryError
 from puma_msgs_py.topics import JOINT_NAMES, JOINTS, command_word_names, sensor_word_names
@@ -404,6 +412,41 @@ def _samples(
     return a
 
 
+class _Table(NamedTuple):
+    """A checked table to send: names, time_from_start (ns) and the (n, m) columns."""
+
+    names: tuple[str, ...]
+    t_ns: npt.NDArray[np.int64]
+    columns: tuple[npt.NDArray[np.float64] | None, ...]
+
+
+def _checked_table(
+    joint_names: Sequence[str],
+    t: npt.ArrayLike,
+    q: npt.ArrayLike,
+    qd: npt.ArrayLike | None,
+    qdd: npt.ArrayLike | None,
+) -> _Table:
+    names = tuple(joint_names)
+    if not all(isinstance(name, str) for name in names):
+        raise TrajectoryError(f"joint names {list(names)} are not all strings")
+    _check_names_unique(names)
+    times = np.asarray(t, dtype=np.float64)
+    if times.ndim != 1 or times.size == 0:
+        raise TrajectoryError(f"t has shape {times.shape}, expected (n,) with n >= 1")
+    if not np.all(np.isfinite(times)):
+        bad = float(times[~np.isfinite(times)][0])
+        raise TrajectoryError(f"time_from_start {bad!r} s is not finite")
+    t_ns = np.rint(times * NS_PER_S).astype(np.int64)
+    _check_increasing(t_ns)
+    shape = (times.size, len(names))
+    columns = tuple(
+        None if values is None else _samples(values, shape, what, names)
+        for values, what in ((q, "position"), (qd, "velocity"), (qdd, "acceleration"))
+    )
+    return _Table(names, t_ns, columns)
+
+
 def trajectory_to_msg(
     start_ns: int,
     joint_names: Sequence[str],
@@ -419,37 +462,17 @@ def trajectory_to_msg(
     optional ``qd`` (rad/s) and ``qdd`` (rad/s²) of the same shape. Raises
     :class:`TrajectoryError` naming the fault.
     """
-    names = tuple(joint_names)
-    if not all(isinstance(name, str) for name in names):
-        raise TrajectoryError(f"joint names {list(names)} are not all strings")
-    _check_names_unique(names)
-    times = np.asarray(t, dtype=np.float64)
-    if times.ndim != 1 or times.size == 0:
-        raise TrajectoryError(f"t has shape {times.shape}, expected (n,) with n >= 1")
-    if not np.all(np.isfinite(times)):
-        bad = float(times[~np.isfinite(times)][0])
-        raise TrajectoryError(f"time_from_start {bad!r} s is not finite")
-    t_ns = np.rint(times * NS_PER_S).astype(np.int64)
-    _check_increasing(t_ns)
-    shape = (times.size, len(names))
-    positions = _samples(q, shape, "position", names)
-    velocities = None if qd is None else _samples(qd, shape, "velocity", names)
-    accelerations = None if qdd is None else _samples(qdd, shape, "acceleration", names)
-
+    table = _checked_table(joint_names, t, q, qd, qdd)
     msg = JointTrajectory()
     msg.header = make_header(start_ns)
-    msg.joint_names = list(names)
-    q_rows = positions.tolist()
-    qd_rows = velocities.tolist() if velocities is not None else None
-    qdd_rows = accelerations.tolist() if accelerations is not None else None
+    msg.joint_names = list(table.names)
+    rows = [None if c is None else c.tolist() for c in table.columns]
     points = []
-    for i, ns in enumerate(t_ns.tolist()):
+    for i, ns in enumerate(table.t_ns.tolist()):
         point = JointTrajectoryPoint()
-        point.positions = array("d", q_rows[i])
-        if qd_rows is not None:
-            point.velocities = array("d", qd_rows[i])
-        if qdd_rows is not None:
-            point.accelerations = array("d", qdd_rows[i])
+        for field, values in zip(POINT_FIELDS[:3], rows, strict=True):
+            if values is not None:
+                setattr(point, field, array("d", values[i]))
         duration = point.time_from_start
         duration.sec, duration.nanosec = ns_to_sec_nanosec(ns)
         points.append(point)
@@ -457,57 +480,107 @@ def trajectory_to_msg(
     return msg
 
 
+def trajectory_to_cdr(
+    start_ns: int,
+    joint_names: Sequence[str],
+    t: npt.ArrayLike,
+    q: npt.ArrayLike,
+    qd: npt.ArrayLike | None = None,
+    qdd: npt.ArrayLike | None = None,
+) -> bytes:
+    """The CDR bytes of :func:`trajectory_to_msg`'s message (same arguments and checks),
+    built column-wise: ≈ 3 ms for 12 001 points against ≈ 230 ms for the typed message and
+    its serialisation. ``Publisher.publish`` sends them as they are."""
+    table = _checked_table(joint_names, t, q, qd, qdd)
+    return trajectory_cdr.trajectory_to_cdr(start_ns, table.names, table.t_ns, table.columns)
+
+
+def _field_values(
+    field: Ragged, what: str, m: int, names: tuple[str, ...], alternative: str = ""
+) -> npt.NDArray[np.float64]:
+    bad = np.flatnonzero(field.lengths != m)
+    if bad.size:
+        i = int(bad[0])
+        raise TrajectoryError(
+            f"point {i} has {int(field.lengths[i])} {what} for {m} joints "
+            f"(every point needs {m}{alternative})"
+        )
+    n = field.lengths.size
+    return _samples(field.flat.reshape(n, m), (n, m), _SINGULAR[what], names)
+
+
+def _optional_field_values(
+    field: Ragged, what: str, m: int, names: tuple[str, ...]
+) -> npt.NDArray[np.float64] | None:
+    if not field.lengths.any():
+        return None
+    return _field_values(field, what, m, names, " or every point none")
+
+
 _SINGULAR = {"positions": "position", "velocities": "velocity", "accelerations": "acceleration"}
 
 
-def _point_values(
-    points: Sequence[Any], field: str, m: int, names: tuple[str, ...], alternative: str = ""
-) -> npt.NDArray[np.float64]:
-    for i, p in enumerate(points):
-        n = len(getattr(p, field))
-        if n != m:
-            raise TrajectoryError(
-                f"point {i} has {n} {field} for {m} joints (every point needs {m}{alternative})"
-            )
-    values = np.array([getattr(p, field) for p in points], dtype=np.float64)
-    return _samples(values, (len(points), m), _SINGULAR[field], names)
-
-
-def _optional_point_values(
-    points: Sequence[Any], field: str, m: int, names: tuple[str, ...]
-) -> npt.NDArray[np.float64] | None:
-    if not any(len(getattr(p, field)) for p in points):
-        return None
-    return _point_values(points, field, m, names, " or every point none")
-
-
-def trajectory_from_msg(
-    msg: Any, expected_joints: Sequence[str] | None = None
+def trajectory_arrays(
+    fields: TrajectoryFields, expected_joints: Sequence[str] | None = None
 ) -> TrajectoryArrays:
-    """Decode and check a JointTrajectory (names, point layout, increasing times, finite values).
+    """Check a decoded JointTrajectory (names, point layout, increasing times, finite values)
+    and return its arrays; :class:`TrajectoryError` naming the fault.
 
     With ``expected_joints``, the joint names must be exactly those, in order.
     """
-    names = tuple(msg.joint_names)
+    names = fields.joint_names
     _check_names_unique(names)
     if expected_joints is not None and names != tuple(expected_joints):
         raise TrajectoryError(
             f"Incoming joints {list(names)} don't match the expected {list(expected_joints)}"
         )
-    points = list(msg.points)
-    if not points:
+    if not fields.time_from_start_ns.size:
         raise TrajectoryError("trajectory has no points")
-    t_ns = np.array([stamp_to_ns(p.time_from_start) for p in points], dtype=np.int64)
-    _check_increasing(t_ns)
+    _check_increasing(fields.time_from_start_ns)
     m = len(names)
+    positions, velocities, accelerations = fields.points[:3]
     return TrajectoryArrays(
-        start_ns=stamp_to_ns(msg.header.stamp),
+        start_ns=fields.start_ns,
         joint_names=names,
-        t_ns=t_ns,
-        q=_point_values(points, "positions", m, names),
-        qd=_optional_point_values(points, "velocities", m, names),
-        qdd=_optional_point_values(points, "accelerations", m, names),
+        t_ns=fields.time_from_start_ns,
+        q=_field_values(positions, "positions", m, names),
+        qd=_optional_field_values(velocities, "velocities", m, names),
+        qdd=_optional_field_values(accelerations, "accelerations", m, names),
     )
+
+
+def _ragged(points: Sequence[Any], field: str) -> Ragged:
+    lengths = np.array([len(getattr(p, field)) for p in points], dtype=np.int64)
+    flat = np.fromiter(
+        itertools.chain.from_iterable(getattr(p, field) for p in points), dtype=np.float64
+    )
+    return Ragged(lengths, flat)
+
+
+def trajectory_fields_of_msg(msg: Any) -> TrajectoryFields:
+    """The plain values of a typed JointTrajectory (unchecked)."""
+    points = list(msg.points)
+    return TrajectoryFields(
+        stamp_to_ns(msg.header.stamp),
+        tuple(msg.joint_names),
+        np.array([stamp_to_ns(p.time_from_start) for p in points], dtype=np.int64),
+        tuple(_ragged(points, field) for field in POINT_FIELDS),
+    )
+
+
+def trajectory_from_msg(
+    msg: Any, expected_joints: Sequence[str] | None = None
+) -> TrajectoryArrays:
+    """Decode and check a typed JointTrajectory (:func:`trajectory_arrays`)."""
+    return trajectory_arrays(trajectory_fields_of_msg(msg), expected_joints)
+
+
+def trajectory_from_cdr(
+    data: bytes | memoryview, expected_joints: Sequence[str] | None = None
+) -> TrajectoryArrays:
+    """Decode and check a JointTrajectory's CDR bytes (a raw subscription's), as
+    :func:`trajectory_from_msg`: ≈ 1 ms for 12 001 points against ≈ 240 ms typed."""
+    return trajectory_arrays(trajectory_fields_from_cdr(data), expected_joints)
 
 
 __all__ = [
@@ -534,6 +607,10 @@ __all__ = [
     "sensors_from_msg",
     "sensors_to_cdr",
     "sensors_to_msg",
+    "trajectory_arrays",
+    "trajectory_fields_of_msg",
+    "trajectory_from_cdr",
     "trajectory_from_msg",
+    "trajectory_to_cdr",
     "trajectory_to_msg",
 ]

@@ -185,69 +185,86 @@ def joint_state_to_cdr(
     return _pack(layout, stamp_ns, position, velocity, effort)
 
 
-class _Reader:
-    """Sequential CDR reader over a message body (offsets relative to the body's start)."""
+class CdrReader:
+    """Sequential CDR reader over a message body (offsets relative to the body's start);
+    ``message`` names the type in the errors (e.g. "JointState bytes end at 40 bytes, inside
+    its name[1]")."""
 
-    def __init__(self, data: bytes | memoryview) -> None:
+    def __init__(self, data: bytes | memoryview, message: str) -> None:
         if len(data) < 4 or data[0] != 0 or data[1] > 1:
             raise MessageLayoutError(
-                f"JointState bytes start with {bytes(data[:4])!r}, not a CDR encapsulation header"
+                f"{message} bytes start with {bytes(data[:4])!r}, not a CDR encapsulation header"
             )
-        self._data = data
-        self._order = "<" if data[1] else ">"
-        self._offset = 0
+        self.data = data
+        self.message = message
+        self.order = "<" if data[1] else ">"  #: struct / numpy byte-order character
+        self.offset = 0  #: body offset of the next value
 
-    def _take(self, fmt: str, size: int, alignment: int, what: str) -> tuple[object, ...]:
-        start = self._offset + _pad(self._offset, alignment)
+    def take(self, fmt: str, size: int, alignment: int, what: str) -> tuple[object, ...]:
+        """Values of struct ``fmt`` (``size`` bytes) at the next offset aligned to
+        ``alignment``; :class:`MessageLayoutError` if the bytes end inside them."""
+        start = self.offset + _pad(self.offset, alignment)
         end = start + size
-        if 4 + end > len(self._data):
+        if 4 + end > len(self.data):
             raise MessageLayoutError(
-                f"JointState bytes end at {len(self._data)} bytes, inside its {what}"
+                f"{self.message} bytes end at {len(self.data)} bytes, inside its {what}"
             )
-        self._offset = end
-        return struct.unpack_from(self._order + fmt, self._data, 4 + start)
+        self.offset = end
+        return struct.unpack_from(self.order + fmt, self.data, 4 + start)
 
     def uint32(self, what: str) -> int:
-        value = self._take("I", 4, 4, what)[0]
+        value = self.take("I", 4, 4, what)[0]
         assert isinstance(value, int)
         return value
+
+    def time_ns(self, what: str) -> int:
+        """A ``builtin_interfaces`` Time or Duration (int32 sec, uint32 nanosec) in ns."""
+        sec, nanosec = self.take("iI", 8, 4, what)
+        assert isinstance(sec, int) and isinstance(nanosec, int)
+        return sec * NS_PER_S + nanosec
 
     def string(self, what: str) -> str:
         size = self.uint32(what)
         if size == 0:  # some writers send an empty string as length 0
             return ""
-        raw = self._take(f"{size}s", size, 1, what)[0]
+        raw = self.take(f"{size}s", size, 1, what)[0]
         assert isinstance(raw, bytes)
         try:
             return raw[:-1].decode()
         except UnicodeDecodeError:
-            raise MessageLayoutError(f"JointState {what} is not UTF-8 text: {raw!r}") from None
+            raise MessageLayoutError(f"{self.message} {what} is not UTF-8 text: {raw!r}") from None
+
+    def strings(self, what: str) -> tuple[str, ...]:
+        """A sequence of strings (uint32 count, then each string)."""
+        count = self.uint32(f"{what} count")
+        if count > len(self.data):
+            raise MessageLayoutError(
+                f"{self.message} {what} count {count} exceeds its {len(self.data)} bytes"
+            )
+        return tuple(self.string(f"{what}[{i}]") for i in range(count))
 
     def float64s(self, what: str) -> tuple[float, ...]:
         n = self.uint32(f"{what} length")
         if not n:
             return ()
-        values = self._take(f"{n}d", 8 * n, 8, what)
+        values = self.take(f"{n}d", 8 * n, 8, what)
         return values  # type: ignore[return-value]
 
 
 def joint_state_from_cdr(data: bytes | memoryview) -> JointStateFields:
     """Decode CDR bytes of a ``sensor_msgs/JointState`` (bytes past its end are ignored)."""
-    reader = _Reader(data)
-    sec, nanosec = reader._take("iI", 8, 4, "header.stamp")
+    reader = CdrReader(data, "JointState")
+    stamp_ns = reader.time_ns("header.stamp")
     reader.string("header.frame_id")
-    count = reader.uint32("name count")
-    if count > len(data):
-        raise MessageLayoutError(f"JointState name count {count} exceeds its {len(data)} bytes")
-    names = tuple(reader.string(f"name[{i}]") for i in range(count))
+    names = reader.strings("name")
     position = reader.float64s("position")
     velocity = reader.float64s("velocity")
     effort = reader.float64s("effort")
-    assert isinstance(sec, int) and isinstance(nanosec, int)
-    return JointStateFields(sec * NS_PER_S + nanosec, names, position, velocity, effort)
+    return JointStateFields(stamp_ns, names, position, velocity, effort)
 
 
 __all__ = [
+    "CdrReader",
     "JointStateCodec",
     "JointStateFields",
     "clock_to_cdr",

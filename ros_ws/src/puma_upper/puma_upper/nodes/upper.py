@@ -53,7 +53,7 @@ from puma_msgs_py.codecs.diagnostics import (
     diagnostics_to_msg,
     status_to_msg,
 )
-from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_msg
+from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_cdr
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
@@ -248,7 +248,7 @@ class UpperNode(Node):
         try:
             move = build(self._now_ns())
             table = move.table
-            msg = trajectory_to_msg(
+            data = trajectory_to_cdr(
                 move.start_ns, topics.JOINT_NAMES, table.t, table.q, table.qd, table.qdd
             )
         except GOAL_ERRORS as error:
@@ -261,7 +261,7 @@ class UpperNode(Node):
         self._current = _Current(
             self._count, move, "downloaded", previous.number if previous and active else None
         )
-        self._setpoints_pub.publish(msg)
+        self._setpoints_pub.publish(data)
         self.get_logger().info(self._move_message())
         self._publish_move()
         if not self._brakes_released and bool(self.get_parameter("release_brakes").value):

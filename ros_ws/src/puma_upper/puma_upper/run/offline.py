@@ -27,7 +27,7 @@ from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
 from puma_dsp.safety import SafetySettings
 from puma_dsp.setpoints import joint_table
-from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_msg
+from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.topics import JOINT_NAMES
@@ -82,7 +82,7 @@ def build_controllers(plan: RunPlan) -> list[JointController]:
     homing: HomingSettings | None = options.homing_settings if options.homing else None
     params = load_parameters()
     board = load_board_spec()
-    arrays = trajectory_from_msg(plan.setpoints_message())
+    arrays = trajectory_from_cdr(plan.setpoints_cdr())
     model = ModelVariant(gravity=plan.scenario.model_gravity_scale)
     controllers = []
     for joint, name in enumerate(JOINT_NAMES, start=1):

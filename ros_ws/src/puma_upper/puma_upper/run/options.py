@@ -12,12 +12,11 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from numbers import Real
-from typing import Any
 
 from puma_dsp.build import check_homing
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import law_names
-from puma_msgs_py.codecs.messages import trajectory_to_msg
+from puma_msgs_py.codecs.messages import trajectory_to_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.topics import JOINT_NAMES
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
@@ -167,10 +166,11 @@ class RunPlan:
         q0 = self.scenario.q0
         return float(q0[0]), float(q0[1]), float(q0[2])
 
-    def setpoints_message(self) -> Any:
-        """The ``/upper/setpoints`` JointTrajectory of the move (what the upper node sends)."""
+    def setpoints_cdr(self) -> bytes:
+        """The ``/upper/setpoints`` JointTrajectory of the move as CDR bytes (what the upper
+        node sends)."""
         t = self.table
-        return trajectory_to_msg(self.start_ns, JOINT_NAMES, t.t, t.q, t.qd, t.qdd)
+        return trajectory_to_cdr(self.start_ns, JOINT_NAMES, t.t, t.q, t.qd, t.qdd)
 
 
 def plan_run(options: RunOptions) -> RunPlan:

@@ -16,7 +16,8 @@ import numpy.typing as npt
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagMessage, BagReader
-from puma_msgs_py.codecs.messages import TrajectoryArrays, trajectory_from_msg
+from puma_msgs_py.codecs.messages import TrajectoryArrays, trajectory_arrays
+from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
 from puma_upper.analysis.cdr import decode
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
 
@@ -73,9 +74,9 @@ class RunCollector:
             self.stamp_ns.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
             self.q.append(msg.position.tolist())
         elif message.topic == topics.SETPOINTS:
-            msg = decode(message.data, message.type)
-            if msg.points:  # an empty trajectory is a "stop and hold", not a move
-                self.move = trajectory_from_msg(msg)
+            fields = trajectory_fields_from_cdr(message.data)
+            if fields.time_from_start_ns.size:  # an empty trajectory is a "stop and hold"
+                self.move = trajectory_arrays(fields)
 
     def run(self, name: str) -> RecordedRun:
         """The recorded run; :class:`RecordingError` naming ``name`` if a topic had nothing."""
