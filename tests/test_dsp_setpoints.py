@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import sys
 
 import numpy as np
 import numpy.typing as npt
@@ -102,7 +103,7 @@ def test_an_accepted_table_holds_its_joints_column(column: int) -> None:
         tuple(Q[:, column].tolist()),
         tuple(QD[:, column].tolist()),
         tuple(QDD[:, column].tolist()),
-        tuple(tuple(row) for row in Q.tolist()),
+        tuple(Q.reshape(-1).tolist()),  # the arm's rows, flat
     )
     assert table.end_ns == 2_015_000_000  # 2 s + 3·5 ms
 
@@ -131,8 +132,28 @@ def test_every_reference_carries_the_arms_next_four_rows(
 def test_a_table_missing_a_primary_joint_gives_no_rows_ahead() -> None:
     table = joint_table(arrays(q=Q[:, [0, 2]], qd=None, qdd=None, names=("joint1", "joint3")),
                         "joint1", H_NS, joint_range(PARAMS, 1))
-    assert table.arm == ()
+    assert len(table.arm) == 0
     assert table.at(2_005_000_000).ahead == ()
+
+
+def test_the_rows_ahead_are_a_sequence_of_four_that_ends_where_tuples_do() -> None:
+    rows = joint_table(arrays(), "joint2", H_NS, RANGE_2).at(2_005_000_000).ahead
+    assert len(rows) == 4 and list(rows) == list(ROWS[1:] + ROWS[3:])
+    assert rows[-1] == rows[3] == ROWS[3] and rows[1:3] == ROWS[2:4]
+    with pytest.raises(IndexError):
+        rows[4]
+
+
+def test_a_ten_minute_table_is_held_in_eight_bytes_a_value() -> None:
+    # 120 001 samples: q, qd, qdd of this joint and the arm's 3 positions, 6 float64 each,
+    # 6 · 8 · 120 001 = 5.76 MB; tuples of Python floats took 28 MB (24-byte floats, 8-byte
+    # pointers, a 64-byte tuple per row). 10 % allows for the arrays' spare capacity.
+    n = 120_001
+    t_ns = np.arange(n, dtype=np.int64) * H_NS
+    q = np.zeros((n, 3))
+    table = joint_table(arrays(t_ns, q, q, q), "joint1", H_NS, joint_range(PARAMS, 1))
+    held = sum(sys.getsizeof(v) for v in (table.q, table.qd, table.qdd, table.arm))
+    assert held < 6 * 8 * n * 1.1
 
 
 def test_the_range_ends_themselves_are_accepted() -> None:
@@ -144,8 +165,8 @@ def test_the_range_ends_themselves_are_accepted() -> None:
 
 def test_a_table_without_velocities_or_accelerations_has_zeros() -> None:
     table = joint_table(arrays(qd=None, qdd=None), "joint3", H_NS, joint_range(PARAMS, 3))
-    assert table.qd == (0.0,) * 4
-    assert table.qdd == (0.0,) * 4
+    assert tuple(table.qd) == (0.0,) * 4
+    assert tuple(table.qdd) == (0.0,) * 4
 
 
 def test_a_table_through_the_message_codec_is_the_same() -> None:

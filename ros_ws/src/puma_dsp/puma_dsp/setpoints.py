@@ -9,8 +9,13 @@ the table and carry on with the motion it has.
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import overload
+
+import numpy as np
+import numpy.typing as npt
 
 from puma_dsp.laws import Reference
 from puma_msgs_py.codecs.messages import TrajectoryArrays
@@ -26,22 +31,39 @@ class SetpointError(ValueError):
     """A downloaded setpoint table this DSP cannot use; the message names the fault."""
 
 
+def _floats(values: Sequence[float] | npt.NDArray[np.float64]) -> array[float]:
+    """``values`` as a compact ``array('d')`` (8 bytes a value; indexing gives a float)."""
+    if isinstance(values, array) and values.typecode == "d":
+        return values
+    if isinstance(values, np.ndarray):
+        packed = array("d")
+        packed.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+        return packed
+    return array("d", values)
+
+
 @dataclass(frozen=True, slots=True)
 class JointTable:
     """Setpoints of one joint sampled every ``period_ns`` from ``start_ns`` (ROS time, ns).
 
     ``q`` rad, ``qd`` rad/s, ``qdd`` rad/s², one value per sample (equal lengths ≥ 1).
-    ``arm``: the desired positions (rad) of all three primary joints, one row per sample, when
-    the download holds all three (a multivariable law's input, :attr:`Reference.ahead`);
-    empty otherwise.
+    ``arm``: the desired positions (rad) of all three primary joints, three values (q1, q2,
+    q3) per sample, when the download holds all three (a multivariable law's input,
+    :attr:`Reference.ahead`); empty otherwise. Any sequence or array is stored as an
+    ``array('d')``: a 10-minute table (120 001 samples) takes 5.8 MB, where tuples of floats
+    took 28 MB.
     """
 
     start_ns: int
     period_ns: int
-    q: tuple[float, ...]
-    qd: tuple[float, ...]
-    qdd: tuple[float, ...]
-    arm: tuple[Row, ...] = ()
+    q: Sequence[float]
+    qd: Sequence[float]
+    qdd: Sequence[float]
+    arm: Sequence[float] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("q", "qd", "qdd", "arm"):
+            object.__setattr__(self, name, _floats(getattr(self, name)))
 
     @property
     def end_ns(self) -> int:
@@ -66,22 +88,56 @@ class JointTable:
             return Reference(self.q[-1], ahead=self._ahead(len(self.q) - 1))
         return Reference(self.q[k], self.qd[k], self.qdd[k], self._ahead(k))
 
-    def _ahead(self, k: int) -> tuple[Row, ...]:
-        arm = self.arm
-        if not arm:
+    def _ahead(self, k: int) -> Sequence[Row]:
+        if not self.arm:
             return ()
-        last = len(arm) - 1
-        if k >= 0 and k + AHEAD - 1 <= last:
-            return arm[k : k + AHEAD]
-        return tuple(arm[min(max(k + i, 0), last)] for i in range(AHEAD))
+        return AheadRows(self.arm, k)
+
+
+class AheadRows(Sequence[Row]):
+    """The arm's rows k … k+3 (:data:`AHEAD`) of a table's flat ``arm`` values, made on
+    demand: a law that reads no rows (all but computed torque) pays only for this view. A row
+    before the first or after the last sample is the first or the last (the holds)."""
+
+    __slots__ = ("_arm", "_k", "_last")
+
+    def __init__(self, arm: Sequence[float], k: int) -> None:
+        self._arm = arm
+        self._k = k
+        self._last = len(arm) // 3 - 1
+
+    def __len__(self) -> int:
+        return AHEAD
+
+    @overload
+    def __getitem__(self, i: int) -> Row: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> tuple[Row, ...]: ...
+
+    def __getitem__(self, i: int | slice) -> Row | tuple[Row, ...]:
+        if isinstance(i, slice):
+            return tuple(self[j] for j in range(*i.indices(AHEAD)))
+        if not -AHEAD <= i < AHEAD:
+            raise IndexError(f"row {i} of {AHEAD} rows ahead")
+        j = 3 * min(max(self._k + i % AHEAD, 0), self._last)
+        arm = self._arm
+        return arm[j], arm[j + 1], arm[j + 2]
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and tuple(self) == tuple(other)
+
+    def __hash__(self) -> int:
+        return hash(tuple(self))
+
+    def __repr__(self) -> str:
+        return repr(tuple(self))
 
 
 def _column(
-    values: Sequence[Sequence[float]] | None, column: int, n: int
-) -> tuple[float, ...]:
-    if values is None:
-        return (0.0,) * n
-    return tuple(float(row[column]) for row in values)
+    values: npt.NDArray[np.float64] | None, column: int, n: int
+) -> npt.NDArray[np.float64]:
+    return np.zeros(n) if values is None else values[:, column]
 
 
 def joint_table(
@@ -103,33 +159,35 @@ def joint_table(
             f"{', '.join(arrays.joint_names) or 'none'})"
         )
     column = arrays.joint_names.index(joint_name)
-    t_ns = arrays.t_ns.tolist()
-    for k, ns in enumerate(t_ns):
-        if ns != k * period_ns:
-            raise SetpointError(
-                f"Setpoint {k} of {joint_name} is at {ns / 1e9!r} s; this DSP needs one "
-                f"setpoint every h = {period_ns / 1e9!r} s from 0"
-            )
-    q = _column(arrays.q.tolist(), column, len(t_ns))
+    n = arrays.t_ns.size
+    off_grid = np.flatnonzero(arrays.t_ns != np.arange(n, dtype=np.int64) * period_ns)
+    if off_grid.size:
+        k = int(off_grid[0])
+        raise SetpointError(
+            f"Setpoint {k} of {joint_name} is at {int(arrays.t_ns[k]) / 1e9!r} s; this DSP "
+            f"needs one setpoint every h = {period_ns / 1e9!r} s from 0"
+        )
+    q = arrays.q[:, column]
     lower, upper = joint_range
-    for k, value in enumerate(q):
-        if not lower <= value <= upper:
-            raise SetpointError(
-                f"Setpoint {k} of {joint_name} is {value!r} rad, outside the joint range "
-                f"{lower!r}..{upper!r} rad"
-            )
-    qd = _column(None if arrays.qd is None else arrays.qd.tolist(), column, len(t_ns))
-    qdd = _column(None if arrays.qdd is None else arrays.qdd.tolist(), column, len(t_ns))
-    return JointTable(arrays.start_ns, period_ns, q, qd, qdd, _arm_rows(arrays))
+    outside = np.flatnonzero(~((lower <= q) & (q <= upper)))
+    if outside.size:
+        k = int(outside[0])
+        raise SetpointError(
+            f"Setpoint {k} of {joint_name} is {float(q[k])!r} rad, outside the joint range "
+            f"{lower!r}..{upper!r} rad"
+        )
+    return JointTable(
+        arrays.start_ns, period_ns, _floats(q), _floats(_column(arrays.qd, column, n)),
+        _floats(_column(arrays.qdd, column, n)), _floats(_arm_rows(arrays)),
+    )
 
 
-def _arm_rows(arrays: TrajectoryArrays) -> tuple[Row, ...]:
-    """Rows (q1, q2, q3) of every sample, or () if the table lacks one of the primary joints."""
+def _arm_rows(arrays: TrajectoryArrays) -> npt.NDArray[np.float64]:
+    """q1, q2, q3 of every sample, flat; empty if the table lacks one of the primary joints."""
     names = arrays.joint_names
     if not all(name in names for name in JOINT_NAMES):
-        return ()
-    i, j, k = (names.index(name) for name in JOINT_NAMES)
-    return tuple((float(row[i]), float(row[j]), float(row[k])) for row in arrays.q.tolist())
+        return np.zeros(0)
+    return arrays.q[:, [names.index(name) for name in JOINT_NAMES]].reshape(-1)
 
 
-__all__ = ["JointTable", "SetpointError", "joint_table"]
+__all__ = ["AheadRows", "JointTable", "SetpointError", "joint_table"]

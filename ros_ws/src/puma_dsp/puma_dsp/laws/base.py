@@ -15,7 +15,7 @@ the laws' ``step`` applies.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from math import isfinite
 from numbers import Real
@@ -51,7 +51,7 @@ class Reference(NamedTuple):
         Desired velocity (rad/s); 0 for a constant setpoint.
     qdd : float
         Desired acceleration (rad/s²); 0 for a constant setpoint.
-    ahead : tuple of (float, float, float)
+    ahead : sequence of (float, float, float)
         The desired positions (rad) of all three primary joints at samples k, k+1, k+2, k+3,
         from the downloaded setpoint table: what a multivariable law (computed torque,
         §6.2.1) differences forward (eq. 6.3-6.5). Empty when no table is in use (homing, the
@@ -62,7 +62,7 @@ class Reference(NamedTuple):
     q: float
     qd: float = 0.0
     qdd: float = 0.0
-    ahead: tuple[tuple[float, float, float], ...] = ()
+    ahead: Sequence[tuple[float, float, float]] = ()
 
 
 @runtime_checkable

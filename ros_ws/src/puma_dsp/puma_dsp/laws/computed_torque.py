@@ -200,7 +200,7 @@ def joint_inverse(joint: int, variant: ModelVariant = NOMINAL) -> JointInverse:
     return JointInverse(joint, variant)
 
 
-def _finite_rows(ahead: tuple[tuple[float, float, float], ...]) -> bool:
+def _finite_rows(ahead: Sequence[Sequence[float]]) -> bool:
     for row in ahead:
         for x in row:
             if not isfinite(x):
