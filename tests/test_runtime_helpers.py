@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from graph_harness import node_set
-from puma_msgs_py.runtime import Matched, Throttle, realtime_priority, spin_for
+from puma_msgs_py.runtime import Matched, Throttle, once_when, realtime_priority, spin_for
 
 
 def test_a_key_passes_once_per_period_and_keys_are_independent() -> None:
@@ -107,3 +107,22 @@ def test_spin_for_runs_every_callback_that_comes_due_not_just_one() -> None:
         graph.operator().create_timer(0.002, lambda: ticks.append(1))
         spin_for(graph.executor, 0.5)
     assert len(ticks) >= 2
+
+
+@pytest.mark.ros
+def test_once_when_acts_once_even_if_a_queued_expiry_runs_after_it_acted() -> None:
+    # The EventsExecutor can run an expiry queued before the timer was destroyed: calling the
+    # check twice stands in for that. Not ready: nothing; ready: the action, once.
+    with node_set() as graph:
+        node = graph.operator()
+        ready: list[bool] = []
+        acted: list[int] = []
+        before = set(node.timers)
+        once_when(node, lambda: bool(ready), lambda: acted.append(1), 10.0)
+        (timer,) = set(node.timers) - before
+        timer.callback()
+        assert acted == []
+        ready.append(True)
+        timer.callback()
+        timer.callback()
+    assert acted == [1]

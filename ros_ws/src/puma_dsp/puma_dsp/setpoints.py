@@ -37,7 +37,7 @@ def _floats(values: Sequence[float] | npt.NDArray[np.float64]) -> array[float]:
         return values
     if isinstance(values, np.ndarray):
         packed = array("d")
-        packed.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+        packed.frombytes(np.ascontiguousarray(values, dtype=np.float64).data.cast("B"))
         return packed
     return array("d", values)
 

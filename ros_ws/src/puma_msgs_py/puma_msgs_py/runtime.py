@@ -20,6 +20,8 @@ from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
@@ -89,6 +91,29 @@ class Matched:
                 pub.get_subscription_count() >= n for pub, n in self._expected
             ) and all(sub.get_publisher_count() >= n for sub, n in self._heard)
         return self._done
+
+
+def once_when(
+    node: Node, ready: Callable[[], bool], action: Callable[[], None], period_s: float
+) -> None:
+    """Check ``ready`` every ``period_s`` of steady time and run ``action`` once, the first time
+    it holds; then the check stops.
+
+    Destroying a timer from its own callback is not enough for "once": the EventsExecutor may
+    already have queued the timer's next expiry, which then still runs (seen here: a DSP
+    subscribed to its setpoints twice, 2 ms apart, and decoded every download twice).
+    """
+    done = False
+
+    def check() -> None:
+        nonlocal done
+        if done or not ready():
+            return
+        done = True
+        node.destroy_timer(timer)
+        action()
+
+    timer = node.create_timer(period_s, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
 class Throttle:
@@ -220,6 +245,7 @@ __all__ = [
     "declare",
     "freeze_startup_objects",
     "make_executor",
+    "once_when",
     "publisher",
     "realtime_priority",
     "run_node",

@@ -70,6 +70,7 @@ from puma_msgs_py.runtime import (
     Matched,
     Throttle,
     declare,
+    once_when,
     publish_faults,
     publisher,
     realtime_priority,
@@ -158,8 +159,8 @@ class DspNode(Node):
         if not lockstep:
             self.create_timer(self._h, self._on_timer)
             self._prioritise(priority)
+        once_when(self, self._matched, self._join, 0.01)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._join_timer = self.create_timer(0.01, self._join, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
         # now, not at the first overrun inside the 5 ms loop (that would trip the watchdog).
@@ -217,13 +218,11 @@ class DspNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
     def _join(self) -> None:
-        """Listen for setpoints once this node can take part in the loop: the card's samples
+        """Listen for setpoints, once this node can take part in the loop: the card's samples
         reach it (its own side of discovery has matched the board's writer) and its words
         reach the card and the recorder. The upper level downloads the move and releases the
         brakes only when every DSP listens, so no first sample or word is dropped."""
-        if self._matched():
-            self.destroy_timer(self._join_timer)
-            subscription(self, topics.SETPOINTS, self._on_setpoints, raw=True)
+        subscription(self, topics.SETPOINTS, self._on_setpoints, raw=True)
 
     def _on_setpoints(self, data: bytes) -> None:
         """A download: decoded column-wise from its CDR bytes (≈ 1 ms for a minute's table;

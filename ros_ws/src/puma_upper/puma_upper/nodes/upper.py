@@ -36,8 +36,6 @@ from typing import Any, Final
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.clock import Clock
-from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
@@ -57,7 +55,14 @@ from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_cdr
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
-from puma_msgs_py.runtime import Matched, declare, publisher, run_node, subscription
+from puma_msgs_py.runtime import (
+    Matched,
+    declare,
+    once_when,
+    publisher,
+    run_node,
+    subscription,
+)
 from puma_msgs_py.topics import topic_spec
 from puma_upper.goals import (
     DEFAULT_HOLD_TIME,
@@ -155,8 +160,6 @@ class UpperNode(Node):
         self._count = 0
         self._shown = "idle"
         self._brakes_released = False
-        self._release_timer: Any = None
-        self._scenario_timer: Any = None
 
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
         #: the download has matched every subscriber the run's roles expect (DSPs, recorder)
@@ -177,22 +180,19 @@ class UpperNode(Node):
         name = str(values["scenario"])
         if name:
             length = float(values["run_length"]) or None
-            self._scenario_timer = self.create_timer(
-                0.02,
-                lambda: self._download_scenario(name, length),
-                clock=Clock(clock_type=ClockType.STEADY_TIME),
+            once_when(
+                self, self._setpoints_matched,
+                lambda: self._download_scenario(name, length), 0.02,
             )
         else:
             self._publish(OK, "idle", f"Waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
 
     def _download_scenario(self, name: str, run_length: float | None) -> None:
-        """Plan and download the scenario once the DSPs are listening, so that its start
-        (now + start_delay) leaves them the whole lead in wall time."""
-        if self._setpoints_matched():
-            self.destroy_timer(self._scenario_timer)
-            self._download(
-                lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
-            )
+        """Plan and download the scenario (once the DSPs are listening, so that its start,
+        now + start_delay, leaves them the whole lead in wall time)."""
+        self._download(
+            lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
+        )
 
     # -- parameters ---------------------------------------------------------------------
     def _check_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -266,15 +266,10 @@ class UpperNode(Node):
         self._publish_move()
         if not self._brakes_released and bool(self.get_parameter("release_brakes").value):
             self._brakes_released = True
-            self._release_timer = self.create_timer(
-                0.02, self._release_brakes, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            once_when(
+                self, self._setpoints_matched,
+                lambda: self._brake_pub.publish(Bool(data=True)), 0.02,
             )
-
-    def _release_brakes(self) -> None:
-        """Release the brakes once the download has matched every DSP (and the recorder)."""
-        if self._setpoints_matched():
-            self._brake_pub.publish(Bool(data=True))
-            self.destroy_timer(self._release_timer)
 
     # -- the move's life ----------------------------------------------------------------
     def _on_timer(self) -> None:
