@@ -148,7 +148,7 @@ def joint_table(
 ) -> JointTable:
     """This joint's :class:`JointTable` from a decoded ``/upper/setpoints`` message.
 
-    ``arrays`` comes from :func:`puma_msgs_py.codecs.messages.trajectory_from_msg`, which has
+    ``arrays`` comes from :func:`puma_msgs_py.codecs.messages.trajectory_arrays`, which has
     already refused non-finite values, duplicate names and non-increasing times. Checked here:
     the joint is in the table, the samples lie on this DSP's grid (time_from_start = k·h,
     the sampling period ``period_ns``), and every position is inside ``joint_range`` (rad).
