@@ -33,13 +33,12 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from puma_msgs_py.codecs.stamps import NS_PER_S, ns_to_sec_nanosec
-from puma_msgs_py.codecs.wire import CdrReader
+from puma_msgs_py.codecs.stamps import NS_PER_S
+from puma_msgs_py.codecs.wire import CdrReader, header_and_names_to_cdr
 from puma_msgs_py.errors import MessageLayoutError
 
 #: The float64 sequences of a ``JointTrajectoryPoint``, in message order.
 POINT_FIELDS = ("positions", "velocities", "accelerations", "effort")
-_LITTLE_ENDIAN = b"\x00\x01\x00\x00"
 _MIN_POINT_BYTES = 4 * len(POINT_FIELDS) + 8  # four empty counts and the duration
 
 
@@ -135,22 +134,8 @@ def _view(
 
 def _header(start_ns: int, joint_names: Sequence[str], n: int) -> bytes:
     """Encapsulation, stamp, empty frame_id, joint names and the point count (little-endian)."""
-    parts = [_LITTLE_ENDIAN, struct.pack("<iiI", *ns_to_sec_nanosec(start_ns), 1), b"\0"]
-    offset = 13  # body bytes so far: stamp, frame_id's length and NUL
-
-    def uint32(value: int) -> None:
-        nonlocal offset
-        parts.append(bytes(-offset % 4) + struct.pack("<I", value))
-        offset += -offset % 4 + 4
-
-    uint32(len(joint_names))
-    for name in joint_names:
-        text = name.encode() + b"\0"
-        uint32(len(text))
-        parts.append(text)
-        offset += len(text)
-    uint32(n)
-    return b"".join(parts)
+    head = header_and_names_to_cdr(start_ns, joint_names)
+    return head + bytes(-(len(head) - 4) % 4) + struct.pack("<I", n)
 
 
 def trajectory_to_cdr(

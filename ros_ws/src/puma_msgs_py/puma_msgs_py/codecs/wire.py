@@ -79,10 +79,8 @@ def _string_format(text: str, offset: int) -> tuple[str, list[object], int]:
 
 
 @lru_cache(maxsize=64)
-def _joint_state_layout(names: tuple[str, ...], lengths: tuple[int, int, int]) -> tuple[
-    bytes, struct.Struct
-]:
-    """The constant bytes after the stamp (frame_id, names) and the format of the values."""
+def _names_prefix(names: tuple[str, ...]) -> bytes:
+    """The bytes after a header's stamp: an empty frame_id, then the sequence ``names``."""
     formats: list[str] = ["<"]
     values: list[object] = []
     fmt, vals, offset = _string_format("", 8)  # frame_id, after stamp.sec and .nanosec
@@ -93,7 +91,23 @@ def _joint_state_layout(names: tuple[str, ...], lengths: tuple[int, int, int]) -
         fmt, vals, offset = _string_format(text, offset)
         formats.append(fmt)
         values.extend(vals)
-    prefix = struct.pack("".join(formats), *values)
+    return struct.pack("".join(formats), *values)
+
+
+def header_and_names_to_cdr(stamp_ns: int, names: Sequence[str]) -> bytes:
+    """Little-endian CDR of a ``std_msgs/Header`` (``stamp_ns``, empty frame_id) followed by a
+    sequence of strings: how a JointState (``name``) and a JointTrajectory (``joint_names``)
+    begin."""
+    return _CLOCK.pack(_LITTLE_ENDIAN, *ns_to_sec_nanosec(stamp_ns)) + _names_prefix(tuple(names))
+
+
+@lru_cache(maxsize=64)
+def _joint_state_layout(names: tuple[str, ...], lengths: tuple[int, int, int]) -> tuple[
+    bytes, struct.Struct
+]:
+    """The constant bytes after the stamp (frame_id, names) and the format of the values."""
+    prefix = _names_prefix(names)
+    offset = 8 + len(prefix)
     body: list[str] = ["<"]
     for n in lengths:
         pad = _pad(offset, 4)
@@ -268,6 +282,7 @@ __all__ = [
     "JointStateCodec",
     "JointStateFields",
     "clock_to_cdr",
+    "header_and_names_to_cdr",
     "joint_state_from_cdr",
     "joint_state_to_cdr",
     "stamp_from_cdr",
