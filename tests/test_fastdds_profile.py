@@ -1,0 +1,113 @@
+"""The Fast DDS profile that bounds the shared-memory port health check's wait.
+
+Fast DDS 2.14 sleeps a third of the port creator's ``healthy_check_timeout_ms`` when a first
+send finds an idle port's listener not yet re-verified, inside the sender's send lock (the
+≈ 333 ms wall-clock stall at the default 1000 ms). ``isolate`` points
+``FASTRTPS_DEFAULT_PROFILES_FILE`` at the shipped profile (150 ms, so 50 ms).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from puma_msgs_py.isolation import FASTDDS_PROFILE, isolate
+
+_NS = {"p": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+_TOUCHED = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "FASTRTPS_DEFAULT_PROFILES_FILE")
+
+
+@pytest.fixture
+def env(monkeypatch: pytest.MonkeyPatch) -> pytest.MonkeyPatch:
+    """``isolate`` writes os.environ: every variable it touches is restored after the test."""
+    for name in _TOUCHED:
+        monkeypatch.setenv(name, os.environ.get(name, ""))
+    monkeypatch.setenv("ROS_DOMAIN_ID", "7")  # kept: no domain is claimed
+    monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE")
+    return monkeypatch
+
+
+def test_isolate_points_fast_dds_at_the_shipped_profile_on_localhost(
+    env: pytest.MonkeyPatch,
+) -> None:
+    isolate(keep_domain=True)
+    assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(FASTDDS_PROFILE)
+
+
+def test_isolate_keeps_a_profile_the_user_chose(env: pytest.MonkeyPatch) -> None:
+    env.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/my_fastdds.xml")
+    isolate(keep_domain=True)
+    assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == "/etc/my_fastdds.xml"
+
+
+def test_isolate_leaves_fast_dds_defaults_for_a_graph_across_hosts(
+    env: pytest.MonkeyPatch,
+) -> None:
+    # The profile lists shared memory only; on SUBNET rmw adds no UDP transport of its own.
+    isolate(keep_domain=True, discovery="SUBNET")
+    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in os.environ
+
+
+def test_the_default_participant_profile_gives_its_ports_a_150_ms_health_check() -> None:
+    root = ET.parse(FASTDDS_PROFILE).getroot()
+    participant = root.find("p:participant[@is_default_profile='true']", _NS)
+    assert participant is not None
+    used = {e.text for e in participant.findall("p:rtps/p:userTransports/p:transport_id", _NS)}
+    (shm,) = [
+        d for d in root.findall("p:transport_descriptors/p:transport_descriptor", _NS)
+        if d.findtext("p:transport_id", namespaces=_NS) in used
+        and d.findtext("p:type", namespaces=_NS) == "SHM"
+    ]
+    assert shm.findtext("p:healthy_check_timeout_ms", namespaces=_NS) == "150"
+
+
+# A node idles; its shared-memory listener threads (``dds.shm.<port>``) wake on their own only
+# when their wait times out, every third of the port's health-check timeout: 50 ms with the
+# profile (20 wake-ups a second), 333 ms without (3 a second). Prints the busiest one's count.
+_IDLE_LISTENER = """
+import glob, time, rclpy
+rclpy.init()
+node = rclpy.create_node("idle_listener")
+time.sleep(1.0)
+def wakeups():
+    counts = {}
+    for task in glob.glob("/proc/self/task/*"):
+        with open(task + "/comm") as f:
+            name = f.read().strip()
+        if name.startswith("dds.shm.") and name != "dds.shm.wdog":
+            with open(task + "/status") as f:
+                counts[task] = next(int(l.split()[1]) for l in f if l.startswith("voluntary_ctxt"))
+    return counts
+before = wakeups()
+time.sleep(2.0)
+after = wakeups()
+print(max(after[t] - before.get(t, 0) for t in after))
+node.destroy_node()
+rclpy.shutdown()
+"""
+
+
+def _listener_wakeups(profile: str | None) -> int:
+    env = dict(os.environ)
+    env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
+    if profile is not None:
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = profile
+    out = subprocess.run(
+        [sys.executable, "-c", _IDLE_LISTENER], capture_output=True, text=True, timeout=60,
+        env=env, check=True,
+    )
+    return int(out.stdout.split()[-1])
+
+
+@pytest.mark.ros
+def test_fast_dds_applies_the_profile_to_its_ports_on_localhost() -> None:
+    # rmw_fastrtps builds its own transports in LOCALHOST mode but keeps the profile's, first:
+    # over 2 s the profile's ports time out ≈ 40 times, Fast DDS's default ones ≈ 6.
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    with_profile = _listener_wakeups(str(FASTDDS_PROFILE))
+    without = _listener_wakeups(None)
+    assert with_profile > 3 * without, (with_profile, without)
