@@ -44,12 +44,20 @@ def test_isolate_keeps_a_profile_the_user_chose(env: pytest.MonkeyPatch) -> None
     assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == "/etc/my_fastdds.xml"
 
 
-def test_isolate_leaves_fast_dds_defaults_for_a_graph_across_hosts(
+def test_a_graph_across_hosts_drops_the_profile_a_localhost_parent_set(
     env: pytest.MonkeyPatch,
 ) -> None:
-    # The profile lists shared memory only; on SUBNET rmw adds no UDP transport of its own.
+    # The profile lists shared memory only; on SUBNET rmw adds no UDP transport of its own,
+    # so a `puma run --discovery subnet` started from a test (LOCALHOST) must not inherit it.
+    isolate(keep_domain=True)
     isolate(keep_domain=True, discovery="SUBNET")
     assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in os.environ
+
+
+def test_a_graph_across_hosts_keeps_a_profile_the_user_chose(env: pytest.MonkeyPatch) -> None:
+    env.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/my_fastdds.xml")
+    isolate(keep_domain=True, discovery="SUBNET")
+    assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == "/etc/my_fastdds.xml"
 
 
 def test_the_default_participant_profile_gives_its_ports_a_150_ms_health_check() -> None:
@@ -67,40 +75,52 @@ def test_the_default_participant_profile_gives_its_ports_a_150_ms_health_check()
 
 # A node idles; its shared-memory listener threads (``dds.shm.<port>``) wake on their own only
 # when their wait times out, every third of the port's health-check timeout: 50 ms with the
-# profile (20 wake-ups a second), 333 ms without (3 a second). Prints the busiest one's count.
+# profile (20 wake-ups a second), 333 ms without (3 a second). A port keeps the timeout of the
+# process that created its segment (/dev/shm/fastrtps_port<port>), and a killed process can
+# leave one behind for a later process to reuse, so only the ports whose segment this child
+# created count. Prints the busiest one's wake-ups, or "none".
 _IDLE_LISTENER = """
-import glob, time, rclpy
+import glob, os, sys, time
+from puma_msgs_py.isolation import isolate
+isolate(keep_domain=False)
+if sys.argv[1] == "defaults":
+    del os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"]
+started = time.time() - 1.0
+import rclpy
 rclpy.init()
 node = rclpy.create_node("idle_listener")
 time.sleep(1.0)
+def created_here(port):
+    return os.stat(f"/dev/shm/fastrtps_port{port}").st_ctime >= started
 def wakeups():
     counts = {}
     for task in glob.glob("/proc/self/task/*"):
         with open(task + "/comm") as f:
-            name = f.read().strip()
-        if name.startswith("dds.shm.") and name != "dds.shm.wdog":
+            port = f.read().strip().removeprefix("dds.shm.")
+        if port.isdigit() and created_here(port):
             with open(task + "/status") as f:
                 counts[task] = next(int(l.split()[1]) for l in f if l.startswith("voluntary_ctxt"))
     return counts
 before = wakeups()
 time.sleep(2.0)
 after = wakeups()
-print(max(after[t] - before.get(t, 0) for t in after))
+print(max((after[t] - before.get(t, 0) for t in after), default="none"))
 node.destroy_node()
 rclpy.shutdown()
 """
 
 
-def _listener_wakeups(profile: str | None) -> int:
-    env = dict(os.environ)
-    env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
-    if profile is not None:
-        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = profile
+def _listener_wakeups(arm: str) -> int:
+    """Run the idle node with the shipped profile (``profile``) or Fast DDS's ``defaults``."""
+    env = {k: v for k, v in os.environ.items() if k != "FASTRTPS_DEFAULT_PROFILES_FILE"}
     out = subprocess.run(
-        [sys.executable, "-c", _IDLE_LISTENER], capture_output=True, text=True, timeout=60,
-        env=env, check=True,
+        [sys.executable, "-c", _IDLE_LISTENER, arm], capture_output=True, text=True,
+        timeout=60, env=env, check=True,
     )
-    return int(out.stdout.split()[-1])
+    last = out.stdout.split()[-1]
+    if last == "none":
+        pytest.skip("each shared-memory port of the probe was a segment an earlier process left")
+    return int(last)
 
 
 @pytest.mark.ros
@@ -108,6 +128,6 @@ def test_fast_dds_applies_the_profile_to_its_ports_on_localhost() -> None:
     # rmw_fastrtps builds its own transports in LOCALHOST mode but keeps the profile's, first:
     # over 2 s the profile's ports time out ≈ 40 times, Fast DDS's default ones ≈ 6.
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
-    with_profile = _listener_wakeups(str(FASTDDS_PROFILE))
-    without = _listener_wakeups(None)
+    with_profile = _listener_wakeups("profile")
+    without = _listener_wakeups("defaults")
     assert with_profile > 3 * without, (with_profile, without)

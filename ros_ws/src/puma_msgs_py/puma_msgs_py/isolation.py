@@ -9,10 +9,11 @@
 - ``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS`` (unless set): Fast DDS sends from the
   publishing thread instead of handing each message to its own sender thread; measured here,
   the lockstep graph with one process per node runs ≈ 40 % faster.
-- ``FASTRTPS_DEFAULT_PROFILES_FILE`` (LOCALHOST only, unless set): :data:`FASTDDS_PROFILE`. The
+- ``FASTRTPS_DEFAULT_PROFILES_FILE`` (LOCALHOST, unless set): :data:`FASTDDS_PROFILE`. The
   shared-memory ports a process creates get a 150 ms health-check timeout instead of 1000 ms,
   so another process's first send to an idle port waits at most 50 ms, not 333 ms, in Fast DDS
-  2.14's port health check (the file says why; README, "Performance of the graph").
+  2.14's port health check (the file says why; README, "Performance of the graph"). SUBNET
+  drops the shipped profile if inherited (a user's own is kept).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from typing import IO
 
 DOMAIN_IDS = range(1, 101)
 FASTDDS_PROFILE = Path(__file__).parent / "data" / "fastdds_shm.xml"
+_PROFILES_FILE = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x reads its default profile here
 _held_locks: list[IO[str]] = []  # kept open (and locked) until the process exits
 
 
@@ -62,8 +64,12 @@ def isolate(*, keep_domain: bool, discovery: str = "LOCALHOST") -> int:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery
     os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
-    if discovery == "LOCALHOST":  # SUBNET keeps Fast DDS's own transports (UDP across hosts)
-        os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(FASTDDS_PROFILE))
+    if discovery == "LOCALHOST":
+        os.environ.setdefault(_PROFILES_FILE, str(FASTDDS_PROFILE))
+    elif os.environ.get(_PROFILES_FILE) == str(FASTDDS_PROFILE):
+        # Inherited from a LOCALHOST parent. The profile lists shared memory only, and on
+        # SUBNET rmw adds no transports of its own: no UDP, so no other host.
+        del os.environ[_PROFILES_FILE]
     return int(os.environ["ROS_DOMAIN_ID"])
 
 
