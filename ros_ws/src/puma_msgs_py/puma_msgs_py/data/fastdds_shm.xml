@@ -11,7 +11,8 @@
   publisher of that process waits too (eProsima/Fast-DDS#6535). That is the ~333 ms stall of a
   wall-clock loop. With 150 ms the wait is 50 ms. Lower values shorten it further, but a port whose
   listener is starved for longer than healthy_check_timeout_ms during such a check is judged dead and
-  replaced, which leaves its owner deaf; 150 ms keeps that margin well above this host's stalls.
+  replaced, which leaves its owner deaf; 150 ms stays above the longest host stall measured here
+  (117 ms, the worst DSP period of a 10-minute soak with the host noisy).
 
   rmw_fastrtps (LOCALHOST) adds its own shared-memory and UDP transports after these; the first
   shared-memory transport opens the process's ports, so this one sets their timeout.
