@@ -18,16 +18,14 @@ import pytest
 from puma_msgs_py.isolation import FASTDDS_PROFILE, isolate
 
 _NS = {"p": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-_TOUCHED = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "FASTRTPS_DEFAULT_PROFILES_FILE")
 
 
 @pytest.fixture
 def env(monkeypatch: pytest.MonkeyPatch) -> pytest.MonkeyPatch:
     """``isolate`` writes os.environ: every variable it touches is restored after the test."""
-    for name in _TOUCHED:
-        monkeypatch.setenv(name, os.environ.get(name, ""))
     monkeypatch.setenv("ROS_DOMAIN_ID", "7")  # kept: no domain is claimed
-    monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE")
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"])
+    monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE", raising=False)
     return monkeypatch
 
 
