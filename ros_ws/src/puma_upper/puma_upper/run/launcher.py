@@ -47,10 +47,11 @@ from puma_upper.run.monitor import RunMonitor
 _PR_SET_PDEATHSIG = 1
 _STOP_GRACE_S = 5.0
 _FINAL_REPORTS_S = 3.0
-_FAULT_GRACE_S = 2.0
+_FAULT_GRACE_S = 3.0
 """Wall s the graph runs on after its latest serious fault, so that the safety chain's
 reaction (a watchdog trip after a kill: 3 missed periods of 0.5 s each in lockstep) is
-recorded and reported before the run ends."""
+recorded and reported before the run ends. 1.5 s of margin: with 2.0 s, a full ``make test``
+once ended a run before the board's trip came in."""
 
 
 class Outcome(enum.IntEnum):
