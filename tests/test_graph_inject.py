@@ -134,7 +134,13 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     kinds = [(f["node"], f["kind"]) for f in summary["faults"]]
     assert kinds[:2] == [("launcher", "killed"), ("board", "watchdog")]
     killed, tripped = summary["faults"][0]["time"], summary["faults"][1]["time"]
-    assert killed >= 1.0 and tripped <= killed + 3 * H + 1e-9
+    # The launcher stamps the kill with the step it has seen on /clock, which under load can
+    # lag the plant by a step or more; the card's limit counts from DSP 2's last word (lockstep:
+    # logged at its step's stamp), so the trip comes at most 3 periods after that.
+    with BagReader(record) as bag:
+        last_word = max(m.log_time for m in bag.messages([topics.command_topic(2)])) / 1e9
+    assert killed >= 1.0
+    assert tripped <= last_word + 3 * H + 1e-9
     assert "joint 2 missed 3 consecutive command periods" in summary["faults"][1]["detail"]
     assert any(not released and t >= killed for t, released in brake_line(record))
     assert no_orphans()
