@@ -135,12 +135,14 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     assert kinds[:2] == [("launcher", "killed"), ("board", "watchdog")]
     killed, tripped = summary["faults"][0]["time"], summary["faults"][1]["time"]
     # The launcher stamps the kill with the step it has seen on /clock, which under load can
-    # lag the plant by a step or more; the card's limit counts from DSP 2's last word (lockstep:
-    # logged at its step's stamp), so the trip comes at most 3 periods after that.
+    # lag the plant by a step or more; the card counts from DSP 2's last word (lockstep: logged
+    # at its step's stamp), so it trips 3 periods after it. The kill can land between the DSP's
+    # send to the card and its send to the recorder (seen under load: recorded last word at
+    # 1.145 s, trip at 1.165 s), so the card's last word may be one step after the recorded one.
     with BagReader(record) as bag:
         last_word = max(m.log_time for m in bag.messages([topics.command_topic(2)])) / 1e9
     assert killed >= 1.0
-    assert tripped <= last_word + 3 * H + 1e-9
+    assert 3 * H - 1e-9 <= tripped - last_word <= 4 * H + 1e-9, (last_word, tripped)
     assert "joint 2 missed 3 consecutive command periods" in summary["faults"][1]["detail"]
     assert any(not released and t >= killed for t, released in brake_line(record))
     assert no_orphans()
