@@ -34,6 +34,7 @@ from puma_msgs_py.codecs.stamps import (
     seconds_to_ns,
     stamp_to_ns,
     step_to_ns,
+    steps_between,
 )
 from puma_msgs_py.errors import (
     JointError,
@@ -98,6 +99,23 @@ def test_bad_periods_and_steps_raise() -> None:
         step_to_ns(-1, H_NS)
     with pytest.raises(NonFiniteError, match="time nan s"):
         seconds_to_ns(float("nan"))
+
+
+@pytest.mark.parametrize(("rate_hz", "steps"), [(200.0, 1), (50.0, 4), (40.0, 5), (10.0, 20)])
+def test_a_rate_on_the_step_grid_is_a_whole_number_of_steps(rate_hz: float, steps: int) -> None:
+    # n = 1/(rate·h): at h = 5 ms, 1/(50 · 0.005) = 4 steps between two /clock messages.
+    assert steps_between(rate_hz, H_NS) == steps
+
+
+@pytest.mark.parametrize(("rate_hz", "reason"), [
+    (30.0, "every 6.66667 steps"),  # 1/(30 · 0.005) = 6.67: off the grid
+    (400.0, "every 0.5 steps"),  # faster than the steps themselves
+    (0.0, "not a finite rate > 0"),
+    (float("nan"), "not a finite rate > 0"),
+])
+def test_a_rate_off_the_step_grid_raises_naming_it(rate_hz: float, reason: str) -> None:
+    with pytest.raises(StampError, match=rf"rate {rate_hz!r} Hz .*{reason}"):
+        steps_between(rate_hz, H_NS)
 
 
 # --- board → DSP sensor words ---------------------------------------------------------------

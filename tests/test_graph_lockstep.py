@@ -109,8 +109,9 @@ def test_two_lockstep_runs_record_the_same_loop_messages(tmp_path: Path) -> None
     _graph_run(RunOptions(law="pid"), second)
     a, b = _loop_messages(first), _loop_messages(second)
     for name in LOOP_TOPICS:
-        # 6 s at h = 5 ms: steps 0 … 1200, one message of each loop topic per step.
-        assert len(a[name]) == 1201, name
+        # 6 s at h = 5 ms: steps 0 … 1200, one message of each loop topic per step; /clock
+        # on every 4th (50 Hz): steps 0, 4, …, 1200.
+        assert len(a[name]) == (301 if name == topics.CLOCK else 1201), name
         assert a[name] == b[name], f"{name} differs between two runs"
 
 

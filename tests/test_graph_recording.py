@@ -17,11 +17,12 @@ from puma_upper.run.options import RunOptions, plan_run
 pytestmark = pytest.mark.ros
 
 # The standard run: 6 s at h = 5 ms, steps 0 … 1200 → 1201 messages on each loop topic
-# (≈ 200 per second), one latched setpoint table, one brake release request. (The board's
-# line, /plant/brake_release, reads "applied" first if the board is ready before the request
+# (≈ 200 per second) and /clock on every 4th step (50 Hz: steps 0, 4, …, 1200 → 301), one
+# latched setpoint table, one brake release request. (The board's line,
+# /plant/brake_release, reads "applied" first if the board is ready before the request
 # arrives: one or two messages, the last one "released".)
 LOOP_COUNTS = {
-    topics.CLOCK: 1201,
+    topics.CLOCK: 301,
     topics.JOINT_STATES: 1201,
     topics.MOTOR_VOLTS: 1201,
     **{topics.sensors_topic(j): 1201 for j in topics.JOINTS},

@@ -1,4 +1,5 @@
-"""The plant node on its own: in wall time its run's steps count from the first brake release."""
+"""The plant node on its own: in wall time its run's steps count from the first brake release;
+in lockstep ``/clock`` comes every n-th step at ``clock_hz``."""
 
 from __future__ import annotations
 
@@ -11,12 +12,16 @@ from std_msgs.msg import Bool
 from graph_harness import NodeSet, node_set
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import diagnostics_from_msg
+from puma_msgs_py.codecs.messages import joint_states_from_cdr, motor_volts_to_cdr
+from puma_msgs_py.codecs.wire import stamp_from_cdr
+from puma_msgs_py.errors import StampError
 from puma_msgs_py.runtime import publisher, subscription
 from puma_sim.nodes.plant import PlantNode
 
 pytestmark = pytest.mark.ros
 
 LAST_STEP = 10  # 50 ms of run
+H_NS = 5_000_000  # h = 5 ms
 
 
 @pytest.fixture
@@ -52,3 +57,44 @@ def test_a_wall_clock_plant_counts_its_run_from_the_brake_release(wall_plant: An
     assert graph.spin(5.0, lambda: status.get("state") == "finished")
     # last_step states after the release (one more may be in flight as it arrives)
     assert LAST_STEP <= len(states) - before <= LAST_STEP + 2
+
+
+def test_a_lockstep_plant_publishes_the_clock_every_fourth_step_at_50_hz() -> None:
+    # clock_hz = 50 at h = 5 ms: /clock every 1/(50 · 0.005) = 4 steps. An operator answers
+    # steps 0 … 11 with 0 V, so the plant publishes states 0 … 12 and /clock at steps 0, 4,
+    # 8, 12 (repeats of a step, if any, carry the same stamps).
+    with node_set() as graph:
+        plant = graph.add(PlantNode, roles=["plant"], clock_hz=50.0)
+        operator = graph.operator()
+        volts = publisher(operator, topics.MOTOR_VOLTS)
+        states: list[int] = []
+        clocks: list[int] = []
+
+        def answer(data: bytes) -> None:
+            stamp = joint_states_from_cdr(data).stamp_ns
+            states.append(stamp)
+            if stamp < 12 * H_NS:
+                volts.publish(motor_volts_to_cdr(stamp, (0.0, 0.0, 0.0)))
+
+        readers = [
+            subscription(operator, topics.JOINT_STATES, answer, raw=True),
+            subscription(operator, topics.CLOCK, lambda d: clocks.append(stamp_from_cdr(d)),
+                         raw=True),
+        ]
+        graph.link(volts, plant)
+        release = publisher(operator, topics.PLANT_BRAKE_RELEASE)
+        graph.link(release, plant)
+        assert graph.spin(5.0, lambda: all(r.get_publisher_count() >= 1 for r in readers)
+                          and plant.count_subscribers(topics.CLOCK) >= 1
+                          and plant.count_subscribers(topics.JOINT_STATES) >= 1)
+        release.publish(Bool(data=True))
+        assert graph.spin(5.0, lambda: bool(states) and states[-1] == 12 * H_NS)
+        graph.spin(0.1)  # the step-12 /clock, published just before its state
+    assert sorted(set(states)) == [k * H_NS for k in range(13)]
+    assert sorted(set(clocks)) == [0, 4 * H_NS, 8 * H_NS, 12 * H_NS]
+
+
+def test_a_clock_rate_off_the_step_grid_refuses_to_start() -> None:
+    # 30 Hz at h = 5 ms would be every 6.67 steps: refused, naming the rate.
+    with node_set() as graph, pytest.raises(StampError, match=r"rate 30\.0 Hz"):
+        graph.add(PlantNode, clock_hz=30.0)

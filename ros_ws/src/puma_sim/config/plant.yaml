@@ -3,6 +3,9 @@
 # Read-only parameters are fixed at startup; the others can be set while the node runs.
 plant:
   ros__parameters:
+    # lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole number)
+    # (read-only)
+    clock_hz: 50.0
     # integration and publishing step (s) (read-only)
     h: 0.005
     # index of the run's last step

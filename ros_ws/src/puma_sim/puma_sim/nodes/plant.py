@@ -4,14 +4,18 @@ Publishes the ground truth ``/joint_states`` of every step (effort = motor torqu
 and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload.
 
 * **lockstep** (``lockstep: true``, the simulated-time mode): the node owns ``/clock``. Step k:
-  publish ``/clock`` = k·h and the state stamped k·h, then wait for the motor volts stamped
-  k·h; only then integrate to k + 1. The card's buses are best effort (``qos.BUS``): a step
-  with no reply after ``retry_period_s`` (wall) is published again, byte for byte, and every
-  node answers a repeat with its answer to the first copy (the only losses on one host are
-  a reader's first samples, which its side of discovery may drop before it has matched; the
-  recorder keeps one copy). A wait longer than ``reply_timeout_s`` is reported on
-  ``/diagnostics`` (level WARN, naming the step), one longer than ``stall_timeout_s`` at
-  level ERROR; never a silent hang.
+  publish the state stamped k·h (and ``/clock`` = k·h on every n-th step, n = 1/(``clock_hz``·h),
+  4 at the default 50 Hz), then wait for the motor volts stamped k·h; only then integrate to
+  k + 1. The loop needs no ``/clock`` (each of its messages carries its step); ``/clock``
+  serves the nodes with ``use_sim_time`` (the upper level's 10 Hz status, ROS tools), at a
+  rate below the step rate, as ``ros2 bag play --clock`` publishes it (40 Hz), since each
+  delivery costs as much CPU as a loop message. The card's buses are best effort
+  (``qos.BUS``): a step with no reply after ``retry_period_s`` (wall) is published again,
+  byte for byte, and every node answers a repeat with its answer to the first copy (the only
+  losses on one host are a reader's first samples, which its side of discovery may drop
+  before it has matched; the recorder keeps one copy). A wait longer than
+  ``reply_timeout_s`` is reported on ``/diagnostics`` (level WARN, naming the step), one
+  longer than ``stall_timeout_s`` at level ERROR; never a silent hang.
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
 ``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1): a
@@ -37,7 +41,7 @@ from rclpy.node import Node
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_cdr
-from puma_msgs_py.codecs.stamps import seconds_to_ns
+from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.runtime import (
@@ -66,6 +70,8 @@ class PlantNode(Node):
         h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True)
         self._last_step = declare(self, "last_step", 1200, "index of the run's last step")
         self._lockstep = declare(self, "lockstep", True, "own /clock and step on replies")
+        clock_hz = declare(self, "clock_hz", 50.0, "lockstep: /clock messages per simulated s "
+                           "(the step rate 1/h divided by a whole number)", read_only=True)
         self._timeout_ns = seconds_to_ns(
             declare(self, "reply_timeout_s", 2.0, "wall s before a wait for volts is reported")
         )
@@ -80,6 +86,7 @@ class PlantNode(Node):
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
         self._h = float(h)
         self._h_ns = seconds_to_ns(self._h)
+        self._clock_every = steps_between(clock_hz, self._h_ns)  # a bad rate refuses to start
         self._payload_time_ns = seconds_to_ns(payload_time) if payload_time >= 0.0 else -1
         variant = ModelVariant(*(
             float(declare(self, f"plant_{name}_scale", 1.0, f"{name} factor of the arm's model",
@@ -205,16 +212,18 @@ class PlantNode(Node):
         stamp_ns = self._step * self._h_ns if self._lockstep else self.get_clock().now().nanoseconds
         x = self.plant.state[0].tolist()
         state = joint_states_to_cdr(stamp_ns, x[0:3], x[3:6], self.plant.torques()[0].tolist())
-        if self._clock_pub is not None:
+        if self._clock_pub is not None and self._step % self._clock_every == 0:
             clock = clock_to_cdr(stamp_ns)
             self._clock_pub.publish(clock)
             self._sent = ((self._clock_pub, clock), (self._state_pub, state))
+        else:
+            self._sent = ((self._state_pub, state),)
         self._state_pub.publish(state)
         self._waiting_since = self._resent_at = steady_ns()
         self._stall_level = OK
 
     def _repeat(self) -> None:
-        """Lockstep: publish this step's /clock and state again (no reply came in time)."""
+        """Lockstep: publish this step's state (and /clock) again (no reply came in time)."""
         for pub, data in self._sent:
             pub.publish(data)
         self._resent_at = steady_ns()

@@ -8,11 +8,11 @@ simulated time. In lockstep a message of a :data:`~puma_msgs_py.topics.STEP_TOPI
 logged at its own step, the stamp it carries (``/clock`` included), whatever it arrived
 between; any other message at the stamp of the latest ``/clock`` received, read from the
 recorded ``/clock`` itself (what ``use_sim_time`` would give, without a second ``/clock``
-subscription and its cost at 200 Hz). A step the plant published again (a reply lost on the
-best-effort buses; see ``puma_sim.nodes.plant``) is recorded once: a step topic's message
-equal to that topic's previous one is a repeat, counted in :attr:`RecorderNode.repeats`.
-Chunks span at most 1 s of log time, so a recorder killed mid-way leaves a file readable up
-to its last chunk.
+subscription and its cost; the plant publishes it at ``clock_hz``, 50 Hz by default). A step
+the plant published again (a reply lost on the best-effort buses; see ``puma_sim.nodes.plant``)
+is recorded once: a step topic's message equal to that topic's previous one is a repeat,
+counted in :attr:`RecorderNode.repeats`. Chunks span at most 1 s of log time, so a recorder
+killed mid-way leaves a file readable up to its last chunk.
 
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
 come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
