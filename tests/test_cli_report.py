@@ -196,7 +196,9 @@ def test_info_of_a_graph_recording_counts_what_the_reader_counts(
         }
         assert info["message_count"] == bag.message_count
     by_topic = {t["topic"]: t for t in info["topics"]}
-    # 6 s at h = 5 ms: steps 0 … 1200 on every loop topic, at 200 Hz of simulated time.
+    # 6 s at h = 5 ms: steps 0 … 1200 on every loop topic, at 200 Hz of simulated time;
+    # /clock on every 4th step (the plant's clock_hz 50): steps 0, 4, …, 1200.
     for name in LOOP_TOPICS:
-        assert (by_topic[name]["count"], by_topic[name]["rate_hz"]) == (1201, 200.0), name
+        expected = (301, 50.0) if name == topics.CLOCK else (1201, 200.0)
+        assert (by_topic[name]["count"], by_topic[name]["rate_hz"]) == expected, name
     assert info["truncated"] is False and info["duration_s"] == 6.0
