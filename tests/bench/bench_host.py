@@ -1,12 +1,18 @@
-"""How much of the machine the host took back during a benchmark: CPU steal time.
+"""How much of the machine the host gave a benchmark: CPU steal time, and the CPU's speed.
 
 On a virtual machine the hypervisor runs other guests on "our" cores; ``/proc/stat`` counts
 the time a vCPU wanted to run and could not as *steal*. A graph benchmark taken while the host
 steals 20 % of the CPUs is not comparable with one taken at 1 %, so each reports it.
+
+Steal does not tell all: on this machine a fixed Python loop ran anywhere from 0.073 to
+0.154 s within a few minutes with steal at 0–0.2 % (the vCPU's share of its physical core
+varies unseen). :func:`python_speed_ms` times such a loop, so that each figure can be read
+beside the speed of the minute it was taken in.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 _STAT = Path("/proc/stat")
@@ -41,3 +47,16 @@ class StealMeter:
         if self._start is None or end is None or end[1] == self._start[1]:
             return None
         return 100.0 * (end[0] - self._start[0]) / (end[1] - self._start[1])
+
+
+def python_speed_ms(additions: int = 1_000_000, repeats: int = 3) -> float:
+    """Milliseconds for ``additions`` integer additions in a Python loop, the fastest of
+    ``repeats`` (lower = a faster host at this minute)."""
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        total = 0
+        for i in range(additions):
+            total += i
+        best = min(best, time.perf_counter() - start)
+    return best * 1e3

@@ -3,21 +3,24 @@
 Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×;
 wall clock 60 s with recording: DSP period jitter p99 ≤ 0.5 ms and missed periods ≤ 0.2 % per
 node; each node process ≤ 150 MB peak RSS.
-The graph figures are single runs (start-up excluded from the real-time factor), noisy on this
-shared 2-core machine: read them as ratios, beside the host's steal time during the run
-(``host_steal_pct``, :mod:`bench_host`). No timing is asserted.
+The lockstep figures are the median of five runs (start-up excluded from the real-time factor),
+the wall-clock one a single 60-s run; all are noisy on this shared 2-core machine: read them
+beside each run's host figures (steal time during it and the Python speed probe before it,
+:mod:`bench_host`), which ``rounds`` lists. No timing is asserted.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from bench_host import StealMeter
-from puma_upper.run.graph import describe_graph
+from bench_host import StealMeter, python_speed_ms
+from puma_upper.run.graph import NodeSpec, describe_graph
 from puma_upper.run.launcher import GraphResult, Outcome, run_composed, run_processes
 from puma_upper.run.options import RunOptions, plan_run
 
@@ -31,33 +34,76 @@ def _graph_benchmarks_only_in_make_bench(request: pytest.FixtureRequest) -> None
         pytest.skip("graph benchmarks run with make bench")
 
 
-def _once(benchmark: BenchmarkFixture, fn: Any, *args: Any) -> tuple[GraphResult, float | None]:
-    """One timed call of ``fn(*args)`` (a whole graph run is too long to repeat), and the
-    host's steal time during it (%)."""
+#: Lockstep runs per benchmark: the figure is their median (one run takes 4–10 s here).
+LOCKSTEP_ROUNDS = 5
+
+
+@dataclass
+class Round:
+    """One graph run and the host during it: steal (%) and the Python speed probe before it
+    (ms, :func:`bench_host.python_speed_ms`)."""
+
+    result: GraphResult
+    steal_pct: float | None
+    speed_ms: float
+
+
+def _rounds(
+    benchmark: BenchmarkFixture, rounds: int, run: Callable[[int], GraphResult]
+) -> list[Round]:
+    """``rounds`` timed calls of ``run(k)``, k = 0, 1, …, each with its host figures."""
+    done: list[Round] = []
+
+    def once() -> None:
+        speed = python_speed_ms()
+        steal = StealMeter()
+        result = run(len(done))
+        done.append(Round(result, steal.percent(), speed))
+
     pedantic: Any = benchmark.pedantic  # untyped in pytest-benchmark
-    steal = StealMeter()
-    result: GraphResult = pedantic(fn, args, rounds=1, iterations=1)
-    return result, steal.percent()
+    pedantic(once, rounds=rounds, iterations=1)
+    return done
 
 
-def _report(benchmark: BenchmarkFixture, run: tuple[GraphResult, float | None]) -> None:
-    result, steal = run
-    assert result.outcome is Outcome.OK, result.reason
-    benchmark.extra_info.update(result.loop)
-    benchmark.extra_info["peak_rss_mb"] = result.peak_rss_mb
-    benchmark.extra_info["host_steal_pct"] = steal
-    shown = "unknown" if steal is None else f"{steal:.1f} %"
-    print(f"\n{result.loop} peak RSS {result.peak_rss_mb} host steal {shown}")
+def _report(benchmark: BenchmarkFixture, rounds: list[Round]) -> None:
+    """Every round must finish; the loop figures of the median round by real-time factor
+    (the only one for a single round), and every round's factor and host figures."""
+    for r in rounds:
+        assert r.result.outcome is Outcome.OK, r.result.reason
+    ranked = sorted(rounds, key=lambda r: r.result.loop["real_time_factor"])
+    median = ranked[len(ranked) // 2]
+    benchmark.extra_info.update(median.result.loop)
+    benchmark.extra_info["peak_rss_mb"] = {
+        name: max(r.result.peak_rss_mb.get(name) or 0.0 for r in rounds)
+        for name in median.result.peak_rss_mb
+    }
+    benchmark.extra_info["rounds"] = [
+        {"real_time_factor": r.result.loop["real_time_factor"], "host_steal_pct": r.steal_pct,
+         "python_speed_ms": r.speed_ms} for r in rounds
+    ]
+    shown = ", ".join(
+        f"{r.result.loop['real_time_factor']:.2f}× (steal "
+        f"{'?' if r.steal_pct is None else f'{r.steal_pct:.1f}'} %, probe {r.speed_ms:.0f} ms)"
+        for r in rounds
+    )
+    print(f"\nmedian round: {median.result.loop} peak RSS {benchmark.extra_info['peak_rss_mb']}"
+          f"\nrounds: {shown}")
+
+
+def _lockstep_specs(tmp_path: Path, k: int) -> list[NodeSpec]:
+    return describe_graph(plan_run(RunOptions()), tmp_path / f"run{k}.mcap")
 
 
 def test_bench_lockstep_one_process_per_node(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
-    specs = describe_graph(plan_run(RunOptions()), tmp_path / "run.mcap")
-    _report(benchmark, _once(benchmark, run_processes, specs, 120.0, True, tmp_path / "logs"))
+    _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_processes(
+        _lockstep_specs(tmp_path, k), 120.0, True, tmp_path / f"logs{k}"
+    )))
 
 
 def test_bench_lockstep_composed(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
-    specs = describe_graph(plan_run(RunOptions()), tmp_path / "run.mcap")
-    _report(benchmark, _once(benchmark, run_composed, specs, 120.0, True))
+    _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_composed(
+        _lockstep_specs(tmp_path, k), 120.0, True
+    )))
 
 
 def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
@@ -66,4 +112,6 @@ def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: P
     # measures the jitter and the missed periods instead.
     options = RunOptions(clock="wall", run_length=60.0, watchdog_periods=40)
     specs = describe_graph(plan_run(options), tmp_path / "run.mcap")
-    _report(benchmark, _once(benchmark, run_processes, specs, 200.0, False, tmp_path / "logs"))
+    _report(benchmark, _rounds(benchmark, 1, lambda _: run_processes(
+        specs, 200.0, False, tmp_path / "logs"
+    )))

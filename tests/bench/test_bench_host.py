@@ -1,8 +1,11 @@
-"""The benchmarks' host meter reads steal time from the right field of ``/proc/stat``."""
+"""The benchmarks' host meters: steal time from the right field of ``/proc/stat``, and the
+Python speed probe."""
 
 from __future__ import annotations
 
-from bench_host import StealMeter, cpu_ticks
+import math
+
+from bench_host import StealMeter, cpu_ticks, python_speed_ms
 
 
 def test_steal_is_the_eighth_field_and_guest_time_is_not_counted_twice() -> None:
@@ -15,3 +18,8 @@ def test_steal_is_the_eighth_field_and_guest_time_is_not_counted_twice() -> None
 def test_a_meter_gives_a_percentage_or_none() -> None:
     steal = StealMeter().percent()  # no tick may have passed: None; else 0..100
     assert steal is None or 0.0 <= steal <= 100.0
+
+
+def test_the_speed_probe_gives_a_finite_positive_time() -> None:
+    ms = python_speed_ms(additions=1000, repeats=2)  # the faster of two timed loops
+    assert math.isfinite(ms) and ms > 0.0
