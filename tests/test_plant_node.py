@@ -95,6 +95,7 @@ def test_a_lockstep_plant_publishes_the_clock_every_fourth_step_at_50_hz() -> No
 
 
 def test_a_clock_rate_off_the_step_grid_refuses_to_start() -> None:
-    # 30 Hz at h = 5 ms would be every 6.67 steps: refused, naming the rate.
-    with node_set() as graph, pytest.raises(StampError, match=r"rate 30\.0 Hz"):
+    # 30 Hz at h = 5 ms would be every 6.67 steps: refused, naming the parameter and rate.
+    refused = r"^parameter clock_hz: rate 30\.0 Hz"
+    with node_set() as graph, pytest.raises(StampError, match=refused):
         graph.add(PlantNode, clock_hz=30.0)
