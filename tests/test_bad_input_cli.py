@@ -30,6 +30,8 @@ CASES = [
     ("run --run-length nan", "not a finite number: 'nan'"),
     ("run --run-length -1", "must be > 0, got '-1'"),
     ("run --timeout 0", "must be > 0, got '0'"),
+    # 1/(30 Hz · 5 ms) = 6.67 steps: /clock would fall off the step grid
+    ("run --clock-hz 30", "/clock rate 30.0 Hz is not the step rate 200 Hz divided by a whole"),
     ("run --sensors ideal", "--sensors ideal is the thesis's simulation: offline only"),
     ("run --offline --homing --law computed_torque",
      "computed_torque is feedforward only and cannot follow the homing search"),

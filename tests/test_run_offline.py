@@ -201,6 +201,13 @@ def test_the_mismatch_scenario_halves_gravity_in_every_dsps_internal_model() -> 
     assert [spec.parameters["model_gravity_scale"] for spec in dsps] == [0.5, 0.5, 0.5]
 
 
+def test_the_run_s_clock_rate_reaches_the_plant() -> None:
+    # --clock-hz 100: the plant publishes /clock every 1/(100 · 0.005) = 2 steps.
+    plan = plan_run(RunOptions(clock_hz=100.0))
+    plant = next(spec for spec in describe_graph(plan, None) if spec.name == "plant")
+    assert plant.parameters["clock_hz"] == 100.0
+
+
 def test_an_offline_fault_is_reported_in_the_json_with_exit_code_5(
     capsys: pytest.CaptureFixture[str],
 ) -> None:

@@ -32,6 +32,10 @@ JOINTS: Final = (1, 2, 3)
 JOINT_NAMES: Final = ("joint1", "joint2", "joint3")
 
 CLOCK: Final = "/clock"
+#: Default rate of ``/clock`` in a lockstep run (Hz of simulated time; the plant's ``clock_hz``,
+#: ``puma run --clock-hz``): every 4th step at h = 5 ms. The loop itself runs on its stamped
+#: messages; ``/clock`` serves the nodes on simulated time.
+CLOCK_HZ: Final = 50.0
 JOINT_STATES: Final = "/joint_states"
 MOTOR_VOLTS: Final = "/plant/motor_volts"
 PAYLOAD: Final = "/plant/payload"
@@ -248,6 +252,7 @@ def expected_publishers(topic: str, roles: Sequence[str]) -> int:
 __all__ = [
     "BOARD_BRAKE_RELEASE",
     "CLOCK",
+    "CLOCK_HZ",
     "COMMAND_WORDS",
     "DIAGNOSTICS",
     "GOAL",

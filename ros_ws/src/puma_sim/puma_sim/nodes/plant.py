@@ -70,8 +70,11 @@ class PlantNode(Node):
         h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True)
         self._last_step = declare(self, "last_step", 1200, "index of the run's last step")
         self._lockstep = declare(self, "lockstep", True, "own /clock and step on replies")
-        clock_hz = declare(self, "clock_hz", 50.0, "lockstep: /clock messages per simulated s "
-                           "(the step rate 1/h divided by a whole number)", read_only=True)
+        clock_hz = declare(
+            self, "clock_hz", topics.CLOCK_HZ,
+            "lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole "
+            "number)", read_only=True,
+        )
         self._timeout_ns = seconds_to_ns(
             declare(self, "reply_timeout_s", 2.0, "wall s before a wait for volts is reported")
         )

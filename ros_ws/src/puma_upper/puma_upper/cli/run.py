@@ -2,8 +2,9 @@
 
 The graph (plant, board, three DSPs, upper level, recorder) starts from the nodes' console
 scripts, one process each (``--composed``: all in this process), on a DDS domain of its own.
-In simulated time (``--clock sim``, the default) the run is lockstep and deterministic; with
-``--clock wall`` it runs in real time. ``--offline`` runs the same loop with no ROS.
+In simulated time (``--clock sim``, the default) the run is lockstep and deterministic, and the
+plant publishes ``/clock`` at ``--clock-hz`` (50 Hz: every 4th step); with ``--clock wall`` it
+runs in real time. ``--offline`` runs the same loop with no ROS.
 
 Safety and faults: ``--path-tolerance RAD`` aborts a move whose error leaves it (the arm then
 holds, or brakes with ``--abort-action brake``); ``--inject SPEC`` (repeatable) injects a fault
@@ -27,6 +28,7 @@ from typing import Any
 
 from puma_dsp.laws import law_names
 from puma_msgs_py.faults import Fault
+from puma_msgs_py.topics import CLOCK_HZ
 from puma_upper.analysis.metrics import JointMetrics
 from puma_upper.cli.parser import (
     CliError,
@@ -50,6 +52,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--law", choices=law_names(), default="pid")
     parser.add_argument("--clock", choices=CLOCKS, default="sim",
                         help="sim: lockstep simulated time (default); wall: real time")
+    parser.add_argument("--clock-hz", type=positive_float, default=CLOCK_HZ, metavar="HZ",
+                        help=f"sim: /clock messages per simulated s, 200/n (default {CLOCK_HZ:g})")
     parser.add_argument("--sensors", choices=SENSORS, default="hardware",
                         help="hardware: the card's words (default); ideal: exact (offline only)")
     parser.add_argument("--homing", action=argparse.BooleanOptionalAction, default=False,
@@ -111,7 +115,7 @@ def _options(args: argparse.Namespace) -> RunOptions:
         scenario=args.scenario, law=args.law, clock=args.clock, sensors=args.sensors,
         homing=args.homing, run_length=args.run_length, injections=injections,
         path_tolerance_rad=args.path_tolerance, abort_action=args.abort_action,
-        watchdog_periods=args.watchdog_periods,
+        watchdog_periods=args.watchdog_periods, clock_hz=args.clock_hz,
     )
 
 

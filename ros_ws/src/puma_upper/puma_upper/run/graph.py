@@ -86,7 +86,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     specs = [
         NodeSpec("plant", "puma_sim", "puma_plant", "puma_sim.nodes.plant:PlantNode", {
             "roles": roles, "start_q": start, "h": h, "last_step": last_step,
-            "lockstep": sim,
+            "lockstep": sim, "clock_hz": options.clock_hz,
             "payload_mass": payload.mass if payload else 0.0,
             "payload_time": plan.payload_ns / 1e9 if plan.payload_ns is not None else -1.0,
             "plant_gravity_scale": options.plant_model.gravity,

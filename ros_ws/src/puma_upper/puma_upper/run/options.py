@@ -17,8 +17,9 @@ from puma_dsp.build import check_homing
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import law_names
 from puma_msgs_py.codecs.messages import trajectory_to_cdr
-from puma_msgs_py.codecs.stamps import seconds_to_ns
-from puma_msgs_py.topics import JOINT_NAMES
+from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
+from puma_msgs_py.errors import StampError
+from puma_msgs_py.topics import CLOCK_HZ, JOINT_NAMES
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_upper.run.inject import Injections
 from puma_upper.trajectory import SCENARIO_NAMES, Scenario, SetpointTable, scenario
@@ -70,6 +71,8 @@ class RunOptions:
     ``hold`` or ``brake`` (the upper node's parameter). ``watchdog_periods``: missed periods
     before the board's watchdog (and a wall-clock DSP's sensor timeout) act: the card's 3, or
     more on a host that is not real-time (a long wall-clock soak on a shared machine).
+    ``clock_hz``: the rate of ``/clock`` in a lockstep run (Hz of simulated time, the step rate
+    divided by a whole number; checked against the scenario's step by :func:`plan_run`).
     """
 
     scenario: str = "standard"
@@ -88,6 +91,7 @@ class RunOptions:
     path_tolerance_rad: float = 0.0
     abort_action: str = "hold"
     watchdog_periods: int = 3
+    clock_hz: float = CLOCK_HZ
 
     def __post_init__(self) -> None:
         gains = tuple(self.gains)
@@ -183,6 +187,10 @@ def plan_run(options: RunOptions) -> RunPlan:
         raise RunOptionsError(
             f"the move would start at {options.move_start_s!r} s, not on the {chosen.h!r} s grid"
         )
+    try:
+        steps_between(options.clock_hz, h_ns)
+    except StampError as error:
+        raise RunOptionsError(f"/clock {error}") from None
     last_step = start_ns // h_ns + len(table.t) - 1
     return RunPlan(options, chosen, table, h_ns, start_ns, last_step)
 
