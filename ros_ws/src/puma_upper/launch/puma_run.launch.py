@@ -5,6 +5,8 @@ Builds one ``launch_ros`` Node per entry of the same graph description ``puma ru
 launch_ros are not on PyPI: in the project's venv use ``puma run`` instead.
 
     ros2 launch puma_upper puma_run.launch.py law:=pid homing:=true clock:=sim record:=run.mcap
+
+``clock_hz`` (Hz) is the lockstep ``/clock`` rate, as ``puma run --clock-hz``.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from puma_msgs_py.topics import CLOCK_HZ
 from puma_upper.run.graph import describe_graph
 from puma_upper.run.options import RunOptions, plan_run
 
@@ -24,6 +27,7 @@ ARGUMENTS = {
     "scenario": "standard",
     "law": "pid",
     "clock": "sim",
+    "clock_hz": f"{CLOCK_HZ:g}",
     "homing": "false",
     "record": "",
 }
@@ -33,7 +37,7 @@ def _nodes(context: LaunchContext) -> list[Any]:
     value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
     options = RunOptions(
         scenario=value["scenario"], law=value["law"], clock=value["clock"],
-        homing=value["homing"].lower() == "true",
+        clock_hz=float(value["clock_hz"]), homing=value["homing"].lower() == "true",
     )
     record = Path(value["record"]) if value["record"] else None
     return [
