@@ -24,7 +24,8 @@ constant                  reliability  durability       depth  used for
 ``/clock``: rclpy's ``TimeSource`` subscribes with best effort, depth 1 (``CLOCK_SUBSCRIBER``;
 rclcpp's ``ClockQoS`` is the same). The plant *offers* reliable, depth 10, which is compatible
 with that reader (a reliable writer serves best-effort readers) and lets the recorder subscribe
-reliably and keep every tick, so a lockstep recording has one ``/clock`` per step.
+reliably and keep every tick, so a lockstep recording has every ``/clock`` the plant sent
+(one per ``clock_hz`` tick: every 4th step at the default 50 Hz).
 
 rosbag2 text: Jazzy's ``rosbag2_storage`` (metadata version 9) writes policies as lower-case
 strings (``keep_last``, ``reliable``, ``transient_local``, ``automatic``) and an unset duration
