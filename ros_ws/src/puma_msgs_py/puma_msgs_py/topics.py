@@ -125,7 +125,8 @@ def _table() -> dict[str, TopicSpec]:
         TopicSpec(
             CLOCK, "rosgraph_msgs/msg/Clock", qos.CLOCK_PUBLISHER, ("plant",),
             ("upper", "recorder"),
-            "clock = simulated time of step k, k·h (sim mode only; absent in wall mode); the "
+            "clock = simulated time k·h of every n-th step k, n = 1/(clock_hz·h) (4 at the "
+            "default 50 Hz; sim mode only, absent in wall mode); the "
             "board and the DSPs are event-driven in lockstep (each answers the stamped "
             "message of its step) and need no clock",
         ),
