@@ -134,11 +134,11 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     kinds = [(f["node"], f["kind"]) for f in summary["faults"]]
     assert kinds[:2] == [("launcher", "killed"), ("board", "watchdog")]
     killed, tripped = summary["faults"][0]["time"], summary["faults"][1]["time"]
-    # The launcher stamps the kill with the step it has seen on /clock, which under load can
-    # lag the plant by a step or more; the card counts from DSP 2's last word (lockstep: logged
-    # at its step's stamp), so it trips 3 periods after it. The kill can land between the DSP's
-    # send to the card and its send to the recorder (seen under load: recorded last word at
-    # 1.145 s, trip at 1.165 s), so the card's last word may be one step after the recorded one.
+    # The launcher stamps the kill with the step it has seen on /joint_states, which under load can
+    # lag the plant by a step or more; the card counts from DSP 2's last word (lockstep: logged at
+    # its step's stamp), so it trips 3 periods after it. The kill can land between the DSP's send to
+    # the card and its send to the recorder (seen under load: recorded last word at 1.145 s, trip at
+    # 1.165 s), so the card's last word may be one step after the recorded one.
     with BagReader(record) as bag:
         last_word = max(m.log_time for m in bag.messages([topics.command_topic(2)])) / 1e9
     assert killed >= 1.0

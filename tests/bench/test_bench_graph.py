@@ -51,17 +51,21 @@ class Round:
 def _rounds(
     benchmark: BenchmarkFixture, rounds: int, run: Callable[[int], GraphResult]
 ) -> list[Round]:
-    """``rounds`` timed calls of ``run(k)``, k = 0, 1, …, each with its host figures."""
+    """``rounds`` timed calls of ``run(k)``, k = 0, 1, …, each with its host figures (the
+    speed probe runs in pytest-benchmark's untimed setup)."""
     done: list[Round] = []
+    speeds: list[float] = []
+
+    def probe() -> None:
+        speeds.append(python_speed_ms())
 
     def once() -> None:
-        speed = python_speed_ms()
         steal = StealMeter()
         result = run(len(done))
-        done.append(Round(result, steal.percent(), speed))
+        done.append(Round(result, steal.percent(), speeds[-1]))
 
     pedantic: Any = benchmark.pedantic  # untyped in pytest-benchmark
-    pedantic(once, rounds=rounds, iterations=1)
+    pedantic(once, setup=probe, rounds=rounds, iterations=1)
     return done
 
 

@@ -68,21 +68,21 @@ def ns_to_step(ns: int, period_ns: int, max_offset_ns: int | None = None) -> int
     return step
 
 
-def steps_between(rate_hz: float, period_ns: int) -> int:
+def steps_between(rate_hz: float, period_ns: int, name: str = "rate") -> int:
     """Steps of ``period_ns`` from one event to the next of an event every 1/``rate_hz`` s.
 
     n = 1/(rate·h) must be a whole number ≥ 1 (to 1e-6 of a step), so that the events fall
     on the step grid: at h = 5 ms, 200 Hz → 1, 50 Hz → 4, 10 Hz → 20. Any other rate
-    raises :class:`StampError` naming it.
+    raises :class:`StampError` naming it, as ``name`` (e.g. ``"parameter clock_hz: rate"``).
     """
     check_period_ns(period_ns)
     if not (math.isfinite(rate_hz) and rate_hz > 0.0):
-        raise StampError(f"rate {rate_hz!r} Hz is not a finite rate > 0")
+        raise StampError(f"{name} {rate_hz!r} Hz is not a finite rate > 0")
     steps = NS_PER_S / (rate_hz * period_ns)
     whole = round(steps)
     if whole < 1 or abs(steps - whole) > 1e-6:
         raise StampError(
-            f"rate {rate_hz!r} Hz is not the step rate {NS_PER_S / period_ns:g} Hz divided by "
+            f"{name} {rate_hz!r} Hz is not the step rate {NS_PER_S / period_ns:g} Hz divided by "
             f"a whole number (it is every {steps:.6g} steps of {period_ns} ns)"
         )
     return whole

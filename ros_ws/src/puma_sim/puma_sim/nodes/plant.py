@@ -43,7 +43,7 @@ from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics
 from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
-from puma_msgs_py.errors import ContractError, StampError
+from puma_msgs_py.errors import ContractError
 from puma_msgs_py.runtime import (
     Matched,
     Throttle,
@@ -89,10 +89,8 @@ class PlantNode(Node):
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
         self._h = float(h)
         self._h_ns = seconds_to_ns(self._h)
-        try:  # a rate off the step grid refuses to start, naming the parameter
-            self._clock_every = steps_between(clock_hz, self._h_ns)
-        except StampError as error:
-            raise StampError(f"parameter clock_hz: {error}") from None
+        # a rate off the step grid refuses to start, naming the parameter
+        self._clock_every = steps_between(clock_hz, self._h_ns, "parameter clock_hz: rate")
         self._payload_time_ns = seconds_to_ns(payload_time) if payload_time >= 0.0 else -1
         variant = ModelVariant(*(
             float(declare(self, f"plant_{name}_scale", 1.0, f"{name} factor of the arm's model",

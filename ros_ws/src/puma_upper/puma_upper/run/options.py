@@ -188,9 +188,9 @@ def plan_run(options: RunOptions) -> RunPlan:
             f"the move would start at {options.move_start_s!r} s, not on the {chosen.h!r} s grid"
         )
     try:
-        steps_between(options.clock_hz, h_ns)
-    except StampError as error:
-        raise RunOptionsError(f"/clock {error}") from None
+        steps_between(options.clock_hz, h_ns, "/clock rate")
+    except StampError as error:  # a bad option: this module's error
+        raise RunOptionsError(str(error)) from None
     last_step = start_ns // h_ns + len(table.t) - 1
     return RunPlan(options, chosen, table, h_ns, start_ns, last_step)
 
