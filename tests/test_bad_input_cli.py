@@ -46,6 +46,10 @@ CASES = [
     ("run --nodes plant,arm", "names no node or unknown ones (arm)"),
     ("run --offline --nodes plant", "--nodes starts some node processes here"),
     ("run --discovery internet", "invalid choice: 'internet'"),
+    ("run --lockstep-priority 100", "lockstep priority 100 is not a SCHED_FIFO priority 1..99"),
+    ("run --clock wall --lockstep-priority 50", "lockstep priority 50 is for lockstep runs"),
+    ("run --composed --lockstep-priority 50",
+     "--lockstep-priority sets each loop process's scheduling: not with --offline or"),
     # puma replay / report / info
     ("replay {d}/missing.mcap", "missing.mcap does not exist"),
     ("replay {d}/garbage.mcap", "garbage.mcap is not an MCAP file"),

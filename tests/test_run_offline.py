@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -206,6 +207,16 @@ def test_the_run_s_clock_rate_reaches_the_plant() -> None:
     plan = plan_run(RunOptions(clock_hz=100.0))
     plant = next(spec for spec in describe_graph(plan, None) if spec.name == "plant")
     assert plant.parameters["clock_hz"] == 100.0
+
+
+def test_the_lockstep_priority_reaches_the_loop_processes_only() -> None:
+    # The loop's chain is plant → board → DSPs → board; the upper level and the recorder
+    # are beside it and keep ordinary scheduling (no such parameter).
+    plan = plan_run(RunOptions(lockstep_priority=50))
+    specs = describe_graph(plan, Path("run.mcap"))
+    given = {s.name: s.parameters.get("lockstep_priority") for s in specs}
+    assert given == {"plant": 50, "board": 50, "dsp1": 50, "dsp2": 50, "dsp3": 50,
+                     "upper": None, "recorder": None}
 
 
 def test_an_offline_fault_is_reported_in_the_json_with_exit_code_5(

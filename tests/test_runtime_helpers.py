@@ -11,7 +11,14 @@ import sys
 import pytest
 
 from graph_harness import node_set
-from puma_msgs_py.runtime import Matched, Throttle, once_when, realtime_priority, spin_for
+from puma_msgs_py.runtime import (
+    Matched,
+    Throttle,
+    check_priority,
+    once_when,
+    realtime_priority,
+    spin_for,
+)
 
 
 def test_a_key_passes_once_per_period_and_keys_are_independent() -> None:
@@ -74,29 +81,50 @@ def test_a_priority_outside_sched_fifo_is_refused_naming_it() -> None:
 
 
 _PRIORITY_PROBE = """
-import os, threading
+import os, sys, threading
 from puma_msgs_py.runtime import realtime_priority
 stop = threading.Event()
 before = threading.Thread(target=stop.wait)  # a DDS thread's stand-in: started before
 before.start()
-refused = realtime_priority(10)
+refused = realtime_priority(10, every_thread=sys.argv[1] == "every")
 after = threading.Thread(target=stop.wait)  # an executor thread's stand-in: started after
 after.start()
 print(repr(refused))
 print([os.sched_getscheduler(t.native_id) for t in (threading.main_thread(), before, after)])
 stop.set()
 """
+FIFO, OTHER = os.SCHED_FIFO, os.SCHED_OTHER
 
 
-def test_realtime_priority_puts_the_calling_thread_under_sched_fifo_or_says_why_not() -> None:
+@pytest.mark.parametrize(("scope", "expected"), [
+    # the caller and the threads it starts afterwards; not the threads already running
+    ("calling", [FIFO, OTHER, FIFO]),
+    # every thread: those already running too (a lockstep loop process's DDS threads)
+    ("every", [FIFO, FIFO, FIFO]),
+])
+def test_realtime_priority_puts_threads_under_sched_fifo_or_says_why_not(
+    scope: str, expected: list[int]
+) -> None:
     # In a child process: this test process keeps its ordinary scheduling.
-    out = subprocess.run([sys.executable, "-c", _PRIORITY_PROBE], capture_output=True,
+    out = subprocess.run([sys.executable, "-c", _PRIORITY_PROBE, scope], capture_output=True,
                          text=True, timeout=60, check=True).stdout.splitlines()
     refused, policies = ast.literal_eval(out[0]), ast.literal_eval(out[1])
     if refused:  # an unprivileged host: the sentence says what to grant, nothing changed
-        assert "CAP_SYS_NICE" in refused and policies == [os.SCHED_OTHER] * 3
-    else:  # the caller and the threads it starts afterwards; not the threads already running
-        assert policies == [os.SCHED_FIFO, os.SCHED_OTHER, os.SCHED_FIFO]
+        assert "CAP_SYS_NICE" in refused and policies == [OTHER] * 3
+    else:
+        assert policies == expected
+
+
+@pytest.mark.parametrize("bad", [-1, 100, True, 50.0, "50"])
+def test_a_priority_parameter_outside_0_to_99_is_refused_naming_the_parameter(
+    bad: object,
+) -> None:
+    with pytest.raises(ValueError, match=rf"parameter lockstep_priority: {bad!r} is not a "):
+        check_priority("lockstep_priority", bad)
+
+
+def test_priority_0_means_off_and_1_to_99_pass() -> None:
+    assert [check_priority("p", p) for p in (0, 1, 99)] == [0, 1, 99]
 
 
 @pytest.mark.ros

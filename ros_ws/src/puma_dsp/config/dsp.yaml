@@ -28,6 +28,8 @@ dsp1:
     law: "pid"
     # answer each stamped sample as it arrives (simulated time); false: a timer every h (read-only)
     lockstep: true
+    # SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off) (read-only)
+    lockstep_priority: 0
     # gravity factor of the law's internal model (mismatch: 0.5) (read-only)
     model_gravity_scale: 1.0
     # largest |error| in a move (rad), 0 off (read-only)

@@ -10,6 +10,7 @@ Imports rclpy (unlike the rest of the contract), so it is only imported by nodes
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import gc
 import os
@@ -160,23 +161,69 @@ def publish_faults(
     diagnostics.publish(diagnostics_to_msg(stamp_ns, statuses))
 
 
-def realtime_priority(priority: int) -> str:
-    """Put the calling thread under ``SCHED_FIFO`` at ``priority`` (1..99).
+def realtime_priority(priority: int, *, every_thread: bool = False) -> str:
+    """Put the calling thread, or with ``every_thread`` every thread of the process, under
+    ``SCHED_FIFO`` at ``priority`` (1..99).
 
     What ros2_control's controller manager does for its update loop (``thread_priority``, 50
     by default): a node's executor thread, which runs its timers, then preempts the ordinary
-    processes sharing the cores. Only this thread: the node's DDS threads keep their policy.
-    Returns "" when set, else the sentence saying why not (no CAP_SYS_NICE or rtprio limit,
-    or not Linux); the thread then runs as before.
+    processes sharing the cores; the node's DDS threads keep their policy. ``every_thread``
+    takes them too (and the threads they start later, which inherit it): a lockstep step is
+    a chain of deliveries, and each is a wake of the reader's DDS thread before its
+    executor's. Returns "" when set, else the sentence saying why not (no CAP_SYS_NICE or
+    rtprio limit, or not Linux); the threads then run as before.
     """
     if not 1 <= priority <= 99:
         return f"thread_priority {priority!r} is not 1..99 (SCHED_FIFO)"
+    threads = sorted(int(t) for t in os.listdir("/proc/self/task")) if every_thread else [0]
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        for tid in threads:
+            with contextlib.suppress(ProcessLookupError):  # a thread that has just ended
+                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
     except (OSError, AttributeError) as error:
         return (f"SCHED_FIFO priority {priority} refused ({error}); running unprioritised "
                 "(grant CAP_SYS_NICE or an rtprio limit, e.g. in /etc/security/limits.conf)")
     return ""
+
+
+def check_priority(parameter: str, priority: Any) -> int:
+    """``priority`` if it is a SCHED_FIFO priority 1..99 or 0 (off); else ``ValueError``
+    naming ``parameter`` (a node refuses to start on it)."""
+    if isinstance(priority, bool) or not isinstance(priority, int) or not 0 <= priority <= 99:
+        raise ValueError(
+            f"parameter {parameter}: {priority!r} is not a SCHED_FIFO priority 1..99 (0 = off)"
+        )
+    return priority
+
+
+def prioritise(node: Node, parameter: str, priority: Any, *, every_thread: bool) -> None:
+    """Apply the node's ``parameter`` (checked by :func:`check_priority`; 0 = off) with
+    :func:`realtime_priority`, logging the outcome; a refusal by the host is a warning and
+    changes nothing else."""
+    if check_priority(parameter, priority) == 0:
+        return
+    refused = realtime_priority(priority, every_thread=every_thread)
+    if refused:
+        node.get_logger().warning(refused)
+    else:
+        which = "every thread" if every_thread else "executor thread"
+        node.get_logger().info(f"{which} under SCHED_FIFO, priority {priority}")
+
+
+def prioritise_lockstep(node: Node, lockstep: bool) -> None:
+    """Declare a loop node's (plant, board, DSP) ``lockstep_priority`` and, in a lockstep
+    run, put every thread of its process under SCHED_FIFO at it (:func:`prioritise`).
+
+    Opt-in (default 0): a lockstep loop runs as fast as it can, so at a real-time priority
+    it takes the cores from everything else on the host, the recorder included. Call it at
+    the end of the node's constructor, when its DDS threads are running (the executor's,
+    started later, inherit the policy)."""
+    priority = check_priority("lockstep_priority", declare(
+        node, "lockstep_priority", 0,
+        "SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off)", read_only=True,
+    ))
+    if lockstep:
+        prioritise(node, "lockstep_priority", priority, every_thread=True)
 
 
 def steady_ns() -> int:
@@ -242,10 +289,13 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 __all__ = [
     "Matched",
     "Throttle",
+    "check_priority",
     "declare",
     "freeze_startup_objects",
     "make_executor",
     "once_when",
+    "prioritise",
+    "prioritise_lockstep",
     "publisher",
     "realtime_priority",
     "run_node",

@@ -15,6 +15,8 @@ board:
     inject_seed: 0
     # reply to each stamped step
     lockstep: true
+    # SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off) (read-only)
+    lockstep_priority: 0
     # counter words at power-on
     power_on_words: [0, 0, 0]
     # counters preset (count 0 at q = 0)

@@ -12,6 +12,8 @@ plant:
     last_step: 1200
     # own /clock and step on replies
     lockstep: true
+    # SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off) (read-only)
+    lockstep_priority: 0
     # scheduled payload (kg)
     payload_mass: 0.0
     # when it is added (s; <0 never)

@@ -6,7 +6,8 @@ launch_ros are not on PyPI: in the project's venv use ``puma run`` instead.
 
     ros2 launch puma_upper puma_run.launch.py law:=pid homing:=true clock:=sim record:=run.mcap
 
-``clock_hz`` (Hz) is the lockstep ``/clock`` rate, as ``puma run --clock-hz``.
+``clock_hz`` (Hz) is the lockstep ``/clock`` rate, as ``puma run --clock-hz``;
+``lockstep_priority`` the loop processes' SCHED_FIFO priority, as ``puma run --lockstep-priority``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ ARGUMENTS = {
     "clock": "sim",
     "clock_hz": f"{CLOCK_HZ:g}",
     "homing": "false",
+    "lockstep_priority": "0",
     "record": "",
 }
 
@@ -38,6 +40,7 @@ def _nodes(context: LaunchContext) -> list[Any]:
     options = RunOptions(
         scenario=value["scenario"], law=value["law"], clock=value["clock"],
         clock_hz=float(value["clock_hz"]), homing=value["homing"].lower() == "true",
+        lockstep_priority=int(value["lockstep_priority"]),
     )
     record = Path(value["record"]) if value["record"] else None
     return [

@@ -71,9 +71,10 @@ from puma_msgs_py.runtime import (
     Throttle,
     declare,
     once_when,
+    prioritise,
+    prioritise_lockstep,
     publish_faults,
     publisher,
-    realtime_priority,
     run_node,
     steady_ns,
     subscription,
@@ -114,11 +115,11 @@ class DspNode(Node):
             "answer each stamped sample as it arrives (simulated time); false: a timer every h",
             read_only=True,
         ))
-        priority = int(declare(
+        priority = declare(
             self, "thread_priority", 50,
             "SCHED_FIFO priority of the executor thread in timer mode (1..99; 0 = off)",
             read_only=True,
-        ))
+        )
         self._wait_for_setpoints = declare(
             self, "wait_for_setpoints", True, "first reply only once a move is downloaded"
         )
@@ -158,7 +159,7 @@ class DspNode(Node):
         self.add_on_set_parameters_callback(self._check_parameters)
         if not lockstep:
             self.create_timer(self._h, self._on_timer)
-            self._prioritise(priority)
+            prioritise(self, "thread_priority", priority, every_thread=False)
         once_when(self, self._matched, self._join, 0.01)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
@@ -168,17 +169,7 @@ class DspNode(Node):
             f"joint {self.joint}: law {law}, h = {self._h:g} s, "
             f"{'homing' if homing else 'counters preset'}"
         )
-
-    def _prioritise(self, priority: int) -> None:
-        """Timer mode: run this (the executor's) thread under SCHED_FIFO, as ros2_control's
-        controller manager runs its loop; a refusal is a warning and changes nothing else."""
-        if priority == 0:
-            return
-        refused = realtime_priority(priority)
-        if refused:
-            self.get_logger().warning(refused)
-        else:
-            self.get_logger().info(f"executor thread under SCHED_FIFO, priority {priority}")
+        prioritise_lockstep(self, lockstep)
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_gains(self, law: str) -> dict[str, float]:

@@ -56,6 +56,7 @@ from puma_msgs_py.runtime import (
     Matched,
     Throttle,
     declare,
+    prioritise_lockstep,
     publish_faults,
     publisher,
     run_node,
@@ -140,6 +141,7 @@ class BoardNode(Node):
             self.create_timer(0.0005, self._release_delayed, clock=steady)
         # Warm rclpy's logger (its first call costs ≈ 35 ms) before the loop runs.
         self.get_logger().info(f"{'lockstep' if self._lockstep else 'wall clock'}, watchdog on")
+        prioritise_lockstep(self, self._lockstep)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brake_request(self, msg: Any) -> None:

@@ -48,6 +48,7 @@ from puma_msgs_py.runtime import (
     Matched,
     Throttle,
     declare,
+    prioritise_lockstep,
     publish_faults,
     publisher,
     run_node,
@@ -132,6 +133,7 @@ class PlantNode(Node):
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         if not self._lockstep:
             self.create_timer(self._h, self._on_wall_tick)
+        prioritise_lockstep(self, self._lockstep)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brakes(self, msg: Any) -> None:

@@ -54,6 +54,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="sim: lockstep simulated time (default); wall: real time")
     parser.add_argument("--clock-hz", type=positive_float, default=CLOCK_HZ, metavar="HZ",
                         help=f"sim: /clock messages per simulated s, 200/n (default {CLOCK_HZ:g})")
+    parser.add_argument("--lockstep-priority", type=int, default=0, metavar="N",
+                        help="sim, one process per node: the loop processes (plant, board, "
+                             "DSPs) under SCHED_FIFO at N, 1..99 (default 0: off; needs "
+                             "CAP_SYS_NICE or an rtprio limit)")
     parser.add_argument("--sensors", choices=SENSORS, default="hardware",
                         help="hardware: the card's words (default); ideal: exact (offline only)")
     parser.add_argument("--homing", action=argparse.BooleanOptionalAction, default=False,
@@ -106,6 +110,11 @@ def _options(args: argparse.Namespace) -> RunOptions:
         raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
     if args.nodes is not None and (args.offline or args.composed):
         raise CliError("--nodes starts some node processes here: not with --offline or --composed")
+    if args.lockstep_priority and (args.offline or args.composed):
+        raise CliError(
+            "--lockstep-priority sets each loop process's scheduling: not with --offline or "
+            "--composed"
+        )
     injections = parse_injections(args.inject, args.seed)
     if injections.processes and (args.offline or args.composed):
         raise CliError(
@@ -116,6 +125,7 @@ def _options(args: argparse.Namespace) -> RunOptions:
         homing=args.homing, run_length=args.run_length, injections=injections,
         path_tolerance_rad=args.path_tolerance, abort_action=args.abort_action,
         watchdog_periods=args.watchdog_periods, clock_hz=args.clock_hz,
+        lockstep_priority=args.lockstep_priority,
     )
 
 

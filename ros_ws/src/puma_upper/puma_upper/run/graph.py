@@ -80,13 +80,14 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     h = plan.scenario.h
     start = [float(q) for q in plan.start_q]
     common = {"use_sim_time": sim, "roles": roles}
+    priority = {"lockstep_priority": options.lockstep_priority}  # the loop's processes
     payload = plan.scenario.payload
     # In wall time the plant starts up to a lead before the download; give it that margin.
     last_step = plan.last_step + (0 if sim else round(WALL_LEAD_S / h))
     specs = [
         NodeSpec("plant", "puma_sim", "puma_plant", "puma_sim.nodes.plant:PlantNode", {
             "roles": roles, "start_q": start, "h": h, "last_step": last_step,
-            "lockstep": sim, "clock_hz": options.clock_hz,
+            "lockstep": sim, "clock_hz": options.clock_hz, **priority,
             "payload_mass": payload.mass if payload else 0.0,
             "payload_time": plan.payload_ns / 1e9 if plan.payload_ns is not None else -1.0,
             "plant_gravity_scale": options.plant_model.gravity,
@@ -95,7 +96,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         }),
         NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
             "roles": roles, "start_q": start, "preset": not options.homing,
-            "power_on_words": list(options.power_on_words), "lockstep": sim,
+            "power_on_words": list(options.power_on_words), "lockstep": sim, **priority,
             "watchdog_periods": options.watchdog_periods,
             **_board_injections(options),
         }),
@@ -105,7 +106,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         specs.append(NodeSpec(
             f"dsp{joint}", "puma_dsp", "puma_dsp", "puma_dsp.nodes.dsp:DspNode", {
                 # lockstep: a DSP ticks on each stamped sample and needs no /clock
-                "roles": roles, "use_sim_time": False, "lockstep": sim,
+                "roles": roles, "use_sim_time": False, "lockstep": sim, **priority,
                 "joint": joint, "law": options.law, "h": h,
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,

@@ -171,7 +171,14 @@ def _fault_outcome(monitor: RunMonitor) -> tuple[Outcome, str]:
 
 
 def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[Any]:
-    """Build every node of ``specs`` in ``context`` and add it to ``executor``."""
+    """Build every node of ``specs`` in ``context`` and add it to ``executor``.
+
+    A ``lockstep_priority`` is refused (``ValueError``): it would put this whole process,
+    whatever else it runs, under SCHED_FIFO."""
+    for spec in specs:
+        if spec.parameters.get("lockstep_priority"):
+            raise ValueError(f"node {spec.name}: lockstep_priority is a node process's; "
+                             "composed nodes share this one (give 0)")
     nodes = []
     for spec in specs:
         node = spec.node_class()(

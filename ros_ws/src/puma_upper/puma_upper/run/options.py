@@ -73,6 +73,9 @@ class RunOptions:
     more on a host that is not real-time (a long wall-clock soak on a shared machine).
     ``clock_hz``: the rate of ``/clock`` in a lockstep run (Hz of simulated time, the step rate
     divided by a whole number; checked against the scenario's step by :func:`plan_run`).
+    ``lockstep_priority``: the SCHED_FIFO priority of every thread of the loop's node processes
+    (plant, board, DSPs) in a lockstep run, 1..99, or 0 (the default: ordinary scheduling);
+    opt-in, since the loop then runs ahead of everything else on the host.
     """
 
     scenario: str = "standard"
@@ -92,6 +95,7 @@ class RunOptions:
     abort_action: str = "hold"
     watchdog_periods: int = 3
     clock_hz: float = CLOCK_HZ
+    lockstep_priority: int = 0
 
     def __post_init__(self) -> None:
         gains = tuple(self.gains)
@@ -113,6 +117,7 @@ class RunOptions:
             isinstance(self.watchdog_periods, int) and self.watchdog_periods >= 1
         ):
             raise RunOptionsError(f"watchdog periods {self.watchdog_periods!r} must be >= 1")
+        _check_lockstep_priority(self.lockstep_priority, self.clock)
         if not (math.isfinite(self.path_tolerance_rad) and self.path_tolerance_rad >= 0.0):
             raise RunOptionsError(
                 f"path tolerance {self.path_tolerance_rad!r} rad must be >= 0 (0 = unchecked)"
@@ -136,6 +141,18 @@ class RunOptions:
             return lead
         s = self.homing_settings
         return lead + s.budget_s + s.approach_s + self.hold_s
+
+
+def _check_lockstep_priority(priority: object, clock: str) -> None:
+    if isinstance(priority, bool) or not isinstance(priority, int) or not 0 <= priority <= 99:
+        raise RunOptionsError(
+            f"lockstep priority {priority!r} is not a SCHED_FIFO priority 1..99 (0 = off)"
+        )
+    if priority and clock != "sim":
+        raise RunOptionsError(
+            f"lockstep priority {priority} is for lockstep runs (--clock sim); in wall time "
+            "the DSPs' executor threads run at their thread_priority"
+        )
 
 
 @dataclass(frozen=True, slots=True)

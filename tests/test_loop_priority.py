@@ -1,0 +1,123 @@
+"""The loop processes' ``lockstep_priority``: opt-in SCHED_FIFO for every thread of the plant,
+the board and the DSPs in a lockstep run; refused when out of range, absent by default and in
+wall time.
+
+Each process case starts a node's console script as ``puma run`` does and reads the policy of
+every thread from ``/proc``. On a host that does not grant real-time priorities the node
+says so and runs as before; the test then checks that sentence instead.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from graph_harness import node_set
+from puma_dsp.nodes.dsp import DspNode
+from puma_sim.nodes.board import BoardNode
+from puma_sim.nodes.plant import PlantNode
+from puma_upper.run.graph import describe_graph
+from puma_upper.run.launcher import compose
+from puma_upper.run.options import RunOptions, plan_run
+
+pytestmark = pytest.mark.ros
+
+PRIORITISED = "every thread under SCHED_FIFO, priority 10"
+REFUSED = "SCHED_FIFO priority 10 refused"
+STARTED = "watchdog on"  # the board's start-up line, logged just before its priority is set
+
+
+@contextmanager
+def _node_process(executable: str, **parameters: Any) -> Iterator[tuple[int, queue.Queue[str]]]:
+    """The node's console script running with ``parameters``; its pid and its output lines."""
+    args = [str(Path(sys.executable).with_name(executable)), "--ros-args"]
+    for name, value in parameters.items():
+        args += ["-p", f"{name}:={value}"]
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: queue.Queue[str] = queue.Queue()
+    assert process.stdout is not None
+    reader = threading.Thread(target=lambda: [lines.put(line) for line in process.stdout or ()],
+                              daemon=True)
+    reader.start()
+    try:
+        yield process.pid, lines
+    finally:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=10)
+
+
+def _wait_for(lines: queue.Queue[str], *markers: str, timeout_s: float = 30.0) -> str:
+    """The first output line holding one of ``markers``; fails after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while (left := deadline - time.monotonic()) > 0:
+        try:
+            line = lines.get(timeout=left)
+        except queue.Empty:
+            break
+        if any(m in line for m in markers):
+            return line
+    pytest.fail(f"none of {markers} within {timeout_s} s")
+
+
+def _policies(pid: int) -> set[int]:
+    """The scheduling policy of every thread of process ``pid``."""
+    policies = set()
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        try:
+            policies.add(os.sched_getscheduler(int(tid)))
+        except ProcessLookupError:
+            continue  # a thread that has just ended
+    return policies
+
+
+@pytest.mark.parametrize("executable", ["puma_plant", "puma_board", "puma_dsp"])
+def test_a_lockstep_loop_process_runs_every_thread_under_sched_fifo_when_asked(
+    executable: str,
+) -> None:
+    with _node_process(executable, lockstep=True, lockstep_priority=10) as (pid, lines):
+        line = _wait_for(lines, PRIORITISED, REFUSED)
+        if REFUSED in line:  # an unprivileged host: the node says what to grant
+            assert "CAP_SYS_NICE" in line and _policies(pid) == {os.SCHED_OTHER}
+        else:  # the DDS threads started with the node, and the executor's started after it
+            time.sleep(0.2)
+            assert _policies(pid) == {os.SCHED_FIFO}
+
+
+@pytest.mark.parametrize(("lockstep", "priority"), [(True, 0), (False, 10)],
+                         ids=["lockstep-default-0", "wall-clock"])
+def test_without_the_priority_or_in_wall_time_the_loop_keeps_ordinary_scheduling(
+    lockstep: bool, priority: int,
+) -> None:
+    with _node_process("puma_board", lockstep=lockstep, lockstep_priority=priority) as (pid, lines):
+        _wait_for(lines, STARTED)
+        time.sleep(0.2)
+        assert _policies(pid) == {os.SCHED_OTHER}
+
+
+@pytest.mark.parametrize("factory", [PlantNode, BoardNode, DspNode], ids=lambda f: f.__name__)
+def test_a_priority_outside_0_to_99_refuses_to_start_naming_the_parameter(factory: Any) -> None:
+    refused = r"^parameter lockstep_priority: 100 is not a SCHED_FIFO priority 1\.\.99"
+    with node_set() as graph, pytest.raises(ValueError, match=refused):
+        graph.add(factory, lockstep_priority=100)
+
+
+def test_composed_nodes_refuse_a_lockstep_priority() -> None:
+    # Composed nodes share this process: SCHED_FIFO would take the test process with them.
+    specs = describe_graph(plan_run(RunOptions(lockstep_priority=50)), None)
+    with node_set() as graph, pytest.raises(ValueError, match="node plant: lockstep_priority"):
+        compose(specs, graph.context, graph.executor)
