@@ -3,6 +3,7 @@ refusal of a file that holds no run, and the figures."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -47,6 +48,18 @@ def test_the_metrics_are_those_of_the_run_to_the_bit(standard: OfflineRecording)
     assert [m.as_dict() for m in report.metrics] == [m.as_dict() for m in offline.metrics()]
     assert list(report.metrics) == read_run(standard.path).metrics()
     assert report.notes == () and not report.truncated
+
+
+def test_a_complete_lockstep_recording_lacks_no_step_and_a_gap_is_named(
+    standard: OfflineRecording,
+) -> None:
+    # The standard run records steps 0 … 1200 (6 s at h = 5 ms). Dropping the first 8 states
+    # (a recorder that matched the plant late) and step 600 (one lost mid-run) leaves those.
+    run = read_run(standard.path)
+    assert run.missing_steps(5_000_000, 1200) == []
+    kept = np.r_[8:600, 601:1201]
+    gappy = dataclasses.replace(run, stamp_ns=run.stamp_ns[kept], q=run.q[kept])
+    assert gappy.missing_steps(5_000_000, 1200) == [*range(8), 600]
 
 
 def test_the_json_has_puma_runs_joint_keys_and_the_move(standard: OfflineRecording) -> None:

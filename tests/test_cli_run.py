@@ -38,6 +38,7 @@ def test_puma_run_prints_the_metrics_as_json_and_exits_0(tmp_path: Path) -> None
     assert record.exists()
     # Three DSPs answered every step 0 … 1200 of the 6 s run, none missed.
     assert summary["loop"]["ticks"] == 3 * 1201 and summary["loop"]["missed"] == 0
+    assert summary["recording_missing_steps"] == 0  # every step's state recorded
     assert [j["joint"] for j in summary["joints"]] == [1, 2, 3]
     # The hardware-sensor PID figures (offline: 0.0027 / 0.0108 / 0.0015 rad).
     for joint in summary["joints"]:

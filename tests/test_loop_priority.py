@@ -46,10 +46,14 @@ def _node_process(executable: str, **parameters: Any) -> Iterator[tuple[int, que
         args += ["-p", f"{name}:={value}"]
     process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: queue.Queue[str] = queue.Queue()
-    assert process.stdout is not None
-    reader = threading.Thread(target=lambda: [lines.put(line) for line in process.stdout or ()],
-                              daemon=True)
-    reader.start()
+    output = process.stdout
+    assert output is not None
+
+    def read() -> None:
+        for line in output:
+            lines.put(line)
+
+    threading.Thread(target=read, daemon=True).start()
     try:
         yield process.pid, lines
     finally:

@@ -1,6 +1,7 @@
 """Node-graph benchmarks (``make bench`` only): lockstep (processes, composed) and wall time.
 
-Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×;
+Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×
+(the one-process-per-node figure both as shipped and with ``--lockstep-priority 50``);
 wall clock 60 s with recording: DSP period jitter p99 ≤ 0.5 ms and missed periods ≤ 0.2 % per
 node; each node process ≤ 150 MB peak RSS.
 The lockstep figures are the median of five runs (start-up excluded from the real-time factor),
@@ -19,7 +20,7 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from bench_host import StealMeter, python_speed_ms
+from bench_host import StealMeter, python_speed_ms, sched_fifo_granted
 from puma_upper.run.graph import NodeSpec, describe_graph
 from puma_upper.run.launcher import GraphResult, Outcome, run_composed, run_processes
 from puma_upper.run.options import RunOptions, plan_run
@@ -94,13 +95,27 @@ def _report(benchmark: BenchmarkFixture, rounds: list[Round]) -> None:
           f"\nrounds: {shown}")
 
 
-def _lockstep_specs(tmp_path: Path, k: int) -> list[NodeSpec]:
-    return describe_graph(plan_run(RunOptions()), tmp_path / f"run{k}.mcap")
+def _lockstep_specs(tmp_path: Path, k: int, options: RunOptions | None = None) -> list[NodeSpec]:
+    return describe_graph(plan_run(options or RunOptions()), tmp_path / f"run{k}.mcap")
 
 
 def test_bench_lockstep_one_process_per_node(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
     _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_processes(
         _lockstep_specs(tmp_path, k), 120.0, True, tmp_path / f"logs{k}"
+    )))
+
+
+def test_bench_lockstep_one_process_per_node_prioritised(
+    benchmark: BenchmarkFixture, tmp_path: Path
+) -> None:
+    # puma run --lockstep-priority 50: every thread of the plant, board and DSPs under
+    # SCHED_FIFO 50. Where the host refuses it, the nodes run as the benchmark above.
+    refused = sched_fifo_granted()
+    benchmark.extra_info["sched_fifo"] = refused or "granted"
+    print(f"\nSCHED_FIFO: {refused or 'granted'}")
+    options = RunOptions(lockstep_priority=50)
+    _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_processes(
+        _lockstep_specs(tmp_path, k, options), 120.0, True, tmp_path / f"logs{k}"
     )))
 
 

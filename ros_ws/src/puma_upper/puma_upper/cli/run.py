@@ -28,7 +28,7 @@ from typing import Any
 
 from puma_dsp.laws import law_names
 from puma_msgs_py.faults import Fault
-from puma_msgs_py.topics import CLOCK_HZ
+from puma_msgs_py.topics import CLOCK_HZ, JOINT_STATES
 from puma_upper.analysis.metrics import JointMetrics
 from puma_upper.cli.parser import (
     CliError,
@@ -139,15 +139,18 @@ def _record_path(args: argparse.Namespace) -> Path:
     return Path("runs") / f"{stamp}-{args.scenario}-{args.law}.mcap"
 
 
-RunOutcome = tuple[int, str, dict[str, Any], list[JointMetrics] | None, list[Fault]]
-"""A run's exit code, reason, loop figures, per-joint metrics (None: none recorded), faults."""
+RunOutcome = tuple[
+    int, str, dict[str, Any], list[JointMetrics] | None, list[Fault], list[int] | None
+]
+"""A run's exit code, reason, loop figures, per-joint metrics (None: none recorded), faults,
+and the lockstep steps missing from its recording (None: not checked)."""
 
 
 def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcome:
     """Run the graph; the loop figures include each node process's peak RSS (MB)."""
     from puma_msgs_py.isolation import isolate  # noqa: PLC0415 - before rclpy loads
     from puma_upper.run.graph import describe_graph  # noqa: PLC0415 - imports rclpy
-    from puma_upper.run.launcher import run_composed, run_processes  # noqa: PLC0415
+    from puma_upper.run.launcher import Outcome, run_composed, run_processes  # noqa: PLC0415
     from puma_upper.run.recording import RecordingError, read_run  # noqa: PLC0415
 
     isolate(keep_domain=True, discovery=args.discovery.upper())
@@ -163,11 +166,16 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
         result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes)
     loop = {**result.loop, "peak_rss_mb": result.peak_rss_mb or None}
     try:
-        metrics = read_run(path).metrics() if path.exists() else None
+        recorded = read_run(path) if path.exists() else None
+        metrics = recorded.metrics() if recorded is not None else None
     except RecordingError as error:
         code = max(int(result.outcome), 1)
-        return code, f"{result.reason}; {error}", loop, None, result.faults
-    return int(result.outcome), result.reason, loop, metrics, result.faults
+        return code, f"{result.reason}; {error}", loop, None, result.faults, None
+    missing = None  # checked in a finished lockstep run of the whole graph (a run cut short
+    whole = sim and args.nodes is None and result.outcome is Outcome.OK  # lacks its end)
+    if recorded is not None and whole:
+        missing = recorded.missing_steps(plan.h_ns, plan.last_step)
+    return int(result.outcome), result.reason, loop, metrics, result.faults, missing
 
 
 def _run_offline(plan: RunPlan) -> RunOutcome:
@@ -178,9 +186,9 @@ def _run_offline(plan: RunPlan) -> RunOutcome:
     faults = list(record.faults)
     serious = record.serious_faults
     if not serious:
-        return 0, "finished", loop, record.metrics(), faults
+        return 0, "finished", loop, record.metrics(), faults, None
     first = serious[0]
-    return 5, first.summary, loop, record.metrics(), faults
+    return 5, first.summary, loop, record.metrics(), faults, None
 
 
 def _print_table(summary: dict[str, Any]) -> None:
@@ -209,18 +217,23 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_run(_options(args))
     path = None if args.offline else _record_path(args)
     if path is None:
-        code, reason, loop, metrics, faults = _run_offline(plan)
+        code, reason, loop, metrics, faults, missing = _run_offline(plan)
     else:
-        code, reason, loop, metrics, faults = _run_graph(args, plan, path)
+        code, reason, loop, metrics, faults, missing = _run_graph(args, plan, path)
     summary = {
         "scenario": plan.scenario.name, "law": args.law, "clock": args.clock,
         "sensors": args.sensors, "homing": args.homing,
         "mode": "offline" if args.offline else "composed" if args.composed else "processes",
         "joints": [m.as_dict() for m in metrics or []],
         "loop": loop, "recording": str(path) if path is not None and path.exists() else None,
+        "recording_missing_steps": None if missing is None else len(missing),
         "faults": [f.as_dict() for f in faults],
         "outcome": reason, "exit_code": code,
     }
+    if missing:
+        print(f"warning: the recording lacks {len(missing)} of the {plan.last_step + 1} steps "
+              f"of {JOINT_STATES} (the first k = {missing[0]}): the recorder matched late or "
+              "fell behind; the metrics leave them out", file=sys.stderr)
     if args.json:
         print_json(summary)
     else:

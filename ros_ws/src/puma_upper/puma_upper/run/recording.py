@@ -43,6 +43,14 @@ class RecordedRun:
         k = np.rint((self.stamp_ns[inside] - move.start_ns) / h_ns).astype(np.int64)
         return move.q[np.clip(k, 0, len(move.t_ns) - 1)], self.q[inside]
 
+    def missing_steps(self, h_ns: int, last_step: int) -> list[int]:
+        """Lockstep runs: the steps k = 0 … ``last_step`` (stamps k·h, ``h_ns`` ns) with no
+        ``/joint_states`` in the recording, ascending; [] for a complete one. The plant
+        publishes every step, so a missing one was lost to the recorder (it matched late, or
+        fell behind by more than its queue)."""
+        steps = np.arange(last_step + 1, dtype=np.int64)
+        return [int(k) for k in np.setdiff1d(steps, self.stamp_ns // h_ns)]
+
     def metrics(self) -> list[JointMetrics]:
         """Per-joint tracking metrics of the recorded move."""
         reference, measured = self.move_samples()
