@@ -53,13 +53,17 @@ def test_the_metrics_are_those_of_the_run_to_the_bit(standard: OfflineRecording)
 def test_a_complete_lockstep_recording_lacks_no_step_and_a_gap_is_named(
     standard: OfflineRecording,
 ) -> None:
-    # The standard run records steps 0 … 1200 (6 s at h = 5 ms). Dropping the first 8 states
-    # (a recorder that matched the plant late) and step 600 (one lost mid-run) leaves those.
+    # The standard run records steps 0 … 1200 (6 s at h = 5 ms) on both every-step topics.
+    # Dropping the first 8 states (a recorder that matched the plant late) and the volts of
+    # step 600 (one lost mid-run) leaves exactly those.
     run = read_run(standard.path)
-    assert run.missing_steps(5_000_000, 1200) == []
-    kept = np.r_[8:600, 601:1201]
-    gappy = dataclasses.replace(run, stamp_ns=run.stamp_ns[kept], q=run.q[kept])
-    assert gappy.missing_steps(5_000_000, 1200) == [*range(8), 600]
+    assert run.missing_steps(5_000_000, 1200) == {topics.JOINT_STATES: [],
+                                                  topics.MOTOR_VOLTS: []}
+    volts = np.r_[0:600, 601:1201]
+    gappy = dataclasses.replace(run, stamp_ns=run.stamp_ns[8:], q=run.q[8:],
+                                volts_stamp_ns=run.volts_stamp_ns[volts])
+    assert gappy.missing_steps(5_000_000, 1200) == {topics.JOINT_STATES: [*range(8)],
+                                                    topics.MOTOR_VOLTS: [600]}
 
 
 def test_the_json_has_puma_runs_joint_keys_and_the_move(standard: OfflineRecording) -> None:

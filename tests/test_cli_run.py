@@ -13,6 +13,8 @@ from pathlib import Path
 import pytest
 
 from puma_dsp.laws import law_names
+from puma_msgs_py import runtime
+from puma_upper.cli import run as run_cli
 
 PUMA = str(Path(sys.executable).with_name("puma"))
 DSP = str(Path(sys.executable).with_name("puma_dsp"))
@@ -135,3 +137,27 @@ def test_a_node_process_that_dies_stops_the_run_with_exit_3_naming_it(tmp_path: 
     assert process.returncode == 3, err
     assert "exited with code -9" in json.loads(out)["outcome"]
     assert _alive(children) == []
+
+
+@pytest.mark.parametrize(("priority", "refusal", "warned"), [
+    (50, "SCHED_FIFO priority 50 refused ([Errno 1] Operation not permitted); running "
+         "unprioritised (grant CAP_SYS_NICE …)", True),
+    (50, "", False),  # granted: nothing to say
+    (0, "never asked", False),  # the option's default: the host is not asked
+])
+def test_puma_run_says_when_the_host_refuses_the_lockstep_priority(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+    priority: int, refusal: str, warned: bool,
+) -> None:
+    # The nodes log a refusal only in their own logs; puma run asks the host first and says it.
+    asked: list[int] = []
+
+    def refuse(p: int) -> str:
+        asked.append(p)
+        return refusal
+
+    monkeypatch.setattr(runtime, "realtime_refusal", refuse)
+    run_cli._warn_if_unprioritised(priority)
+    err = capsys.readouterr().err
+    assert (err == f"warning: --lockstep-priority 50: {refusal}\n") if warned else err == ""
+    assert asked == ([priority] if priority else [])

@@ -115,6 +115,23 @@ def test_realtime_priority_puts_threads_under_sched_fifo_or_says_why_not(
         assert policies == expected
 
 
+_REFUSAL_PROBE = """
+import os
+from puma_msgs_py.runtime import realtime_refusal
+print(repr(realtime_refusal(10)))
+print(os.sched_getscheduler(0))
+"""
+
+
+def test_realtime_refusal_asks_the_host_on_a_thread_of_its_own() -> None:
+    # The answer is the one realtime_priority gives; the caller's scheduling is unchanged.
+    out = subprocess.run([sys.executable, "-c", _REFUSAL_PROBE], capture_output=True,
+                         text=True, timeout=60, check=True).stdout.splitlines()
+    refused, caller = ast.literal_eval(out[0]), int(out[1])
+    assert caller == OTHER
+    assert refused == "" or "CAP_SYS_NICE" in refused
+
+
 @pytest.mark.parametrize("bad", [-1, 100, True, 50.0, "50"])
 def test_a_priority_parameter_outside_0_to_99_is_refused_naming_the_parameter(
     bad: object,

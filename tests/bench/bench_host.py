@@ -12,8 +12,6 @@ beside the speed of the minute it was taken in.
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -63,11 +61,3 @@ def python_speed_ms(additions: int = 1_000_000, repeats: int = 3) -> float:
         best = min(best, time.perf_counter() - start)
     return best * 1e3
 
-
-def sched_fifo_granted() -> str:
-    """"" if this host lets a process put itself under SCHED_FIFO, else the node's sentence
-    saying why not (tried in a child process, which then exits)."""
-    probe = "from puma_msgs_py.runtime import realtime_priority; print(realtime_priority(1))"
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
-                         timeout=60, check=True)
-    return out.stdout.strip()

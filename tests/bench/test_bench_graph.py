@@ -20,7 +20,8 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from bench_host import StealMeter, python_speed_ms, sched_fifo_granted
+from bench_host import StealMeter, python_speed_ms
+from puma_msgs_py.runtime import realtime_refusal
 from puma_upper.run.graph import NodeSpec, describe_graph
 from puma_upper.run.launcher import GraphResult, Outcome, run_composed, run_processes
 from puma_upper.run.options import RunOptions, plan_run
@@ -110,7 +111,7 @@ def test_bench_lockstep_one_process_per_node_prioritised(
 ) -> None:
     # puma run --lockstep-priority 50: every thread of the plant, board and DSPs under
     # SCHED_FIFO 50. Where the host refuses it, the nodes run as the benchmark above.
-    refused = sched_fifo_granted()
+    refused = realtime_refusal(50)
     benchmark.extra_info["sched_fifo"] = refused or "granted"
     print(f"\nSCHED_FIFO: {refused or 'granted'}")
     options = RunOptions(lockstep_priority=50)

@@ -15,6 +15,7 @@ import dataclasses
 import gc
 import os
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -186,6 +187,17 @@ def realtime_priority(priority: int, *, every_thread: bool = False) -> str:
     return ""
 
 
+def realtime_refusal(priority: int) -> str:
+    """What :func:`realtime_priority` says on this host: "" if it grants ``priority``, else
+    the sentence why not. Tried on a thread of its own, which then ends, so nothing else of
+    the process changes."""
+    said: list[str] = []
+    thread = threading.Thread(target=lambda: said.append(realtime_priority(priority)))
+    thread.start()
+    thread.join()
+    return said[0]
+
+
 def check_priority(parameter: str, priority: Any) -> int:
     """``priority`` if it is a SCHED_FIFO priority 1..99 or 0 (off); else ``ValueError``
     naming ``parameter`` (a node refuses to start on it)."""
@@ -298,6 +310,7 @@ __all__ = [
     "prioritise_lockstep",
     "publisher",
     "realtime_priority",
+    "realtime_refusal",
     "run_node",
     "spin_for",
     "steady_ns",

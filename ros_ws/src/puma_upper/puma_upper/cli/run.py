@@ -28,7 +28,7 @@ from typing import Any
 
 from puma_dsp.laws import law_names
 from puma_msgs_py.faults import Fault
-from puma_msgs_py.topics import CLOCK_HZ, JOINT_STATES
+from puma_msgs_py.topics import CLOCK_HZ
 from puma_upper.analysis.metrics import JointMetrics
 from puma_upper.cli.parser import (
     CliError,
@@ -140,10 +140,20 @@ def _record_path(args: argparse.Namespace) -> Path:
 
 
 RunOutcome = tuple[
-    int, str, dict[str, Any], list[JointMetrics] | None, list[Fault], list[int] | None
+    int, str, dict[str, Any], list[JointMetrics] | None, list[Fault], dict[str, list[int]] | None
 ]
 """A run's exit code, reason, loop figures, per-joint metrics (None: none recorded), faults,
-and the lockstep steps missing from its recording (None: not checked)."""
+and the lockstep steps missing from its recording per every-step topic (None: not checked)."""
+
+
+def _warn_if_unprioritised(priority: int) -> None:
+    """``--lockstep-priority``: say on stderr if this host will not grant it (the loop's
+    nodes then run unprioritised, and say so only in their logs)."""
+    from puma_msgs_py.runtime import realtime_refusal  # noqa: PLC0415 - imports rclpy
+
+    refused = realtime_refusal(priority) if priority else ""
+    if refused:
+        print(f"warning: --lockstep-priority {priority}: {refused}", file=sys.stderr)
 
 
 def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcome:
@@ -154,6 +164,7 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
     from puma_upper.run.recording import RecordingError, read_run  # noqa: PLC0415
 
     isolate(keep_domain=True, discovery=args.discovery.upper())
+    _warn_if_unprioritised(plan.options.lockstep_priority)
     specs = describe_graph(plan, path)
     if args.nodes is not None:
         specs = [s for s in specs if s.name in args.nodes]
@@ -169,8 +180,9 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
         recorded = read_run(path) if path.exists() else None
         metrics = recorded.metrics() if recorded is not None else None
     except RecordingError as error:
-        code = max(int(result.outcome), 1)
-        return code, f"{result.reason}; {error}", loop, None, result.faults, None
+        if result.outcome is not Outcome.OK:  # a run cut short may lack what metrics need
+            return int(result.outcome), result.reason, loop, None, result.faults, None
+        return 1, f"{result.reason}; {error}", loop, None, result.faults, None
     missing = None  # checked in a finished lockstep run of the whole graph (a run cut short
     whole = sim and args.nodes is None and result.outcome is Outcome.OK  # lacks its end)
     if recorded is not None and whole:
@@ -226,14 +238,15 @@ def run(args: argparse.Namespace) -> int:
         "mode": "offline" if args.offline else "composed" if args.composed else "processes",
         "joints": [m.as_dict() for m in metrics or []],
         "loop": loop, "recording": str(path) if path is not None and path.exists() else None,
-        "recording_missing_steps": None if missing is None else len(missing),
+        "recording_missing_steps": None if missing is None else sum(map(len, missing.values())),
         "faults": [f.as_dict() for f in faults],
         "outcome": reason, "exit_code": code,
     }
-    if missing:
-        print(f"warning: the recording lacks {len(missing)} of the {plan.last_step + 1} steps "
-              f"of {JOINT_STATES} (the first k = {missing[0]}): the recorder matched late or "
-              "fell behind; the metrics leave them out", file=sys.stderr)
+    for topic, steps in (missing or {}).items():
+        if steps:
+            print(f"warning: the recording lacks {len(steps)} of the {plan.last_step + 1} "
+                  f"steps of {topic} (the first k = {steps[0]}): the recorder matched late or "
+                  "fell behind", file=sys.stderr)
     if args.json:
         print_json(summary)
     else:

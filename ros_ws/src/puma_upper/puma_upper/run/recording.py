@@ -7,7 +7,7 @@ bag reader and rosbags' CDR decoders (:mod:`puma_upper.analysis.cdr`), no rclpy,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final
 
@@ -18,6 +18,7 @@ from puma_msgs_py import topics
 from puma_msgs_py.bag import BagMessage, BagReader
 from puma_msgs_py.codecs.messages import TrajectoryArrays, trajectory_arrays
 from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
+from puma_msgs_py.codecs.wire import stamp_from_cdr
 from puma_upper.analysis.cdr import decode
 from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
 
@@ -28,11 +29,15 @@ class RecordingError(ValueError):
 
 @dataclass(frozen=True)
 class RecordedRun:
-    """``stamp_ns`` (K,) and ``q`` (K, 3) rad of every ``/joint_states``; the last move."""
+    """``stamp_ns`` (K,) and ``q`` (K, 3) rad of every ``/joint_states``; the last move;
+    ``volts_stamp_ns``, the stamps of every ``/plant/motor_volts``."""
 
     stamp_ns: npt.NDArray[np.int64]
     q: npt.NDArray[np.float64]
     move: TrajectoryArrays
+    volts_stamp_ns: npt.NDArray[np.int64] = field(
+        default_factory=lambda: np.zeros(0, dtype=np.int64)
+    )
 
     def move_samples(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """(reference, measured), both (n, 3): each state during the move against its setpoint."""
@@ -43,13 +48,18 @@ class RecordedRun:
         k = np.rint((self.stamp_ns[inside] - move.start_ns) / h_ns).astype(np.int64)
         return move.q[np.clip(k, 0, len(move.t_ns) - 1)], self.q[inside]
 
-    def missing_steps(self, h_ns: int, last_step: int) -> list[int]:
-        """Lockstep runs: the steps k = 0 … ``last_step`` (stamps k·h, ``h_ns`` ns) with no
-        ``/joint_states`` in the recording, ascending; [] for a complete one. The plant
-        publishes every step, so a missing one was lost to the recorder (it matched late, or
-        fell behind by more than its queue)."""
+    def missing_steps(self, h_ns: int, last_step: int) -> dict[str, list[int]]:
+        """Lockstep runs: per topic of the loop that carries every step (``/joint_states``,
+        the plant's; ``/plant/motor_volts``, the card's), the steps k = 0 … ``last_step``
+        (stamps k·h, ``h_ns`` ns) the recording lacks, ascending; empty lists for a complete
+        one. A missing step was lost to the recorder: it matched late, or fell behind by
+        more than its queue."""
         steps = np.arange(last_step + 1, dtype=np.int64)
-        return [int(k) for k in np.setdiff1d(steps, self.stamp_ns // h_ns)]
+        return {
+            topic: [int(k) for k in np.setdiff1d(steps, stamps // h_ns)]
+            for topic, stamps in ((topics.JOINT_STATES, self.stamp_ns),
+                                  (topics.MOTOR_VOLTS, self.volts_stamp_ns))
+        }
 
     def metrics(self) -> list[JointMetrics]:
         """Per-joint tracking metrics of the recorded move."""
@@ -64,16 +74,18 @@ class RunCollector:
     """Builds a :class:`RecordedRun` from the messages of :data:`TOPICS`, fed in log-time order.
 
     ``stamp_ns`` and ``q`` are the ``/joint_states`` seen so far (stamps in ns, positions in
-    rad), in arrival order; ``move`` is the last setpoint table, or ``None``.
+    rad), in arrival order; ``move`` is the last setpoint table, or ``None``;
+    ``volts_stamp_ns`` the stamps of the ``/plant/motor_volts`` seen so far.
     """
 
     #: The topics a recorded run is built from.
-    TOPICS: Final = (topics.JOINT_STATES, topics.SETPOINTS)
+    TOPICS: Final = (topics.JOINT_STATES, topics.SETPOINTS, topics.MOTOR_VOLTS)
 
     def __init__(self) -> None:
         self.stamp_ns: list[int] = []
         self.q: list[list[float]] = []
         self.move: TrajectoryArrays | None = None
+        self.volts_stamp_ns: list[int] = []
 
     def add(self, message: BagMessage) -> None:
         """Take one recorded message of :data:`TOPICS` (others are ignored)."""
@@ -81,6 +93,8 @@ class RunCollector:
             msg = decode(message.data, message.type)
             self.stamp_ns.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
             self.q.append(msg.position.tolist())
+        elif message.topic == topics.MOTOR_VOLTS:
+            self.volts_stamp_ns.append(stamp_from_cdr(message.data))
         elif message.topic == topics.SETPOINTS:
             fields = trajectory_fields_from_cdr(message.data)
             if fields.time_from_start_ns.size:  # an empty trajectory is a "stop and hold"
@@ -94,7 +108,8 @@ class RunCollector:
             raise RecordingError(f"{name} has no message on {topics.JOINT_STATES}")
         order = np.argsort(np.asarray(self.stamp_ns), kind="stable")
         return RecordedRun(
-            np.asarray(self.stamp_ns, dtype=np.int64)[order], np.asarray(self.q)[order], self.move
+            np.asarray(self.stamp_ns, dtype=np.int64)[order], np.asarray(self.q)[order], self.move,
+            np.asarray(self.volts_stamp_ns, dtype=np.int64),
         )
 
 
