@@ -183,8 +183,9 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
         if result.outcome is not Outcome.OK:  # a run cut short may lack what metrics need
             return int(result.outcome), result.reason, loop, None, result.faults, None
         return 1, f"{result.reason}; {error}", loop, None, result.faults, None
-    missing = None  # checked in a finished lockstep run of the whole graph (a run cut short
-    whole = sim and args.nodes is None and result.outcome is Outcome.OK  # lacks its end)
+    # Checked in a finished lockstep run of the whole graph (a run cut short lacks its end).
+    whole = sim and args.nodes is None and result.outcome is Outcome.OK
+    missing = None
     if recorded is not None and whole:
         missing = recorded.missing_steps(plan.h_ns, plan.last_step)
     return int(result.outcome), result.reason, loop, metrics, result.faults, missing

@@ -7,7 +7,7 @@ bag reader and rosbags' CDR decoders (:mod:`puma_upper.analysis.cdr`), no rclpy,
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Final
 
@@ -35,9 +35,7 @@ class RecordedRun:
     stamp_ns: npt.NDArray[np.int64]
     q: npt.NDArray[np.float64]
     move: TrajectoryArrays
-    volts_stamp_ns: npt.NDArray[np.int64] = field(
-        default_factory=lambda: np.zeros(0, dtype=np.int64)
-    )
+    volts_stamp_ns: npt.NDArray[np.int64]
 
     def move_samples(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """(reference, measured), both (n, 3): each state during the move against its setpoint."""
