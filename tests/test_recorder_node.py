@@ -1,5 +1,5 @@
-"""The lockstep recorder's log time: a step message at its own step, anything else at the
-latest ``/clock``, whatever order the two arrive in."""
+"""The lockstep recorder's log time (a step message at its own step, anything else at the
+latest ``/clock``, whatever order the two arrive in), and its ready status."""
 
 from __future__ import annotations
 
@@ -12,9 +12,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from graph_harness import node_set
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
+from puma_msgs_py.codecs.diagnostics import Status, diagnostics_from_msg
 from puma_msgs_py.codecs.messages import joint_states_to_cdr
 from puma_msgs_py.codecs.wire import clock_to_cdr
-from puma_msgs_py.runtime import publisher
+from puma_msgs_py.runtime import publisher, subscription
 from puma_upper.nodes.recorder import RecorderNode
 
 pytestmark = pytest.mark.ros
@@ -48,3 +49,26 @@ def test_a_step_message_is_logged_at_its_stamp_even_before_its_clock(tmp_path: P
     with BagReader(path) as bag:
         logged = {m.topic: m.log_time for m in bag.messages()}
     assert logged == {topics.CLOCK: 0, topics.JOINT_STATES: H_NS, topics.DIAGNOSTICS: 0}
+
+
+def _recorder_ready(statuses: list[Status]) -> list[str]:
+    return [s.values["ready"] for s in statuses if s.name == "recorder"]
+
+
+def test_the_recorder_says_ready_once_every_loop_publisher_has_matched(tmp_path: Path) -> None:
+    # Roles plant + recorder: of the loop topics only /clock and /joint_states have an
+    # expected publisher (the plant's), and /diagnostics one expected subscriber besides the
+    # recorder's own (none: no upper). Until an operator publishes both, it is not ready
+    # (its 1-s status says so); once both have matched on its side it says so at once.
+    with node_set() as graph:
+        graph.add(RecorderNode, path=str(tmp_path / "run.mcap"), lockstep=True,
+                  roles=["plant", "recorder"])
+        operator = graph.operator()
+        statuses: list[Status] = []
+        subscription(operator, topics.DIAGNOSTICS,
+                     lambda msg: statuses.extend(diagnostics_from_msg(msg)[1]))
+        assert graph.spin(5.0, lambda: bool(_recorder_ready(statuses)))
+        assert _recorder_ready(statuses) == ["False"]
+        publishers = [publisher(operator, name) for name in (topics.CLOCK, topics.JOINT_STATES)]
+        assert graph.spin(5.0, lambda: "True" in _recorder_ready(statuses))
+        assert all(p.get_subscription_count() >= 1 for p in publishers)

@@ -383,6 +383,27 @@ def test_standard_scenario_is_downloaded_at_startup_and_releases_the_brakes(
     assert probe.last().values["source"] == "scenario standard"
 
 
+def test_a_recorded_run_releases_the_brakes_only_once_the_recorder_is_ready(
+    graph: Graph,
+) -> None:
+    # With the recorder among the roles, the brake release (which starts a lockstep run)
+    # waits for its ready status: a "not ready" one holds it, a ready one lets it go.
+    graph.upper(scenario="standard", roles=["upper", "recorder"])
+    probe = graph.probe()
+    assert graph.spin_until(lambda: bool(probe.setpoints)
+                            and probe.diag_pub.get_subscription_count() >= 1)
+
+    def recorder(ready: bool) -> None:
+        values = {"ready": str(ready)}
+        probe.diag_pub.publish(diagnostics_to_msg(0, [Status("recorder", OK, "", values)]))
+
+    recorder(ready=False)
+    graph.spin_for(0.3)
+    assert probe.brakes == []
+    recorder(ready=True)
+    assert graph.spin_until(lambda: probe.brakes == [True])
+
+
 def test_no_brake_release_when_disabled(graph: Graph) -> None:
     graph.upper(scenario="standard", release_brakes=False)
     probe = graph.probe()

@@ -188,8 +188,10 @@ def _table() -> dict[str, TopicSpec]:
         ),
         TopicSpec(
             DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS,
-            ("plant", "board", *_DSPS, "upper"), ("operator", "recorder"),
-            "per-node status: overruns, jitter, faults, saturation counts; header.stamp = now",
+            ("plant", "board", *_DSPS, "upper", "recorder"), ("operator", "upper", "recorder"),
+            "per-node status: overruns, jitter, faults, saturation counts; the recorder's "
+            "ready = every loop topic's publisher matched on its side (the upper level "
+            "releases the brakes only then); header.stamp = now",
         ),
     ]
     for j, dsp in zip(JOINTS, _DSPS, strict=True):

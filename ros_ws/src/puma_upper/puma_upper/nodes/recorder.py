@@ -14,6 +14,14 @@ is recorded once: a step topic's message equal to that topic's previous one is a
 counted in :attr:`RecorderNode.repeats`. Chunks span at most 1 s of log time, so a recorder
 killed mid-way leaves a file readable up to its last chunk.
 
+Ready: the recorder reports ``ready`` on ``/diagnostics`` (status ``recorder``, at once and then
+every second) once each loop topic (:data:`~puma_msgs_py.topics.STEP_TOPICS`) has matched, on
+the recorder's own side, every publisher the run's ``roles`` expect, and its ``/diagnostics``
+has matched every subscriber. A reader drops what a writer sends before the reader's side of
+discovery has matched it, and that side can come tens of milliseconds after the writer's:
+the upper level waits for this status before it releases the brakes, which starts the run,
+so the recording holds the run from its first step.
+
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
 come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
 of a run are not lost to the shutdown.
@@ -30,20 +38,25 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagWriter
+from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.wire import stamp_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.qos import offered_qos_profiles_yaml
 from puma_msgs_py.runtime import (
+    Matched,
     Throttle,
     declare,
     freeze_startup_objects,
     make_executor,
+    publisher,
     spin_for,
     subscription,
 )
@@ -60,6 +73,8 @@ class RecorderNode(Node):
         super().__init__("recorder", **kwargs)
         path = declare(self, "path", "", "output .mcap file (must not exist)", read_only=True)
         names = declare(self, "topics", list(topics.TOPICS), "topics to record", read_only=True)
+        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run",
+                        read_only=True)
         self._lockstep = bool(declare(
             self, "lockstep", False,
             "log time = stamp of the latest /clock (simulated time); false: the node's clock",
@@ -80,11 +95,37 @@ class RecorderNode(Node):
             self._bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
         if self._lockstep and topics.CLOCK not in names:
             subscription(self, topics.CLOCK, self._on_clock, raw=True, min_depth=QUEUE_DEPTH)
+        readers = []
         for name in names:
             callback: Callable[[bytes], None] = functools.partial(self._write, name)
             if self._lockstep and name in topics.STEP_TOPICS:  # /clock among them
                 callback = functools.partial(self._write_step, name)
-            subscription(self, name, callback, raw=True, min_depth=QUEUE_DEPTH)
+            reader = subscription(self, name, callback, raw=True, min_depth=QUEUE_DEPTH)
+            if name in topics.STEP_TOPICS and (self._lockstep or name != topics.CLOCK):
+                readers.append((reader, name))  # (no /clock in wall time)
+        self._diag_pub = publisher(self, topics.DIAGNOSTICS)
+        self._matched = Matched([(self._diag_pub, topics.DIAGNOSTICS)], roles, readers)
+        self._ready = False
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._until_ready = self.create_timer(0.01, self._watch, clock=steady)
+        self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+
+    def _watch(self) -> None:
+        """Until ready: report it the moment every loop topic's publisher has matched."""
+        if self._matched():
+            self._ready = True
+            self._until_ready.cancel()
+            self._publish_diagnostics()
+
+    def _publish_diagnostics(self) -> None:
+        message = "ready: every loop publisher matched" if self._ready else (
+            "waiting for the loop's publishers"
+        )
+        values = {"ready": str(self._ready), "messages": str(self.message_count),
+                  "repeats": str(self.repeats)}
+        self._diag_pub.publish(diagnostics_to_msg(
+            self.get_clock().now().nanoseconds, [Status("recorder", OK, message, values)]
+        ))
 
     def _now_ns(self) -> int:
         return self._clock_ns if self._lockstep else self.get_clock().now().nanoseconds

@@ -11,7 +11,9 @@ A thin adapter around :mod:`puma_upper.goals`: message → arrays → library ca
 - With ``scenario`` set, that scenario is downloaded at startup, once the setpoints have
   matched the subscribers the run's ``roles`` expect.
 - After the first download (``release_brakes``), once the setpoints have matched the
-  subscribers the run's ``roles`` expect, publishes true on ``/board/brake_release``.
+  subscribers the run's ``roles`` expect and, if the roles include the recorder, it has
+  reported ``ready`` on ``/diagnostics`` (every loop publisher matched on its side, so it
+  misses no step), publishes true on ``/board/brake_release``.
 - Publishes its state on ``/upper/status`` (latched) and ``/diagnostics``, name ``upper``;
   values ``state`` (idle | downloaded | running | done | rejected | aborted), ``move`` (1, 2, …;
   0 = none), ``source``, ``start``, ``end`` (s on this node's clock), ``progress`` (0..1). A
@@ -160,6 +162,8 @@ class UpperNode(Node):
         self._count = 0
         self._shown = "idle"
         self._brakes_released = False
+        #: the brakes wait for the recorder's ``ready`` status when the run records
+        self._recorder_ready = "recorder" not in self.get_parameter("roles").value
 
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
         #: the download has matched every subscriber the run's roles expect (DSPs, recorder)
@@ -267,7 +271,7 @@ class UpperNode(Node):
         if not self._brakes_released and bool(self.get_parameter("release_brakes").value):
             self._brakes_released = True
             once_when(
-                self, self._setpoints_matched,
+                self, lambda: self._setpoints_matched() and self._recorder_ready,
                 lambda: self._brake_pub.publish(Bool(data=True)), 0.02,
             )
 
@@ -290,10 +294,12 @@ class UpperNode(Node):
             self._publish_move()
 
     def _on_diagnostics(self, msg: Any) -> None:
+        _, statuses = diagnostics_from_msg(msg)
+        if any(s.name == "recorder" and s.values.get("ready") == "True" for s in statuses):
+            self._recorder_ready = True
         current = self._current
         if current is None or current.state not in ("downloaded", "running"):
             return
-        _, statuses = diagnostics_from_msg(msg)
         for status in statuses:
             if status.level == ERROR and is_lower_level(status.name):
                 current.state = "aborted"

@@ -126,7 +126,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         specs.append(NodeSpec(
             "recorder", "puma_upper", "puma_recorder", "puma_upper.nodes.recorder:RecorderNode",
             # lockstep: log time from the recorded /clock (no second /clock subscription)
-            {"use_sim_time": False, "lockstep": sim, "path": str(record_path)},
+            {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles},
         ))
     return specs
 
