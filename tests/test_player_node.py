@@ -40,7 +40,8 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader, BagWriter, deserialize
+from puma_msgs_py.bag import BagMessage, BagReader, BagWriter, deserialize
+from puma_msgs_py.codecs.diagnostics import diagnostics_from_msg
 from puma_msgs_py.qos import offered_qos_profiles_yaml
 from puma_msgs_py.runtime import make_executor, publisher
 from puma_upper.cli import main as puma
@@ -240,13 +241,22 @@ def assert_same_data(
     assert not differ, differ
 
 
+def _own_status(message: BagMessage, path: Path) -> bool:
+    """A ``/diagnostics`` message of the recorder writing ``path`` (its ready status, which
+    the replay did not send)."""
+    if message.topic != topics.DIAGNOSTICS:
+        return False
+    _, statuses = diagnostics_from_msg(deserialize(message.data, message.type))
+    return all(s.name == "recorder" and s.hardware_id == str(path) for s in statuses)
+
+
 def assert_replayed(
     original: Path, replayed: Path, names: Sequence[str], start_ns: int, end_ns: int, rate: float
 ) -> None:
     """Same bytes in the same order per topic; times = (log − start) / rate + one shift."""
     with BagReader(original) as a, BagReader(replayed) as b:
         want = by_topic(a.messages(names, start_ns=start_ns, end_ns=end_ns))
-        got = by_topic(b.messages(names))
+        got = by_topic(m for m in b.messages(names) if not _own_status(m, replayed))
     assert_same_data(got, want)
     # Replayed log time (the recorder's wall clock) − scheduled offset = start + latency.
     shifts = [

@@ -14,13 +14,14 @@ is recorded once: a step topic's message equal to that topic's previous one is a
 counted in :attr:`RecorderNode.repeats`. Chunks span at most 1 s of log time, so a recorder
 killed mid-way leaves a file readable up to its last chunk.
 
-Ready: the recorder reports ``ready`` on ``/diagnostics`` (status ``recorder``, at once and then
-every second) once each loop topic (:data:`~puma_msgs_py.topics.STEP_TOPICS`) has matched, on
-the recorder's own side, every publisher the run's ``roles`` expect, and its ``/diagnostics``
-has matched every subscriber. A reader drops what a writer sends before the reader's side of
-discovery has matched it, and that side can come tens of milliseconds after the writer's:
-the upper level waits for this status before it releases the brakes, which starts the run,
-so the recording holds the run from its first step.
+Ready: the recorder reports ``ready`` on ``/diagnostics`` (status ``recorder``, hardware_id =
+the file it writes; at once and then every second) once each loop topic
+(:data:`~puma_msgs_py.topics.STEP_TOPICS`) has matched, on the recorder's own side, every
+publisher the run's ``roles`` expect, and its ``/diagnostics`` has matched every subscriber.
+A reader drops what a writer sends before the reader's side of discovery has matched it, and
+that side can come tens of milliseconds after the writer's: the upper level waits for this
+status before it releases the brakes, which starts the run, so the recording holds the run
+from its first step.
 
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
 come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
@@ -124,7 +125,8 @@ class RecorderNode(Node):
         values = {"ready": str(self._ready), "messages": str(self.message_count),
                   "repeats": str(self.repeats)}
         self._diag_pub.publish(diagnostics_to_msg(
-            self.get_clock().now().nanoseconds, [Status("recorder", OK, message, values)]
+            self.get_clock().now().nanoseconds,
+            [Status("recorder", OK, message, values, hardware_id=str(self.path))],
         ))
 
     def _now_ns(self) -> int:
