@@ -1,6 +1,6 @@
-"""The loop processes' ``lockstep_priority``: opt-in SCHED_FIFO for every thread of the plant,
-the board and the DSPs in a lockstep run; refused when out of range, absent by default and in
-wall time.
+"""The graph processes' ``lockstep_priority``: opt-in SCHED_FIFO for every thread of the plant,
+the board, the DSPs and the recorder in a lockstep run; refused when out of range, absent by
+default and in wall time.
 
 Each process case starts a node's console script as ``puma run`` does and reads the policy of
 every thread from ``/proc``. On a host that does not grant real-time priorities the node
@@ -27,6 +27,7 @@ from graph_harness import node_set
 from puma_dsp.nodes.dsp import DspNode
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
+from puma_upper.nodes.recorder import RecorderNode
 from puma_upper.run.graph import describe_graph
 from puma_upper.run.launcher import compose
 from puma_upper.run.options import RunOptions, plan_run
@@ -89,11 +90,13 @@ def _policies(pid: int) -> set[int]:
     return policies
 
 
-@pytest.mark.parametrize("executable", ["puma_plant", "puma_board", "puma_dsp"])
-def test_a_lockstep_loop_process_runs_every_thread_under_sched_fifo_when_asked(
-    executable: str,
+@pytest.mark.parametrize("executable", ["puma_plant", "puma_board", "puma_dsp", "puma_recorder"])
+def test_a_lockstep_graph_process_runs_every_thread_under_sched_fifo_when_asked(
+    executable: str, tmp_path: Path,
 ) -> None:
-    with _node_process(executable, lockstep=True, lockstep_priority=10) as (pid, lines):
+    # The loop's three nodes, and the recorder (which puma run gives one below them).
+    extra = {"path": str(tmp_path / "run.mcap")} if executable == "puma_recorder" else {}
+    with _node_process(executable, lockstep=True, lockstep_priority=10, **extra) as (pid, lines):
         line = _wait_for(lines, PRIORITISED, REFUSED)
         if REFUSED in line:  # an unprivileged host: the node says what to grant
             assert "CAP_SYS_NICE" in line and _policies(pid) == {os.SCHED_OTHER}
@@ -113,11 +116,15 @@ def test_without_the_priority_or_in_wall_time_the_loop_keeps_ordinary_scheduling
         assert _policies(pid) == {os.SCHED_OTHER}
 
 
-@pytest.mark.parametrize("factory", [PlantNode, BoardNode, DspNode], ids=lambda f: f.__name__)
-def test_a_priority_outside_0_to_99_refuses_to_start_naming_the_parameter(factory: Any) -> None:
+@pytest.mark.parametrize("factory", [PlantNode, BoardNode, DspNode, RecorderNode],
+                         ids=lambda f: f.__name__)
+def test_a_priority_outside_0_to_99_refuses_to_start_naming_the_parameter(
+    factory: Any, tmp_path: Path,
+) -> None:
     refused = r"^parameter lockstep_priority: 100 is not a SCHED_FIFO priority 1\.\.99"
+    extra = {"path": str(tmp_path / "run.mcap")} if factory is RecorderNode else {}
     with node_set() as graph, pytest.raises(ValueError, match=refused):
-        graph.add(factory, lockstep_priority=100)
+        graph.add(factory, lockstep_priority=100, **extra)
 
 
 def test_composed_nodes_refuse_a_lockstep_priority() -> None:

@@ -209,14 +209,18 @@ def test_the_run_s_clock_rate_reaches_the_plant() -> None:
     assert plant.parameters["clock_hz"] == 100.0
 
 
-def test_the_lockstep_priority_reaches_the_loop_processes_only() -> None:
-    # The loop's chain is plant → board → DSPs → board; the upper level and the recorder
-    # are beside it and keep ordinary scheduling (no such parameter).
-    plan = plan_run(RunOptions(lockstep_priority=50))
+@pytest.mark.parametrize(("asked", "recorder"), [(50, 49), (1, 1), (0, 0)])
+def test_the_lockstep_priority_reaches_the_loop_and_one_below_it_the_recorder(
+    asked: int, recorder: int,
+) -> None:
+    # The loop's chain is plant → board → DSPs → board; the recorder, beside it, runs one
+    # below (at least 1: still ahead of the host's ordinary processes; 0 stays off); the
+    # upper level keeps ordinary scheduling (no such parameter).
+    plan = plan_run(RunOptions(lockstep_priority=asked))
     specs = describe_graph(plan, Path("run.mcap"))
     given = {s.name: s.parameters.get("lockstep_priority") for s in specs}
-    assert given == {"plant": 50, "board": 50, "dsp1": 50, "dsp2": 50, "dsp3": 50,
-                     "upper": None, "recorder": None}
+    loop = dict.fromkeys(("plant", "board", "dsp1", "dsp2", "dsp3"), asked)
+    assert given == {**loop, "upper": None, "recorder": recorder}
 
 
 def test_an_offline_fault_is_reported_in_the_json_with_exit_code_5(

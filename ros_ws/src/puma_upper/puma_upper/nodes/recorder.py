@@ -23,6 +23,10 @@ that side can come tens of milliseconds after the writer's: the upper level wait
 status before it releases the brakes, which starts the run, so the recording holds the run
 from its first step.
 
+``lockstep_priority`` (read-only, 0 = off): as the loop's nodes have it
+(:func:`puma_msgs_py.runtime.prioritise_lockstep`); ``puma run --lockstep-priority N`` gives
+the recorder N − 1, so that it yields to the loop but not to the rest of the host.
+
 Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
 come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
 of a run are not lost to the shutdown.
@@ -57,6 +61,7 @@ from puma_msgs_py.runtime import (
     declare,
     freeze_startup_objects,
     make_executor,
+    prioritise_lockstep,
     publisher,
     spin_for,
     subscription,
@@ -81,6 +86,8 @@ class RecorderNode(Node):
             "log time = stamp of the latest /clock (simulated time); false: the node's clock",
             read_only=True,
         ))
+        # (before the file is opened: a bad value refuses to start and leaves no file)
+        prioritise_lockstep(self, self._lockstep)  # puma run gives it one below the loop's
         if not path:
             raise ValueError("recorder parameter path is empty; give the output .mcap file")
         self.path = Path(path)

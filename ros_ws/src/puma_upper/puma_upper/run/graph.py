@@ -81,6 +81,9 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     start = [float(q) for q in plan.start_q]
     common = {"use_sim_time": sim, "roles": roles}
     priority = {"lockstep_priority": options.lockstep_priority}  # the loop's processes
+    # The recorder one below: it yields to the loop, not to the rest of the host (whose busy
+    # processes would otherwise starve it while the loop runs ahead of them).
+    recorder_priority = min(options.lockstep_priority, max(options.lockstep_priority - 1, 1))
     payload = plan.scenario.payload
     # In wall time the plant starts up to a lead before the download; give it that margin.
     last_step = plan.last_step + (0 if sim else round(WALL_LEAD_S / h))
@@ -126,7 +129,8 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
         specs.append(NodeSpec(
             "recorder", "puma_upper", "puma_recorder", "puma_upper.nodes.recorder:RecorderNode",
             # lockstep: log time from the recorded /clock (no second /clock subscription)
-            {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles},
+            {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles,
+             "lockstep_priority": recorder_priority},
         ))
     return specs
 

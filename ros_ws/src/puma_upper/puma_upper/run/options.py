@@ -74,8 +74,9 @@ class RunOptions:
     ``clock_hz``: the rate of ``/clock`` in a lockstep run (Hz of simulated time, the step rate
     divided by a whole number; checked against the scenario's step by :func:`plan_run`).
     ``lockstep_priority``: the SCHED_FIFO priority of every thread of the loop's node processes
-    (plant, board, DSPs) in a lockstep run, 1..99, or 0 (the default: ordinary scheduling);
-    opt-in, since the loop then runs ahead of everything else on the host.
+    (plant, board, DSPs) in a lockstep run, 1..99, or 0 (the default: ordinary scheduling),
+    and one less for the recorder's; opt-in, since the loop then runs ahead of everything else
+    on the host.
     """
 
     scenario: str = "standard"
