@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from puma_dsp.laws import law_names
-from puma_msgs_py import runtime
+from puma_msgs_py import realtime
 from puma_upper.cli import run as run_cli
 
 PUMA = str(Path(sys.executable).with_name("puma"))
@@ -156,7 +156,7 @@ def test_puma_run_says_when_the_host_refuses_the_lockstep_priority(
         asked.append(p)
         return refusal
 
-    monkeypatch.setattr(runtime, "realtime_refusal", refuse)
+    monkeypatch.setattr(realtime, "realtime_refusal", refuse)
     run_cli._warn_if_unprioritised(priority)
     err = capsys.readouterr().err
     assert (err == f"warning: --lockstep-priority 50: {refusal}\n") if warned else err == ""

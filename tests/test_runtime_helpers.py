@@ -11,12 +11,11 @@ import sys
 import pytest
 
 from graph_harness import node_set
+from puma_msgs_py.realtime import check_priority, realtime_priority
 from puma_msgs_py.runtime import (
     Matched,
     Throttle,
-    check_priority,
     once_when,
-    realtime_priority,
     spin_for,
 )
 
@@ -82,7 +81,7 @@ def test_a_priority_outside_sched_fifo_is_refused_naming_it() -> None:
 
 _PRIORITY_PROBE = """
 import os, sys, threading
-from puma_msgs_py.runtime import realtime_priority
+from puma_msgs_py.realtime import realtime_priority
 stop = threading.Event()
 before = threading.Thread(target=stop.wait)  # a DDS thread's stand-in: started before
 before.start()
@@ -117,7 +116,7 @@ def test_realtime_priority_puts_threads_under_sched_fifo_or_says_why_not(
 
 _REFUSAL_PROBE = """
 import os
-from puma_msgs_py.runtime import realtime_refusal
+from puma_msgs_py.realtime import realtime_refusal
 print(repr(realtime_refusal(10)))
 print(os.sched_getscheduler(0))
 """

@@ -21,7 +21,7 @@ import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
 from bench_host import StealMeter, python_speed_ms
-from puma_msgs_py.runtime import realtime_refusal
+from puma_msgs_py.realtime import realtime_refusal
 from puma_upper.run.graph import NodeSpec, describe_graph
 from puma_upper.run.launcher import GraphResult, Outcome, run_composed, run_processes
 from puma_upper.run.options import RunOptions, plan_run

@@ -10,12 +10,9 @@ Imports rclpy (unlike the rest of the contract), so it is only imported by nodes
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import gc
-import os
 import sys
-import threading
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -32,6 +29,7 @@ from rclpy.utilities import ok, try_shutdown
 
 from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
 from puma_msgs_py.faults import Fault, fault_status
+from puma_msgs_py.realtime import check_priority, realtime_priority
 from puma_msgs_py.topics import expected_publishers, expected_subscribers, topic_spec
 
 
@@ -162,52 +160,6 @@ def publish_faults(
     diagnostics.publish(diagnostics_to_msg(stamp_ns, statuses))
 
 
-def realtime_priority(priority: int, *, every_thread: bool = False) -> str:
-    """Put the calling thread, or with ``every_thread`` every thread of the process, under
-    ``SCHED_FIFO`` at ``priority`` (1..99).
-
-    What ros2_control's controller manager does for its update loop (``thread_priority``, 50
-    by default): a node's executor thread, which runs its timers, then preempts the ordinary
-    processes sharing the cores; the node's DDS threads keep their policy. ``every_thread``
-    takes them too (and the threads they start later, which inherit it): a lockstep step is
-    a chain of deliveries, and each is a wake of the reader's DDS thread before its
-    executor's. Returns "" when set, else the sentence saying why not (no CAP_SYS_NICE or
-    rtprio limit, or not Linux); the threads then run as before.
-    """
-    if not 1 <= priority <= 99:
-        return f"thread_priority {priority!r} is not 1..99 (SCHED_FIFO)"
-    threads = sorted(int(t) for t in os.listdir("/proc/self/task")) if every_thread else [0]
-    try:
-        for tid in threads:
-            with contextlib.suppress(ProcessLookupError):  # a thread that has just ended
-                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
-    except (OSError, AttributeError) as error:
-        return (f"SCHED_FIFO priority {priority} refused ({error}); running unprioritised "
-                "(grant CAP_SYS_NICE or an rtprio limit, e.g. in /etc/security/limits.conf)")
-    return ""
-
-
-def realtime_refusal(priority: int) -> str:
-    """What :func:`realtime_priority` says on this host: "" if it grants ``priority``, else
-    the sentence why not. Tried on a thread of its own, which then ends, so nothing else of
-    the process changes."""
-    said: list[str] = []
-    thread = threading.Thread(target=lambda: said.append(realtime_priority(priority)))
-    thread.start()
-    thread.join()
-    return said[0]
-
-
-def check_priority(parameter: str, priority: Any) -> int:
-    """``priority`` if it is a SCHED_FIFO priority 1..99 or 0 (off); else ``ValueError``
-    naming ``parameter`` (a node refuses to start on it)."""
-    if isinstance(priority, bool) or not isinstance(priority, int) or not 0 <= priority <= 99:
-        raise ValueError(
-            f"parameter {parameter}: {priority!r} is not a SCHED_FIFO priority 1..99 (0 = off)"
-        )
-    return priority
-
-
 def prioritise(node: Node, parameter: str, priority: Any, *, every_thread: bool) -> None:
     """Apply the node's ``parameter`` (checked by :func:`check_priority`; 0 = off) with
     :func:`realtime_priority`, logging the outcome; a refusal by the host is a warning and
@@ -301,7 +253,6 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 __all__ = [
     "Matched",
     "Throttle",
-    "check_priority",
     "declare",
     "freeze_startup_objects",
     "make_executor",
@@ -309,8 +260,6 @@ __all__ = [
     "prioritise",
     "prioritise_lockstep",
     "publisher",
-    "realtime_priority",
-    "realtime_refusal",
     "run_node",
     "spin_for",
     "steady_ns",

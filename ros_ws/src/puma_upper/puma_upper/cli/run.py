@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from puma_dsp.laws import law_names
+from puma_msgs_py import realtime
 from puma_msgs_py.faults import Fault
 from puma_msgs_py.topics import CLOCK_HZ
 from puma_upper.analysis.metrics import JointMetrics
@@ -149,9 +150,7 @@ and the lockstep steps missing from its recording per every-step topic (None: no
 def _warn_if_unprioritised(priority: int) -> None:
     """``--lockstep-priority``: say on stderr if this host will not grant it (the loop's
     nodes then run unprioritised, and say so only in their logs)."""
-    from puma_msgs_py.runtime import realtime_refusal  # noqa: PLC0415 - imports rclpy
-
-    refused = realtime_refusal(priority) if priority else ""
+    refused = realtime.realtime_refusal(priority) if priority else ""
     if refused:
         print(f"warning: --lockstep-priority {priority}: {refused}", file=sys.stderr)
 

@@ -112,24 +112,23 @@ class RecorderNode(Node):
             if name in topics.STEP_TOPICS and (self._lockstep or name != topics.CLOCK):
                 readers.append((reader, name))  # (no /clock in wall time)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
-        self._matched = Matched([(self._diag_pub, topics.DIAGNOSTICS)], roles, readers)
-        self._ready = False
+        self._ready = Matched([(self._diag_pub, topics.DIAGNOSTICS)], roles, readers)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._until_ready = self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
 
     def _watch(self) -> None:
         """Until ready: report it the moment every loop topic's publisher has matched."""
-        if self._matched():
-            self._ready = True
+        if self._ready():
             self._until_ready.cancel()
             self._publish_diagnostics()
 
     def _publish_diagnostics(self) -> None:
-        message = "ready: every loop publisher matched" if self._ready else (
+        ready = self._ready()  # latched: free once true
+        message = "ready: every loop publisher matched" if ready else (
             "waiting for the loop's publishers"
         )
-        values = {"ready": str(self._ready), "messages": str(self.message_count),
+        values = {"ready": str(ready), "messages": str(self.message_count),
                   "repeats": str(self.repeats)}
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds,

@@ -83,7 +83,8 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     priority = {"lockstep_priority": options.lockstep_priority}  # the loop's processes
     # The recorder one below: it yields to the loop, not to the rest of the host (whose busy
     # processes would otherwise starve it while the loop runs ahead of them).
-    recorder_priority = min(options.lockstep_priority, max(options.lockstep_priority - 1, 1))
+    asked = options.lockstep_priority
+    recorder_priority = max(asked - 1, 1) if asked else 0
     payload = plan.scenario.payload
     # In wall time the plant starts up to a lead before the download; give it that margin.
     last_step = plan.last_step + (0 if sim else round(WALL_LEAD_S / h))

@@ -19,6 +19,7 @@ from puma_dsp.laws import law_names
 from puma_msgs_py.codecs.messages import trajectory_to_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.errors import StampError
+from puma_msgs_py.realtime import is_priority
 from puma_msgs_py.topics import CLOCK_HZ, JOINT_NAMES
 from puma_sim.model.dynamics import NOMINAL, ModelVariant
 from puma_upper.run.inject import Injections
@@ -145,7 +146,7 @@ class RunOptions:
 
 
 def _check_lockstep_priority(priority: object, clock: str) -> None:
-    if isinstance(priority, bool) or not isinstance(priority, int) or not 0 <= priority <= 99:
+    if not is_priority(priority):
         raise RunOptionsError(
             f"lockstep priority {priority!r} is not a SCHED_FIFO priority 1..99 (0 = off)"
         )
