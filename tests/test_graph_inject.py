@@ -144,7 +144,14 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     assert killed >= 1.0
     assert 3 * H - 1e-9 <= tripped - last_word <= 4 * H + 1e-9, (last_word, tripped)
     assert "joint 2 missed 3 consecutive command periods" in summary["faults"][1]["detail"]
-    assert any(not released and t >= killed for t, released in brake_line(record))
+    # The card drops the brake-release line at the trip. The recorder logs that message (not a
+    # step topic) at the latest /clock it has heard, and the plant sends /clock on its own topic
+    # every 1/CLOCK_HZ = 20 ms of simulated time: the log time can be up to one /clock period
+    # before the trip, and so before the launcher's kill stamp, which lags the plant (CI once
+    # failed an assertion that it came after the kill).
+    line = brake_line(record)
+    assert [released for _, released in line][-2:] == [True, False], line
+    assert line[-1][0] >= tripped - 1.0 / topics.CLOCK_HZ - 1e-9, (line, tripped)
     assert no_orphans()
 
 
