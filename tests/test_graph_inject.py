@@ -136,13 +136,14 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     killed, tripped = summary["faults"][0]["time"], summary["faults"][1]["time"]
     # The launcher stamps the kill with the step it has seen on /joint_states, which under load can
     # lag the plant by a step or more; the card counts from DSP 2's last word (lockstep: logged at
-    # its step's stamp), so it trips 3 periods after it. The kill can land between the DSP's send to
-    # the card and its send to the recorder (seen under load: recorded last word at 1.145 s, trip at
-    # 1.165 s), so the card's last word may be one step after the recorded one.
+    # its step's stamp), so it trips 3 periods after it. One publish reaches the card and the
+    # recorder one after the other, and the kill can land between the two, either way round (seen
+    # under load: recorded last word 1.145 s, trip 1.165 s; recorded 1.03 s, trip 1.04 s), so the
+    # card's last word may be one step after or before the recorded one.
     with BagReader(record) as bag:
         last_word = max(m.log_time for m in bag.messages([topics.command_topic(2)])) / 1e9
     assert killed >= 1.0
-    assert 3 * H - 1e-9 <= tripped - last_word <= 4 * H + 1e-9, (last_word, tripped)
+    assert 2 * H - 1e-9 <= tripped - last_word <= 4 * H + 1e-9, (last_word, tripped)
     assert "joint 2 missed 3 consecutive command periods" in summary["faults"][1]["detail"]
     # The card drops the brake-release line at the trip. The recorder logs that message (not a
     # step topic) at the latest /clock it has heard, and the plant sends /clock on its own topic
