@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -16,6 +17,7 @@ from puma_msgs_py.codecs.messages import make_duration, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import stamp_to_ns
 from puma_msgs_py.runtime import publisher
 from puma_upper.run.graph import describe_graph
+from puma_upper.run.launcher import Outcome, run_composed
 from puma_upper.run.offline import run_offline
 from puma_upper.run.options import RunOptions, plan_run
 
@@ -48,6 +50,29 @@ def test_a_silent_dsp_gets_zero_volts_and_the_brakes_within_three_periods() -> N
         assert all(m.effort[1] != 0.0 for m in volts if last < _step(m) < last + 3)
         plant = graph.nodes["plant"].plant
         assert graph.spin_until(lambda: bool(plant.brakes.all()), timeout_s=10.0)
+
+
+def test_a_graph_that_cannot_start_times_out_naming_what_each_node_waits_for(
+    tmp_path: Path,
+) -> None:
+    # No plant: nobody publishes /joint_states or /clock nor reads the card's outputs, so the
+    # card and the recorder wait for discovery, the upper level holds the brakes for the
+    # recorder, and the run times out. The reason names each node's wait, endpoint by endpoint
+    # (/joint_states: 1 publisher expected, 0 matched; /plant/motor_volts: 2 subscribers,
+    # plant and recorder, 1 matched).
+    specs = [s for s in describe_graph(plan_run(RunOptions()), tmp_path / "r.mcap")
+             if s.name != "plant"]
+    result = run_composed(specs, timeout_s=4.0, sim=True)
+    assert result.outcome is Outcome.TIMEOUT
+    head, *waits = result.reason.split("; ")
+    assert head == "the run did not finish before the deadline"
+    by_node = dict(w.split(": waiting for discovery: ") for w in waits)
+    assert set(by_node) == {"board", "recorder"}, result.reason
+    assert "/joint_states 0 of 1 publishers" in by_node["board"].split(", ")
+    assert "/plant/motor_volts 1 of 2 subscribers" in by_node["board"].split(", ")
+    assert set(by_node["recorder"].split(", ")) == {
+        "/clock 0 of 1 publishers", "/joint_states 0 of 1 publishers"
+    }
 
 
 def _bad_tables() -> dict[str, Any]:

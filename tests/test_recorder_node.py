@@ -69,6 +69,11 @@ def test_the_recorder_says_ready_once_every_loop_publisher_has_matched(tmp_path:
                      lambda msg: statuses.extend(diagnostics_from_msg(msg)[1]))
         assert graph.spin(5.0, lambda: bool(_recorder_ready(statuses)))
         assert _recorder_ready(statuses) == ["False"]
+        waiting = next(s.message for s in statuses if s.name == "recorder")
+        assert waiting.startswith("waiting for discovery: ")
+        assert set(waiting.removeprefix("waiting for discovery: ").split(", ")) == {
+            "/clock 0 of 1 publishers", "/joint_states 0 of 1 publishers"
+        }
         publishers = [publisher(operator, name) for name in (topics.CLOCK, topics.JOINT_STATES)]
         assert graph.spin(5.0, lambda: "True" in _recorder_ready(statuses))
         assert all(p.get_subscription_count() >= 1 for p in publishers)

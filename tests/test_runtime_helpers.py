@@ -74,6 +74,24 @@ def test_matched_also_waits_for_its_readers_to_match_every_expected_publisher() 
     assert matched()
 
 
+def test_matched_says_which_endpoints_still_wait_and_nothing_once_matched() -> None:
+    # Roles plant, board, recorder: /joint_states expects 2 subscribers (board, recorder) and
+    # /plant/motor_volts 1 publisher (board); 1 and 0 have matched.
+    pub, sub = _FakePublisher(), _FakeSubscription()
+    roles = ["plant", "board", "recorder"]
+    matched = Matched([(pub, "/joint_states")], roles, [(sub, "/plant/motor_volts")])
+    pub.subscriptions = 1
+    assert matched.waiting() == (
+        "waiting for discovery: /joint_states 1 of 2 subscribers, "
+        "/plant/motor_volts 0 of 1 publishers"
+    )
+    pub.subscriptions = 2
+    assert matched.waiting() == "waiting for discovery: /plant/motor_volts 0 of 1 publishers"
+    sub.publishers = 1
+    assert matched.waiting() == ""
+    assert matched()
+
+
 def test_a_priority_outside_sched_fifo_is_refused_naming_it() -> None:
     assert realtime_priority(0) == "thread_priority 0 is not 1..99 (SCHED_FIFO)"
     assert realtime_priority(100) == "thread_priority 100 is not 1..99 (SCHED_FIFO)"

@@ -81,16 +81,29 @@ class Matched:
         roles: Sequence[str],
         readers: Sequence[tuple[Any, str]] = (),
     ) -> None:
-        self._expected = [(pub, expected_subscribers(topic, roles)) for pub, topic in pairs]
-        self._heard = [(sub, expected_publishers(topic, roles)) for sub, topic in readers]
+        self._expected = [(pub, topic, expected_subscribers(topic, roles)) for pub, topic in pairs]
+        self._heard = [(sub, topic, expected_publishers(topic, roles)) for sub, topic in readers]
         self._done = False
 
     def __call__(self) -> bool:
-        if not self._done:
-            self._done = all(
-                pub.get_subscription_count() >= n for pub, n in self._expected
-            ) and all(sub.get_publisher_count() >= n for sub, n in self._heard)
-        return self._done
+        return self._done or not self.waiting()
+
+    def waiting(self) -> str:
+        """What has not matched yet, e.g. ``"waiting for discovery: /joint_states 1 of 2
+        subscribers, /plant/motor_volts 0 of 1 publishers"``; ``""`` once all have."""
+        if self._done:
+            return ""
+        clauses = [
+            f"{topic} {count} of {n} subscribers"
+            for pub, topic, n in self._expected
+            if (count := pub.get_subscription_count()) < n
+        ] + [
+            f"{topic} {count} of {n} publishers"
+            for sub, topic, n in self._heard
+            if (count := sub.get_publisher_count()) < n
+        ]
+        self._done = not clauses
+        return f"waiting for discovery: {', '.join(clauses)}" if clauses else ""
 
 
 def once_when(

@@ -346,7 +346,11 @@ class DspNode(Node):
             return Status(name, WARN, values["law_fault"], values, topics.joint_name(self.joint))
         if self.last_rejection:
             return Status(name, WARN, self.last_rejection, values, topics.joint_name(self.joint))
-        return Status(name, OK, f"running {c.law.name}", values, topics.joint_name(self.joint))
+        waiting = self._matched.waiting()
+        if waiting:
+            values["ready"] = "False"
+        return Status(name, OK, waiting or f"running {c.law.name}", values,
+                      topics.joint_name(self.joint))
 
     def _publish_diagnostics(self) -> None:
         self._diag_pub.publish(

@@ -275,9 +275,7 @@ class BoardNode(Node):
             "stale_commands": " ".join(map(str, self.board.stale_commands)),
         }
         level = ERROR if self._fault else WARN if self._last_rejection else OK
-        message = self._fault or self._last_rejection or (
-            "ready" if self._ready else "waiting for subscribers"
-        )
+        message = self._fault or self._last_rejection or self._matched.waiting() or "ready"
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds, [Status("board", level, message, values)]
         ))

@@ -250,6 +250,10 @@ class PlantNode(Node):
             )
         if self._last_rejection:
             return Status("plant", WARN, self._last_rejection, values)
+        if self._state == _WAITING:  # before step 0
+            values["ready"] = "False"
+            waiting = self._matched.waiting() or "waiting for the brake release"
+            return Status("plant", OK, waiting, values)
         return Status("plant", OK, f"{self._state} at step {self._step}", values)
 
     def _publish_diagnostics(self) -> None:

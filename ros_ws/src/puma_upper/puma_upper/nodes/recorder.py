@@ -124,11 +124,9 @@ class RecorderNode(Node):
             self._publish_diagnostics()
 
     def _publish_diagnostics(self) -> None:
-        ready = self._ready()  # latched: free once true
-        message = "ready: every loop publisher matched" if ready else (
-            "waiting for the loop's publishers"
-        )
-        values = {"ready": str(ready), "messages": str(self.message_count),
+        waiting = self._ready.waiting()  # latched: free once matched
+        message = waiting or "ready: every loop publisher matched"
+        values = {"ready": str(not waiting), "messages": str(self.message_count),
                   "repeats": str(self.repeats)}
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds,

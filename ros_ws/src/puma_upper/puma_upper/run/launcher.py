@@ -118,6 +118,7 @@ def _overrides(parameters: dict[str, Any]) -> list[Parameter]:
 def _wait_finished(
     executor: Any,
     monitor: RunMonitor,
+    names: Sequence[str],
     deadline: float,
     interrupt: _Interrupt,
     exited: Callable[[], str],
@@ -127,7 +128,8 @@ def _wait_finished(
 
     After a serious fault the graph runs on until ``_FAULT_GRACE_S`` after the latest one (or to
     the finish) so the recording shows what the safety chain did (the hold, the brakes, the
-    watchdog), then the run ends.
+    watchdog), then the run ends. A run that times out names the nodes of ``names`` still
+    waiting to start, and why (:meth:`RunMonitor.waiting`).
     """
     fault_deadline: float | None = None
     seen = 0
@@ -145,7 +147,10 @@ def _wait_finished(
             name, message = next(iter(monitor.errors.items()))
             return Outcome.NODE_ERROR, f"{name}: {message}"
         if time.monotonic() > deadline:
-            return Outcome.TIMEOUT, "the run did not finish before the deadline"
+            waiting = monitor.waiting(names)
+            return Outcome.TIMEOUT, "the run did not finish before the deadline" + (
+                f"; {waiting}" if waiting else ""
+            )
         gone = exited()
         if gone:
             return Outcome.NODE_EXITED, gone
@@ -204,7 +209,8 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
         executor.add_node(monitor)
         with _Interrupt() as interrupt:
             outcome, reason = _wait_finished(
-                executor, monitor, time.monotonic() + timeout_s, interrupt, lambda: ""
+                executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
+                interrupt, lambda: "",
             )
         for node in nodes:
             if isinstance(node, RecorderNode):
@@ -347,7 +353,8 @@ def run_processes(
                         preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
                     )
             outcome, reason = _wait_finished(
-                executor, monitor, time.monotonic() + timeout_s, interrupt, exited, injected
+                executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
+                interrupt, exited, injected,
             )
             injected.release()
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)

@@ -7,6 +7,7 @@ node's ERROR for the run's summary.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from rclpy.node import Node
@@ -80,6 +81,20 @@ class RunMonitor(Node):
     def dsp_reports_in(self) -> bool:
         """True once every DSP has reported after the plant finished (final loop figures)."""
         return all(self.after_finish.get(name, 0) > 0 for name in DSP_NAMES)
+
+    def waiting(self, names: Sequence[str]) -> str:
+        """Why a run has not started, from the latest statuses: each of ``names`` (the graph's
+        nodes) that reports ``ready`` False with its message, then those never heard from;
+        ``""`` if none. E.g. ``"plant: waiting for the brake release; recorder: waiting for
+        discovery: /joint_states 0 of 1 publishers"``."""
+        clauses = [
+            f"{name}: {self.latest[name].message}" for name in names
+            if name in self.latest and self.latest[name].values.get("ready") == "False"
+        ]
+        silent = [name for name in names if name not in self.latest]
+        if silent:
+            clauses.append(f"no status heard from {', '.join(silent)}")
+        return "; ".join(clauses)
 
     def real_time_factor(self) -> float | None:
         """Simulated seconds per wall second from step 0 to the end (None before the end)."""
