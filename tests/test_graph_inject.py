@@ -12,6 +12,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,7 @@ import pytest
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
 from puma_msgs_py.faults import FaultKind
+from puma_msgs_py.shm import zombie_segments
 from puma_upper.analysis.cdr import decode
 from puma_upper.run.graph import describe_graph
 from puma_upper.run.inject import parse_injections
@@ -129,7 +131,10 @@ def test_the_lockstep_graph_with_link_faults_equals_the_offline_loop(tmp_path: P
 
 def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) -> None:
     record = tmp_path / "kill.mcap"
+    started_s = time.time()
     code, summary = puma_run("--inject", "kill:dsp2@1.0", "--record", str(record), cwd=tmp_path)
+    # The killed DSP could not remove its Fast DDS segment from /dev/shm; puma run did.
+    assert zombie_segments(since_s=started_s) == []
     assert code == 5
     kinds = [(f["node"], f["kind"]) for f in summary["faults"]]
     assert kinds[:2] == [("launcher", "killed"), ("board", "watchdog")]

@@ -5,7 +5,9 @@ Two ways, from the same :func:`~puma_upper.run.graph.describe_graph` list:
 * **processes** (default): one process per node from its console script, parameters in a
   ROS params file. Each child dies with the launcher (``PR_SET_PDEATHSIG``), so nothing is
   orphaned even if the launcher itself is killed; on Ctrl-C, on a node process that exits
-  early, or on the timeout every child is stopped (SIGINT, then SIGTERM, then SIGKILL).
+  early, or on the timeout every child is stopped (SIGINT, then SIGTERM, then SIGKILL). The
+  shared-memory segments of the children killed (by SIGKILL, or an injected kill) are removed
+  afterwards (:mod:`puma_msgs_py.shm`).
 * **composed**: every node in this process, on one executor.
 
 Nodes gate their own start on matched endpoints (no fixed sleeps): the plant steps only once
@@ -39,6 +41,7 @@ from rclpy.utilities import try_shutdown
 
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_msgs_py.runtime import make_executor
+from puma_msgs_py.shm import remove_zombie_segments
 from puma_upper.nodes.recorder import RecorderNode, drain
 from puma_upper.run.graph import NodeSpec, params_document
 from puma_upper.run.inject import ProcessFault
@@ -324,6 +327,7 @@ def run_processes(
         yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
     )
     processes: dict[str, subprocess.Popen[bytes]] = {}
+    started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
     faults: list[Fault] = []
     context = Context()
@@ -369,6 +373,7 @@ def run_processes(
         monitor.destroy_node()
         executor.shutdown()
         try_shutdown(context=context)
+        remove_zombie_segments(since_s=started_s)  # of the processes killed (SIGKILL)
     codes = {name: p.returncode for name, p in processes.items()}
     peaks = {name: mb for name, mb in rss.items() if mb is not None}
     return GraphResult(outcome, reason, loop, errors, faults, codes, peaks)
