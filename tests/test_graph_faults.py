@@ -62,7 +62,7 @@ def test_a_graph_that_cannot_start_times_out_naming_what_each_node_waits_for(
     # plant and recorder, 1 matched).
     specs = [s for s in describe_graph(plan_run(RunOptions()), tmp_path / "r.mcap")
              if s.name != "plant"]
-    result = run_composed(specs, timeout_s=4.0, sim=True)
+    result = run_composed(specs, timeout_s=6.0, sim=True)  # statuses come every 1 s
     assert result.outcome is Outcome.TIMEOUT
     head, *waits = result.reason.split("; ")
     assert head == "the run did not finish before the deadline"
