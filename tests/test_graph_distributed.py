@@ -35,7 +35,9 @@ def test_the_graph_split_across_two_hosts_runs_the_standard_scenario_exactly(
 ) -> None:
     env = {**os.environ, "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
     record = tmp_path / "split.mcap"
-    common = ["run", "--discovery", "subnet", "--json", "--timeout", "120"]
+    # Each side's own timeout comes well before pytest's (120 s), so that a run which cannot
+    # start ends with puma run's sentence naming what each node waits for.
+    common = ["run", "--discovery", "subnet", "--json", "--timeout", "60"]
     with two_hosts() as (host_a, host_b, link):
         arm = subprocess.Popen(
             ["ip", "netns", "exec", host_a, PUMA, *common, "--nodes", "plant,board"],
@@ -45,14 +47,14 @@ def test_the_graph_split_across_two_hosts_runs_the_standard_scenario_exactly(
             controllers = subprocess.run(
                 ["ip", "netns", "exec", host_b, PUMA, *common, "--record", str(record),
                  "--nodes", "dsp1,dsp2,dsp3,upper,recorder"],
-                capture_output=True, text=True, timeout=180, env=env, check=False,
+                capture_output=True, text=True, timeout=100, env=env, check=False,
             )
-            arm_out, _ = arm.communicate(timeout=60)
+            arm_out, _ = arm.communicate(timeout=30)  # it started with the other side
         finally:
             arm.kill()
         sent = tx_bytes(host_a, link)
-    assert controllers.returncode == 0, controllers.stderr[-2000:]
-    assert arm.returncode == 0
+    assert controllers.returncode == 0, (controllers.stdout[-2000:], controllers.stderr[-2000:])
+    assert arm.returncode == 0, arm_out
     assert json.loads(arm_out)["outcome"] == "finished"
     # 1201 steps × (3 sensor samples + /joint_states + /clock ...) crossed the link.
     assert sent > 1_000_000
