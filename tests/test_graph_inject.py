@@ -60,9 +60,11 @@ def last_motion_s(path: Path) -> float:
 
 
 def puma_run(*args: str, cwd: Path) -> tuple[int, dict[str, Any]]:
+    """``puma run --json`` as a user runs it; its own 60-s timeout comes before pytest's
+    (120 s), so a run that cannot start fails with its outcome naming what waits."""
     out = subprocess.run(
-        [PUMA, "run", "--json", *args], capture_output=True, text=True, timeout=180, cwd=cwd,
-        env=os.environ.copy(), check=False,
+        [PUMA, "run", "--json", "--timeout", "60", *args], capture_output=True, text=True,
+        timeout=100, cwd=cwd, env=os.environ.copy(), check=False,
     )
     return out.returncode, json.loads(out.stdout)
 
@@ -135,7 +137,7 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     code, summary = puma_run("--inject", "kill:dsp2@1.0", "--record", str(record), cwd=tmp_path)
     # The killed DSP could not remove its Fast DDS segment from /dev/shm; puma run did.
     assert zombie_segments(since_s=started_s) == []
-    assert code == 5
+    assert code == 5, summary["outcome"]
     kinds = [(f["node"], f["kind"]) for f in summary["faults"]]
     assert kinds[:2] == [("launcher", "killed"), ("board", "watchdog")]
     killed, tripped = summary["faults"][0]["time"], summary["faults"][1]["time"]
@@ -186,7 +188,7 @@ def test_a_stalled_board_is_one_fault_and_the_run_goes_on_after_it(tmp_path: Pat
     # SIGSTOP for 0.2 wall s: in lockstep the whole loop waits for the board, and resumes.
     code, summary = puma_run("--inject", "stall:board@1.0+0.2", "--record",
                              str(tmp_path / "stall.mcap"), cwd=tmp_path)
-    assert code == 5
+    assert code == 5, summary["outcome"]
     (stall, *rest) = summary["faults"]
     assert (stall["node"], stall["kind"]) == ("launcher", "stalled")
     assert "board stopped (SIGSTOP) for 0.2 s" in stall["detail"]
