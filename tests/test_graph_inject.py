@@ -21,6 +21,7 @@ import pytest
 
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
+from puma_msgs_py.bag.background import MODULE as WRITER
 from puma_msgs_py.faults import FaultKind
 from puma_msgs_py.shm import zombie_segments
 from puma_upper.analysis.cdr import decode
@@ -70,9 +71,10 @@ def puma_run(*args: str, cwd: Path) -> tuple[int, dict[str, Any]]:
 
 
 def no_orphans() -> bool:
-    """No node process of a run is left (their console scripts)."""
+    """No node process of a run is left (their console scripts), nor a recorder's writer
+    process (it finishes the file when its recorder ends, killed or not: a moment later)."""
     found = subprocess.run(
-        ["pgrep", "-f", "puma_(plant|board|dsp|upper|recorder) --ros-args"],
+        ["pgrep", "-f", f"puma_(plant|board|dsp|upper|recorder) --ros-args|-m {WRITER}"],
         capture_output=True, text=True, check=False,
     )
     return found.stdout.strip() == ""
@@ -163,7 +165,7 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     assert no_orphans()
 
 
-def test_a_recorder_killed_mid_run_leaves_a_file_report_reads_to_its_last_chunk(
+def test_a_recorder_killed_mid_run_leaves_a_finished_file_up_to_its_last_hand_over(
     tmp_path: Path,
 ) -> None:
     record = tmp_path / "cut.mcap"
@@ -176,10 +178,11 @@ def test_a_recorder_killed_mid_run_leaves_a_file_report_reads_to_its_last_chunk(
                             text=True, timeout=60, check=False)
     assert report.returncode == 0, report.stderr
     document = json.loads(report.stdout)
-    assert document["truncated"] is True
-    # Chunks close at most every second of log time, so at most 1 s of what the recorder had
-    # received is lost (the bag tests pin that exactly); on a loaded machine the recorder may
-    # also lag the loop by a little: up to 2 s in all is allowed here.
+    # The recorder's writer process saw its input end and finished the file: summary and all
+    # it had been handed (the queue, at most 0.1 s wall or 256 messages, is lost; the bag
+    # tests pin that). On a loaded machine the recorder may also lag the loop by a little:
+    # up to 2 s in all is allowed here.
+    assert document["truncated"] is False
     assert killed - 2.0 <= document["duration_s"] <= killed, (killed, document["duration_s"])
     assert no_orphans()
 

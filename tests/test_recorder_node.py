@@ -1,9 +1,12 @@
 """The lockstep recorder's log time (a step message at its own step, anything else at the
-latest ``/clock``, whatever order the two arrive in), and its ready status."""
+latest ``/clock``, whatever order the two arrive in), its ready status, and a recording that
+stops without stopping the node."""
 
 from __future__ import annotations
 
 import functools
+import os
+import signal
 from pathlib import Path
 
 import pytest
@@ -12,7 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from graph_harness import node_set
 from puma_msgs_py import topics
 from puma_msgs_py.bag import BagReader
-from puma_msgs_py.codecs.diagnostics import Status, diagnostics_from_msg
+from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
 from puma_msgs_py.codecs.messages import joint_states_to_cdr
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.runtime import publisher, subscription
@@ -77,3 +80,31 @@ def test_the_recorder_says_ready_once_every_loop_publisher_has_matched(tmp_path:
         publishers = [publisher(operator, name) for name in (topics.CLOCK, topics.JOINT_STATES)]
         assert graph.spin(5.0, lambda: "True" in _recorder_ready(statuses))
         assert all(p.get_subscription_count() >= 1 for p in publishers)
+
+
+def test_a_dead_writer_process_stops_the_recording_reported_and_the_node_goes_on(
+    tmp_path: Path,
+) -> None:
+    # The writer process (its pid in the recorder's status) is killed: the next hand-over
+    # (every 0.1 s of queue or 0.5 s) finds it gone; the node reports ERROR, naming it, and
+    # keeps answering; closing does not raise into the caller.
+    with node_set() as graph:
+        recorder = graph.add(RecorderNode, path=str(tmp_path / "run.mcap"),
+                             roles=["plant", "recorder"])
+        operator = graph.operator()
+        statuses: list[Status] = []
+        subscription(operator, topics.DIAGNOSTICS,
+                     lambda msg: statuses.extend(diagnostics_from_msg(msg)[1]))
+        assert graph.spin(5.0, lambda: any(s.name == "recorder" for s in statuses))
+        pid = int(next(s for s in statuses if s.name == "recorder").values["writer_pid"])
+        os.kill(pid, signal.SIGKILL)
+        states = publisher(operator, topics.JOINT_STATES)
+        graph.link(states, recorder)
+        states.publish(joint_states_to_cdr(H_NS, [0.0] * 3, [0.0] * 3, [0.0] * 3))
+        assert graph.spin(5.0, lambda: any(s.level == ERROR for s in statuses))
+        failed = next(s for s in statuses if s.level == ERROR)
+        assert failed.message.startswith(f"recording stopped: the writer process (pid {pid}) of ")
+        assert "exited with code -9" in failed.message
+        count = len(statuses)
+        assert graph.spin(5.0, lambda: len(statuses) > count)  # still reporting, every second
+        recorder.close()

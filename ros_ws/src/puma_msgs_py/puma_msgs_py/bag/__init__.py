@@ -7,9 +7,11 @@ No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` 
 - :mod:`.qos`: the ``offered_qos_profiles`` YAML of a topic.
 - :mod:`.metadata`: the ``rosbag2`` / ``serialized_metadata`` record (BagMetadata version 9).
 - :mod:`.writer`: :class:`BagWriter`.
+- :mod:`.background`: :class:`BackgroundBagWriter`, the same writer in a child process.
 - :mod:`.reader`: :class:`BagReader`, also for files cut short by a killed recorder.
 """
 
+from .background import BackgroundBagWriter
 from .errors import (
     BagClosedError,
     BagError,
@@ -22,6 +24,7 @@ from .errors import (
     TopicConflictError,
     TypeNameError,
     UnknownTopicError,
+    WriterProcessError,
 )
 from .qos import offered_qos_yaml, parse_offered_qos, qos_profile_dict
 from .reader import BagMessage, BagReader, TopicInfo
@@ -30,6 +33,7 @@ from .serialization import deserialize, serialize
 from .writer import BagWriter
 
 __all__ = [
+    "BackgroundBagWriter",
     "BagClosedError",
     "BagError",
     "BagMessage",
@@ -46,6 +50,7 @@ __all__ = [
     "TopicInfo",
     "TypeNameError",
     "UnknownTopicError",
+    "WriterProcessError",
     "deserialize",
     "message_definition",
     "offered_qos_yaml",

@@ -52,6 +52,11 @@ class OutputExistsError(BagError, FileExistsError):
     """The output path exists and overwriting was not requested."""
 
 
+class WriterProcessError(BagError, RuntimeError):
+    """The process of a :class:`~.background.BackgroundBagWriter` failed, exited or did not
+    answer in time."""
+
+
 __all__ = [
     "BagClosedError",
     "BagError",
@@ -64,4 +69,5 @@ __all__ = [
     "TopicConflictError",
     "TypeNameError",
     "UnknownTopicError",
+    "WriterProcessError",
 ]

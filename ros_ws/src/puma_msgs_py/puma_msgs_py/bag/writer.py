@@ -94,6 +94,20 @@ def nanoseconds(name: str, value: object, topic: str) -> int:
     return int(result)
 
 
+def message_times(topic: str, log_time_ns: object, publish_time_ns: object) -> tuple[int, int]:
+    """Both times of a message to ``topic`` as ints of nanoseconds (see :func:`nanoseconds`),
+    or its named error; a plain in-range ``int`` passes without a call."""
+    if type(log_time_ns) is int and 0 <= log_time_ns < _MAX_TIME:
+        log = log_time_ns
+    else:
+        log = nanoseconds("log_time_ns", log_time_ns, topic)
+    if type(publish_time_ns) is int and 0 <= publish_time_ns < _MAX_TIME:
+        pub = publish_time_ns
+    else:
+        pub = nanoseconds("publish_time_ns", publish_time_ns, topic)
+    return log, pub
+
+
 @dataclass
 class _Topic:
     """Book-keeping of one registered topic (one MCAP channel)."""
@@ -265,14 +279,7 @@ class BagWriter:
             raise UnknownTopicError(f"Topic {topic!r} was not added with add_topic() first.")
         if self._closed:
             self._check_open()
-        if type(log_time_ns) is int and 0 <= log_time_ns < _MAX_TIME:
-            log = log_time_ns
-        else:
-            log = nanoseconds("log_time_ns", log_time_ns, topic)
-        if type(publish_time_ns) is int and 0 <= publish_time_ns < _MAX_TIME:
-            pub = publish_time_ns
-        else:
-            pub = nanoseconds("publish_time_ns", publish_time_ns, topic)
+        log, pub = message_times(topic, log_time_ns, publish_time_ns)
 
         lo = self._chunk_min
         if lo is None:
@@ -383,5 +390,6 @@ __all__ = [
     "LIBRARY",
     "BagWriter",
     "Compression",
+    "message_times",
     "nanoseconds",
 ]

@@ -11,8 +11,15 @@ recorded ``/clock`` itself (what ``use_sim_time`` would give, without a second `
 subscription and its cost; the plant publishes it at ``clock_hz``, 50 Hz by default). A step
 the plant published again (a reply lost on the best-effort buses; see ``puma_sim.nodes.plant``)
 is recorded once: a step topic's message equal to that topic's previous one is a repeat,
-counted in :attr:`RecorderNode.repeats`. Chunks span at most 1 s of log time, so a recorder
-killed mid-way leaves a file readable up to its last chunk.
+counted in :attr:`RecorderNode.repeats`.
+
+The file is written by a child process (:class:`~puma_msgs_py.bag.BackgroundBagWriter`, like
+rosbag2's cache consumer): the node's callbacks only queue the bytes, and the queue goes to
+the child every 256 messages, 0.1 s or :data:`HAND_OVER_PERIOD_S`. A recorder killed mid-way
+leaves a finished file with all it had handed over (its child finishes it); if the child dies
+too, the file is readable up to its last chunk (chunks span at most 1 s of log time). If the
+child fails (a full disk, …), the node reports it at level ERROR, stops writing and goes on:
+the rest of the graph is not stopped by its recording.
 
 Ready: the recorder reports ``ready`` on ``/diagnostics`` (status ``recorder``, hardware_id =
 the file it writes; at once and then every second) once each loop topic
@@ -50,8 +57,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagWriter
-from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg
+from puma_msgs_py.bag import BackgroundBagWriter, WriterProcessError
+from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.wire import stamp_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.qos import offered_qos_profiles_yaml
@@ -70,6 +77,8 @@ from puma_msgs_py.runtime import (
 QUEUE_DEPTH = 1000
 """Samples each subscription queues: closing a zstd chunk blocks the node's thread for
 10–30 ms, which at a 5× replay of the loop topics (1 kHz each) is more than a depth of 10."""
+HAND_OVER_PERIOD_S = 0.5
+"""Steady s: the queue goes to the writer process at least this often, also when idle."""
 
 
 class RecorderNode(Node):
@@ -92,7 +101,8 @@ class RecorderNode(Node):
             raise ValueError("recorder parameter path is empty; give the output .mcap file")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._bag = BagWriter(self.path)
+        self._bag = BackgroundBagWriter(self.path)
+        self._failure = ""  # why the recording stopped, once it has
         self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
         self._clock_ns = 0  # lockstep: stamp of the latest /clock
         self._previous: dict[str, bytes] = {}  # lockstep: each step topic's latest message
@@ -116,6 +126,7 @@ class RecorderNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._until_ready = self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        self.create_timer(HAND_OVER_PERIOD_S, self._hand_over, clock=steady)
 
     def _watch(self) -> None:
         """Until ready: report it the moment every loop topic's publisher has matched."""
@@ -125,13 +136,30 @@ class RecorderNode(Node):
 
     def _publish_diagnostics(self) -> None:
         waiting = self._ready.waiting()  # latched: free once matched
-        message = waiting or "ready: every loop publisher matched"
+        message = self._failure or waiting or "ready: every loop publisher matched"
         values = {"ready": str(not waiting), "messages": str(self.message_count),
-                  "repeats": str(self.repeats)}
+                  "repeats": str(self.repeats), "writer_pid": str(self._bag.pid)}
+        level = ERROR if self._failure else OK
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds,
-            [Status("recorder", OK, message, values, hardware_id=str(self.path))],
+            [Status("recorder", level, message, values, hardware_id=str(self.path))],
         ))
+
+    def _hand_over(self) -> None:
+        if not self._failure:
+            try:
+                self._bag.hand_over()
+            except WriterProcessError as error:
+                self._stop_recording(error)
+
+    def _stop_recording(self, error: WriterProcessError) -> None:
+        """A failed writer process ends the recording, logged and reported at level ERROR,
+        instead of raising into the executor that runs the graph (reported once)."""
+        if self._failure:
+            return
+        self._failure = f"recording stopped: {error}"
+        self.get_logger().error(self._failure)
+        self._publish_diagnostics()
 
     def _now_ns(self) -> int:
         return self._clock_ns if self._lockstep else self.get_clock().now().nanoseconds
@@ -168,8 +196,12 @@ class RecorderNode(Node):
     def _write(self, topic: str, data: bytes, log_ns: int | None = None) -> None:
         """Write ``data`` at ``log_ns`` (default: now on the clock in use)."""
         now = self._now_ns() if log_ns is None else log_ns
-        self._bag.write(topic, data, now, now)
         self.last_message_ns = time.monotonic_ns()
+        if not self._failure:
+            try:
+                self._bag.write(topic, data, now, now)
+            except WriterProcessError as error:
+                self._stop_recording(error)
 
     @property
     def message_count(self) -> int:
@@ -179,7 +211,10 @@ class RecorderNode(Node):
     def close(self) -> None:
         """Finish the file (summary, statistics, metadata); idempotent."""
         if not self._bag.closed:
-            self._bag.close()
+            try:
+                self._bag.close()
+            except WriterProcessError as error:
+                self._stop_recording(error)
 
     def destroy_node(self) -> None:
         """Close the file, then the node."""
