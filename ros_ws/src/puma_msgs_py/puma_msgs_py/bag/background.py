@@ -44,9 +44,9 @@ import sys
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import IO, Any, Final
 
+from .closing import Closing
 from .errors import BagClosedError, UnknownTopicError, WriterProcessError
 from .schema import MessageDefinition
 from .writer import (
@@ -68,7 +68,7 @@ _EXIT_TIMEOUT_S: Final = 5.0
 Message = tuple[str, bytes, int, int]
 
 
-class BackgroundBagWriter:
+class BackgroundBagWriter(Closing):
     """Write one MCAP file in rosbag2's layout from a child process.
 
     Takes :class:`~.writer.BagWriter`'s arguments (a path only: a file object cannot cross to
@@ -213,19 +213,6 @@ class BackgroundBagWriter:
             self._end_child()
         if self._failure is not None:
             raise self._failure
-
-    def __enter__(self) -> BackgroundBagWriter:
-        """Return the writer; the ``with`` block closes it, also on an exception."""
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        """Close the writer."""
-        self.close()
 
     # -- internals ----------------------------------------------------------------------------
 

@@ -20,11 +20,11 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
-from types import TracebackType
 from typing import IO, Any, NamedTuple
 
 from mcap.records import Channel
 
+from .closing import Closing
 from .errors import BagClosedError, CorruptBagError, NotMcapError
 from .mcapfile import (
     DECODE_ERRORS,
@@ -64,7 +64,7 @@ class TopicInfo:
     type_hash: str
 
 
-class BagReader:
+class BagReader(Closing):
     """Read an MCAP file written in rosbag2's layout (or any ROS 2 MCAP file).
 
     Parameters
@@ -316,19 +316,6 @@ class BagReader:
         if not self._closed and self._own_file:
             self._file.close()
         self._closed = True
-
-    def __enter__(self) -> BagReader:
-        """Return the reader; the ``with`` block closes it."""
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        """Close the reader."""
-        self.close()
 
 
 __all__ = ["MAGIC", "BagMessage", "BagReader", "TopicInfo"]

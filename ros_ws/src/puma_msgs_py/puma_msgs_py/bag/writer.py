@@ -28,11 +28,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from pathlib import Path
-from types import TracebackType
 from typing import IO, Literal, SupportsIndex, cast
 
 from mcap.writer import CompressionType, Writer
 
+from .closing import Closing
 from .errors import (
     BagClosedError,
     InvalidTimestampError,
@@ -121,7 +121,7 @@ class _Topic:
     message_count: int = 0
 
 
-class BagWriter:
+class BagWriter(Closing):
     """Write one MCAP file in rosbag2's layout.
 
     Parameters
@@ -337,19 +337,6 @@ class BagWriter:
             self._stream.close()
         else:
             self._stream.flush()
-
-    def __enter__(self) -> BagWriter:
-        """Return the writer; the ``with`` block closes it, also on an exception."""
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        """Close the writer."""
-        self.close()
 
     # -- internals ----------------------------------------------------------------------------
 
