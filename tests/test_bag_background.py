@@ -147,3 +147,21 @@ def test_the_writer_process_outlives_sigint_and_sigterm(tmp_path: Path) -> None:
     bag.close()
     with BagReader(tmp_path / "run.mcap") as reader:
         assert reader.message_count == 1
+
+
+def test_a_writer_process_that_stops_reading_is_killed_and_named_within_the_timeout(
+    tmp_path: Path,
+) -> None:
+    # A stopped child (SIGSTOP: as good as hung) reads nothing: 64 kB a hand-over fills the
+    # 1 MiB pipe within 17 writes, and the next hand-over waits reply_timeout_s (0.5 s), not
+    # for ever, kills the child and names it.
+    bag = BackgroundBagWriter(tmp_path / "run.mcap", batch_messages=1, reply_timeout_s=0.5)
+    bag.add_topic("/a", STRING, QOS)
+    os.kill(bag.pid, signal.SIGSTOP)
+    pattern = rf"\(pid {bag.pid}\) of .*run.mcap did not read its input within 0.5 s and was killed"
+    with pytest.raises(WriterProcessError, match=pattern):
+        for k in range(100):
+            bag.write("/a", bytes(64_000), k * MS, k * MS)
+    assert _exited_within(bag.pid, 10.0)
+    with pytest.raises(WriterProcessError, match=pattern):
+        bag.close()

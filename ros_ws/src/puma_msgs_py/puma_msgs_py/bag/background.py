@@ -14,7 +14,8 @@ calls in the same order: the file is byte for byte what :class:`~.writer.BagWrit
 ``batch_messages`` messages, when its first message has waited ``batch_age_s`` (wall time,
 checked on each write), on :meth:`~BackgroundBagWriter.hand_over` and on close. A failed child
 (a full disk, a kill, …) raises :class:`~.errors.WriterProcessError`, naming it, at the next
-hand-over; a child that does not answer within ``reply_timeout_s`` is killed and raises it too.
+hand-over; a child that does not answer, or leaves its input pipe full, for ``reply_timeout_s``
+is killed and raises it too.
 
 If the parent dies, SIGKILL included, the child reads the end of its input and finishes the
 file (last chunk, summary, statistics): what it had been handed is kept, and only the parent's
@@ -79,7 +80,8 @@ class BackgroundBagWriter(Closing):
     batch_age_s:
         ... or once its first message has waited this long (wall s, default 0.1).
     reply_timeout_s:
-        How long opening, adding a topic and closing may take the child (wall s, default 30).
+        How long opening, adding a topic and closing may take the child, and how long its
+        input pipe may stay full (wall s, default 30).
     """
 
     def __init__(
@@ -120,6 +122,7 @@ class BackgroundBagWriter(Closing):
         self._requests = self._process.stdin.fileno()
         self._replies = self._process.stdout.fileno()
         _widen_pipe(self._requests)
+        os.set_blocking(self._requests, False)  # a full pipe waits with a deadline
         options = {
             "output": self.path, "chunk_duration_ns": chunk_duration_ns,
             "chunk_size": chunk_size, "compression": compression, "share_dirs": share_dirs,
@@ -228,14 +231,30 @@ class BackgroundBagWriter(Closing):
         return self._answer()
 
     def _send(self, message: tuple[str, Any]) -> None:
+        """Write one frame; a child that takes none of it for ``reply_timeout_s`` (a full
+        pipe: stopped, hung) is killed and raises."""
         data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
         frame = memoryview(_LENGTH.pack(len(data)) + data)
+        deadline = time.monotonic() + self._timeout_s
         try:
             while frame:
-                frame = frame[os.write(self._requests, frame):]
+                try:
+                    frame = frame[os.write(self._requests, frame):]
+                    deadline = time.monotonic() + self._timeout_s
+                except BlockingIOError:
+                    self._wait(self._requests, deadline, "did not read its input")
         except BrokenPipeError:
             self._answer()  # the child's last word (a failed write) or its exit code
             raise self._fail("stopped reading its input") from None
+
+    def _wait(self, fd: int, deadline: float, what: str) -> None:
+        """Wait until the pipe ``fd`` can be read (the answers) or written (the requests); at
+        ``deadline`` kill the child and raise."""
+        remaining = deadline - time.monotonic()
+        readers, writers = ([fd], []) if fd == self._replies else ([], [fd])
+        if remaining <= 0.0 or not any(select.select(readers, writers, [], remaining)[:2]):
+            self._process.kill()
+            raise self._fail(f"{what} within {self._timeout_s:g} s and was killed")
 
     def _answer(self) -> Any:
         """Read one answer: its value, or raise its error (a failed write: for good)."""
@@ -258,9 +277,7 @@ class BackgroundBagWriter(Closing):
         data = bytearray()
         deadline = time.monotonic() + self._timeout_s
         while len(data) < size:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0.0 or not select.select([self._replies], [], [], remaining)[0]:
-                raise self._fail(f"did not answer within {self._timeout_s:g} s")
+            self._wait(self._replies, deadline, "did not answer")
             piece = os.read(self._replies, size - len(data))
             if not piece:
                 return None
