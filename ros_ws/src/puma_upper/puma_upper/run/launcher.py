@@ -27,7 +27,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -78,7 +78,7 @@ class GraphResult:
     errors: dict[str, str] = field(default_factory=dict)
     faults: list[Fault] = field(default_factory=list)  #: every fault event, in order
     exit_codes: dict[str, int] = field(default_factory=dict)
-    peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process
+    peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process (and children)
 
 
 class _Interrupt:
@@ -241,6 +241,29 @@ def _peak_rss_mb(pid: int) -> float | None:
     return None
 
 
+def _child_pids(pid: int) -> list[int]:
+    """The live children of process ``pid`` (Linux ``/proc/PID/task/*/children``)."""
+    children: list[int] = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            children += [int(c) for c in (task / "children").read_text().split()]
+    return children
+
+
+def _peak_rss_by_process(
+    processes: Mapping[str, subprocess.Popen[bytes]],
+) -> dict[str, float | None]:
+    """Each node process's peak RSS (MB), and as ``"NAME:children"`` the sum of its children's
+    (the recorder's writer process), where it has any."""
+    rss: dict[str, float | None] = {}
+    for name, process in processes.items():
+        rss[name] = _peak_rss_mb(process.pid)
+        children = [_peak_rss_mb(child) for child in _child_pids(process.pid)]
+        if any(c is not None for c in children):
+            rss[f"{name}:children"] = sum(c for c in children if c is not None)
+    return rss
+
+
 def _script(spec: NodeSpec) -> str:
     path = Path(sys.executable).with_name(spec.executable)
     return str(path) if path.exists() else spec.executable
@@ -363,7 +386,7 @@ def run_processes(
             injected.release()
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
             faults = list(monitor.faults)
-            rss = {name: _peak_rss_mb(p.pid) for name, p in processes.items()}
+            rss = _peak_rss_by_process(processes)
             recorders = [s.name for s in specs if s.name == "recorder"]
             _stop(processes, [s.name for s in specs if s.name not in recorders])
             _stop(processes, recorders)
