@@ -116,6 +116,7 @@ def test_a_killed_parent_leaves_a_finished_file_with_all_it_handed_over(
     parent = subprocess.run([sys.executable, "-c", _KILLED_PARENT, str(path), last],
                             capture_output=True, text=True, timeout=60, check=False)
     assert parent.returncode == -signal.SIGKILL, parent.stderr
+    assert parent.stderr == ""  # nor did the child, which shares it, say a word (no warning)
     assert _exited_within(int(parent.stdout), 10.0)  # the child saw its input end and finished
     with BagReader(path) as bag:
         assert not bag.truncated  # summary and footer written

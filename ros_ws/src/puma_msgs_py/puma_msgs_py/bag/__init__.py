@@ -7,7 +7,8 @@ No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` 
 - :mod:`.qos`: the ``offered_qos_profiles`` YAML of a topic.
 - :mod:`.metadata`: the ``rosbag2`` / ``serialized_metadata`` record (BagMetadata version 9).
 - :mod:`.writer`: :class:`BagWriter`.
-- :mod:`.background`: :class:`BackgroundBagWriter`, the same writer in a child process.
+- :mod:`.background`: :class:`BackgroundBagWriter`, the same writer in a child process
+  (:mod:`.writer_process`, which the package does not import).
 - :mod:`.reader`: :class:`BagReader`, also for files cut short by a killed recorder.
 """
 

@@ -6,7 +6,7 @@ In a graph composed into one process, that work sat on the loop's only thread (R
 "Performance of the graph"). rosbag2 keeps it off its subscriptions too: its
 ``SequentialWriter`` fills a message cache that a cache-consumer thread writes to storage. A
 Python thread would need the GIL the graph runs on, so here the consumer is a child process,
-``python -m puma_msgs_py.bag.background``, running a :class:`~.writer.BagWriter` with the same
+``python -m puma_msgs_py.bag.writer_process``, running a :class:`~.writer.BagWriter` with the same
 calls in the same order: the file is byte for byte what :class:`~.writer.BagWriter` writes.
 
 :meth:`BackgroundBagWriter.write` checks the topic and the times at once (the named errors of
@@ -38,14 +38,13 @@ import fcntl
 import os
 import pickle
 import select
-import signal
 import struct
 import subprocess
 import sys
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import IO, Any, Final
+from typing import Any, Final
 
 from .closing import Closing
 from .errors import BagClosedError, UnknownTopicError, WriterProcessError
@@ -53,14 +52,14 @@ from .schema import MessageDefinition
 from .writer import (
     DEFAULT_CHUNK_DURATION_NS,
     DEFAULT_CHUNK_SIZE,
-    BagWriter,
     Compression,
     message_times,
 )
 
-MODULE: Final = "puma_msgs_py.bag.background"
+MODULE: Final = "puma_msgs_py.bag.writer_process"
 """What the child runs (``python -m``); also how to find it (``pgrep -f``)."""
-_LENGTH: Final = struct.Struct("<I")
+FRAME_LENGTH: Final = struct.Struct("<I")
+"""Each frame on the pipes: this length (4 bytes, little-endian), then a pickle."""
 _PIPE_BYTES: Final = 1 << 20
 """Pipe capacity asked for (Linux ``F_SETPIPE_SZ``; 1 MiB is the unprivileged maximum): while
 the child compresses a chunk (10–30 ms) the parent goes on queueing without blocking."""
@@ -233,8 +232,7 @@ class BackgroundBagWriter(Closing):
     def _send(self, message: tuple[str, Any]) -> None:
         """Write one frame; a child that takes none of it for ``reply_timeout_s`` (a full
         pipe: stopped, hung) is killed and raises."""
-        data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
-        frame = memoryview(_LENGTH.pack(len(data)) + data)
+        frame = memoryview(encode_frame(message))
         deadline = time.monotonic() + self._timeout_s
         try:
             while frame:
@@ -258,10 +256,10 @@ class BackgroundBagWriter(Closing):
 
     def _answer(self) -> Any:
         """Read one answer: its value, or raise its error (a failed write: for good)."""
-        header = self._read(_LENGTH.size)
+        header = self._read(FRAME_LENGTH.size)
         if header is None:
             raise self._fail(f"exited with code {self._process.wait(_EXIT_TIMEOUT_S)}")
-        (length,) = _LENGTH.unpack(header)
+        (length,) = FRAME_LENGTH.unpack(header)
         body = self._read(length)
         if body is None:
             raise self._fail("exited in the middle of an answer")
@@ -306,6 +304,12 @@ class BackgroundBagWriter(Closing):
             self._process.wait(_EXIT_TIMEOUT_S)
 
 
+def encode_frame(message: object) -> bytes:
+    """One frame of the protocol: :data:`FRAME_LENGTH` of the pickle, then the pickle."""
+    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    return FRAME_LENGTH.pack(len(data)) + data
+
+
 def _child_environment() -> dict[str, str]:
     """This environment, with the directory holding this package first on the child's path."""
     root = str(Path(__file__).resolve().parents[2])
@@ -321,82 +325,4 @@ def _widen_pipe(fd: int) -> None:
             fcntl.fcntl(fd, setpipe, _PIPE_BYTES)
 
 
-# -- the child ------------------------------------------------------------------------------------
-
-
-def _frames(stream: IO[bytes]) -> Iterator[tuple[str, Any]]:
-    """The parent's requests, until the end of its input."""
-    while True:
-        header = stream.read(_LENGTH.size)
-        if len(header) < _LENGTH.size:
-            return
-        (length,) = _LENGTH.unpack(header)
-        body = stream.read(length)
-        if len(body) < length:
-            return
-        yield pickle.loads(body)  # our own parent's request
-
-
-def _reply(stream: IO[bytes], kind: str, value: object) -> None:
-    try:
-        data = pickle.dumps((kind, value), protocol=pickle.HIGHEST_PROTOCOL)
-    except (pickle.PicklingError, TypeError, AttributeError):
-        data = pickle.dumps((kind, RuntimeError(repr(value))), protocol=pickle.HIGHEST_PROTOCOL)
-    stream.write(_LENGTH.pack(len(data)) + data)
-    stream.flush()
-
-
-def serve(requests: IO[bytes], replies: IO[bytes]) -> int:
-    """The child's loop: carry out the parent's requests; finish the file at the end of its
-    input. Returns the exit code (0: file finished; 1: it could not be)."""
-    bag: BagWriter | None = None
-    try:
-        for kind, payload in _frames(requests):
-            if kind == "write" and bag is not None:
-                try:
-                    for message in payload:
-                        bag.write(*message)
-                except Exception as error:  # any error: handed to the parent
-                    _reply(replies, "failed", error)
-                    return 1
-                continue
-            try:
-                if kind == "open":
-                    bag = BagWriter(**payload)
-                    answer: object = None
-                elif kind == "add_topic" and bag is not None:
-                    name, type_name, qos_yaml, definition = payload
-                    answer = bag.add_topic(name, type_name, qos_yaml, definition=definition)
-                elif kind == "close" and bag is not None:
-                    bag.close()
-                    _reply(replies, "ok", None)
-                    return 0
-                else:
-                    raise ValueError(f"request {kind!r} out of order")
-            except Exception as error:  # any error: handed to the parent
-                _reply(replies, "error", error)
-                if bag is None:
-                    return 1
-                continue
-            _reply(replies, "ok", answer)
-        return 0
-    finally:
-        if bag is not None and not bag.closed:
-            with contextlib.suppress(Exception):
-                bag.close()  # the parent is gone: keep what it handed over
-
-
-def main() -> int:
-    """``python -m puma_msgs_py.bag.background``: serve the parent on stdin / stdout."""
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, signal.SIG_IGN)
-    replies = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
-    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())  # a stray print cannot corrupt answers
-    return serve(sys.stdin.buffer, replies)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
-
-
-__all__ = ["MODULE", "BackgroundBagWriter", "serve"]
+__all__ = ["FRAME_LENGTH", "MODULE", "BackgroundBagWriter", "encode_frame"]
