@@ -232,15 +232,16 @@ class BackgroundBagWriter(Closing):
     def _send(self, message: tuple[str, Any]) -> None:
         """Write one frame; a child that takes none of it for ``reply_timeout_s`` (a full
         pipe: stopped, hung) is killed and raises."""
-        frame = memoryview(encode_frame(message))
         deadline = time.monotonic() + self._timeout_s
         try:
-            while frame:
-                try:
-                    frame = frame[os.write(self._requests, frame):]
-                    deadline = time.monotonic() + self._timeout_s
-                except BlockingIOError:
-                    self._wait(self._requests, deadline, "did not read its input")
+            for piece in encode_frame(message):  # not joined: a 13-MB table is not copied
+                rest = memoryview(piece)
+                while rest:
+                    try:
+                        rest = rest[os.write(self._requests, rest):]
+                        deadline = time.monotonic() + self._timeout_s
+                    except BlockingIOError:
+                        self._wait(self._requests, deadline, "did not read its input")
         except BrokenPipeError:
             self._answer()  # the child's last word (a failed write) or its exit code
             raise self._fail("stopped reading its input") from None
@@ -304,10 +305,11 @@ class BackgroundBagWriter(Closing):
             self._process.wait(_EXIT_TIMEOUT_S)
 
 
-def encode_frame(message: object) -> bytes:
-    """One frame of the protocol: :data:`FRAME_LENGTH` of the pickle, then the pickle."""
+def encode_frame(message: object) -> tuple[bytes, bytes]:
+    """One frame of the protocol, to be written in turn: :data:`FRAME_LENGTH` of the pickle,
+    and the pickle."""
     data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
-    return FRAME_LENGTH.pack(len(data)) + data
+    return FRAME_LENGTH.pack(len(data)), data
 
 
 def _child_environment() -> dict[str, str]:

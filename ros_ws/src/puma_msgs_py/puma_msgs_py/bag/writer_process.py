@@ -39,7 +39,8 @@ def _reply(stream: IO[bytes], kind: str, value: object) -> None:
         frame = encode_frame((kind, value))
     except (pickle.PicklingError, TypeError, AttributeError):  # an exception that cannot cross
         frame = encode_frame((kind, RuntimeError(repr(value))))
-    stream.write(frame)
+    for piece in frame:
+        stream.write(piece)
     stream.flush()
 
 
