@@ -75,8 +75,9 @@ from puma_msgs_py.runtime import (
 )
 
 QUEUE_DEPTH = 1000
-"""Samples each subscription queues: closing a zstd chunk blocks the node's thread for
-10–30 ms, which at a 5× replay of the loop topics (1 kHz each) is more than a depth of 10."""
+"""Samples each subscription queues. The writer process compresses chunks (10–30 ms each), but
+a hand-over to it waits while its pipe is full, and a host stall holds the node up as well: at a
+5× replay of the loop topics (1 kHz each) either is more than a depth of 10."""
 HAND_OVER_PERIOD_S = 0.5
 """Steady s: the queue goes to the writer process at least this often, also when idle."""
 
