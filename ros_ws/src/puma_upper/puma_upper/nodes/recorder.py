@@ -127,7 +127,10 @@ class RecorderNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._until_ready = self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
-        self.create_timer(HAND_OVER_PERIOD_S, self._hand_over, clock=steady)
+        self.create_timer(
+            HAND_OVER_PERIOD_S, functools.partial(self._to_writer, self._bag.hand_over),
+            clock=steady,
+        )
 
     def _watch(self) -> None:
         """Until ready: report it the moment every loop topic's publisher has matched."""
@@ -146,10 +149,12 @@ class RecorderNode(Node):
             [Status("recorder", level, message, values, hardware_id=str(self.path))],
         ))
 
-    def _hand_over(self) -> None:
+    def _to_writer(self, call: Callable[..., None], *args: Any) -> None:
+        """``call(*args)`` on the writer (a write, a hand-over) unless the recording has
+        stopped; a failure stops it (:meth:`_stop_recording`)."""
         if not self._failure:
             try:
-                self._bag.hand_over()
+                call(*args)
             except WriterProcessError as error:
                 self._stop_recording(error)
 
@@ -198,11 +203,7 @@ class RecorderNode(Node):
         """Write ``data`` at ``log_ns`` (default: now on the clock in use)."""
         now = self._now_ns() if log_ns is None else log_ns
         self.last_message_ns = time.monotonic_ns()
-        if not self._failure:
-            try:
-                self._bag.write(topic, data, now, now)
-            except WriterProcessError as error:
-                self._stop_recording(error)
+        self._to_writer(self._bag.write, topic, data, now, now)
 
     @property
     def message_count(self) -> int:
