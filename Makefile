@@ -2,7 +2,7 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-PKGS := puma_msgs_py puma_sim puma_dsp puma_upper
+PKGS := puma_msgs_py puma_description puma_runtime puma_bag puma_sim puma_dsp puma_upper puma_analysis puma_bringup puma_tools
 STAMP := $(VENV)/.installed
 # Every process of the test suite gets its own DDS domain (tests/conftest.py); these keep
 # anything started from make on this machine only.

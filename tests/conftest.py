@@ -11,7 +11,7 @@ tests running at the same time on this machine cannot cross-talk:
 
 The per-test timeout is pytest-timeout's ``timeout`` in pyproject.toml (nothing hangs). At
 the end, the Fast DDS shared-memory segments of the processes tests killed during the session
-are removed (:mod:`puma_msgs_py.shm`), so repeated runs leave nothing in ``/dev/shm``.
+are removed (:mod:`puma_runtime.shm`), so repeated runs leave nothing in ``/dev/shm``.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from __future__ import annotations
 import os
 import time
 
-from puma_msgs_py.isolation import claim_domain_id, isolate
-from puma_msgs_py.shm import remove_zombie_segments
+from puma_runtime.isolation import claim_domain_id, isolate
+from puma_runtime.shm import remove_zombie_segments
 
 _STARTED_S = time.time()
 

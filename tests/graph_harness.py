@@ -20,10 +20,10 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
-from puma_msgs_py.runtime import make_executor, subscription
+from puma_bringup.graph import NodeSpec
+from puma_bringup.launcher import compose
 from puma_msgs_py.topics import STEP_TOPICS
-from puma_upper.run.graph import NodeSpec
-from puma_upper.run.launcher import compose
+from puma_runtime.node import make_executor, subscription
 
 
 class Probe(Node):

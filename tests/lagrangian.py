@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from puma_sim.model.parameters import PlantParameters
+from puma_description.parameters import PlantParameters
 
 STEP = 1e-30  # complex-step size: no subtractive cancellation, so any tiny value works
 _Q = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]], dtype=complex)

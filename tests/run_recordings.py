@@ -1,7 +1,7 @@
 """Recordings for the analysis tests, made with no node graph: the offline loop's messages
 written in the recorder's layout (what a lockstep graph run records), serialised with rclpy.
 
-:func:`record_offline` runs :func:`puma_upper.run.offline.run_offline` (plant, board, three
+:func:`record_offline` runs :func:`puma_bringup.offline.run_offline` (plant, board, three
 DSP controllers, in the graph's order) and, observing each step, writes its loop messages with
 log time = stamp = k·h, as the recorder does on simulated time; the setpoint table and the
 brake line at t = 0, and the DSPs' final ``/diagnostics`` at the end. ``skip`` leaves chosen
@@ -21,8 +21,10 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool
 
+from puma_bag import BagWriter
+from puma_bringup.offline import StepTrace, run_offline
+from puma_bringup.options import RunOptions, RunPlan, plan_run
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagWriter
 from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import (
     command_to_msg,
@@ -32,8 +34,6 @@ from puma_msgs_py.codecs.messages import (
     sensors_to_msg,
 )
 from puma_msgs_py.qos import offered_qos_profiles_yaml
-from puma_upper.run.offline import StepTrace, run_offline
-from puma_upper.run.options import RunOptions, RunPlan, plan_run
 
 #: (topic, step k): one message of the loop.
 Key = tuple[str, int]

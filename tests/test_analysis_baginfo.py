@@ -9,9 +9,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from puma_msgs_py.bag import BagReader, BagWriter, NotMcapError, offered_qos_yaml
-from puma_msgs_py.bag.writer import Compression
-from puma_upper.analysis.baginfo import (
+from puma_analysis.baginfo import (
     RecordingFileError,
     bag_info,
     chunk_compression,
@@ -20,6 +18,8 @@ from puma_upper.analysis.baginfo import (
     format_time,
     open_recording,
 )
+from puma_bag import BagReader, BagWriter, NotMcapError, offered_qos_yaml
+from puma_bag.writer import Compression
 
 MS = 1_000_000
 QOS = offered_qos_yaml([])

@@ -8,13 +8,13 @@ import pytest
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
+from puma_analysis.cdr import DecodeError, decode, typestore
 from puma_msgs_py.codecs.messages import (
     CommandWords,
     command_to_msg,
     trajectory_from_msg,
     trajectory_to_msg,
 )
-from puma_upper.analysis.cdr import DecodeError, decode, typestore
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 TRAJECTORY = "trajectory_msgs/msg/JointTrajectory"

@@ -9,18 +9,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
-from puma_msgs_py.codecs import DacSpec
-from puma_upper.analysis.loop import (
+from puma_analysis.loop import (
     CommandSeries,
     LoopCollector,
     LoopRecording,
     loop_figures,
     period_ns,
 )
-from puma_upper.run.options import RunOptions
-from puma_upper.run.recording import RunCollector
+from puma_analysis.recording import RunCollector
+from puma_bag import BagReader
+from puma_bringup.options import RunOptions
+from puma_msgs_py import topics
+from puma_msgs_py.codecs import DacSpec
 from run_recordings import OfflineRecording, record_offline
 
 H = 5_000_000

@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+from puma_analysis.figures import write_figures
+from puma_analysis.metrics import tracking_metrics
+from puma_analysis.recording import RecordingError, read_run
+from puma_analysis.report import build_report, format_report
+from puma_bag import BagReader
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
 from puma_msgs_py.codecs import DacSpec
-from puma_upper.analysis.figures import write_figures
-from puma_upper.analysis.metrics import tracking_metrics
-from puma_upper.analysis.report import build_report, format_report
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
-from puma_upper.run.recording import RecordingError, read_run
 from run_recordings import OfflineRecording, record_offline
 
 DAC = DacSpec()

@@ -1,7 +1,7 @@
 """Every ``puma`` subcommand refuses bad input with exit code 2 and one line naming the value.
 
 The README's "Bad input" table lists these; each row here is one of its CLI entries, run
-in-process through ``puma_upper.cli.main``. Nothing runs: every refusal comes before a node
+in-process through ``puma_tools.cli.main``. Nothing runs: every refusal comes before a node
 starts or a file is written.
 """
 
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from puma_upper.cli import main
+from puma_tools.cli import main
 
 GARBAGE = b"not an mcap file at all"
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from puma_msgs_py.bag import (
+from puma_bag import (
     BackgroundBagWriter,
     BagClosedError,
     BagReader,
@@ -92,7 +92,7 @@ def test_bad_calls_are_refused_at_once_with_bag_writers_errors(tmp_path: Path) -
 
 _KILLED_PARENT = textwrap.dedent("""
     import os, signal, sys, time
-    from puma_msgs_py.bag import BackgroundBagWriter
+    from puma_bag import BackgroundBagWriter
     bag = BackgroundBagWriter(sys.argv[1], batch_messages=1000, batch_age_s=0.05)
     print(bag.pid, flush=True)
     bag.add_topic("/a", "std_msgs/msg/String", "")

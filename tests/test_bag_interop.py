@@ -16,7 +16,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from puma_msgs_py.bag import BagReader, BagWriter, deserialize, offered_qos_yaml
+from puma_bag import BagReader, BagWriter, deserialize, offered_qos_yaml
 
 MS = 1_000_000
 JOINTS = [f"joint_{i}" for i in range(1, 7)]

@@ -1,4 +1,4 @@
-"""rosbag2's concatenated message definitions and type hashes (puma_msgs_py.bag.schema).
+"""rosbag2's concatenated message definitions and type hashes (puma_bag.schema).
 
 The rule (rosbag2_cpp LocalMessageDefinitionSource::get_full_text, Jazzy): root .msg text, then
 for each dependency, sorted per file, depth first, each once:
@@ -12,14 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from puma_msgs_py.bag import (
+from puma_bag import (
     DefinitionNotFoundError,
     TypeNameError,
     message_definition,
     schema_text,
     type_hash,
 )
-from puma_msgs_py.bag.schema import (
+from puma_bag.schema import (
     default_share_dirs,
     parse_idl_dependencies,
     parse_msg_dependencies,

@@ -16,7 +16,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import IndexType, Writer
 
-from puma_msgs_py.bag import BagMessage, BagReader, BagWriter, CorruptBagError, offered_qos_yaml
+from puma_bag import BagMessage, BagReader, BagWriter, CorruptBagError, offered_qos_yaml
 
 MS = 1_000_000
 QOS = offered_qos_yaml([])

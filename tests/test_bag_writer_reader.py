@@ -14,7 +14,7 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 
-from puma_msgs_py.bag import (
+from puma_bag import (
     BagClosedError,
     BagReader,
     BagWriter,
@@ -27,7 +27,7 @@ from puma_msgs_py.bag import (
     offered_qos_yaml,
     parse_offered_qos,
 )
-from puma_msgs_py.bag.qos import QOS_KEYS
+from puma_bag.qos import QOS_KEYS
 
 MS = 1_000_000
 S = 1_000_000_000
@@ -88,7 +88,7 @@ def test_header_schemas_and_channels_follow_rosbag2() -> None:
     header, summary = mcap.get_header(), mcap.get_summary()
     assert summary is not None
     assert header.profile == "ros2"
-    assert header.library.startswith("puma_msgs_py.bag ")
+    assert header.library.startswith("puma_bag ")
     assert sorted((s.name, s.encoding) for s in summary.schemas.values()) == [
         (CLOCK, "ros2msg"),
         (JS, "ros2msg"),

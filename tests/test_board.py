@@ -10,11 +10,12 @@ from collections.abc import Sequence
 import numpy as np
 import pytest
 
+from puma_description.board import load_board_spec
+from puma_description.parameters import load_parameters
 from puma_msgs_py.codecs.dac_adc import volts_to_adc_word
 from puma_msgs_py.codecs.encoder import joint_angle_to_count, joint_angle_to_word
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords
-from puma_sim.board import Board, BoardInputError, BoardOutput, load_board_spec
-from puma_sim.model.parameters import load_parameters
+from puma_sim.board import Board, BoardInputError, BoardOutput
 
 SPEC = load_board_spec()
 CAL = SPEC.joints

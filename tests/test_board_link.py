@@ -8,8 +8,9 @@ from typing import NamedTuple
 
 import pytest
 
+from puma_description.board import load_board_spec
 from puma_msgs_py.codecs.messages import CommandWords
-from puma_sim.board import Board, BoardInputError, LinkFaults, load_board_spec
+from puma_sim.board import Board, BoardInputError, LinkFaults
 
 SPEC = load_board_spec()
 H_NS = 5_000_000

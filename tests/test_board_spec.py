@@ -10,17 +10,17 @@ from typing import Any
 import pytest
 import yaml
 
-from puma_msgs_py.codecs.encoder import EncoderSpec
-from puma_sim.board import (
+from puma_description.board import (
     BoardSpec,
     BoardSpecError,
     JointCalibration,
     load_board_spec,
     parse_board_spec,
 )
-from puma_sim.model.parameters import load_parameters
+from puma_description.parameters import load_parameters
+from puma_msgs_py.codecs.encoder import EncoderSpec
 
-TEXT = resources.files("puma_sim").joinpath("data/board.yaml").read_text("utf-8")
+TEXT = resources.files("puma_description").joinpath("data/board.yaml").read_text("utf-8")
 PLANT = load_parameters()
 SPEC = load_board_spec()
 

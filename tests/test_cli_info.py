@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from puma_msgs_py.bag import BagReader
-from puma_msgs_py.bag.mcapfile import MAGIC, RECORD_HEADER
-from puma_upper.cli import main
+from puma_bag import BagReader
+from puma_bag.mcapfile import MAGIC, RECORD_HEADER
+from puma_tools.cli import main
 from run_recordings import OfflineRecording, record_offline
 
 PUMA = str(Path(sys.executable).with_name("puma"))

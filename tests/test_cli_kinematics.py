@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from puma_upper.cli import main
+from puma_tools.cli import main
 from puma_upper.kinematics import forward
 
 # Fig. 3.1: at q = 0, T = [I | (a2 + a3, d2, d4 + d6)] = [I | (0.41148, 0.14909, 0.48932)] m

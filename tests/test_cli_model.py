@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from puma_upper.cli import main
+from puma_tools.cli import main
 
 PUMA = Path(sys.executable).with_name("puma")
 

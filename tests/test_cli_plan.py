@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from puma_upper.cli import main
+from puma_tools.cli import main
 
 PUMA = Path(sys.executable).with_name("puma")
 

@@ -18,12 +18,12 @@ from typing import Any
 
 import pytest
 
+from puma_analysis.recording import read_run
+from puma_bag import BagReader
+from puma_bag.mcapfile import MAGIC, RECORD_HEADER
+from puma_bringup.options import RunOptions
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
-from puma_msgs_py.bag.mcapfile import MAGIC, RECORD_HEADER
-from puma_upper.cli import main
-from puma_upper.run.options import RunOptions
-from puma_upper.run.recording import read_run
+from puma_tools.cli import main
 from run_recordings import OfflineRecording, record_offline
 
 PUMA = str(Path(sys.executable).with_name("puma"))
@@ -126,8 +126,8 @@ def test_a_complete_recording_without_a_move_exits_2(
 
 _NO_RCLPY = """
 import json, sys
-from puma_upper.cli import main
-from puma_upper.run.recording import read_run
+from puma_tools.cli import main
+from puma_analysis.recording import read_run
 path, figures = sys.argv[1], sys.argv[2]
 codes = [main(["info", path]), main(["report", path, "--json", "--plot", figures])]
 read_run(path).metrics()

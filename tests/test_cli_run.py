@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 from puma_dsp.laws import law_names
-from puma_msgs_py import realtime
-from puma_upper.cli import run as run_cli
+from puma_runtime import realtime
+from puma_tools.cli import run as run_cli
 
 PUMA = str(Path(sys.executable).with_name("puma"))
 DSP = str(Path(sys.executable).with_name("puma_dsp"))

@@ -11,6 +11,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import signal
 
+from puma_description.linear import DiscreteModel, LinearJointModel, linear_models
+from puma_description.parameters import load_parameters
 from puma_dsp.design.frequency import (
     Compensator,
     DesignError,
@@ -23,8 +25,6 @@ from puma_dsp.design.frequency import (
     velocity_constant,
     w_plane,
 )
-from puma_sim.model.linear import DiscreteModel, LinearJointModel, linear_models
-from puma_sim.model.parameters import load_parameters
 
 H = 0.005  # s
 MODELS = linear_models(load_parameters())

@@ -11,6 +11,8 @@ from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 from scipy import optimize, signal
 
+from puma_description.linear import DiscreteModel, linear_models
+from puma_description.parameters import load_parameters
 from puma_dsp.design.frequency import DesignError
 from puma_dsp.design.pid_design import (
     THESIS_PD_GAINS,
@@ -27,8 +29,6 @@ from puma_dsp.design.pid_design import (
     ziegler_nichols_transient_pid,
 )
 from puma_dsp.laws import PdGains, PdLaw, PidGains, Reference, preset_gains
-from puma_sim.model.linear import DiscreteModel, linear_models
-from puma_sim.model.parameters import load_parameters
 
 H = 0.005  # s
 JOINTS = (1, 2, 3)

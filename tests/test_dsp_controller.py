@@ -9,6 +9,8 @@ from collections.abc import Sequence
 import numpy as np
 import pytest
 
+from puma_description.board import load_board_spec
+from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import Approach, JointController, preset_count
 from puma_dsp.laws import ControlLaw, Reference, make_law
@@ -16,8 +18,6 @@ from puma_dsp.setpoints import JointTable
 from puma_msgs_py.codecs.dac_adc import dac_word_to_volts, volts_to_dac_word
 from puma_msgs_py.codecs.encoder import joint_angle_to_count
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords
-from puma_sim.board import load_board_spec
-from puma_sim.model.parameters import load_parameters
 
 SPEC = load_board_spec()
 PARAMS = load_parameters()

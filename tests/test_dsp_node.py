@@ -13,7 +13,7 @@ from graph_harness import node_set
 from puma_dsp.nodes.dsp import DspNode
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import SensorWords, sensors_to_msg, trajectory_to_msg
-from puma_msgs_py.runtime import publisher, subscription
+from puma_runtime.node import publisher, subscription
 
 pytestmark = pytest.mark.ros
 

@@ -7,14 +7,14 @@ import re
 
 import pytest
 
+from puma_description.board import load_board_spec
+from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.laws import Reference, make_law
 from puma_dsp.safety import SafetyError, SafetySettings, Supervisor
 from puma_dsp.setpoints import JointTable
 from puma_msgs_py.faults import FaultKind
-from puma_sim.board import load_board_spec
-from puma_sim.model.parameters import load_parameters
 
 SPEC = load_board_spec()
 PARAMS = load_parameters()

@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
+from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_range
 from puma_dsp.laws import Reference
 from puma_dsp.setpoints import JointTable, SetpointError, joint_table
@@ -18,7 +19,6 @@ from puma_msgs_py.codecs.messages import (
     trajectory_to_msg,
 )
 from puma_msgs_py.topics import JOINT_NAMES
-from puma_sim.model.parameters import load_parameters
 
 PARAMS = load_parameters()
 H_NS = 5_000_000

@@ -7,18 +7,18 @@ import math
 import numpy as np
 import pytest
 
+from puma_bringup.graph import describe_graph
+from puma_bringup.offline import run_offline, run_offline_batch
+from puma_bringup.options import RunOptions, RunOptionsError, plan_run
+from puma_description.dynamics import ModelVariant
 from puma_dsp.laws import GainError
-from puma_sim.model.dynamics import ModelVariant
-from puma_upper.evaluation.robustness import (
+from puma_tools.evaluation.robustness import (
     ArmFigures,
     arm_verdict,
     parameter_rules,
     robustness_factor,
     scaled_gains,
 )
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.offline import run_offline, run_offline_batch
-from puma_upper.run.options import RunOptions, RunOptionsError, plan_run
 
 PD_SLOW = ({"kp": 24.0, "kd": 0.57}, {"kp": 24.0, "kd": 0.679}, {"kp": 24.0, "kd": 0.48})
 """The thesis's first PD gain set (§4.1.1.2)."""

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from puma_upper.evaluation import cases
-from puma_upper.evaluation.cache import CaseCache, case_key
-from puma_upper.evaluation.campaign import Campaign, CampaignError, check_jobs, run_campaign
-from puma_upper.evaluation.cases import Case, CaseError, Settings, cases_of, run_case
-from puma_upper.evaluation.report import campaign_json, write_report
+from puma_tools.evaluation import cases
+from puma_tools.evaluation.cache import CaseCache, case_key
+from puma_tools.evaluation.campaign import Campaign, CampaignError, check_jobs, run_campaign
+from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of, run_case
+from puma_tools.evaluation.report import campaign_json, write_report
 
 SHORT = Settings(sensors="ideal", factors=(2.0,))
 

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from puma_upper.cli import main
-from puma_upper.evaluation.cases import Case, Settings, run_case
-from puma_upper.evaluation.grading import CRITERIA
+from puma_tools.cli import main
+from puma_tools.evaluation.cases import Case, Settings, run_case
+from puma_tools.evaluation.grading import CRITERIA
 
 
 @pytest.fixture(scope="module")

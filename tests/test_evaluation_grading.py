@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from puma_upper.evaluation.grading import (
+from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
     POINTS,
@@ -21,7 +21,7 @@ from puma_upper.evaluation.grading import (
     static_grade,
     transient_grade,
 )
-from puma_upper.evaluation.thesis import design_grade, thesis_ranks, thesis_rows
+from puma_tools.evaluation.thesis import design_grade, thesis_ranks, thesis_rows
 
 ROWS = thesis_rows()
 

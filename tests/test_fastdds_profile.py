@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from puma_msgs_py.isolation import FASTDDS_PROFILE, isolate
+from puma_runtime.isolation import FASTDDS_PROFILE, isolate
 
 _NS = {"p": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 
@@ -79,7 +79,7 @@ def test_the_default_participant_profile_gives_its_ports_a_150_ms_health_check()
 # created count. Prints the busiest one's wake-ups, or "none".
 _IDLE_LISTENER = """
 import glob, os, sys, time
-from puma_msgs_py.isolation import isolate
+from puma_runtime.isolation import isolate
 isolate(keep_domain=False)
 if sys.argv[1] == "defaults":
     del os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"]

@@ -6,7 +6,7 @@ import pytest
 
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status
 from puma_msgs_py.faults import Fault, FaultKind, fault_from_status, fault_status
-from puma_sim.model.stops import StopArrivals
+from puma_sim.stops import StopArrivals
 
 
 @pytest.mark.parametrize(

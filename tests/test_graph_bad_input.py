@@ -18,6 +18,9 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from graph_harness import ComposedGraph, composed_graph
+from puma_bringup.graph import describe_graph
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions, plan_run
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import (
     CommandWords,
@@ -27,10 +30,7 @@ from puma_msgs_py.codecs.messages import (
     motor_volts_to_msg,
     sensors_to_msg,
 )
-from puma_msgs_py.runtime import publisher
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions, plan_run
+from puma_runtime.node import publisher
 
 pytestmark = pytest.mark.ros
 

@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 
 from netns import netns_available, two_hosts, tx_bytes
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
-from puma_upper.run.recording import read_run
+from puma_analysis.recording import read_run
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
 
 pytestmark = pytest.mark.ros
 

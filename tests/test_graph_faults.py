@@ -11,15 +11,15 @@ import pytest
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from graph_harness import composed_graph
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import Outcome, run_composed
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions, plan_run
 from puma_dsp.laws import law_names
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import make_duration, trajectory_to_msg
 from puma_msgs_py.codecs.stamps import stamp_to_ns
-from puma_msgs_py.runtime import publisher
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.launcher import Outcome, run_composed
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions, plan_run
+from puma_runtime.node import publisher
 
 pytestmark = pytest.mark.ros
 

@@ -19,18 +19,18 @@ from typing import Any
 import numpy as np
 import pytest
 
+from puma_analysis.cdr import decode
+from puma_analysis.recording import read_run
+from puma_bag import BagReader
+from puma_bag.background import MODULE as WRITER
+from puma_bringup.graph import describe_graph
+from puma_bringup.inject import parse_injections
+from puma_bringup.launcher import GraphResult, Outcome, run_composed
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions, plan_run
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
-from puma_msgs_py.bag.background import MODULE as WRITER
 from puma_msgs_py.faults import FaultKind
-from puma_msgs_py.shm import zombie_segments
-from puma_upper.analysis.cdr import decode
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.inject import parse_injections
-from puma_upper.run.launcher import GraphResult, Outcome, run_composed
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions, plan_run
-from puma_upper.run.recording import read_run
+from puma_runtime.shm import zombie_segments
 
 pytestmark = pytest.mark.ros
 

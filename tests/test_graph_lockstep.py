@@ -13,15 +13,15 @@ import numpy as np
 import pytest
 
 from graph_harness import composed_graph
+from puma_analysis.recording import read_run
+from puma_bag import BagReader
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import Outcome, run_composed
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions, plan_run
 from puma_dsp.laws import law_names
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
 from puma_msgs_py.codecs.wire import joint_state_from_cdr, stamp_from_cdr
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.launcher import Outcome, run_composed
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions, plan_run
-from puma_upper.run.recording import read_run
 
 pytestmark = pytest.mark.ros
 

@@ -9,10 +9,10 @@ import pytest
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import Outcome, run_composed
+from puma_bringup.options import RunOptions, plan_run
 from puma_msgs_py import topics
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.launcher import Outcome, run_composed
-from puma_upper.run.options import RunOptions, plan_run
 
 pytestmark = pytest.mark.ros
 

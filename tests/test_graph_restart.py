@@ -15,12 +15,12 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
 
 from graph_harness import composed_graph
+from puma_bringup.graph import describe_graph
+from puma_bringup.options import RunOptions, plan_run
 from puma_dsp.nodes.dsp import DspNode
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import joint_state_from_msg, trajectory_to_msg
-from puma_msgs_py.runtime import publisher
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.options import RunOptions, plan_run
+from puma_runtime.node import publisher
 
 pytestmark = pytest.mark.ros
 

@@ -1,6 +1,6 @@
 """Startup homing (thesis §8.2) closed around the emulated card and the plant model.
 
-Each run is the offline loop of :func:`puma_upper.run.offline.run_offline` (plant → board →
+Each run is the offline loop of :func:`puma_bringup.offline.run_offline` (plant → board →
 three DSPs → board → plant) re-written here so the test can see what the offline record does
 not hold: each sample's raw counter words and the controllers' angles, references and homed
 flags.
@@ -17,15 +17,16 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
+from puma_bringup.offline import StepTrace, run_offline
+from puma_bringup.options import RunOptions
+from puma_description.board import load_board_spec
+from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.homing import Homing, HomingPhase, HomingSettings
 from puma_msgs_py.codecs.dac_adc import volts_to_adc_word
 from puma_msgs_py.codecs.messages import SensorWords
 from puma_msgs_py.faults import FaultKind
-from puma_sim.board import Board, load_board_spec
-from puma_sim.model.parameters import load_parameters
-from puma_upper.run.offline import StepTrace, run_offline
-from puma_upper.run.options import RunOptions
+from puma_sim.board import Board
 
 SPEC = load_board_spec()
 CAL = SPEC.joints

@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 
-from puma_upper.cli import main
+from puma_tools.cli import main
 from run_recordings import record_offline
 
 JOINT_KEYS = {"joint", "samples", "final", "poles", "zero", "gain", "reference", "position",

@@ -1,4 +1,4 @@
-"""``puma_upper.identify.model``: the identified arm as a plant for the offline loop (§8.5).
+"""``puma_tools.identify.model``: the identified arm as a plant for the offline loop (§8.5).
 
 :class:`IdentifiedPlant` is stepped with made-up models whose output is worked out by hand;
 :func:`run_on_identified` runs the standard scenario on a model identified on the plant.
@@ -9,9 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from puma_sim.model.dynamics import ModelVariant
-from puma_sim.model.plant import Plant
-from puma_upper.identify import (
+from puma_bringup import offline
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
+from puma_description.dynamics import ModelVariant
+from puma_sim.plant import Plant
+from puma_tools.identify import (
     IdentifiedModel,
     IdentifiedPlant,
     IdentifyError,
@@ -21,11 +24,8 @@ from puma_upper.identify import (
     run_experiment,
     run_on_identified,
 )
-from puma_upper.identify.estimate import JointEstimate
-from puma_upper.identify.model import JointModel
-from puma_upper.run import offline
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
+from puma_tools.identify.estimate import JointEstimate
+from puma_tools.identify.model import JointModel
 
 H = 0.005
 

@@ -1,4 +1,4 @@
-"""``puma_upper.identify`` on the plant: the PRBS experiment, RLS with the §8.4 forgetting
+"""``puma_tools.identify`` on the plant: the PRBS experiment, RLS with the §8.4 forgetting
 factor, against what the linear models say (thesis §2.4, §5.1.5, §8.4).
 
 Tolerances (derived, not fitted; the measured figures are in the comments):
@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from puma_sim.model.dynamics import ModelVariant
-from puma_sim.model.linear import linear_models
-from puma_sim.model.parameters import load_parameters
-from puma_upper.identify import (
+from puma_description.dynamics import ModelVariant
+from puma_description.linear import linear_models
+from puma_description.parameters import load_parameters
+from puma_tools.identify import (
     EstimateSettings,
     IdentifyError,
     JointEstimate,
@@ -35,9 +35,9 @@ from puma_upper.identify import (
     experiment,
     run_experiment,
 )
-from puma_upper.identify.estimate import estimate_joint
-from puma_upper.identify.experiment import Experiment, parse_joints
-from puma_upper.identify.reference import linear_poles, local_model
+from puma_tools.identify.estimate import estimate_joint
+from puma_tools.identify.experiment import Experiment, parse_joints
+from puma_tools.identify.reference import linear_poles, local_model
 
 H = 0.005
 LINEAR_PLANT = ModelVariant(inertia=0.0, gravity=0.0)  # the plant is then eq. 2.33 exactly

@@ -1,8 +1,8 @@
-"""``puma_upper.identify.from_recording``: a run's counter and DAC words from its MCAP file give
+"""``puma_tools.identify.from_recording``: a run's counter and DAC words from its MCAP file give
 the same samples, hence the same estimates, as the offline loop's words in memory.
 
 The recordings are made by the offline loop in the recorder's layout (tests/run_recordings.py,
-no ROS); the in-memory words come from :class:`puma_upper.run.offline.StepTrace`.
+no ROS); the in-memory words come from :class:`puma_bringup.offline.StepTrace`.
 """
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from puma_bringup.options import RunOptions
+from puma_description.board import load_board_spec
 from puma_msgs_py import topics
-from puma_sim.board import load_board_spec
-from puma_upper.identify import IdentifyError, estimate, recording_samples, run_samples
-from puma_upper.identify.from_recording import read_words
-from puma_upper.run.options import RunOptions
+from puma_tools.identify import IdentifyError, estimate, recording_samples, run_samples
+from puma_tools.identify.from_recording import read_words
 from run_recordings import OfflineRecording, record_offline
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from puma_sim.model.openloop import open_loop
-from puma_sim.model.parameters import load_parameters
+from puma_description.parameters import load_parameters
+from puma_sim.openloop import open_loop
 from puma_upper.kinematics import default_model, wrist_position
 
 

@@ -35,7 +35,8 @@ def random_q(rng: np.random.Generator, n: int) -> NDArray[np.float64]:
 
 
 def data_document() -> dict[str, object]:
-    text = resources.files("puma_upper").joinpath("data", "puma560_kinematics.yaml").read_text()
+    data = resources.files("puma_description").joinpath("data", "puma560_kinematics.yaml")
+    text = data.read_text()
     document: dict[str, object] = yaml.safe_load(text)
     return document
 

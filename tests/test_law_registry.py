@@ -9,6 +9,7 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
+from puma_description.dynamics import ModelVariant
 from puma_dsp.build import check_homing, joint_controller
 from puma_dsp.homing import HomingSettings
 from puma_dsp.identification.rls import RlsHealth
@@ -30,7 +31,6 @@ from puma_dsp.laws import (
     preset_gains,
 )
 from puma_dsp.laws.model_gains import ModelGains
-from puma_sim.model.dynamics import ModelVariant
 
 TEXT = resources.files("puma_dsp").joinpath("data/gains.yaml").read_text("utf-8")
 #: The fixed-parameter laws of thesis chapter 4, in the order the registry lists them.

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
 from puma_dsp.design.adaptive_pid import (
     closed_loop_polynomial,
     pid_from_estimate,
@@ -24,8 +26,6 @@ from puma_dsp.laws.adaptive_pid import (
     pd_from_estimate,
 )
 from puma_dsp.laws.model_gains import joint_model
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 JOINTS = (1, 2, 3)

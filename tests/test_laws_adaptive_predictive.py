@@ -12,6 +12,10 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import signal
 
+from puma_bringup.offline import RunRecord, run_offline_batch
+from puma_bringup.options import RunOptions
+from puma_description.linear import LinearJointModel, holding_voltages, linear_models
+from puma_description.parameters import load_parameters
 from puma_dsp.design.predictive import (
     Den,
     Num,
@@ -43,10 +47,6 @@ from puma_dsp.laws.predictive import (
     OutputFeedbackLaw,
 )
 from puma_msgs_py.faults import FaultKind
-from puma_sim.model.linear import LinearJointModel, holding_voltages, linear_models
-from puma_sim.model.parameters import load_parameters
-from puma_upper.run.offline import RunRecord, run_offline_batch
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 WIDE = 1e9  # V: an output limit the tests never reach

@@ -13,6 +13,10 @@ from numpy.testing import assert_allclose, assert_array_equal
 from numpy.typing import NDArray
 from scipy import signal
 
+from puma_bringup.offline import RunRecord, run_offline
+from puma_bringup.options import RunOptions
+from puma_description.linear import holding_voltages, linear_models
+from puma_description.parameters import load_parameters
 from puma_dsp.design.frequency import open_loop, phase_margin
 from puma_dsp.laws import ControlLaw, GainError, Reference, law_info, make_law, preset_gains
 from puma_dsp.laws.compensators import (
@@ -24,10 +28,6 @@ from puma_dsp.laws.compensators import (
     LeadGains,
     designed,
 )
-from puma_sim.model.linear import holding_voltages, linear_models
-from puma_sim.model.parameters import load_parameters
-from puma_upper.run.offline import RunRecord, run_offline
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 WIDE = 1e9  # V: an output limit the tests' errors never reach, so the law is linear

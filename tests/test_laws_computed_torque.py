@@ -9,6 +9,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from puma_bringup.offline import RunRecord, run_offline
+from puma_bringup.options import RunOptions
+from puma_description.dynamics import Dynamics, ModelVariant
+from puma_description.parameters import load_parameters
 from puma_dsp.laws import ControlLaw, GainError, Reference, Supervised, make_law
 from puma_dsp.laws.adaptive_pid import AdaptivePdFeedback, initial_estimate
 from puma_dsp.laws.computed_torque import (
@@ -22,11 +26,7 @@ from puma_dsp.laws.computed_torque import (
     forward_differences,
     joint_inverse,
 )
-from puma_sim.model.dynamics import Dynamics, ModelVariant
-from puma_sim.model.parameters import load_parameters
-from puma_sim.model.plant import Plant
-from puma_upper.run.offline import RunRecord, run_offline
-from puma_upper.run.options import RunOptions
+from puma_sim.plant import Plant
 
 H = 0.005  # s
 JOINTS = (1, 2, 3)
@@ -115,7 +115,7 @@ def test_the_row_is_the_voltage_the_motor_equations_need(joint: int, t: float) -
 
 
 def test_the_plant_driven_by_the_three_rows_follows_the_trajectory() -> None:
-    # The plant (puma_sim.model.plant, its own gear factors and armature equation) started on
+    # The plant (puma_sim.plant, its own gear factors and armature equation) started on
     # the trajectory, i(0) = F*(0)/kt, and driven for 0.5 s by the rows' volts held over 0.1 ms
     # steps (evaluated mid-step) stays on it to a few nrad: the held volts' error is O(dt²).
     start = smooth(0.0)

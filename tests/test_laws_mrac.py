@@ -10,6 +10,10 @@ from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 from scipy import optimize, signal
 
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
+from puma_description.linear import linear_models
+from puma_description.parameters import load_parameters
 from puma_dsp.design.mrac import (
     matching_gains,
     model_coefficients,
@@ -20,10 +24,6 @@ from puma_dsp.laws import GainError, Reference, law_info, make_law
 from puma_dsp.laws.base import ControlLaw, Supervised, law_condition
 from puma_dsp.laws.model_gains import joint_model
 from puma_dsp.laws.mrac import MracGains, MracLaw
-from puma_sim.model.linear import linear_models
-from puma_sim.model.parameters import load_parameters
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 WIDE = 1e9  # V: an output limit the tests never reach

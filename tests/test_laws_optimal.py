@@ -10,14 +10,14 @@ from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 from scipy import linalg, signal
 
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
+from puma_description.linear import DiscreteModel, holding_voltages
+from puma_description.parameters import load_parameters
 from puma_dsp.design.optimal import optimal_controller, spectral_factor
 from puma_dsp.laws import ControlLaw, GainError, Reference, make_law
 from puma_dsp.laws.model_gains import joint_model
 from puma_dsp.laws.optimal import OptimalGains, OptimalLaw
-from puma_sim.model.linear import DiscreteModel, holding_voltages
-from puma_sim.model.parameters import load_parameters
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 WIDE = 1e9  # V: an output limit the tests never reach, so the law is linear

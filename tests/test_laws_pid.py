@@ -11,6 +11,8 @@ from numpy.testing import assert_allclose, assert_array_equal
 from numpy.typing import NDArray
 from scipy import signal
 
+from puma_description.linear import linear_models
+from puma_description.parameters import load_parameters
 from puma_dsp.laws import (
     ControlLaw,
     GainError,
@@ -25,8 +27,6 @@ from puma_dsp.laws import (
     pid_coefficients,
 )
 from puma_dsp.laws.pid import PidStructure, PositionalPidLaw, RstPidLaw, pid_rst_polynomials
-from puma_sim.model.linear import linear_models
-from puma_sim.model.parameters import load_parameters
 
 H = 0.005  # s, the thesis's 200 Hz
 WIDE = 1e9  # V: an output limit the tests' errors never reach, so the law is linear

@@ -11,6 +11,10 @@ from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 from scipy import signal
 
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
+from puma_description.linear import DiscreteModel, holding_voltages
+from puma_description.parameters import load_parameters
 from puma_dsp.design.predictive import (
     monoreg_design,
     observable_form,
@@ -24,10 +28,6 @@ from puma_dsp.laws.predictive import (
     OutputFeedbackGains,
     OutputFeedbackLaw,
 )
-from puma_sim.model.linear import DiscreteModel, holding_voltages
-from puma_sim.model.parameters import load_parameters
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 WIDE = 1e9  # V: an output limit the tests never reach

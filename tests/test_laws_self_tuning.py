@@ -11,6 +11,9 @@ from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 from scipy import signal
 
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
+from puma_description.linear import DiscreteModel
 from puma_dsp.design.self_tuning import (
     DesignError,
     StrController,
@@ -27,9 +30,6 @@ from puma_dsp.laws import ControlLaw, GainError, Reference, make_law
 from puma_dsp.laws.base import Supervised
 from puma_dsp.laws.model_gains import joint_model
 from puma_dsp.laws.self_tuning import ExplicitStrLaw, ImplicitStrLaw
-from puma_sim.model.linear import DiscreteModel
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
 
 H = 0.005  # s
 LAWS = ("str_explicit", "str_implicit")

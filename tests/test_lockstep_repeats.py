@@ -17,6 +17,7 @@ import pytest
 from std_msgs.msg import Bool
 
 from graph_harness import NodeSet, node_set, publisher_of
+from puma_bringup.nodes.recorder import RecorderNode
 from puma_dsp.nodes.dsp import DspNode
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import (
@@ -31,10 +32,9 @@ from puma_msgs_py.codecs.messages import (
     sensors_to_cdr,
     trajectory_to_msg,
 )
-from puma_msgs_py.runtime import publisher, subscription
+from puma_runtime.node import publisher, subscription
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
-from puma_upper.nodes.recorder import RecorderNode
 
 pytestmark = pytest.mark.ros
 

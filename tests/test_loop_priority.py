@@ -24,13 +24,13 @@ from typing import Any
 import pytest
 
 from graph_harness import node_set
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import compose
+from puma_bringup.nodes.recorder import RecorderNode
+from puma_bringup.options import RunOptions, plan_run
 from puma_dsp.nodes.dsp import DspNode
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
-from puma_upper.nodes.recorder import RecorderNode
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.launcher import compose
-from puma_upper.run.options import RunOptions, plan_run
 
 pytestmark = pytest.mark.ros
 

@@ -1,4 +1,4 @@
-"""Per-joint tracking metrics (puma_upper.analysis.metrics) on hand-computed arrays."""
+"""Per-joint tracking metrics (puma_analysis.metrics) on hand-computed arrays."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from puma_upper.analysis.metrics import JointMetrics, tracking_metrics
+from puma_analysis.metrics import JointMetrics, tracking_metrics
 
 H = 0.005
 

@@ -8,8 +8,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from lagrangian import LagrangianModel
-from puma_sim.model.dynamics import Dynamics, ModelVariant, Payload
-from puma_sim.model.parameters import ParameterError, load_parameters
+from puma_description.dynamics import Dynamics, ModelVariant, Payload
+from puma_description.parameters import ParameterError, load_parameters
 
 PARAMS = load_parameters()
 LIMITS = np.asarray(PARAMS.joint_limits)

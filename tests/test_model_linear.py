@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from numpy.testing import assert_allclose
 
-from puma_sim.model.linear import linear_models
-from puma_sim.model.parameters import ParameterError, load_parameters
+from puma_description.linear import linear_models
+from puma_description.parameters import ParameterError, load_parameters
 
 MODELS = linear_models(load_parameters())
 

@@ -7,9 +7,9 @@ from importlib import resources
 import pytest
 import yaml
 
-from puma_sim.model.parameters import ParameterError, load_parameters, parse_parameters
+from puma_description.parameters import ParameterError, load_parameters, parse_parameters
 
-TEXT = resources.files("puma_sim").joinpath("data/puma560.yaml").read_text("utf-8")
+TEXT = resources.files("puma_description").joinpath("data/puma560.yaml").read_text("utf-8")
 
 
 def test_bejczy_masses_are_converted_from_g_s2_per_cm_to_kg() -> None:

@@ -10,11 +10,11 @@ import pytest
 from numpy.testing import assert_allclose
 
 from lagrangian import LagrangianModel
-from puma_sim.model.dynamics import Dynamics
-from puma_sim.model.linear import holding_voltages
-from puma_sim.model.openloop import open_loop
-from puma_sim.model.parameters import PlantParameters, load_parameters
-from puma_sim.model.plant import Plant, PlantInputError
+from puma_description.dynamics import Dynamics
+from puma_description.linear import holding_voltages
+from puma_description.parameters import PlantParameters, load_parameters
+from puma_sim.openloop import open_loop
+from puma_sim.plant import Plant, PlantInputError
 
 PARAMS = load_parameters()
 H = 0.005

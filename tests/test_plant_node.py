@@ -15,7 +15,7 @@ from puma_msgs_py.codecs.diagnostics import diagnostics_from_msg
 from puma_msgs_py.codecs.messages import joint_states_from_cdr, motor_volts_to_cdr
 from puma_msgs_py.codecs.wire import stamp_from_cdr
 from puma_msgs_py.errors import StampError
-from puma_msgs_py.runtime import publisher, subscription
+from puma_runtime.node import publisher, subscription
 from puma_sim.nodes.plant import PlantNode
 
 pytestmark = pytest.mark.ros

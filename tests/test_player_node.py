@@ -39,17 +39,17 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
+from puma_bag import BagMessage, BagReader, BagWriter, deserialize
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import Outcome, run_composed
+from puma_bringup.nodes.player import PlayerNode
+from puma_bringup.nodes.recorder import RecorderNode, drain
+from puma_bringup.options import RunOptions, plan_run
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagMessage, BagReader, BagWriter, deserialize
 from puma_msgs_py.codecs.diagnostics import diagnostics_from_msg
 from puma_msgs_py.qos import offered_qos_profiles_yaml
-from puma_msgs_py.runtime import make_executor, publisher
-from puma_upper.cli import main as puma
-from puma_upper.nodes.player import PlayerNode
-from puma_upper.nodes.recorder import RecorderNode, drain
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.launcher import Outcome, run_composed
-from puma_upper.run.options import RunOptions, plan_run
+from puma_runtime.node import make_executor, publisher
+from puma_tools.cli import main as puma
 
 pytestmark = pytest.mark.ros
 

@@ -13,13 +13,13 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
 from graph_harness import node_set
+from puma_bag import BagReader
+from puma_bringup.nodes.recorder import RecorderNode
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
 from puma_msgs_py.codecs.messages import joint_states_to_cdr
 from puma_msgs_py.codecs.wire import clock_to_cdr
-from puma_msgs_py.runtime import publisher, subscription
-from puma_upper.nodes.recorder import RecorderNode
+from puma_runtime.node import publisher, subscription
 
 pytestmark = pytest.mark.ros
 

@@ -11,9 +11,8 @@ from collections.abc import Iterable, Iterator
 
 import pytest
 
-from puma_msgs_py.bag import BagMessage, BagReader, BagWriter, TopicInfo, offered_qos_yaml
-from puma_msgs_py.qos import LATCHED, LOOP, QosSpec, offered_qos_profiles_yaml
-from puma_upper.replay import (
+from puma_bag import BagMessage, BagReader, BagWriter, TopicInfo, offered_qos_yaml
+from puma_bag.replay import (
     DEFAULT_QOS,
     POLL_BUDGET_NS,
     Playback,
@@ -25,7 +24,8 @@ from puma_upper.replay import (
     plan_replay,
     playback_qos,
 )
-from puma_upper.replay.playback import CATCH_UP_GAP_NS, READ_AHEAD_NS
+from puma_bag.replay.playback import CATCH_UP_GAP_NS, READ_AHEAD_NS
+from puma_msgs_py.qos import LATCHED, LOOP, QosSpec, offered_qos_profiles_yaml
 
 MS = 1_000_000
 S = 1_000_000_000

@@ -1,4 +1,4 @@
-"""``puma run --inject`` specs (puma_upper.run.inject): what each becomes, what is refused."""
+"""``puma run --inject`` specs (puma_bringup.inject): what each becomes, what is refused."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import re
 
 import pytest
 
+from puma_bringup.inject import InjectionError, Injections, ProcessFault, parse_injections
 from puma_sim.board import LinkFaults
-from puma_upper.run.inject import InjectionError, Injections, ProcessFault, parse_injections
 
 
 def test_the_issues_examples_become_their_faults() -> None:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from graph_harness import node_set
+from puma_bringup.monitor import RunMonitor
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg
-from puma_msgs_py.runtime import publisher
-from puma_upper.run.monitor import RunMonitor
+from puma_runtime.node import publisher
 
 pytestmark = pytest.mark.ros
 

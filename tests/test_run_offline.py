@@ -10,15 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from puma_analysis.metrics import JointMetrics
+from puma_bringup.graph import describe_graph
+from puma_bringup.offline import RunRecord, StepTrace, build_controllers, run_offline
+from puma_bringup.options import RunOptions, RunOptionsError, plan_run
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import law_names
 from puma_dsp.laws.model_gains import ModelGains
 from puma_msgs_py.codecs.messages import CommandWords
-from puma_upper.analysis.metrics import JointMetrics
-from puma_upper.cli import main
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.offline import RunRecord, StepTrace, build_controllers, run_offline
-from puma_upper.run.options import RunOptions, RunOptionsError, plan_run
+from puma_tools.cli import main
 from puma_upper.trajectory import SCENARIO_NAMES
 
 # Thesis §4.1.2.2 / Fig 4.8a-c: PID peak errors on the cubic spline 0.006, 0.011, 0.008 rad;

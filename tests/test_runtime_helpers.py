@@ -11,13 +11,13 @@ import sys
 import pytest
 
 from graph_harness import node_set
-from puma_msgs_py.realtime import check_priority, realtime_priority
-from puma_msgs_py.runtime import (
+from puma_runtime.node import (
     Matched,
     Throttle,
     once_when,
     spin_for,
 )
+from puma_runtime.realtime import check_priority, realtime_priority
 
 
 def test_a_key_passes_once_per_period_and_keys_are_independent() -> None:
@@ -99,7 +99,7 @@ def test_a_priority_outside_sched_fifo_is_refused_naming_it() -> None:
 
 _PRIORITY_PROBE = """
 import os, sys, threading
-from puma_msgs_py.realtime import realtime_priority
+from puma_runtime.realtime import realtime_priority
 stop = threading.Event()
 before = threading.Thread(target=stop.wait)  # a DDS thread's stand-in: started before
 before.start()
@@ -134,7 +134,7 @@ def test_realtime_priority_puts_threads_under_sched_fifo_or_says_why_not(
 
 _REFUSAL_PROBE = """
 import os
-from puma_msgs_py.realtime import realtime_refusal
+from puma_runtime.realtime import realtime_refusal
 print(repr(realtime_refusal(10)))
 print(os.sched_getscheduler(0))
 """

@@ -6,7 +6,7 @@ import fcntl
 import os
 from pathlib import Path
 
-from puma_msgs_py.shm import MIN_AGE_S, remove_zombie_segments, zombie_segments
+from puma_runtime.shm import MIN_AGE_S, remove_zombie_segments, zombie_segments
 
 NOW = 1_000_000.0  # s since the epoch, the "now" of these tests
 

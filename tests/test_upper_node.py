@@ -34,7 +34,7 @@ from puma_msgs_py.codecs.messages import (
 )
 from puma_msgs_py.faults import Fault, FaultKind, fault_status
 from puma_msgs_py.qos import QosSpec
-from puma_msgs_py.runtime import publisher, subscription
+from puma_runtime.node import publisher, subscription
 from puma_upper.goals import (
     GOAL_POSE,
     GOAL_POSE_SPEC,

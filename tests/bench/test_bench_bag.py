@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from puma_msgs_py.bag import BagReader, BagWriter, offered_qos_yaml
+from puma_bag import BagReader, BagWriter, offered_qos_yaml
 
 N = 100_000
 TOPICS = [f"/joint_{i}/sensors" for i in range(10)]

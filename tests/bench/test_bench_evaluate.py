@@ -10,10 +10,10 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from puma_upper.evaluation.campaign import Campaign, run_campaign
-from puma_upper.evaluation.cases import Settings
-from puma_upper.run.offline import run_offline_batch
-from puma_upper.run.options import RunOptions
+from puma_bringup.offline import run_offline_batch
+from puma_bringup.options import RunOptions
+from puma_tools.evaluation.campaign import Campaign, run_campaign
+from puma_tools.evaluation.cases import Settings
 
 
 def test_bench_evaluate_full_campaign_ideal(

@@ -21,10 +21,10 @@ import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
 from bench_host import StealMeter, python_speed_ms
-from puma_msgs_py.realtime import realtime_refusal
-from puma_upper.run.graph import NodeSpec, describe_graph
-from puma_upper.run.launcher import GraphResult, Outcome, run_composed, run_processes
-from puma_upper.run.options import RunOptions, plan_run
+from puma_bringup.graph import NodeSpec, describe_graph
+from puma_bringup.launcher import GraphResult, Outcome, run_composed, run_processes
+from puma_bringup.options import RunOptions, plan_run
+from puma_runtime.realtime import realtime_refusal
 
 pytestmark = pytest.mark.ros
 

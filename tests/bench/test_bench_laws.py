@@ -15,9 +15,9 @@ from __future__ import annotations
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from puma_bringup.offline import build_controllers, run_offline
+from puma_bringup.options import RunOptions
 from puma_dsp.laws import Reference, law_names, make_law
-from puma_upper.run.offline import build_controllers, run_offline
-from puma_upper.run.options import RunOptions
 
 CHUNK = 100
 JOINT = 2

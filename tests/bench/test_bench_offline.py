@@ -8,8 +8,8 @@ from __future__ import annotations
 from pytest_benchmark.fixture import BenchmarkFixture
 
 from bench_host import python_speed_ms
-from puma_upper.run.offline import run_offline
-from puma_upper.run.options import RunOptions
+from puma_bringup.offline import run_offline
+from puma_bringup.options import RunOptions
 
 
 def test_bench_offline_standard_pid_hardware(benchmark: BenchmarkFixture) -> None:

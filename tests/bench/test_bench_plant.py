@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from puma_sim.model.parameters import load_parameters
-from puma_sim.model.plant import Plant
+from puma_description.parameters import load_parameters
+from puma_sim.plant import Plant
 
 PARAMS = load_parameters()
 VOLTS = np.array([5.0, -3.0, 2.0])

@@ -2,7 +2,7 @@
 
 Goal (issue: replay): at ``--rate 20`` on a lockstep recording (6 s of log, ≈ 9,750 messages
 replayed, 40,000 messages per wall second), at most 1 % of the messages published more than
-5 ms after their due time. Measured through :func:`puma_upper.nodes.player.replay`, the code
+5 ms after their due time. Measured through :func:`puma_bringup.nodes.player.replay`, the code
 ``puma replay`` runs (its own rclpy context, gc frozen after start-up), with no subscriber.
 Figures go to ``extra_info`` and are printed; like the other graph benchmarks, single runs on a
 shared 2-core machine, read as ratios. No timing is asserted.
@@ -16,11 +16,11 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from puma_upper.nodes.player import ReplayResult, replay
-from puma_upper.replay import LATE_NS
-from puma_upper.run.graph import describe_graph
-from puma_upper.run.launcher import Outcome, run_composed
-from puma_upper.run.options import RunOptions, plan_run
+from puma_bag.replay import LATE_NS
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import Outcome, run_composed
+from puma_bringup.nodes.player import ReplayResult, replay
+from puma_bringup.options import RunOptions, plan_run
 
 pytestmark = pytest.mark.ros
 

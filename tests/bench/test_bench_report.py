@@ -5,7 +5,7 @@ The recording is the offline loop written in the recorder's layout: 12001 steps 
 table + brake line and diagnostics = 108 012 messages, 3.3 MB. Timed: ``main(["report", FILE,
 "--json"])`` in this process (argument parsing, reading, decoding 48 k messages with rosbags,
 metrics, loop figures, JSON), not the interpreter's start-up (``puma`` itself spends ~1.5 s
-importing before it runs: scipy, via ``puma_upper.cli.model``).
+importing before it runs: scipy, via ``puma_tools.cli.model``).
 
 Goal (issue: replay, inspection and analysis): ``puma report`` ≤ 1 s. No timing is asserted.
 """
@@ -19,8 +19,8 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
-from puma_upper.cli import main
-from puma_upper.run.options import RunOptions
+from puma_bringup.options import RunOptions
+from puma_tools.cli import main
 from run_recordings import OfflineRecording, record_offline
 
 

@@ -28,10 +28,10 @@ from pytest_benchmark.fixture import BenchmarkFixture
 from rclpy.context import Context
 from rclpy.node import Node
 
+from puma_bag import BagReader
 from puma_msgs_py import topics
-from puma_msgs_py.bag import BagReader
 from puma_msgs_py.codecs.messages import trajectory_to_msg
-from puma_msgs_py.runtime import make_executor, publisher
+from puma_runtime.node import make_executor, publisher
 
 pytestmark = pytest.mark.ros
 

@@ -21,14 +21,11 @@ setup(
     zip_safe=False,
     maintainer="puma560-ros team",
     maintainer_email="puma560-ros@example.org",
-    description="PUMA 560 upper level: kinematics, planning, setpoint download, puma CLI.",
+    description="PUMA 560 upper level: kinematics, planning, goal validation, setpoint download.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "puma = puma_upper.cli:main",
             "puma_upper = puma_upper.nodes.upper:main",
-            "puma_recorder = puma_upper.nodes.recorder:main",
-            "puma_player = puma_upper.nodes.player:main",
         ]
     },
 )

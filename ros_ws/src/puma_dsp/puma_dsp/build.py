@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from puma_description.board import BoardSpec, load_board_spec
+from puma_description.dynamics import NOMINAL, ModelVariant
+from puma_description.parameters import PlantParameters, load_parameters
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
 from puma_dsp.laws import LawError, law_info, make_law
 from puma_dsp.safety import SafetySettings
-from puma_sim.board import BoardSpec, load_board_spec
-from puma_sim.model.dynamics import NOMINAL, ModelVariant
-from puma_sim.model.parameters import PlantParameters, load_parameters
 
 
 def check_homing(law: str) -> None:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from puma_description.board import JointCalibration
 from puma_dsp.homing import Homing, HomingPhase, HomingSettings
 from puma_dsp.laws import ControlLaw, Reference, Supervised
 from puma_dsp.safety import SafetySettings, Supervisor
@@ -36,7 +37,6 @@ from puma_msgs_py.codecs.dac_adc import AdcSpec, DacSpec, volts_to_dac_word
 from puma_msgs_py.codecs.encoder import unwrap
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords
 from puma_msgs_py.faults import Fault, FaultKind
-from puma_sim.board import JointCalibration
 
 
 @dataclass(frozen=True, slots=True)

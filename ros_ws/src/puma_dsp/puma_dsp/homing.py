@@ -28,10 +28,10 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
+from puma_description.board import JointCalibration
 from puma_msgs_py.codecs.dac_adc import AdcSpec, adc_word_to_volts
 from puma_msgs_py.codecs.encoder import unwrap
 from puma_msgs_py.codecs.messages import SensorWords
-from puma_sim.board import JointCalibration
 
 
 class HomingPhase(Enum):

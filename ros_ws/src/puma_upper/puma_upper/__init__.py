@@ -1,1 +1,1 @@
-"""Upper level: kinematics and trajectory planning (chapter 3), setpoint download, CLI."""
+"""Upper level: kinematics and trajectory planning (thesis ch. 3), goal validation, the node."""

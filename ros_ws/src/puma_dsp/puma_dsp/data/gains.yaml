@@ -70,7 +70,7 @@ output_feedback:
 
 # computed_torque: §6.2.1, the inverse of the arm + motor model (eq. 6.6) fed with the forward
 # differences of the downloaded table (eq. 6.3-6.5). It has no gains: the empty mapping. Its
-# internal model is the plant's parameter file (puma_sim/data/puma560.yaml), scaled by the
+# internal model is the plant's parameter file (puma_description/data/puma560.yaml), scaled by the
 # run's model variant (the mismatch scenario: gravity × 0.5, §6.2.4).
 computed_torque: {}
 

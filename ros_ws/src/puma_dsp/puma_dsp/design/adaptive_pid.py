@@ -61,7 +61,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from puma_sim.model.linear import DiscreteModel
+from puma_description.linear import DiscreteModel
 
 SUM_FLOOR = 1e-12
 """|b1 + b0| (rad/V) at or below which an estimate has no usable gain (no valid design).

@@ -1,6 +1,6 @@
 """Lead, lag and lag-lead compensators by Bode design in the w-plane (thesis §4.2, eq. 4.16-4.25).
 
-The plant is a joint's ZOH model G(z) (:meth:`puma_sim.model.linear.LinearJointModel.zoh`). The
+The plant is a joint's ZOH model G(z) (:meth:`puma_description.linear.LinearJointModel.zoh`). The
 bilinear transform of eq. (4.16),
 
     w = (2/h)·(z − 1)/(z + 1),
@@ -48,7 +48,7 @@ import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.polynomial import Polynomial
 from numpy.typing import ArrayLike, NDArray
 
-from puma_sim.model.linear import DiscreteModel
+from puma_description.linear import DiscreteModel
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]

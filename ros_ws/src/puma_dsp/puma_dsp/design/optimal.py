@@ -1,6 +1,6 @@
 """The frequency-domain optimal controller of thesis §4.3.3, by spectral factorisation.
 
-The plant is a joint's ZOH model W(z) = δ(z)/σ(z) (:class:`~puma_sim.model.linear.DiscreteModel`,
+The plant is a joint's ZOH model W(z) = δ(z)/σ(z) (:class:`~puma_description.linear.DiscreteModel`,
 z-polynomials, highest power first); its one-sample delay is part of δ/σ, so the thesis's
 z^(−k0) is 1 here (k0 = 0). The controller K(z) acts on the error e = r − y and minimises, for a
 step r, the discrete form of eq. (4.26)
@@ -33,7 +33,7 @@ import numpy as np
 import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.typing import NDArray
 
-from puma_sim.model.linear import DiscreteModel
+from puma_description.linear import DiscreteModel
 
 FloatArray = NDArray[np.float64]
 

@@ -1,6 +1,6 @@
 """PD by pole cancellation and Ziegler-Nichols PID tuning (thesis §4.1, eq. 4.6-4.15).
 
-The plant is a joint's ZOH model G(z) (:meth:`puma_sim.model.linear.LinearJointModel.zoh`).
+The plant is a joint's ZOH model G(z) (:meth:`puma_description.linear.LinearJointModel.zoh`).
 
 PD (§4.1.1.2). The PD of eq. (4.7) is, eq. (4.10),
 
@@ -42,11 +42,11 @@ import numpy as np
 import scipy  # submodules load on first use: no scipy.signal in a PID DSP
 from numpy.typing import NDArray
 
+from puma_description.linear import DiscreteModel, linear_models
+from puma_description.parameters import PlantParameters, load_parameters
 from puma_dsp.design.frequency import DesignError, velocity_constant
 from puma_dsp.laws.base import DEFAULT_H, GainError, check_value
 from puma_dsp.laws.pid import PdGains, PidGains
-from puma_sim.model.linear import DiscreteModel, linear_models
-from puma_sim.model.parameters import PlantParameters, load_parameters
 
 FloatArray = NDArray[np.float64]
 PdSet = tuple[PdGains, PdGains, PdGains]

@@ -1,6 +1,6 @@
 """The two predictive controllers of thesis §4.4, designed on a joint's ZOH model.
 
-Both start from the third-order model W(z) = δ(z)/σ(z) (:class:`~puma_sim.model.linear.
+Both start from the third-order model W(z) = δ(z)/σ(z) (:class:`~puma_description.linear.
 DiscreteModel`) written as in §4.4.2,
 
     G(z) = (a1·z² + a2·z + a3)/(z³ + b1·z² + b2·z + b3),
@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from puma_sim.model.linear import DiscreteModel
+from puma_description.linear import DiscreteModel
 
 FloatArray = NDArray[np.float64]
 

@@ -42,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from puma_sim.model.linear import DiscreteModel
+from puma_description.linear import DiscreteModel
 
 FloatArray = NDArray[np.float64]
 

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from math import isfinite, isnan, nan
 from typing import ClassVar
 
+from puma_description.linear import DiscreteModel
 from puma_dsp.design.frequency import (
     Compensator,
     DesignError,
@@ -56,7 +57,6 @@ from puma_dsp.laws.base import (
     clamp,
 )
 from puma_dsp.laws.model_gains import ModelGains
-from puma_sim.model.linear import DiscreteModel
 
 SPEC_A: tuple[dict[str, float], ...] = (
     {"kv": 50.0, "phase_margin_deg": 45.0},

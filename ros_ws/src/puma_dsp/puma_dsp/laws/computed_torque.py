@@ -2,7 +2,7 @@
 (``computed_torque``, §6.2.1) or with an adaptive PD feedback layer (``computed_torque_apd``,
 §6.2.2).
 
-The plant (:mod:`puma_sim.model.plant`, the thesis's nine-state model of §2.2) is, per joint j,
+The plant (:mod:`puma_sim.plant`, the thesis's nine-state model of §2.2) is, per joint j,
 
     L_j di_j/dt = V_j − R_j i_j − e_j q̇_j            (e_j = ke_j·N_j, V·s/rad at the joint)
     F = kt∘i = M(q) q̈ + c(q, q̇) + G(q) + H q̇       (M = D + diag Ia)
@@ -27,7 +27,7 @@ Each DSP computes only its own joint's row, but from all three joints' desired s
 :class:`~puma_dsp.laws.base.Reference` field ``ahead`` (rows k … k+3 of the setpoint table).
 
 The directional derivative is taken by complex-step differentiation: the very term functions
-the plant integrates (:func:`~puma_sim.model.dynamics.inertia_terms`, ``coriolis_terms``,
+the plant integrates (:func:`~puma_description.dynamics.inertia_terms`, ``coriolis_terms``,
 ``gravity_terms``) are evaluated once at (q* + iε q̇*, q̇* + iε q̈*, q̈* + iε q⃛*), whose real part
 is F and imaginary part ε·dF/dt, both exact to rounding for ε = 1e-20 (the terms are
 polynomials in sines and cosines, analytic in their arguments). One evaluation in Python
@@ -44,6 +44,16 @@ from dataclasses import dataclass
 from math import isfinite, isnan, nan
 from typing import ClassVar, NamedTuple
 
+from puma_description.dynamics import (
+    NOMINAL,
+    DynamicsConstants,
+    ModelVariant,
+    coriolis_terms,
+    gravity_terms,
+    inertia_terms,
+    trig,
+)
+from puma_description.parameters import PlantParameters, load_parameters
 from puma_dsp.identification.rls import Rls
 from puma_dsp.laws.adaptive_pid import AdaptivePdFeedback, AdaptivePdGains, adaptive_pd_feedback
 from puma_dsp.laws.base import (
@@ -57,16 +67,6 @@ from puma_dsp.laws.base import (
     finite_inputs,
 )
 from puma_dsp.laws.model_gains import MODEL_JOINTS, ModelGains
-from puma_sim.model.dynamics import (
-    NOMINAL,
-    DynamicsConstants,
-    ModelVariant,
-    coriolis_terms,
-    gravity_terms,
-    inertia_terms,
-    trig,
-)
-from puma_sim.model.parameters import PlantParameters, load_parameters
 
 Vector = tuple[float, float, float]
 
@@ -74,7 +74,7 @@ _EPS = 1e-20
 """The complex step ε: far below rounding of every term, far above underflow."""
 
 _ROW = ((0, 1, 2), (1, 3, 4), (2, 4, 5))
-"""Indices into :class:`~puma_sim.model.dynamics.Inertia` of row j of the symmetric D."""
+"""Indices into :class:`~puma_description.dynamics.Inertia` of row j of the symmetric D."""
 
 AHEAD_ROWS = 4
 """Table rows the forward differences need: samples k, k+1, k+2, k+3."""

@@ -16,10 +16,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Self
 
+from puma_description.dynamics import NOMINAL, ModelVariant
+from puma_description.linear import DiscreteModel
 from puma_dsp.design import pid_design
 from puma_dsp.laws.base import GainError, Gains
-from puma_sim.model.dynamics import NOMINAL, ModelVariant
-from puma_sim.model.linear import DiscreteModel
 
 MODEL_JOINTS = (1, 2, 3)
 """The joints with a linear model (eq. 2.33)."""

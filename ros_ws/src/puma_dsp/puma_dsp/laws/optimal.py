@@ -15,10 +15,10 @@ from dataclasses import dataclass
 from math import isfinite, nan
 from typing import ClassVar
 
+from puma_description.linear import DiscreteModel
 from puma_dsp.design.optimal import OptimalController, optimal_controller
 from puma_dsp.laws.base import DEFAULT_H, DEFAULT_U_LIMIT, ClampedLaw, GainSpec, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
-from puma_sim.model.linear import DiscreteModel
 
 
 @dataclass(frozen=True)

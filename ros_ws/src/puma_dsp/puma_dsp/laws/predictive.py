@@ -25,6 +25,7 @@ from math import isnan, nan
 from operator import mul
 from typing import ClassVar
 
+from puma_description.linear import DiscreteModel
 from puma_dsp.design.predictive import (
     MonoregDesign,
     OutputFeedbackDesign,
@@ -43,7 +44,6 @@ from puma_dsp.laws.base import (
     finite_inputs,
 )
 from puma_dsp.laws.model_gains import ModelGains
-from puma_sim.model.linear import DiscreteModel
 
 
 def check_alpha(gains: Gains, alpha: float) -> None:

@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from puma_description.dynamics import NOMINAL, ModelVariant
 from puma_dsp.laws.adaptive_pid import (
     AdaptivePdGains,
     AdaptivePdLaw,
@@ -64,7 +65,6 @@ from puma_dsp.laws.self_tuning import (
     ImplicitStrGains,
     ImplicitStrLaw,
 )
-from puma_sim.model.dynamics import NOMINAL, ModelVariant
 
 JOINTS = (1, 2, 3)
 """The primary joints a law can be built for."""

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from math import isnan, nan
 from typing import ClassVar, TypeVar
 
+from puma_description.linear import DiscreteModel
 from puma_dsp.design.self_tuning import (
     DesignError,
     ReferenceModel,
@@ -61,7 +62,6 @@ from puma_dsp.laws.base import (
     finite_inputs,
 )
 from puma_dsp.laws.model_gains import ModelGains
-from puma_sim.model.linear import DiscreteModel
 
 ANGLE_LIMIT = 1e6
 """|angle| (rad) beyond which a measurement or setpoint is refused like a non-finite one: it

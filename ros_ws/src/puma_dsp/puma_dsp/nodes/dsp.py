@@ -45,6 +45,9 @@ from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from puma_description.board import load_board_spec
+from puma_description.dynamics import ModelVariant
+from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
@@ -66,7 +69,7 @@ from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import Fault, FaultKind
-from puma_msgs_py.runtime import (
+from puma_runtime.node import (
     Matched,
     Throttle,
     declare,
@@ -79,9 +82,6 @@ from puma_msgs_py.runtime import (
     steady_ns,
     subscription,
 )
-from puma_sim.board import load_board_spec
-from puma_sim.model.dynamics import ModelVariant
-from puma_sim.model.parameters import load_parameters
 
 
 class DspNode(Node):

@@ -44,11 +44,11 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from puma_description.board import JOINTS, BoardSpec
 from puma_msgs_py.codecs.dac_adc import dac_word_to_volts, volts_to_adc_word
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords
 from puma_sim.board.errors import BoardInputError
 from puma_sim.board.link import Link, LinkFaults
-from puma_sim.board.spec import JOINTS, BoardSpec
 
 _floor = math.floor
 _isfinite = math.isfinite

@@ -7,10 +7,6 @@ class BoardError(ValueError):
     """Base class of every error raised by :mod:`puma_sim.board`."""
 
 
-class BoardSpecError(BoardError):
-    """The card's description (``data/board.yaml``) is malformed; names the key and the value."""
-
-
 class BoardInputError(BoardError):
     """A call into :class:`~puma_sim.board.Board` is invalid (non-finite angle, bad word, order).
 
@@ -18,4 +14,4 @@ class BoardInputError(BoardError):
     """
 
 
-__all__ = ["BoardError", "BoardInputError", "BoardSpecError"]
+__all__ = ["BoardError", "BoardInputError"]

@@ -41,6 +41,7 @@ from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from std_msgs.msg import Bool
 
+from puma_description.board import load_board_spec
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import (
@@ -52,7 +53,7 @@ from puma_msgs_py.codecs.messages import (
 from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import Fault, FaultKind
-from puma_msgs_py.runtime import (
+from puma_runtime.node import (
     Matched,
     Throttle,
     declare,
@@ -63,7 +64,7 @@ from puma_msgs_py.runtime import (
     steady_ns,
     subscription,
 )
-from puma_sim.board import Board, BoardInputError, BoardOutput, LinkFaults, load_board_spec
+from puma_sim.board import Board, BoardInputError, BoardOutput, LinkFaults
 
 
 class BoardNode(Node):

@@ -1,4 +1,4 @@
-"""The plant node: the PUMA 560 model (:mod:`puma_sim.model.plant`) on the graph.
+"""The plant node: the PUMA 560 model (:mod:`puma_sim.plant`) on the graph.
 
 Publishes the ground truth ``/joint_states`` of every step (effort = motor torque kt·i, N·m)
 and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload.
@@ -19,7 +19,7 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
 ``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1): a
-variant of the arm's model (:class:`~puma_sim.model.dynamics.ModelVariant`; ``puma evaluate
+variant of the arm's model (:class:`~puma_description.dynamics.ModelVariant`; ``puma evaluate
 --model``).
 
 The run starts once every subscriber the run's ``roles`` expect has matched and, in lockstep,
@@ -38,13 +38,14 @@ from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
 
+from puma_description.dynamics import ModelVariant
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.runtime import (
+from puma_runtime.node import (
     Matched,
     Throttle,
     declare,
@@ -55,9 +56,8 @@ from puma_msgs_py.runtime import (
     steady_ns,
     subscription,
 )
-from puma_sim.model.dynamics import ModelVariant
-from puma_sim.model.plant import Plant
-from puma_sim.model.stops import StopArrivals
+from puma_sim.plant import Plant
+from puma_sim.stops import StopArrivals
 
 _WAITING, _RUNNING, _FINISHED = "waiting", "running", "finished"
 

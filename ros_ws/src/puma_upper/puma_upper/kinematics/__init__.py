@@ -1,7 +1,7 @@
 """Forward and inverse kinematics of the PUMA 560 (thesis §3.1), no ROS.
 
 Units: metres and radians throughout. The DH table and joint ranges (Fig. 3.1, Lee frames) are
-read from ``puma_upper/data/puma560_kinematics.yaml``; q = 0 has the upper arm horizontal and
+read from ``puma_description/data/puma560_kinematics.yaml``; q = 0 has the upper arm horizontal and
 the forearm pointing up, and a positive q2 lowers the arm, as in the dynamics.
 
 - :func:`forward`, :func:`link_frames`: the arm matrix T and every link frame (eqs. 3.1-3.10);
@@ -12,6 +12,15 @@ the forearm pointing up, and a positive q2 lowers the arm, as in the dynamics.
 - :func:`pick_place_knots`: the initial, lift-off, set-down and final joint knots (§3.2).
 """
 
+from puma_description.kinematics import (
+    DHLink,
+    JointRange,
+    KinematicModel,
+    KinematicsDataError,
+    default_model,
+    load_model,
+    parse_model,
+)
 from puma_upper.kinematics.arm import primary_inverse, wrist_position
 from puma_upper.kinematics.configuration import (
     CONFIG_HELP,
@@ -24,7 +33,6 @@ from puma_upper.kinematics.errors import (
     ConfigurationError,
     JointRangeError,
     JointVectorError,
-    KinematicsDataError,
     KinematicsError,
     PoseError,
     UnreachableError,
@@ -37,14 +45,6 @@ from puma_upper.kinematics.inverse import (
     inverse_all,
     inverse_nearest,
     nearest,
-)
-from puma_upper.kinematics.model import (
-    DHLink,
-    JointRange,
-    KinematicModel,
-    default_model,
-    load_model,
-    parse_model,
 )
 from puma_upper.kinematics.pick_place import (
     KNOT_NAMES,

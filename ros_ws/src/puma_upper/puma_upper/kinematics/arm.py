@@ -10,10 +10,10 @@ import math
 
 from numpy.typing import ArrayLike
 
+from puma_description.kinematics import KinematicModel, PumaGeometry, default_model
 from puma_upper.kinematics._validate import joint_vector
 from puma_upper.kinematics.configuration import ARM_LETTERS, ELBOW_LETTERS, parse_configuration
 from puma_upper.kinematics.errors import UnreachableError
-from puma_upper.kinematics.model import KinematicModel, PumaGeometry, default_model
 
 # Rounding slack on the workspace bounds: a pose computed by forward kinematics at a boundary
 # (arm stretched, wrist on the shoulder cylinder) must still solve.

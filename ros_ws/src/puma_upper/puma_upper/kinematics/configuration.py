@@ -30,9 +30,9 @@ import math
 
 from numpy.typing import ArrayLike
 
+from puma_description.kinematics import KinematicModel, default_model
 from puma_upper.kinematics._validate import joint_vector
 from puma_upper.kinematics.errors import ConfigurationError
-from puma_upper.kinematics.model import KinematicModel, default_model
 
 ARM_LETTERS = {"l": -1, "r": +1}
 ELBOW_LETTERS = {"u": +1, "d": -1}

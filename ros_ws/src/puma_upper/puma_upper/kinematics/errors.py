@@ -11,10 +11,6 @@ class KinematicsError(ValueError):
     """Base class of every error raised by :mod:`puma_upper.kinematics`."""
 
 
-class KinematicsDataError(KinematicsError):
-    """The kinematic data file is malformed: unknown or missing key, non-finite value, …"""
-
-
 class JointVectorError(KinematicsError):
     """A joint vector has the wrong length or a non-finite element."""
 

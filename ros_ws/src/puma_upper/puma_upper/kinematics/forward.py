@@ -12,8 +12,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from puma_description.kinematics import DHLink, KinematicModel, default_model
 from puma_upper.kinematics._validate import joint_vector
-from puma_upper.kinematics.model import DHLink, KinematicModel, default_model
 
 # A frame as 12 floats: the x, y, z columns of the rotation, then the origin p (base frame).
 Frame = tuple[float, float, float, float, float, float, float, float, float, float, float, float]

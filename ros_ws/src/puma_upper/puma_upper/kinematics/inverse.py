@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 from numpy.typing import ArrayLike
 
+from puma_description.kinematics import KinematicModel, PumaGeometry, default_model
 from puma_upper.kinematics._validate import joint_vector, pose_rows
 from puma_upper.kinematics.arm import TWO_PI, arm_plane, solve_primary
 from puma_upper.kinematics.configuration import (
@@ -38,7 +39,6 @@ from puma_upper.kinematics.configuration import (
     parse_configuration,
 )
 from puma_upper.kinematics.errors import JointRangeError
-from puma_upper.kinematics.model import KinematicModel, PumaGeometry, default_model
 
 DEGENERATE_SIN_Q5 = 1e-9
 RANGE_TOL = 1e-9  # rad of slack at the ends of a joint range (a pose solved at a limit)

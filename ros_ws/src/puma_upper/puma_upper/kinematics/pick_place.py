@@ -18,11 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from puma_description.kinematics import KinematicModel, default_model
 from puma_upper.kinematics._validate import finite_distance, joint_vector, pose_rows
 from puma_upper.kinematics.configuration import parse_configuration
 from puma_upper.kinematics.errors import JointRangeError
 from puma_upper.kinematics.inverse import RANGE_TOL, IkSolution, inverse, nearest
-from puma_upper.kinematics.model import KinematicModel, default_model
 
 KNOT_NAMES = ("initial", "lift-off", "set-down", "final")
 

@@ -57,7 +57,8 @@ from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_cdr
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
-from puma_msgs_py.runtime import (
+from puma_msgs_py.topics import topic_spec
+from puma_runtime.node import (
     Matched,
     declare,
     once_when,
@@ -65,7 +66,6 @@ from puma_msgs_py.runtime import (
     run_node,
     subscription,
 )
-from puma_msgs_py.topics import topic_spec
 from puma_upper.goals import (
     DEFAULT_HOLD_TIME,
     GOAL_POSE,

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from puma_sim.model.parameters import load_parameters
+from puma_description.parameters import load_parameters
 from puma_upper.trajectory.errors import SamplingError, UnknownScenarioError
 from puma_upper.trajectory.knots import Knots, Trajectory
 from puma_upper.trajectory.planning import plan

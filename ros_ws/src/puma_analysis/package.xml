@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>puma_analysis</name>
+  <version>0.1.0</version>
+  <description>Analysis of PUMA 560 runs: thesis ch. 7 tracking metrics, loop statistics, recordings read back, reports and figures.</description>
+  <maintainer email="puma560-ros@example.org">puma560-ros team</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>puma_msgs_py</exec_depend>
+  <exec_depend>puma_bag</exec_depend>
+  <exec_depend>puma_description</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,58 @@
+"""ROS 2 launch file of the standard run, for full ROS Jazzy installs (``ros2 launch``).
+
+Builds one ``launch_ros`` Node per entry of the same graph description ``puma run`` uses
+(:func:`puma_bringup.graph.describe_graph`), so the two start identical graphs. launch and
+launch_ros are not on PyPI: in the project's venv use ``puma run`` instead.
+
+    ros2 launch puma_bringup puma_run.launch.py law:=pid homing:=true clock:=sim record:=run.mcap
+
+``clock_hz`` (Hz) is the lockstep ``/clock`` rate, as ``puma run --clock-hz``;
+``lockstep_priority`` the loop processes' SCHED_FIFO priority, as ``puma run --lockstep-priority``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from launch import LaunchContext, LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from puma_bringup.graph import describe_graph
+from puma_bringup.options import RunOptions, plan_run
+from puma_msgs_py.topics import CLOCK_HZ
+
+ARGUMENTS = {
+    "scenario": "standard",
+    "law": "pid",
+    "clock": "sim",
+    "clock_hz": f"{CLOCK_HZ:g}",
+    "homing": "false",
+    "lockstep_priority": "0",
+    "record": "",
+}
+
+
+def _nodes(context: LaunchContext) -> list[Any]:
+    value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    options = RunOptions(
+        scenario=value["scenario"], law=value["law"], clock=value["clock"],
+        clock_hz=float(value["clock_hz"]), homing=value["homing"].lower() == "true",
+        lockstep_priority=int(value["lockstep_priority"]),
+    )
+    record = Path(value["record"]) if value["record"] else None
+    return [
+        Node(package=spec.package, executable=spec.executable, name=spec.name,
+             parameters=[spec.parameters], output="screen")
+        for spec in describe_graph(plan_run(options), record)
+    ]
+
+
+def generate_launch_description() -> LaunchDescription:
+    """The launch description: the arguments above, then the graph's nodes."""
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=value) for name, value in ARGUMENTS.items()),
+        OpaqueFunction(function=_nodes),
+    ])

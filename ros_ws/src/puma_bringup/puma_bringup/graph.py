@@ -1,0 +1,139 @@
+"""The one description of the node graph of a run (ARCHITECTURE "One description of the graph").
+
+:func:`describe_graph` turns a :class:`~puma_bringup.options.RunPlan` into the nodes of the
+run, each with its role, console script, node class and parameters. ``puma run`` starts them
+as processes (``--ros-args --params-file``) or composes them in one process; the integration
+tests compose them; the launch file shipped in ``puma_upper/launch`` builds launch_ros
+``Node`` actions from the same list.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from puma_bringup.options import WALL_LEAD_S, RunOptions, RunPlan
+from puma_msgs_py import topics
+
+
+@dataclass(frozen=True, slots=True)
+class NodeSpec:
+    """One node of the graph.
+
+    ``name``: the node's name (also its role); ``package`` / ``executable``: its ament package
+    and console script; ``factory``: ``module:Class`` of the node for composition;
+    ``parameters``: ROS parameter values (SI units, as each node documents them).
+    """
+
+    name: str
+    package: str
+    executable: str
+    factory: str
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    def node_class(self) -> Any:
+        """Import and return the node class."""
+        module, _, cls = self.factory.partition(":")
+        return getattr(importlib.import_module(module), cls)
+
+    def arguments(self, params_file: Path) -> list[str]:
+        """Command-line arguments of the console script, parameters from ``params_file``."""
+        return ["--ros-args", "--params-file", str(params_file), "-r", f"__node:={self.name}"]
+
+
+def params_document(specs: list[NodeSpec]) -> dict[str, Any]:
+    """A ROS 2 parameters file (``name: {ros__parameters: …}``) for every node of ``specs``."""
+    return {spec.name: {"ros__parameters": dict(spec.parameters)} for spec in specs}
+
+
+def _overrides(options: RunOptions, joint: int) -> list[tuple[str, float]]:
+    """The DSP's ``gains.<key>`` overrides of ``joint`` (none: the law's presets)."""
+    return list((options.joint_gains(joint) or {}).items())
+
+
+def _board_injections(options: RunOptions) -> dict[str, Any]:
+    """The board's ``inject_*`` parameters (its link faults and sample delays)."""
+    injections = options.injections
+    link = injections.link
+    return {
+        "inject_drop_encoder": list(link.drop_encoder), "inject_drop_dac": list(link.drop_dac),
+        "inject_adc_noise_lsb": link.adc_noise_lsb, "inject_seed": link.seed,
+        "inject_encoder_delay_s": list(injections.encoder_delay_s),
+    }
+
+
+def _nan_at(options: RunOptions, joint: int) -> float:
+    """The DSP's ``inject_nan_at`` (s; −1 = none)."""
+    at = options.injections.nan_at_s[joint - 1]
+    return -1.0 if at is None else at
+
+
+def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
+    """The nodes of ``plan``'s run, recorder included when ``record_path`` is given."""
+    options = plan.options
+    sim = options.clock == "sim"
+    roles = [role for role in topics.GRAPH_ROLES if role != "recorder" or record_path]
+    if options.injections.processes:  # puma run's monitor follows the clock to inject them:
+        roles.append("operator")  # the plant starts once it listens, so none comes late
+    h = plan.scenario.h
+    start = [float(q) for q in plan.start_q]
+    common = {"use_sim_time": sim, "roles": roles}
+    priority = {"lockstep_priority": options.lockstep_priority}  # the loop's processes
+    # The recorder one below: it yields to the loop, not to the rest of the host (whose busy
+    # processes would otherwise starve it while the loop runs ahead of them).
+    asked = options.lockstep_priority
+    recorder_priority = max(asked - 1, 1) if asked else 0
+    payload = plan.scenario.payload
+    # In wall time the plant starts up to a lead before the download; give it that margin.
+    last_step = plan.last_step + (0 if sim else round(WALL_LEAD_S / h))
+    specs = [
+        NodeSpec("plant", "puma_sim", "puma_plant", "puma_sim.nodes.plant:PlantNode", {
+            "roles": roles, "start_q": start, "h": h, "last_step": last_step,
+            "lockstep": sim, "clock_hz": options.clock_hz, **priority,
+            "payload_mass": payload.mass if payload else 0.0,
+            "payload_time": plan.payload_ns / 1e9 if plan.payload_ns is not None else -1.0,
+            "plant_gravity_scale": options.plant_model.gravity,
+            "plant_inertia_scale": options.plant_model.inertia,
+            "plant_friction_scale": options.plant_model.friction,
+        }),
+        NodeSpec("board", "puma_sim", "puma_board", "puma_sim.nodes.board:BoardNode", {
+            "roles": roles, "start_q": start, "preset": not options.homing,
+            "power_on_words": list(options.power_on_words), "lockstep": sim, **priority,
+            "watchdog_periods": options.watchdog_periods,
+            **_board_injections(options),
+        }),
+    ]
+    settings = options.homing_settings
+    for joint in topics.JOINTS:
+        specs.append(NodeSpec(
+            f"dsp{joint}", "puma_dsp", "puma_dsp", "puma_dsp.nodes.dsp:DspNode", {
+                # lockstep: a DSP ticks on each stamped sample and needs no /clock
+                "roles": roles, "use_sim_time": False, "lockstep": sim, **priority,
+                "joint": joint, "law": options.law, "h": h,
+                "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
+                "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
+                "model_gravity_scale": plan.scenario.model_gravity_scale,
+                "path_tolerance": options.path_tolerance_rad,
+                "sensor_timeout_periods": options.watchdog_periods,
+                "inject_nan_at": _nan_at(options, joint),
+                **{f"gains.{key}": value for key, value in _overrides(options, joint)},
+            },
+        ))
+    specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {
+        **common, "scenario": plan.scenario.name, "h": h,
+        "start_delay": options.move_start_s, "release_brakes": True,
+        "run_length": options.run_length or 0.0, "abort_action": options.abort_action,
+    }))
+    if record_path is not None:
+        specs.append(NodeSpec(
+            "recorder", "puma_upper", "puma_recorder", "puma_bringup.nodes.recorder:RecorderNode",
+            # lockstep: log time from the recorded /clock (no second /clock subscription)
+            {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles,
+             "lockstep_priority": recorder_priority},
+        ))
+    return specs
+
+
+__all__ = ["NodeSpec", "describe_graph", "params_document"]

@@ -1,0 +1,405 @@
+"""Start the graph of a run, wait for it to finish, stop it cleanly (``puma run``).
+
+Two ways, from the same :func:`~puma_bringup.graph.describe_graph` list:
+
+* **processes** (default): one process per node from its console script, parameters in a
+  ROS params file. Each child dies with the launcher (``PR_SET_PDEATHSIG``), so nothing is
+  orphaned even if the launcher itself is killed; on Ctrl-C, on a node process that exits
+  early, or on the timeout every child is stopped (SIGINT, then SIGTERM, then SIGKILL). The
+  shared-memory segments of the children killed (by SIGKILL, or an injected kill) are removed
+  afterwards (:mod:`puma_runtime.shm`).
+* **composed**: every node in this process, on one executor.
+
+Nodes gate their own start on matched endpoints (no fixed sleeps): the plant steps only once
+its subscribers have matched and the brakes are released, which the board passes on only once
+its own subscribers have matched. The launcher waits, with a deadline, for the plant's
+``finished`` status, then for the DSPs' last loop figures, stops the nodes, and lets the
+recorder drain and close its file last.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import enum
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import try_shutdown
+
+from puma_bringup.graph import NodeSpec, params_document
+from puma_bringup.inject import ProcessFault
+from puma_bringup.monitor import RunMonitor
+from puma_bringup.nodes.recorder import RecorderNode, drain
+from puma_msgs_py.faults import Fault, FaultKind
+from puma_runtime.node import make_executor
+from puma_runtime.shm import remove_zombie_segments
+
+_PR_SET_PDEATHSIG = 1
+_STOP_GRACE_S = 5.0
+_FINAL_REPORTS_S = 3.0
+_FAULT_GRACE_S = 3.0
+"""Wall s the graph runs on after its latest serious fault, so that the safety chain's
+reaction (a watchdog trip after a kill: 3 missed periods of 0.5 s each in lockstep) is
+recorded and reported before the run ends. 1.5 s of margin: with 2.0 s, a full ``make test``
+once ended a run before the board's trip came in."""
+
+
+class Outcome(enum.IntEnum):
+    """How a graph run ended; the value is ``puma run``'s exit code."""
+
+    OK = 0
+    NODE_ERROR = 1  #: a node reported an ERROR status (a stall, a refused input)
+    FAULT = 5  #: a fault event at ERROR level (tolerance, watchdog, sensor timeout, law …)
+    NODE_EXITED = 3  #: a node process ended before the run finished
+    TIMEOUT = 4  #: the run did not finish within the deadline
+    INTERRUPTED = 130  #: Ctrl-C / SIGTERM
+
+
+@dataclass
+class GraphResult:
+    """What the launcher saw: outcome, one-sentence reason, loop figures, node errors."""
+
+    outcome: Outcome
+    reason: str
+    loop: dict[str, Any] = field(default_factory=dict)
+    errors: dict[str, str] = field(default_factory=dict)
+    faults: list[Fault] = field(default_factory=list)  #: every fault event, in order
+    exit_codes: dict[str, int] = field(default_factory=dict)
+    peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process (and children)
+
+
+class _Interrupt:
+    """SIGINT / SIGTERM set a flag instead of raising in the middle of a wait."""
+
+    def __init__(self) -> None:
+        self.received = False
+        self._previous: list[Any] = []
+
+    def __enter__(self) -> _Interrupt:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            self._previous.append((signum, signal.signal(signum, self._handle)))
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.received = True
+
+    def __exit__(self, *exc: object) -> None:
+        for signum, handler in self._previous:
+            signal.signal(signum, handler)
+
+
+class _NoAliasDumper(yaml.SafeDumper):
+    """rcl's params-file parser refuses YAML aliases: write every value out in full."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: receive SIGTERM when the launcher dies."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _overrides(parameters: dict[str, Any]) -> list[Parameter]:
+    return [Parameter(name, value=value) for name, value in parameters.items()]
+
+
+def _wait_finished(
+    executor: Any,
+    monitor: RunMonitor,
+    names: Sequence[str],
+    deadline: float,
+    interrupt: _Interrupt,
+    exited: Callable[[], str],
+    tick: Callable[[], None] = lambda: None,
+) -> tuple[Outcome, str]:
+    """Spin until the plant finished; the outcome and reason otherwise.
+
+    After a serious fault the graph runs on until ``_FAULT_GRACE_S`` after the latest one (or to
+    the finish) so the recording shows what the safety chain did (the hold, the brakes, the
+    watchdog), then the run ends. A run that times out names the nodes of ``names`` still
+    waiting to start, and why (:meth:`RunMonitor.waiting`).
+    """
+    fault_deadline: float | None = None
+    seen = 0
+    while not monitor.finished:
+        tick()
+        if interrupt.received:
+            return Outcome.INTERRUPTED, "interrupted"
+        serious = len(monitor.serious_faults())
+        if serious > seen:
+            seen = serious
+            fault_deadline = time.monotonic() + _FAULT_GRACE_S
+        if fault_deadline is not None and time.monotonic() > fault_deadline:
+            return _fault_outcome(monitor)
+        if fault_deadline is None and monitor.errors:  # a stall or a refused input: spoilt
+            name, message = next(iter(monitor.errors.items()))
+            return Outcome.NODE_ERROR, f"{name}: {message}"
+        if time.monotonic() > deadline:
+            waiting = monitor.waiting(names)
+            return Outcome.TIMEOUT, "the run did not finish before the deadline" + (
+                f"; {waiting}" if waiting else ""
+            )
+        gone = exited()
+        if gone:
+            return Outcome.NODE_EXITED, gone
+        if fault_deadline is None:
+            # Runs the callbacks in C++ until settled (2× spin_once's rate), back every 0.1 s.
+            executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
+        else:  # settled already: spin_until_future_complete would return at once
+            executor.spin_once(timeout_sec=0.01)
+    wait_until = time.monotonic() + _FINAL_REPORTS_S
+    while not monitor.dsp_reports_in() and time.monotonic() < wait_until:
+        executor.spin_once(timeout_sec=0.05)
+    if monitor.serious_faults():
+        return _fault_outcome(monitor)
+    if monitor.errors:
+        name, message = next(iter(monitor.errors.items()))
+        return Outcome.NODE_ERROR, f"{name}: {message}"
+    return Outcome.OK, "finished"
+
+
+def _fault_outcome(monitor: RunMonitor) -> tuple[Outcome, str]:
+    first = monitor.serious_faults()[0]
+    return Outcome.FAULT, first.summary
+
+
+def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[Any]:
+    """Build every node of ``specs`` in ``context`` and add it to ``executor``.
+
+    A ``lockstep_priority`` is refused (``ValueError``): it would put this whole process,
+    whatever else it runs, under SCHED_FIFO."""
+    for spec in specs:
+        if spec.parameters.get("lockstep_priority"):
+            raise ValueError(f"node {spec.name}: lockstep_priority is a node process's; "
+                             "composed nodes share this one (give 0)")
+    nodes = []
+    for spec in specs:
+        node = spec.node_class()(
+            context=context,
+            parameter_overrides=_overrides(spec.parameters),
+            cli_args=["--ros-args", "-r", f"__node:={spec.name}"],
+        )
+        nodes.append(node)
+        executor.add_node(node)
+    return nodes
+
+
+def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> GraphResult:
+    """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock)."""
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    executor = make_executor(context)
+    nodes: list[Any] = []
+    try:
+        nodes.extend(compose(specs, context, executor))
+        monitor = RunMonitor(context=context)
+        nodes.append(monitor)
+        executor.add_node(monitor)
+        with _Interrupt() as interrupt:
+            outcome, reason = _wait_finished(
+                executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
+                interrupt, lambda: "",
+            )
+        for node in nodes:
+            if isinstance(node, RecorderNode):
+                drain(executor, node, quiet_s=0.3, max_s=5.0)
+        return GraphResult(
+            outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults)
+        )
+    finally:
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        try_shutdown(context=context)
+
+
+def _peak_rss_mb(pid: int) -> float | None:
+    """A live process's peak resident set (VmHWM, MB), or None if it is gone."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return None
+    for line in status.splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024.0
+    return None
+
+
+def _child_pids(pid: int) -> list[int]:
+    """The live children of process ``pid`` (Linux ``/proc/PID/task/*/children``)."""
+    children: list[int] = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            children += [int(c) for c in (task / "children").read_text().split()]
+    return children
+
+
+def _peak_rss_by_process(
+    processes: Mapping[str, subprocess.Popen[bytes]],
+) -> dict[str, float | None]:
+    """Each node process's peak RSS (MB), and as ``"NAME:children"`` the sum of its children's
+    (the recorder's writer process), where it has any."""
+    rss: dict[str, float | None] = {}
+    for name, process in processes.items():
+        rss[name] = _peak_rss_mb(process.pid)
+        children = [_peak_rss_mb(child) for child in _child_pids(process.pid)]
+        if any(c is not None for c in children):
+            rss[f"{name}:children"] = sum(c for c in children if c is not None)
+    return rss
+
+
+def _script(spec: NodeSpec) -> str:
+    path = Path(sys.executable).with_name(spec.executable)
+    return str(path) if path.exists() else spec.executable
+
+
+def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL, each after a grace period."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [n for n in names if processes[n].poll() is None]
+        if not alive:
+            return
+        for name in alive:
+            processes[name].send_signal(signum)
+        deadline = time.monotonic() + _STOP_GRACE_S
+        for name in alive:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                processes[name].wait(timeout=max(0.0, deadline - time.monotonic()))
+
+
+class _ProcessFaults:
+    """Injected process faults (``kill``, ``stall``), applied when the run's clock reaches them.
+
+    Each is one fault event, recorded under the node name ``launcher`` (the process that acts).
+    A killed or stalled process is expected to stop answering: it does not end the run as a
+    crash would; the graph's own safety chain (watchdogs, the upper level) reacts to it.
+    """
+
+    def __init__(
+        self, faults: Sequence[ProcessFault], processes: dict[str, subprocess.Popen[bytes]],
+        monitor: RunMonitor,
+    ) -> None:
+        self._pending = sorted(faults, key=lambda f: f.at_s)
+        self._processes = processes
+        self._monitor = monitor
+        self._resume: list[tuple[float, str]] = []  # (monotonic time, node) to SIGCONT
+        self.targets: set[str] = set()  #: nodes killed or stopped on purpose
+
+    def __call__(self) -> None:
+        now = time.monotonic()
+        for when, name in [r for r in self._resume if r[0] <= now]:
+            self._resume.remove((when, name))
+            self._signal(name, signal.SIGCONT)
+        t = self._monitor.run_time_s
+        while self._pending and self._pending[0].at_s <= t:
+            fault = self._pending.pop(0)
+            if fault.node not in self._processes:
+                continue
+            self.targets.add(fault.node)
+            if fault.action == "kill":
+                self._signal(fault.node, signal.SIGKILL)
+                detail = f"{fault.node} killed (SIGKILL) by --inject at t = {t:.3f} s"
+                kind = FaultKind.KILLED
+            else:
+                self._signal(fault.node, signal.SIGSTOP)
+                self._resume.append((now + fault.for_s, fault.node))
+                detail = (f"{fault.node} stopped (SIGSTOP) for {fault.for_s:g} s by --inject "
+                          f"at t = {t:.3f} s")
+                kind = FaultKind.STALLED
+            self._monitor.faults.append(Fault(round(t * 1e9), kind, detail, "launcher"))
+
+    def _signal(self, name: str, signum: int) -> None:
+        process = self._processes[name]
+        if process.poll() is None:
+            process.send_signal(signum)
+
+    def release(self) -> None:
+        """SIGCONT every node still stopped (so that it can be stopped cleanly)."""
+        for _, name in self._resume:
+            self._signal(name, signal.SIGCONT)
+        self._resume.clear()
+
+
+def run_processes(
+    specs: Sequence[NodeSpec], timeout_s: float, sim: bool, workdir: Path,
+    process_faults: Sequence[ProcessFault] = (),
+) -> GraphResult:
+    """One process per node of ``specs`` (``sim``: lockstep); logs and params in ``workdir``.
+
+    ``process_faults``: injected kills and stalls (:class:`~puma_bringup.inject.ProcessFault`).
+    """
+    workdir.mkdir(parents=True, exist_ok=True)
+    params_file = workdir / "params.yaml"
+    params_file.write_text(
+        yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
+    )
+    processes: dict[str, subprocess.Popen[bytes]] = {}
+    started_s = time.time()  # the shared-memory segments created since are the run's
+    rss: dict[str, float | None] = {}
+    faults: list[Fault] = []
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    executor = make_executor(context)
+    monitor = RunMonitor(context=context, follow_clock=bool(process_faults), sim=sim)
+    executor.add_node(monitor)
+    injected = _ProcessFaults(process_faults, processes, monitor)
+
+    def exited() -> str:
+        for name, process in processes.items():
+            if name in injected.targets:
+                continue  # killed on purpose: the safety chain's to handle, not a crash
+            code = process.poll()
+            if code is not None:
+                log = workdir / f"{name}.log"
+                return f"node {name} exited with code {code} (log: {log})"
+        return ""
+
+    try:
+        with _Interrupt() as interrupt:
+            for spec in specs:
+                with (workdir / f"{spec.name}.log").open("wb") as log:
+                    processes[spec.name] = subprocess.Popen(
+                        [_script(spec), *spec.arguments(params_file)],
+                        stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy(),
+                        preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
+                    )
+            outcome, reason = _wait_finished(
+                executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
+                interrupt, exited, injected,
+            )
+            injected.release()
+            loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
+            faults = list(monitor.faults)
+            rss = _peak_rss_by_process(processes)
+            recorders = [s.name for s in specs if s.name == "recorder"]
+            _stop(processes, [s.name for s in specs if s.name not in recorders])
+            _stop(processes, recorders)
+    finally:
+        _stop(processes, list(processes))
+        executor.remove_node(monitor)
+        monitor.destroy_node()
+        executor.shutdown()
+        try_shutdown(context=context)
+        remove_zombie_segments(since_s=started_s)  # of the processes killed (SIGKILL)
+    codes = {name: p.returncode for name, p in processes.items()}
+    peaks = {name: mb for name, mb in rss.items() if mb is not None}
+    return GraphResult(outcome, reason, loop, errors, faults, codes, peaks)
+
+
+__all__ = ["GraphResult", "Outcome", "compose", "run_composed", "run_processes"]

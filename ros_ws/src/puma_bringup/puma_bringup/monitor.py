@@ -1,0 +1,124 @@
+"""The run monitor: a node in ``puma run``'s own process that watches ``/diagnostics``.
+
+It keeps the latest status of every node, says when the plant has finished the run, and
+collects the DSPs' loop statistics, every fault event (:mod:`puma_msgs_py.faults`) and any
+node's ERROR for the run's summary.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.task import Future
+
+from puma_analysis.loop import dsp_report_totals
+from puma_msgs_py import topics
+from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
+from puma_msgs_py.faults import Fault, fault_from_status
+from puma_runtime.node import subscription
+
+DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
+
+
+class RunMonitor(Node):
+    """Latest ``/diagnostics`` status per node name, and how many came after the finish."""
+
+    def __init__(self, *, follow_clock: bool = False, sim: bool = True, **kwargs: Any) -> None:
+        super().__init__("run_monitor", **kwargs)
+        self.latest: dict[str, Status] = {}
+        self.errors: dict[str, str] = {}  #: first ERROR message per node
+        #: every fault event of the run, in arrival order; those arriving after the plant has
+        #: finished are left out (a wall-clock DSP then rightly misses its counts: the end of
+        #: the run, not a fault of it)
+        self.faults: list[Fault] = []
+        self.after_finish: dict[str, int] = {}
+        self.finished = False
+        self.settled = Future()  #: done once the plant has finished or a node reported ERROR
+        subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
+        #: s on the run's clock since its first step (``follow_clock`` only), from the stamps
+        #: of ``/joint_states``, which the plant publishes every step: in simulated time the
+        #: stamp itself (step k is k·h); in wall time the stamp less the first one seen here
+        #: (the launcher may discover the plant a little after it started)
+        self.run_time_s = 0.0
+        self._first_stamp_ns: int | None = 0 if sim else None
+        if follow_clock:
+            subscription(self, topics.JOINT_STATES, self._on_state)
+
+    def _on_state(self, msg: Any) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self._first_stamp_ns is None:
+            self._first_stamp_ns = stamp
+        self.run_time_s = (stamp - self._first_stamp_ns) / 1e9
+
+    def _on_diagnostics(self, msg: Any) -> None:
+        _, statuses = diagnostics_from_msg(msg)
+        for status in statuses:
+            fault = fault_from_status(status)
+            if fault is not None:  # an event, not a node's state
+                if not self.finished:
+                    self.faults.append(fault)
+                continue
+            self.latest[status.name] = status
+            if status.level >= ERROR:
+                self.errors.setdefault(status.name, status.message)
+                self._settle()
+            if self.finished:
+                self.after_finish[status.name] = self.after_finish.get(status.name, 0) + 1
+            elif status.name == "plant" and status.values.get("state") == "finished":
+                self.finished = True
+                self._settle()
+
+    def _settle(self) -> None:
+        if not self.settled.done():
+            self.settled.set_result(True)
+
+    def serious_faults(self) -> list[Fault]:
+        """The faults that spoil the run (ERROR level: all kinds but the warnings)."""
+        return [f for f in self.faults if f.serious]
+
+    def dsp_reports_in(self) -> bool:
+        """True once every DSP has reported after the plant finished (final loop figures)."""
+        return all(self.after_finish.get(name, 0) > 0 for name in DSP_NAMES)
+
+    def waiting(self, names: Sequence[str]) -> str:
+        """Why a run has not started, from the latest statuses: each of ``names`` (the graph's
+        nodes) that reports ``ready`` False with its message, then those never heard from;
+        ``""`` if none. E.g. ``"plant: waiting for the brake release; recorder: waiting for
+        discovery: /joint_states 0 of 1 publishers"``."""
+        clauses = [
+            f"{name}: {self.latest[name].message}" for name in names
+            if name in self.latest and self.latest[name].values.get("ready") == "False"
+        ]
+        silent = [name for name in names if name not in self.latest]
+        if silent:
+            clauses.append(f"no status heard from {', '.join(silent)}")
+        return "; ".join(clauses)
+
+    def real_time_factor(self) -> float | None:
+        """Simulated seconds per wall second from step 0 to the end (None before the end)."""
+        plant = self.latest.get("plant")
+        if plant is None or "wall_s" not in plant.values:
+            return None
+        wall = float(plant.values["wall_s"])
+        return float(plant.values["sim_s"]) / wall if wall > 0.0 else None
+
+    def loop_figures(self, sim: bool) -> dict[str, Any]:
+        """The run's loop summary: ticks and missed periods of the DSPs, worst jitter (ms).
+
+        ``sim``: a lockstep run, whose period jitter is not a wall-clock figure (None).
+        """
+        totals = dsp_report_totals(
+            {name: self.latest[name].values for name in DSP_NAMES if name in self.latest}
+        ) or {"ticks": 0, "missed": 0}
+        return {
+            "ticks": totals["ticks"],
+            "missed": totals["missed"],
+            "jitter_p99_ms": None if sim else totals.get("jitter_p99_ms"),
+            "jitter_max_ms": None if sim else totals.get("jitter_max_ms"),
+            "real_time_factor": self.real_time_factor(),
+        }
+
+
+__all__ = ["DSP_NAMES", "RunMonitor"]

@@ -1,0 +1,1 @@
+"""rclpy nodes of the recording and replay: the recorder and the player."""

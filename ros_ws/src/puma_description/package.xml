@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>puma_description</name>
+  <version>0.1.0</version>
+  <description>PUMA 560 robot description: dynamics, motor, board and DH parameters with their loaders, the closed-form dynamics and the linear joint models.</description>
+  <maintainer email="puma560-ros@example.org">puma560-ros team</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>puma_msgs_py</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,36 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Fast DDS profile of every puma560-ros process on one host (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST);
+  puma_runtime.isolation.isolate() points FASTRTPS_DEFAULT_PROFILES_FILE here unless it is set.
+
+  Why: Fast DDS 2.14 (the PyPI wheels ship 2.14.5) runs a health check when a process first opens
+  another process's shared-memory port (src/cpp/rtps/transport/shared_mem/SharedMemGlobal.hpp,
+  Port::healthy_check). If the port's listener has been idle since the port's watchdog last looked,
+  the check sleeps port_wait_timeout_ms, a third of the port creator's healthy_check_timeout_ms
+  (default 1000 ms, so 333 ms), and it does so inside the participant's send lock, so every
+  publisher of that process waits too (eProsima/Fast-DDS#6535). That is the ~333 ms stall of a
+  wall-clock loop. With 150 ms the wait is 50 ms. Lower values shorten it further, but a port whose
+  listener is starved for longer than healthy_check_timeout_ms during such a check is judged dead and
+  replaced, which leaves its owner deaf; 150 ms stays above the longest host stall measured here
+  (117 ms, the worst DSP period of a 10-minute soak with the host noisy).
+
+  rmw_fastrtps (LOCALHOST) adds its own shared-memory and UDP transports after these; the first
+  shared-memory transport opens the process's ports, so this one sets their timeout.
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>puma_shm</transport_id>
+      <type>SHM</type>
+      <healthy_check_timeout_ms>150</healthy_check_timeout_ms>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="puma560_ros" is_default_profile="true">
+    <rtps>
+      <userTransports>
+        <transport_id>puma_shm</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>

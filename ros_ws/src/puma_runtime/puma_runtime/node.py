@@ -1,0 +1,280 @@
+"""What every node process of the graph shares: its ``main()`` and its endpoint factories.
+
+Imports rclpy (unlike the rest of the contract), so it is only imported by nodes.
+
+* :func:`run_node` is the body of every node's console-script ``main()`` (Jazzy style:
+  explicit ``rclpy.init()`` / ``try_shutdown()``; Ctrl-C and SIGTERM exit 0).
+* :func:`publisher` / :func:`subscription` build endpoints from the contract's
+  :class:`~puma_msgs_py.topics.TopicSpec`, so no node hard-codes a type or a QoS profile.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import gc
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.node import Node
+from rclpy.task import Future
+from rclpy.utilities import ok, try_shutdown
+
+from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
+from puma_msgs_py.faults import Fault, fault_status
+from puma_msgs_py.topics import expected_publishers, expected_subscribers, topic_spec
+from puma_runtime.realtime import check_priority, realtime_priority
+
+
+def publisher(node: Node, topic: str) -> Any:
+    """A publisher on ``topic`` with the contract's type and QoS."""
+    spec = topic_spec(topic)
+    return node.create_publisher(spec.msg_class(), topic, spec.qos.to_rclpy())
+
+
+def subscription(
+    node: Node,
+    topic: str,
+    callback: Callable[[Any], None],
+    *,
+    raw: bool = False,
+    min_depth: int = 1,
+) -> Any:
+    """A subscription to ``topic`` with the contract's type and QoS (``raw``: CDR bytes).
+
+    ``min_depth``: keep at least this many samples queued (a reader's depth need not match
+    the writer's; a deep queue rides out a busy callback thread without losing messages).
+    """
+    spec = topic_spec(topic)
+    qos = dataclasses.replace(spec.qos, depth=max(spec.qos.depth, min_depth))
+    return node.create_subscription(spec.msg_class(), topic, callback, qos.to_rclpy(), raw=raw)
+
+
+def declare(
+    node: Node, name: str, default: Any, description: str, *, read_only: bool = False
+) -> Any:
+    """Declare parameter ``name`` with a description (units stated) and return its value."""
+    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    return node.declare_parameter(name, default, descriptor).value
+
+
+class Matched:
+    """Whether publishers have matched every subscriber the run's roles expect on their topics,
+    and subscriptions every publisher: both sides of discovery (a best-effort reader drops
+    what a writer sends before the reader's own side has matched it).
+
+    ``pairs``: (publisher, topic) of the node; ``readers``: (subscription, topic). Latched:
+    once all have matched it stays true (a node waits on it to take part in a run; after that
+    it costs nothing, even at 200 Hz).
+    """
+
+    def __init__(
+        self,
+        pairs: Sequence[tuple[Any, str]],
+        roles: Sequence[str],
+        readers: Sequence[tuple[Any, str]] = (),
+    ) -> None:
+        self._expected = [(pub, topic, expected_subscribers(topic, roles)) for pub, topic in pairs]
+        self._heard = [(sub, topic, expected_publishers(topic, roles)) for sub, topic in readers]
+        self._done = False
+
+    def __call__(self) -> bool:
+        return self._done or not self.waiting()
+
+    def waiting(self) -> str:
+        """What has not matched yet, e.g. ``"waiting for discovery: /joint_states 1 of 2
+        subscribers, /plant/motor_volts 0 of 1 publishers"``; ``""`` once all have."""
+        if self._done:
+            return ""
+        clauses = [
+            f"{topic} {count} of {n} subscribers"
+            for pub, topic, n in self._expected
+            if (count := pub.get_subscription_count()) < n
+        ] + [
+            f"{topic} {count} of {n} publishers"
+            for sub, topic, n in self._heard
+            if (count := sub.get_publisher_count()) < n
+        ]
+        self._done = not clauses
+        return f"waiting for discovery: {', '.join(clauses)}" if clauses else ""
+
+
+def once_when(
+    node: Node, ready: Callable[[], bool], action: Callable[[], None], period_s: float
+) -> None:
+    """Check ``ready`` every ``period_s`` of steady time and run ``action`` once, the first time
+    it holds; then the check stops.
+
+    Destroying a timer from its own callback is not enough for "once": the EventsExecutor may
+    already have queued the timer's next expiry, which then still runs (seen here: a DSP
+    subscribed to its setpoints twice, 2 ms apart, and decoded every download twice).
+    """
+    done = False
+
+    def check() -> None:
+        nonlocal done
+        if done or not ready():
+            return
+        done = True
+        node.destroy_timer(timer)
+        action()
+
+    timer = node.create_timer(period_s, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
+class Throttle:
+    """Lets a log line through at most once per ``period_s`` (wall) per key.
+
+    Decide *before* calling the rclpy logger: its ``throttle_duration_sec`` is checked only
+    after it has looked up the caller with ``inspect`` (tens of ms here), which inside a 5 ms
+    loop causes the very overruns being logged.
+    """
+
+    def __init__(self, period_s: float = 1.0) -> None:
+        self._period_ns = round(period_s * 1e9)
+        self._last: dict[str, int] = {}
+
+    def ready(self, key: str) -> bool:
+        """True if ``key`` has not been let through in the last period (and marks it now)."""
+        now = time.monotonic_ns()
+        last = self._last.get(key)
+        if last is not None and now - last < self._period_ns:
+            return False
+        self._last[key] = now
+        return True
+
+
+def publish_faults(
+    node: Node,
+    diagnostics: Any,
+    faults: Sequence[Fault],
+    hardware_id: str = "",
+    *,
+    stamp_ns: int | None = None,
+) -> None:
+    """Publish each fault at once on ``/diagnostics`` (``diagnostics``: its publisher) under
+    ``node``'s name, and log it; a fault is rare by construction (one per episode).
+
+    ``stamp_ns``: the array's header stamp (default: the node's clock now).
+    """
+    name = node.get_name()
+    statuses = [fault_status(dataclasses.replace(f, node=name), hardware_id) for f in faults]
+    for fault in faults:
+        node.get_logger().error(f"{fault.kind}: {fault.detail}")
+    if stamp_ns is None:
+        stamp_ns = node.get_clock().now().nanoseconds
+    diagnostics.publish(diagnostics_to_msg(stamp_ns, statuses))
+
+
+def prioritise(node: Node, parameter: str, priority: Any, *, every_thread: bool) -> None:
+    """Apply the node's ``parameter`` (checked by :func:`check_priority`; 0 = off) with
+    :func:`realtime_priority`, logging the outcome; a refusal by the host is a warning and
+    changes nothing else."""
+    if check_priority(parameter, priority) == 0:
+        return
+    refused = realtime_priority(priority, every_thread=every_thread)
+    if refused:
+        node.get_logger().warning(refused)
+    else:
+        which = "every thread" if every_thread else "executor thread"
+        node.get_logger().info(f"{which} under SCHED_FIFO, priority {priority}")
+
+
+def prioritise_lockstep(node: Node, lockstep: bool) -> None:
+    """Declare a loop node's (plant, board, DSP) ``lockstep_priority`` and, in a lockstep
+    run, put every thread of its process under SCHED_FIFO at it (:func:`prioritise`).
+
+    Opt-in (default 0): a lockstep loop runs as fast as it can, so at a real-time priority
+    it takes the cores from everything else on the host, the recorder included. Call it at
+    the end of the node's constructor, when its DDS threads are running (the executor's,
+    started later, inherit the policy)."""
+    priority = check_priority("lockstep_priority", declare(
+        node, "lockstep_priority", 0,
+        "SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off)", read_only=True,
+    ))
+    if lockstep:
+        prioritise(node, "lockstep_priority", priority, every_thread=True)
+
+
+def steady_ns() -> int:
+    """Monotonic wall time (ns), for timeouts and loop statistics, never for recorded data."""
+    return time.monotonic_ns()
+
+
+def make_executor(context: Any = None) -> Any:
+    """The executor of the graph's nodes: rclpy's EventsExecutor (2–5× the default's rate here).
+
+    ``context``: the rclpy context to run in (default: the global one).
+    """
+    return EventsExecutor(context=context)
+
+
+def freeze_startup_objects() -> None:
+    """Move every object built so far out of the garbage collector's way (``gc.freeze``):
+    the collections during the run scan only what the run allocates, so they pause less."""
+    gc.collect()
+    gc.freeze()
+
+
+def spin_for(executor: Any, seconds: float) -> None:
+    """Run ``executor``'s callbacks for ``seconds`` (wall), all in one call into rclpy.
+
+    The EventsExecutor's ``spin_once`` comes back to Python after every callback (Jazzy's
+    ``spin`` takes no timeout); waiting on a future that never completes keeps it in C++
+    until the timeout: the loop's nodes use ≈ 10 % less CPU per lockstep step (README,
+    Performance).
+    """
+    executor.spin_until_future_complete(Future(), timeout_sec=seconds)
+
+
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Init rclpy, build the node with ``factory``, spin until Ctrl-C / SIGTERM / shutdown.
+
+    Returns the process exit code: 0 on a clean stop, 2 when the node refuses its parameters
+    (a ``ValueError`` from its constructor, printed as one line).
+    """
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    try:
+        node = factory()
+    except ValueError as error:  # a bad parameter: the node refuses to start
+        print(f"error: {error}", file=sys.stderr)
+        try_shutdown()
+        return 2
+    executor = make_executor()
+    executor.add_node(node)
+    freeze_startup_objects()
+    try:
+        while ok():
+            spin_for(executor, 0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        executor.shutdown()
+        try_shutdown()
+    return 0
+
+
+__all__ = [
+    "Matched",
+    "Throttle",
+    "declare",
+    "freeze_startup_objects",
+    "make_executor",
+    "once_when",
+    "prioritise",
+    "prioritise_lockstep",
+    "publisher",
+    "run_node",
+    "spin_for",
+    "steady_ns",
+    "subscription",
+]

@@ -1,0 +1,1 @@
+"""The ``puma`` command line, evaluation campaigns (thesis ch. 7) and identification experiments."""

@@ -1,0 +1,131 @@
+"""``puma evaluate``: the evaluation campaign of thesis chapter 7 over the registered laws.
+
+For every law (or ``--laws a,b``): the standard run (peak error), the setpoint run (static
+error), the payload run minus the standard run (total error the payload adds), the mismatch run
+(laws with an internal model), a robustness sweep of its tuning parameters and its step cost;
+graded by Table 7.1, ranked, and set beside the thesis's Table 7.2 with every disagreement.
+Runs offline (``--graph``: every run through the node graph in simulated time, one at a time by
+default), in ``--jobs`` processes, resumable: cases already computed for the same code and
+inputs are read from ``--cache``. Writes ``report.md`` and ``figures/*.png`` into ``--out``.
+
+Exit codes: 0 every law evaluated; 1 some law's tests failed (listed in the report); 2 bad
+arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from puma_bringup.options import SENSORS
+from puma_tools.cli.parser import positive_int, print_json
+from puma_tools.evaluation.campaign import Campaign, run_campaign
+from puma_tools.evaluation.cases import MODELS, Settings
+from puma_tools.evaluation.report import campaign_json, write_report
+from puma_tools.evaluation.robustness import DEFAULT_FACTORS
+
+DEFAULT_ROOT = Path("runs") / "evaluate"
+
+
+
+def _names(text: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"no law named in {text!r}")
+    return names
+
+
+def _factors(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a list of numbers: {text!r}") from None
+    if not values or any(not (v > 1.0 and v < float("inf")) for v in values):
+        raise argparse.ArgumentTypeError(f"factors must be finite numbers > 1, got {text!r}")
+    return values
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``evaluate`` to the ``puma`` parser."""
+    parser = subparsers.add_parser(
+        "evaluate", help="grade and rank the control laws as thesis chapter 7 (Table 7.2)",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--laws", type=_names, metavar="A,B",
+                        help="laws to evaluate (default: every registered law)")
+    parser.add_argument("--sensors", choices=SENSORS,
+                        help="ideal (the thesis's simulation; default offline) or hardware "
+                             "(the card's words; default with --graph)")
+    parser.add_argument("--graph", action="store_true",
+                        help="run every case through the node graph in simulated time")
+    parser.add_argument("--model", choices=MODELS, default="nominal",
+                        help="the plant under the laws (default: nominal)")
+    parser.add_argument("--jobs", type=positive_int, metavar="N",
+                        help="worker processes (default: the machine's cores; 1 with --graph)")
+    parser.add_argument("--factors", type=_factors, default=DEFAULT_FACTORS, metavar="S,S",
+                        help="robustness sweep factors, each > 1 (default: "
+                             f"{','.join(f'{f:g}' for f in DEFAULT_FACTORS)})")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help=f"report directory (default: {DEFAULT_ROOT}/SENSORS-MODE-MODEL)")
+    cache = parser.add_mutually_exclusive_group()
+    cache.add_argument("--cache", type=Path, metavar="DIR",
+                       help=f"results of computed cases (default: {DEFAULT_ROOT}/cache)")
+    cache.add_argument("--no-cache", action="store_true", help="compute every case")
+    parser.add_argument("--compare", action=argparse.BooleanOptionalAction, default=True,
+                        help="hardware or graph: add what changes against ideal sensors "
+                             "(hardware, offline) or the offline loop (graph)")
+    parser.add_argument("--figures", action=argparse.BooleanOptionalAction, default=True,
+                        help="write the figures (default: on)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
+                        help="progress bar with an ETA on stderr (default: on)")
+    parser.add_argument("--json", action="store_true", help="print the results as one JSON")
+    parser.set_defaults(func=evaluate)
+
+
+def _baseline_settings(settings: Settings) -> Settings | None:
+    if settings.graph:
+        return Settings(settings.sensors, False, settings.model, settings.factors)
+    if settings.sensors == "hardware":
+        return Settings("ideal", False, settings.model, settings.factors)
+    return None
+
+
+def _print_summary(campaign: Campaign, report: Path) -> None:
+    print(f"{'rank':>4}  {'law':<26} {'grades':<12} {'points':>6}  {'thesis':>6}  "
+          f"{'th.rank':>7}")
+    for r in sorted(campaign.laws, key=lambda r: (r.rank is None, r.rank or 0, r.law)):
+        grades = " ".join(map(str, r.grades.as_dict().values())) if r.grades else "failed"
+        thesis = str(r.thesis.points) if r.thesis else "—"
+        print(f"{r.rank or '—':>4}  {r.law:<26} {grades:<12} {r.points or '—':>6}  {thesis:>6}  "
+              f"{r.thesis_rank or '—':>7}")
+    print(f"{campaign.cases} cases ({campaign.computed} computed, {campaign.cached} cached) in "
+          f"{campaign.wall_s:.1f} s; report: {report}")
+
+
+def evaluate(args: argparse.Namespace) -> int:
+    """Handler of ``puma evaluate``."""
+    sensors = args.sensors or ("hardware" if args.graph else "ideal")
+    settings = Settings(sensors, args.graph, args.model, args.factors)
+    jobs = args.jobs or (1 if args.graph else os.cpu_count() or 1)
+    out = args.out or DEFAULT_ROOT / f"{settings.sensors}-{settings.mode}-{settings.model}"
+    cache = None if args.no_cache else (args.cache or DEFAULT_ROOT / "cache")
+    progress = args.progress and sys.stderr is not None
+    campaign = run_campaign(args.laws, settings, jobs, cache, progress)
+    baseline = None
+    base_settings = _baseline_settings(settings) if args.compare else None
+    if base_settings is not None:
+        base_jobs = args.jobs or os.cpu_count() or 1
+        baseline = run_campaign(args.laws, base_settings, base_jobs, cache, progress)
+    report = write_report(campaign, out, baseline, figures=args.figures)
+    if args.json:
+        document = campaign_json(campaign)
+        document["report"] = str(report)
+        print_json(document)
+    else:
+        _print_summary(campaign, report)
+    return 1 if any(r.errors for r in campaign.laws) else 0
+
+
+__all__ = ["evaluate", "positive_int", "register"]

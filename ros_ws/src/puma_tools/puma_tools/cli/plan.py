@@ -1,0 +1,151 @@
+"""``puma plan``: plan one joint-interpolated move (thesis §3.2) and print or plot its setpoints.
+
+The knots follow the standard scenario's rule: lift-off at 10 % and set-down at 90 % of each
+joint's displacement, reached at 1/4 and 3/4 of the duration; rest at both ends. The duration is
+given (``--duration``, default 4 s) or derived from per-joint limits (``--v-max`` with
+``--a-max``: the slowest joint sets it).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from puma_tools.cli.parser import CliError, finite_float, positive_float, print_json
+from puma_upper.trajectory import (
+    METHODS,
+    PUMA560_JOINT_RANGES,
+    SetpointTable,
+    Trajectory,
+    durations_for_limits,
+    pick_and_place_durations,
+    pick_and_place_knots,
+    plan,
+    sample,
+    validate_knots,
+    validate_trajectory,
+)
+from puma_upper.trajectory.scenarios import STANDARD_DURATION, STANDARD_Q0, STANDARD_QF, H
+
+_JOINTS = ("Q1", "Q2", "Q3")
+_LABELS = {"434": "4-3-4", "353": "3-5-3", "5cubic": "5-cubic"}
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``plan`` to the ``puma`` parser."""
+    parser = subparsers.add_parser(
+        "plan",
+        help="plan a 4-3-4, 3-5-3 or 5-cubic joint move and print its setpoints",
+        description=__doc__,
+    )
+    parser.add_argument("--method", choices=METHODS, default="5cubic",
+                        help="trajectory planner (default: 5cubic)")
+    parser.add_argument("--from", dest="q_from", nargs=3, type=finite_float, metavar=_JOINTS,
+                        default=list(STANDARD_Q0), help="initial joint angles, rad (default 0 0 0)")
+    parser.add_argument("--to", dest="q_to", nargs=3, type=finite_float, metavar=_JOINTS,
+                        default=list(STANDARD_QF), help="final joint angles, rad (default 1 -1 1)")
+    parser.add_argument("--duration", type=positive_float,
+                        help=f"move time, s (default {STANDARD_DURATION:g})")
+    parser.add_argument("--v-max", nargs=3, type=positive_float, metavar=("V1", "V2", "V3"),
+                        help="per-joint velocity limits, rad/s: derive the duration (with --a-max)")
+    parser.add_argument("--a-max", nargs=3, type=positive_float, metavar=("A1", "A2", "A3"),
+                        help="per-joint acceleration limits, rad/s² (with --v-max)")
+    parser.add_argument("--h", type=positive_float, default=H,
+                        help=f"sampling step, s (default {H:g})")
+    parser.add_argument("--json", action="store_true",
+                        help="print t, q, qd, qdd and the knots as one JSON object")
+    parser.add_argument("--plot", type=Path, metavar="FILE.png",
+                        help="write a PNG of q, qd, qdd against t")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, sample, then print (text or JSON) and optionally plot; returns the exit code."""
+    knots = pick_and_place_knots(args.q_from, args.q_to)
+    validate_knots(knots, PUMA560_JOINT_RANGES)
+    if (args.v_max is None) != (args.a_max is None):
+        raise CliError("plan: --v-max and --a-max go together")
+    if args.v_max is not None:
+        if args.duration is not None:
+            raise CliError("plan: give either --duration or --v-max/--a-max, not both")
+        durations = durations_for_limits(
+            args.method, knots, args.v_max, args.a_max, proportions=pick_and_place_durations(1.0)
+        )
+    else:
+        duration = STANDARD_DURATION if args.duration is None else args.duration
+        durations = pick_and_place_durations(duration)
+    trajectory = plan(args.method, knots, durations)
+    validate_trajectory(trajectory, joint_ranges=PUMA560_JOINT_RANGES)
+    table = sample(trajectory, args.h)
+    if args.plot is not None:
+        plot(trajectory, table, args.plot)  # first: a failed plot leaves stdout empty
+    if args.json:
+        print_json(document(trajectory, table))
+    else:
+        print(summary(trajectory, table))
+        if args.plot is not None:
+            print(f"wrote {args.plot}")
+    return 0
+
+
+def document(trajectory: Trajectory, table: SetpointTable) -> dict[str, Any]:
+    """The ``--json`` output: setpoints (s, rad, rad/s, rad/s²) and the knots."""
+    return {
+        "method": trajectory.method,
+        "h": table.h,
+        "t": table.t.tolist(),
+        "q": table.q.tolist(),
+        "qd": table.qd.tolist(),
+        "qdd": table.qdd.tolist(),
+        "knots": [
+            {"name": name, "t": float(t), "q": q.tolist()}
+            for name, t, q in zip(
+                trajectory.knot_names, trajectory.knot_times, trajectory.knot_positions,
+                strict=True,
+            )
+        ],
+    }
+
+
+def summary(trajectory: Trajectory, table: SetpointTable) -> str:
+    """Human-readable knots and peaks."""
+    n = trajectory.n_joints
+    lines = [
+        f"{_LABELS[trajectory.method]} trajectory, {trajectory.duration:.3f} s, "
+        f"{len(table)} setpoints at h = {table.h:g} s",
+        f"{'knot':<10} {'t (s)':>8} " + " ".join(f"{f'q{i + 1} (rad)':>11}" for i in range(n)),
+    ]
+    for name, t, q in zip(trajectory.knot_names, trajectory.knot_times,
+                          trajectory.knot_positions, strict=True):
+        lines.append(f"{name:<10} {t:8.3f} " + " ".join(f"{v:11.6f}" for v in q))
+    v_peak, _ = trajectory.path.peak_abs(1)
+    a_peak, _ = trajectory.path.peak_abs(2)
+    lines.append("peak |qd|  (rad/s):  " + " ".join(f"{v:.6f}" for v in v_peak))
+    lines.append("peak |qdd| (rad/s²): " + " ".join(f"{v:.6f}" for v in a_peak))
+    return "\n".join(lines)
+
+
+def plot(trajectory: Trajectory, table: SetpointTable, path: Path) -> None:
+    """Write a PNG of q, qd, qdd against t, one line per joint, knots marked."""
+    from matplotlib.figure import Figure  # noqa: PLC0415 (lazy: matplotlib is slow to import)
+
+    figure = Figure(figsize=(8.0, 7.5), layout="constrained")
+    axes = figure.subplots(3, 1, sharex=True)
+    for ax, values, label in zip(
+        axes, (table.q, table.qd, table.qdd), ("q (rad)", "qd (rad/s)", "qdd (rad/s²)"),
+        strict=True,
+    ):
+        for knot in trajectory.knot_times:
+            ax.axvline(knot, color="0.85", linewidth=0.8, zorder=0)
+        for i in range(table.n_joints):
+            ax.plot(table.t, values[:, i], label=f"joint {i + 1}")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best")
+    axes[-1].set_xlabel("t (s)")
+    figure.suptitle(f"{_LABELS[trajectory.method]} trajectory, h = {table.h:g} s")
+    try:
+        figure.savefig(path, dpi=100, format="png")
+    except OSError as error:
+        raise CliError(f"plan: cannot write {path}: {error.strerror or error}") from None

@@ -1,0 +1,299 @@
+"""The evaluation campaign: every law's cases, in parallel and resumable; grades, points, ranks.
+
+:func:`run_campaign` builds the cases of every law (:func:`~puma_tools.evaluation.cases.
+cases_of`), reads those already computed from the cache, runs the rest (in ``jobs`` worker
+processes, the slowest first, with a progress bar on stderr) and turns them into one
+:class:`LawResult` per law:
+
+* transient grade ← the ``standard`` run's peak |e| per joint;
+* static grade ← the ``setpoint`` run's |e| at the end, per joint;
+* payload grade ← the error the payload *adds*, summed over the samples:
+  Σ_k |e_payload(k) − e_standard(k)| per joint (rad; thesis ch. 7's varying-load test — its
+  printed "total error" has this sample sum's magnitude: fixed PID 0.066 / 0.148 / 0.043
+  against our 0.009 / 0.107 / 0.009; Σ|e|·h would be 200× smaller than any of its figures);
+* robustness grade ← the sweep's factor (:mod:`puma_tools.evaluation.robustness`);
+* computation grade ← the median ``step`` cost;
+* design grade ← the thesis's own (:func:`puma_tools.evaluation.thesis.design_grade`).
+
+Points by Table 7.1; our order of merit is by points, then the weighted criteria's points, then
+the smaller worst-joint peak error. Beside each law: the thesis's grades, points and rank (its
+order over the laws evaluated), and every disagreement with its cause.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import sys
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from puma_dsp.laws import law_info, law_names
+from puma_tools.evaluation.cache import CaseCache
+from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of, run_case, worker_init
+from puma_tools.evaluation.disagreements import disagreements
+from puma_tools.evaluation.grading import (
+    Grades,
+    computation_grade,
+    order_of_merit,
+    payload_grade,
+    robustness_grade,
+    static_grade,
+    transient_grade,
+)
+from puma_tools.evaluation.thesis import (
+    DesignGrade,
+    ThesisRow,
+    design_grade,
+    thesis_ranks,
+    thesis_rows,
+)
+
+_COST_ORDER = {"robustness": 0, "payload": 1, "standard": 2, "mismatch": 3, "cost": 4,
+               "setpoint": 5}
+"""Submission order: the slowest cases first, so the last ones to finish are short."""
+
+
+class CampaignError(ValueError):
+    """A campaign option with a bad value (an unknown law, a bad job count); names it."""
+
+
+@dataclass
+class LawResult:
+    """One law's campaign: the raw case results, its figures, grades, points and ranks."""
+
+    law: str
+    title: str
+    section: str
+    tests: dict[str, dict[str, Any]]
+    design: DesignGrade
+    thesis: ThesisRow | None
+    figures: dict[str, Any] = field(default_factory=dict)
+    grades: Grades | None = None
+    errors: list[str] = field(default_factory=list)
+    rank: int | None = None
+    thesis_rank: int | None = None
+    disagreements: list[str] = field(default_factory=list)
+
+    @property
+    def points(self) -> int | None:
+        """Table 7.1's total, or None when a test failed to run."""
+        return None if self.grades is None else self.grades.points
+
+    @property
+    def case_s(self) -> float:
+        """Wall s its cases took when computed (cached ones: when they were)."""
+        return math.fsum(float(r.get("case_s", 0.0)) for r in self.tests.values())
+
+    @property
+    def plant_s(self) -> float:
+        """Wall s of those spent integrating the plant (offline runs; NaN for graph runs)."""
+        values = [float(r["plant_s"]) for r in self.tests.values()
+                  if isinstance(r.get("plant_s"), int | float)]
+        return math.fsum(values) if values else math.nan
+
+
+@dataclass
+class Campaign:
+    """A finished campaign: its settings, one result per law, the thesis rows left out."""
+
+    settings: Settings
+    laws: list[LawResult]
+    unevaluated_rows: list[ThesisRow]
+    cases: int
+    computed: int
+    cached: int
+    wall_s: float
+
+
+def check_laws(laws: Sequence[str] | None) -> list[str]:
+    """The laws to evaluate (default: every registered one); CampaignError names a bad one."""
+    registered = law_names()
+    if laws is None:
+        return list(registered)
+    chosen: list[str] = []
+    for law in laws:
+        if law not in registered:
+            raise CampaignError(
+                f"unknown control law {law!r}; the registered laws are {', '.join(registered)}"
+            )
+        if law not in chosen:
+            chosen.append(law)
+    if not chosen:
+        raise CampaignError("no law to evaluate")
+    return chosen
+
+
+def check_jobs(jobs: object) -> int:
+    """``jobs`` as a worker count ≥ 1, or CampaignError naming it."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise CampaignError(f"jobs must be a whole number >= 1, got {jobs!r}")
+    return jobs
+
+
+# -- running the cases -----------------------------------------------------------------------
+
+Progress = Callable[[int, str], None]
+"""Called with (cases done so far, name of the case just done)."""
+
+
+def _execute(
+    todo: list[Case], jobs: int, on_done: Callable[[Case, dict[str, Any]], None]
+) -> None:
+    if jobs == 1 or len(todo) <= 1:
+        for case in todo:
+            on_done(case, run_case(case))
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context,
+                             initializer=worker_init) as pool:
+        futures: dict[Future[dict[str, Any]], Case] = {
+            pool.submit(run_case, case): case for case in todo
+        }
+        for future in as_completed(futures):
+            on_done(futures[future], future.result())
+
+
+def _progress_bar(total: int, initial: int) -> Any:
+    try:
+        from tqdm import tqdm  # noqa: PLC0415 - only for a campaign shown on a terminal
+    except ImportError:  # pragma: no cover - pinned in requirements.txt
+        return None
+    return tqdm(total=total, initial=initial, unit="case", file=sys.stderr,
+                desc="puma evaluate", dynamic_ncols=True)
+
+
+def run_cases(
+    cases: list[Case], cache: CaseCache, jobs: int = 1, progress: bool = False
+) -> tuple[dict[Case, dict[str, Any]], int]:
+    """Every case's result (cached or computed now) and how many were computed."""
+    results: dict[Case, dict[str, Any]] = {}
+    todo = []
+    for case in cases:
+        stored = cache.get(case)
+        if stored is None:
+            todo.append(case)
+        else:
+            results[case] = stored
+    todo.sort(key=lambda c: _COST_ORDER[c.test])
+    bar = _progress_bar(len(cases), len(results)) if progress else None
+
+    def done(case: Case, result: dict[str, Any]) -> None:
+        cache.put(case, result)
+        results[case] = result
+        if bar is not None:
+            bar.set_postfix_str(case.name, refresh=False)
+            bar.update(1)
+
+    try:
+        _execute(todo, jobs, done)
+    finally:
+        if bar is not None:
+            bar.close()
+    return results, len(todo)
+
+
+# -- from results to grades ------------------------------------------------------------------
+
+def _added_sum(standard: dict[str, Any], payload: dict[str, Any]) -> tuple[list[float], Any]:
+    """Per joint Σ_k |e_payload(k) − e_standard(k)| (rad), and the added error (K, 3)."""
+    added = np.asarray(payload["error_trace_rad"], dtype=np.float64) - np.asarray(
+        standard["error_trace_rad"], dtype=np.float64
+    )
+    return [float(v) for v in np.sum(np.abs(added), axis=0)], added
+
+
+def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    standard, payload = tests["standard"], tests["payload"]
+    added_sum, _ = _added_sum(standard, payload)
+    robustness = tests["robustness"]
+    figures: dict[str, Any] = {
+        "peak_error_rad": standard["peak_error_rad"],
+        "standard_static_error_rad": standard["static_error_rad"],
+        "total_error_rad_s": standard["total_error_rad_s"],
+        "static_error_rad": tests["setpoint"]["static_error_rad"],
+        "payload_added_sum_rad": added_sum,
+        "robustness_factor": robustness["factor"],
+        "step_us": tests["cost"]["step_us"],
+    }
+    if "mismatch" in tests:
+        figures["mismatch_peak_error_rad"] = tests["mismatch"]["peak_error_rad"]
+        figures["mismatch_static_error_rad"] = tests["mismatch"]["static_error_rad"]
+    return figures
+
+
+def _grades(design: DesignGrade, figures: dict[str, Any]) -> Grades:
+    factor = figures["robustness_factor"]
+    return Grades(
+        design=design.grade,
+        computation=computation_grade(figures["step_us"]),
+        transient=transient_grade(figures["peak_error_rad"]),
+        static=static_grade(figures["static_error_rad"]),
+        payload=payload_grade(figures["payload_added_sum_rad"]),
+        robustness=robustness_grade(math.inf if factor is None else factor),
+    )
+
+
+def law_result(law: str, results: dict[str, dict[str, Any]]) -> LawResult:
+    """One law's :class:`LawResult` from its cases' results (``{test: result}``)."""
+    info = law_info(law)
+    result = LawResult(law, info.title, info.section, results, design_grade(law),
+                       thesis_rows().get(law))
+    result.errors = [r["error"] for r in results.values() if "error" in r]
+    if not result.errors:
+        result.figures = _figures(results)
+        result.grades = _grades(result.design, result.figures)
+    return result
+
+
+def _rank(results: list[LawResult]) -> None:
+    graded = {
+        r.law: (float(r.grades.points), float(r.grades.performance_points),
+                -max(r.figures["peak_error_rad"]))
+        for r in results if r.grades is not None
+    }
+    ours = order_of_merit(graded)
+    theirs = thesis_ranks([r.law for r in results])
+    for r in results:
+        r.rank = ours.get(r.law)
+        r.thesis_rank = theirs.get(r.law)
+
+
+def run_campaign(
+    laws: Sequence[str] | None = None,
+    settings: Settings | None = None,
+    jobs: int = 1,
+    cache_dir: str | Path | None = None,
+    progress: bool = False,
+) -> Campaign:
+    """Evaluate ``laws`` (default: all registered) under ``settings`` (default: ideal sensors,
+    offline); ``jobs`` worker processes; results cached in ``cache_dir`` (None: no cache)."""
+    chosen = check_laws(laws)
+    jobs = check_jobs(jobs)
+    settings = settings if settings is not None else Settings()
+    if not isinstance(settings, Settings):
+        raise CaseError(f"settings must be a Settings, got {settings!r}")
+    started = time.perf_counter()
+    cases = [case for law in chosen for case in cases_of(law, settings)]
+    results, computed = run_cases(cases, CaseCache(cache_dir), jobs, progress)
+    laws_out = []
+    for law in chosen:
+        mine = {c.test: results[c] for c in cases if c.law == law}
+        laws_out.append(law_result(law, mine))
+    _rank(laws_out)
+    for r in laws_out:
+        r.disagreements = disagreements(r, len(laws_out))
+    rows = thesis_rows()
+    missing = [row for name, row in rows.items() if name not in law_names()]
+    return Campaign(settings, laws_out, missing, len(cases), computed, len(cases) - computed,
+                    time.perf_counter() - started)
+
+
+__all__ = ["Campaign", "CampaignError", "LawResult", "check_jobs", "check_laws", "law_result",
+           "run_campaign", "run_cases"]

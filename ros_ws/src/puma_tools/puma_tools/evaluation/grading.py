@@ -1,0 +1,209 @@
+"""The thesis's grading (Gibbs 1991, §7.1): Table 7.1's grades and points key, totals, ranks.
+
+Six criteria, each graded 1 (best) … 3 (the payload test: … 4), each grade worth the points of
+Table 7.1; the weighted criteria (transient, static, payload) carry the most:
+
+============== ======================================== ================
+criterion      grade 1 / 2 / 3 (/ 4)                      points
+============== ======================================== ================
+design         very complex / medium / relatively simple 1 / 3 / 5
+computation    high / medium / low                        1 / 3 / 5
+transient      peak |e| ≤ 1e-2 / ≤ 1e-1 / more (rad)      7 / 4 / 1
+static         joint 1 ≤ 1e-9 / ≤ 1e-5 / more;            7 / 4 / 1
+               joints 2, 3 ≤ 1e-5 / ≤ 1e-3 / more (rad)
+payload        Σ|e| ≤ 0.35 / ≤ 1.75 / ≤ 3.5 / more       7 / 4 / 1 / 0
+robustness     very robust / ok / poor                    5 / 3 / 1
+============== ======================================== ================
+
+How the joints combine: **the worst joint** sets the grade, for every criterion. The thesis's
+own figures decide it. Its printed payload totals (§7.2) give its payload grades only so: Lead
+0.347 / 3.35 / 0.189 rad is grade 3 (worst joint 3.35 ≤ 3.5; the sum 3.886 would be 4),
+Monoreg 0.212 / 0.317 / 0.329 is grade 1 (the sum 0.858 would be 2); all 17 printed rows
+agree with the worst joint. Likewise the printed peaks: PID 0.006 / 0.011 / 0.008 rad is
+transient grade 2 only through joint 2's 0.011.
+
+Boundaries: a value equal to a threshold takes the better grade (bands are closed above).
+The thesis prints "error < 0.35" for grade 1 and "0.35 < error < 1.75" for grade 2, leaving the
+boundary open, but grades the adaptive PID (worst joint 0.35) and the gain-scheduled Pred2
+(worst joint 0.35) as 1; the same rule is applied to every threshold.
+
+The thesis gives no figures for design (a judgement, :mod:`puma_tools.evaluation.thesis`),
+computation (judged by arithmetic burden) or robustness ("the amount of variation permitted in
+the tuning parameters before the closed loop becomes unstable"); the thresholds of ours
+(:data:`COMPUTATION_BANDS_US`, :data:`ROBUSTNESS_BANDS`) are stated here and in the report.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass
+
+CRITERIA = ("design", "computation", "transient", "static", "payload", "robustness")
+"""Table 7.2's columns, in its order."""
+
+WEIGHTED = ("transient", "static", "payload")
+"""The weighted indices of Table 7.1 (marked *): the performance criteria."""
+
+POINTS: Mapping[str, tuple[int, ...]] = {
+    "design": (1, 3, 5),
+    "computation": (1, 3, 5),
+    "transient": (7, 4, 1),
+    "static": (7, 4, 1),
+    "payload": (7, 4, 1, 0),
+    "robustness": (5, 3, 1),
+}
+"""Table 7.1, the points key: criterion → points of grade 1, 2, 3 (, 4)."""
+
+TRANSIENT_BANDS = (1e-2, 1e-1)
+"""rad: the worst joint's peak |e| ≤ 1e-2 → grade 1, ≤ 1e-1 → 2, more → 3."""
+STATIC_BANDS_JOINT1 = (1e-9, 1e-5)
+"""rad: joint 1's static |e| (no gravity acts on it) ≤ 1e-9 → 1, ≤ 1e-5 → 2, more → 3."""
+STATIC_BANDS_JOINTS23 = (1e-5, 1e-3)
+"""rad: joints 2 and 3's static |e| ≤ 1e-5 → 1, ≤ 1e-3 → 2, more → 3."""
+PAYLOAD_BANDS = (0.35, 1.75, 3.5)
+"""rad: the worst joint's error added by the payload, summed over the samples (the thesis's
+"total error"), ≤ 0.35 → 1, ≤ 1.75 → 2, ≤ 3.5 → 3."""
+
+COMPUTATION_BANDS_US = (5.0, 50.0)
+"""µs, ours: the law's median ``step`` cost ≤ 5 → grade 3 (low), ≤ 50 → 2 (medium), more → 1.
+
+Set on this machine's Python so that a fixed difference equation (0.2-2.3 µs) is low and a law
+with a recursive estimator or an inverse model per sample (tens of µs) medium, as the thesis
+judged them by their arithmetic (its µPD77230: 0.45-0.74 ms for computed torque)."""
+
+ROBUSTNESS_BANDS = (5.0, 2.0)
+"""Ours: the sweep's factor s (every tuning parameter × s and ÷ s still stable and within 10×
+the nominal errors) ≥ 5 → grade 1 (very robust), ≥ 2 → 2 (ok), less → 3 (poor)."""
+
+
+class GradingError(ValueError):
+    """A grade or figure that the points key cannot take; the message names it."""
+
+
+def band_grade(value: float, bands: Sequence[float]) -> int:
+    """1 + the number of ``bands`` (ascending) that ``value`` exceeds; non-finite: the worst."""
+    if not math.isfinite(value):
+        return len(bands) + 1
+    return 1 + sum(value > edge for edge in bands)
+
+
+def _worst(values: Iterable[float]) -> float:
+    figures = [abs(v) for v in values]
+    if not figures:
+        raise GradingError("no joint figures to grade")
+    return math.inf if any(not math.isfinite(v) for v in figures) else max(figures)
+
+
+def transient_grade(peaks: Sequence[float]) -> int:
+    """Grade of the per-joint peak errors (rad): the worst joint's, :data:`TRANSIENT_BANDS`."""
+    return band_grade(_worst(peaks), TRANSIENT_BANDS)
+
+
+def static_grade(errors: Sequence[float]) -> int:
+    """Grade of the per-joint static errors (rad, joints 1, 2, 3): the worse of joint 1 on
+    :data:`STATIC_BANDS_JOINT1` and joints 2-3 on :data:`STATIC_BANDS_JOINTS23`."""
+    if len(errors) != 3:
+        raise GradingError(f"static errors must be 3 values (joints 1-3), got {len(errors)}")
+    return max(
+        band_grade(_worst(errors[:1]), STATIC_BANDS_JOINT1),
+        band_grade(_worst(errors[1:]), STATIC_BANDS_JOINTS23),
+    )
+
+
+def payload_grade(totals: Sequence[float]) -> int:
+    """Grade of the per-joint error sum added by the payload (rad): the worst joint's."""
+    return band_grade(_worst(totals), PAYLOAD_BANDS)
+
+
+def computation_grade(step_us: float) -> int:
+    """Grade of a law's median step cost (µs): :data:`COMPUTATION_BANDS_US`, 3 = low cost."""
+    return 4 - band_grade(step_us, COMPUTATION_BANDS_US)
+
+
+def robustness_grade(factor: float) -> int:
+    """Grade of the robustness factor (≥ 1; inf: no tuning parameter to vary), 1 = best."""
+    if math.isnan(factor):
+        return 3
+    high, low = ROBUSTNESS_BANDS
+    return 1 if factor >= high else 2 if factor >= low else 3
+
+
+@dataclass(frozen=True, slots=True)
+class Grades:
+    """One law's grades, one per criterion of Table 7.2 (1 = best)."""
+
+    design: int
+    computation: int
+    transient: int
+    static: int
+    payload: int
+    robustness: int
+
+    def __post_init__(self) -> None:
+        for name in CRITERIA:
+            grade = getattr(self, name)
+            valid = range(1, len(POINTS[name]) + 1)
+            if isinstance(grade, bool) or not isinstance(grade, int) or grade not in valid:
+                raise GradingError(
+                    f"{name} grade {grade!r} is not one of {', '.join(map(str, valid))}"
+                )
+
+    @classmethod
+    def from_mapping(cls, grades: Mapping[str, object]) -> Grades:
+        """From ``{criterion: grade}`` holding exactly :data:`CRITERIA`."""
+        keys = set(grades)
+        if keys != set(CRITERIA):
+            missing = sorted(set(CRITERIA) - keys)
+            extra = sorted(keys - set(CRITERIA))
+            raise GradingError(f"grades need {', '.join(CRITERIA)}; missing {missing}, "
+                               f"unknown {extra}")
+        return cls(**{name: grades[name] for name in CRITERIA})  # type: ignore[arg-type]
+
+    def as_dict(self) -> dict[str, int]:
+        """``{criterion: grade}`` in Table 7.2's order."""
+        return asdict(self)
+
+    def points_of(self, criterion: str) -> int:
+        """Table 7.1's points for this law's grade in ``criterion``."""
+        grade: int = getattr(self, criterion)
+        return POINTS[criterion][grade - 1]
+
+    @property
+    def points(self) -> int:
+        """The total of Table 7.1's points over the six criteria."""
+        return sum(self.points_of(name) for name in CRITERIA)
+
+    @property
+    def performance_points(self) -> int:
+        """The points of the weighted criteria (transient, static, payload)."""
+        return sum(self.points_of(name) for name in WEIGHTED)
+
+
+def order_of_merit(entries: Mapping[str, tuple[float, ...]]) -> dict[str, int]:
+    """Rank 1 … n of ``{name: sort key}``: the highest key first (keys compare as tuples,
+    e.g. ``(points, -bracket)``), names breaking any remaining tie alphabetically."""
+    order = sorted(entries, key=lambda name: (tuple(-k for k in entries[name]), name))
+    return {name: rank for rank, name in enumerate(order, start=1)}
+
+
+__all__ = [
+    "COMPUTATION_BANDS_US",
+    "CRITERIA",
+    "PAYLOAD_BANDS",
+    "POINTS",
+    "ROBUSTNESS_BANDS",
+    "STATIC_BANDS_JOINT1",
+    "STATIC_BANDS_JOINTS23",
+    "TRANSIENT_BANDS",
+    "WEIGHTED",
+    "Grades",
+    "GradingError",
+    "band_grade",
+    "computation_grade",
+    "order_of_merit",
+    "payload_grade",
+    "robustness_grade",
+    "static_grade",
+    "transient_grade",
+]
