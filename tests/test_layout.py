@@ -9,6 +9,7 @@ from __future__ import annotations
 import ast
 from collections.abc import Iterable, Mapping
 from pathlib import Path
+from xml.etree import ElementTree
 
 import pytest
 
@@ -155,6 +156,25 @@ def folder_graph(graph: Mapping[str, set[str]]) -> dict[str, set[str]]:
 def test_every_workspace_package_has_a_place_in_the_dag() -> None:
     packages = {p.name for p in SRC.iterdir() if (p / "package.xml").is_file()}
     assert packages == set(ALLOWED)
+
+
+def manifest_dependencies(package: Path) -> set[str]:
+    """The workspace packages a ``package.xml`` names as ``<depend>`` or ``<exec_depend>``."""
+    root = ElementTree.parse(package / "package.xml").getroot()
+    names = {e.text or "" for tag in ("depend", "exec_depend") for e in root.iter(tag)}
+    return {name for name in names if name in ALLOWED}
+
+
+def test_every_manifest_names_exactly_the_workspace_packages_its_code_imports() -> None:
+    graph = import_graph(SRC)
+    for package in sorted(ALLOWED):
+        imported = {
+            target.split(".")[0]
+            for module, targets in graph.items()
+            if module.split(".")[0] == package
+            for target in targets
+        } - {package}
+        assert manifest_dependencies(SRC / package) == imported, package
 
 
 def test_no_package_imports_one_above_it() -> None:

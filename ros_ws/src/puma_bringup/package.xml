@@ -14,14 +14,14 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>puma_analysis</exec_depend>
+  <exec_depend>puma_bag</exec_depend>
+  <exec_depend>puma_description</exec_depend>
+  <exec_depend>puma_dsp</exec_depend>
   <exec_depend>puma_msgs_py</exec_depend>
   <exec_depend>puma_runtime</exec_depend>
-  <exec_depend>puma_description</exec_depend>
-  <exec_depend>puma_bag</exec_depend>
   <exec_depend>puma_sim</exec_depend>
-  <exec_depend>puma_dsp</exec_depend>
   <exec_depend>puma_upper</exec_depend>
-  <exec_depend>puma_analysis</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

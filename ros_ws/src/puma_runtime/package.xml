@@ -10,8 +10,8 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>puma_msgs_py</exec_depend>
 
+  <exec_depend>puma_msgs_py</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -7,14 +7,15 @@
   <maintainer email="puma560-ros@example.org">puma560-ros team</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>puma_msgs_py</exec_depend>
-  <exec_depend>puma_description</exec_depend>
-  <exec_depend>puma_bag</exec_depend>
-  <exec_depend>puma_sim</exec_depend>
-  <exec_depend>puma_dsp</exec_depend>
-  <exec_depend>puma_upper</exec_depend>
   <exec_depend>puma_analysis</exec_depend>
+  <exec_depend>puma_bag</exec_depend>
   <exec_depend>puma_bringup</exec_depend>
+  <exec_depend>puma_description</exec_depend>
+  <exec_depend>puma_dsp</exec_depend>
+  <exec_depend>puma_msgs_py</exec_depend>
+  <exec_depend>puma_runtime</exec_depend>
+  <exec_depend>puma_sim</exec_depend>
+  <exec_depend>puma_upper</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -12,9 +12,9 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>puma_description</exec_depend>
   <exec_depend>puma_msgs_py</exec_depend>
-  <exec_depend>puma_sim</exec_depend>
-  <exec_depend>puma_dsp</exec_depend>
+  <exec_depend>puma_runtime</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
