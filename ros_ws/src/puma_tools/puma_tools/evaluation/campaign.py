@@ -8,9 +8,9 @@ processes, the slowest first, with a progress bar on stderr) and turns them into
 * transient grade ← the ``standard`` run's peak |e| per joint;
 * static grade ← the ``setpoint`` run's |e| at the end, per joint;
 * payload grade ← the error the payload *adds*, summed over the samples:
-  Σ_k |e_payload(k) − e_standard(k)| per joint (rad; thesis ch. 7's varying-load test — its
-  printed "total error" has this sample sum's magnitude: fixed PID 0.066 / 0.148 / 0.043
-  against our 0.009 / 0.107 / 0.009; Σ|e|·h would be 200× smaller than any of its figures);
+  Σ_k |e_payload(k) − e_standard(k)| per joint (rad; thesis ch. 7's varying-load test, whose
+  printed "total error" figures, e.g. fixed PID 0.066 / 0.148 / 0.043, have the magnitude of
+  this sample sum; Σ|e|·h would be 200× smaller);
 * robustness grade ← the sweep's factor (:mod:`puma_tools.evaluation.robustness`);
 * computation grade ← the median ``step`` cost;
 * design grade ← the thesis's own (:func:`puma_tools.evaluation.thesis.design_grade`).
@@ -28,7 +28,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +47,7 @@ from puma_tools.evaluation.grading import (
     static_grade,
     transient_grade,
 )
+from puma_tools.evaluation.results import LawResult
 from puma_tools.evaluation.thesis import (
     DesignGrade,
     ThesisRow,
@@ -62,41 +63,6 @@ _COST_ORDER = {"robustness": 0, "payload": 1, "standard": 2, "mismatch": 3, "cos
 
 class CampaignError(ValueError):
     """A campaign option with a bad value (an unknown law, a bad job count); names it."""
-
-
-@dataclass
-class LawResult:
-    """One law's campaign: the raw case results, its figures, grades, points and ranks."""
-
-    law: str
-    title: str
-    section: str
-    tests: dict[str, dict[str, Any]]
-    design: DesignGrade
-    thesis: ThesisRow | None
-    figures: dict[str, Any] = field(default_factory=dict)
-    grades: Grades | None = None
-    errors: list[str] = field(default_factory=list)
-    rank: int | None = None
-    thesis_rank: int | None = None
-    disagreements: list[str] = field(default_factory=list)
-
-    @property
-    def points(self) -> int | None:
-        """Table 7.1's total, or None when a test failed to run."""
-        return None if self.grades is None else self.grades.points
-
-    @property
-    def case_s(self) -> float:
-        """Wall s its cases took when computed (cached ones: when they were)."""
-        return math.fsum(float(r.get("case_s", 0.0)) for r in self.tests.values())
-
-    @property
-    def plant_s(self) -> float:
-        """Wall s of those spent integrating the plant (offline runs; NaN for graph runs)."""
-        values = [float(r["plant_s"]) for r in self.tests.values()
-                  if isinstance(r.get("plant_s"), int | float)]
-        return math.fsum(values) if values else math.nan
 
 
 @dataclass
@@ -295,5 +261,5 @@ def run_campaign(
                     time.perf_counter() - started)
 
 
-__all__ = ["Campaign", "CampaignError", "LawResult", "check_jobs", "check_laws", "law_result",
+__all__ = ["Campaign", "CampaignError", "check_jobs", "check_laws", "law_result",
            "run_campaign", "run_cases"]

@@ -6,7 +6,6 @@ needs and how far our figure lies outside it, the thesis's printed figures where
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
@@ -18,9 +17,7 @@ from puma_tools.evaluation.grading import (
     TRANSIENT_BANDS,
     band_grade,
 )
-
-if TYPE_CHECKING:
-    from puma_tools.evaluation.campaign import LawResult
+from puma_tools.evaluation.results import LawResult
 
 
 def band_text(bands: Sequence[float], grade: int, unit: str) -> str:

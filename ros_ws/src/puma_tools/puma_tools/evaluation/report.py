@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from puma_analysis.figures import Line, plot_panels
-from puma_tools.evaluation.campaign import Campaign, LawResult
+from puma_tools.evaluation.campaign import Campaign
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
@@ -28,6 +28,7 @@ from puma_tools.evaluation.grading import (
     STATIC_BANDS_JOINTS23,
     TRANSIENT_BANDS,
 )
+from puma_tools.evaluation.results import LawResult
 from puma_tools.evaluation.robustness import (
     HOLD_SPAN_FLOOR_RAD,
     HOLD_SPAN_LIMIT,
