@@ -1,43 +1,16 @@
 """QoS profiles of the node graph, and rosbag2's ``offered_qos_profiles`` text for them.
 
-The profiles are plain frozen values (:class:`QosSpec`) so that this module imports without
-ROS: the recorder and offline tools can write rosbag2 metadata with no rclpy. A node turns a
-spec into an ``rclpy.qos.QoSProfile`` with :meth:`QosSpec.to_rclpy` and is handed the profile
-by its caller (never hard-coded in the node).
+The profiles are plain frozen values (:class:`QosSpec`), so this module imports without ROS and
+the recorder and offline tools write rosbag2 metadata with no rclpy. A node is handed a spec by
+its caller and turns it into an ``rclpy.qos.QoSProfile`` with :meth:`QosSpec.to_rclpy`; which
+topic uses which profile is in ``topics.TOPICS``.
 
-Profiles (see ``topics.TOPICS`` for which topic uses which):
+``/clock`` is offered reliable (``CLOCK_PUBLISHER``), which rclpy's best-effort reader
+(``CLOCK_SUBSCRIBER``) matches and which lets the recorder keep every tick.
 
-========================  ===========  ===============  =====  ==================================
-constant                  reliability  durability       depth  used for
-========================  ===========  ===============  =====  ==================================
-``LOOP``                  reliable     volatile         10     ``/joint_states`` (the public state)
-``BUS``                   best_effort  volatile         10     the card's words and the amplifier:
-                                                               sensors, commands, motor volts
-``LATCHED``               reliable     transient_local  1     setpoint table, status, brake line,
-                                                               payload (late joiners get the last)
-``COMMAND``               reliable     volatile         10     goals sent to the upper level
-``CLOCK_PUBLISHER``       reliable     volatile         10     the plant's ``/clock`` writer
-``CLOCK_SUBSCRIBER``      best_effort  volatile         1      rclpy's own ``/clock`` reader
-``DIAGNOSTICS``           reliable     volatile         10     ``/diagnostics`` (rclpy default)
-========================  ===========  ===============  =====  ==================================
-
-``/clock``: rclpy's ``TimeSource`` subscribes with best effort, depth 1 (``CLOCK_SUBSCRIBER``;
-rclcpp's ``ClockQoS`` is the same). The plant *offers* reliable, depth 10, which is compatible
-with that reader (a reliable writer serves best-effort readers) and lets the recorder subscribe
-reliably and keep every tick, so a lockstep recording has every ``/clock`` the plant sent
-(one per ``clock_hz`` tick: every 4th step at the default 50 Hz).
-
-rosbag2 text: Jazzy's ``rosbag2_storage`` (metadata version 9) writes policies as lower-case
-strings (``keep_last``, ``reliable``, ``transient_local``, ``automatic``) and an unset duration
-as ``RMW_DURATION_INFINITE`` = ``{sec: 9223372036, nsec: 854775807}``; version 8 and earlier
-wrote the rmw enum integers. The MCAP channel metadata holds the YAML *text*
-(``serialize_rclcpp_qos_vector`` = ``YAML::Dump`` of a block sequence, no trailing newline);
-metadata.yaml v9 embeds the same list as YAML nodes. Both are produced here from one source, so
-they always agree (rosbags reads 0 messages from a topic where they differ).
-
-One deliberate difference from ``ros2 bag record``: rosbag2 records what discovery reports,
-where Fast DDS gives ``history: unknown, depth: 0``; we know the writer's profile and record
-``keep_last`` and its depth, which players accept and which is more informative.
+:func:`offered_qos_profiles` gives Jazzy's metadata (version 9: lower-case policy strings, an
+unset duration as ``RMW_DURATION_INFINITE``; version ≤ 8: the rmw enum integers);
+:func:`offered_qos_profiles_yaml` gives the same list as the YAML text an MCAP channel holds.
 """
 
 from __future__ import annotations
@@ -172,9 +145,9 @@ class QosSpec:
 LOOP: Final = QosSpec(reliability="reliable", durability="volatile", depth=10)
 #: The card's buses (board ↔ DSPs, amplifier → plant): best effort. Hardware registers are
 #: read and written each tick with no retransmission (a late word is stale; the card's
-#: watchdog counts a missing one), and a reliable writer's acknowledgements cost each step
-#: about a fifth of its time here. Lockstep repairs a loss itself: the plant repeats a step
-#: that got no reply (see ``puma_sim.nodes.plant``), and each node answers a repeat again.
+#: watchdog counts a missing one), and a reliable writer's acknowledgements would lengthen
+#: every step. Lockstep repairs a loss itself: the plant repeats a step that got no reply
+#: (see ``puma_sim.nodes.plant``), and each node answers a repeat again.
 BUS: Final = QosSpec(reliability="best_effort", durability="volatile", depth=10)
 #: Latest-value topics: the setpoint download (a late DSP still gets it), status, brake, payload.
 LATCHED: Final = QosSpec(reliability="reliable", durability="transient_local", depth=1)

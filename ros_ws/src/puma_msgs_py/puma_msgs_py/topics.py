@@ -1,6 +1,6 @@
 """Topic names, joint names, hardware-word names and the standard message type of each topic.
 
-The contract of the node graph (see ``README`` "Contract"): standard interfaces only, no
+The contract of the node graph (see ``docs/contract.md``): standard interfaces only, no
 custom IDL. Importing this module needs no ROS package; :meth:`TopicSpec.msg_class` imports
 the message class when asked.
 
