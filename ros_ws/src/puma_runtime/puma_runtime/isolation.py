@@ -7,12 +7,10 @@
   graph split across hosts, ``puma run --nodes … --discovery subnet``).
 - ``AMENT_PREFIX_PATH``: the PyPI wheels do not set it; rclpy's ``ament_index_python`` needs it.
 - ``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS`` (unless set): Fast DDS sends from the
-  publishing thread instead of handing each message to its own sender thread; measured here,
-  the lockstep graph with one process per node runs ≈ 40 % faster.
-- ``FASTRTPS_DEFAULT_PROFILES_FILE`` (LOCALHOST, unless set): :data:`FASTDDS_PROFILE`. The
-  shared-memory ports a process creates get a 150 ms health-check timeout instead of 1000 ms,
-  so another process's first send to an idle port waits at most 50 ms, not 333 ms, in Fast DDS
-  2.14's port health check (the file says why; README, "Performance of the graph"). SUBNET
+  publishing thread instead of waking a sender thread for each message.
+- ``FASTRTPS_DEFAULT_PROFILES_FILE`` (LOCALHOST, unless set): :data:`FASTDDS_PROFILE`, which
+  gives the shared-memory ports a 150 ms health-check timeout (Fast DDS's default: 1000 ms), so
+  another process's first send to an idle port waits at most 50 ms (the file says why). SUBNET
   drops the shipped profile if inherited (a user's own is kept).
 """
 

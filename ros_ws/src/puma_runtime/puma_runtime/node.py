@@ -113,8 +113,8 @@ def once_when(
     it holds; then the check stops.
 
     Destroying a timer from its own callback is not enough for "once": the EventsExecutor may
-    already have queued the timer's next expiry, which then still runs (seen here: a DSP
-    subscribed to its setpoints twice, 2 ms apart, and decoded every download twice).
+    already have queued the timer's next expiry, which then still runs; a flag makes that run
+    do nothing.
     """
     done = False
 
@@ -133,8 +133,8 @@ class Throttle:
     """Lets a log line through at most once per ``period_s`` (wall) per key.
 
     Decide *before* calling the rclpy logger: its ``throttle_duration_sec`` is checked only
-    after it has looked up the caller with ``inspect`` (tens of ms here), which inside a 5 ms
-    loop causes the very overruns being logged.
+    after it has looked up the caller with ``inspect``, which is slow enough inside a 5 ms
+    loop to cause the very overruns being logged.
     """
 
     def __init__(self, period_s: float = 1.0) -> None:
@@ -209,7 +209,8 @@ def steady_ns() -> int:
 
 
 def make_executor(context: Any = None) -> Any:
-    """The executor of the graph's nodes: rclpy's EventsExecutor (2–5× the default's rate here).
+    """The executor of the graph's nodes: rclpy's EventsExecutor (less overhead per callback
+    than the default SingleThreadedExecutor).
 
     ``context``: the rclpy context to run in (default: the global one).
     """
@@ -228,8 +229,7 @@ def spin_for(executor: Any, seconds: float) -> None:
 
     The EventsExecutor's ``spin_once`` comes back to Python after every callback (Jazzy's
     ``spin`` takes no timeout); waiting on a future that never completes keeps it in C++
-    until the timeout: the loop's nodes use ≈ 10 % less CPU per lockstep step (README,
-    Performance).
+    until the timeout, so the loop's nodes spend less CPU per lockstep step.
     """
     executor.spin_until_future_complete(Future(), timeout_sec=seconds)
 

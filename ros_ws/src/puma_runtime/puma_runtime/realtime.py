@@ -38,7 +38,7 @@ def realtime_priority(priority: int, *, every_thread: bool = False) -> str:
 
 def realtime_refusal(priority: int) -> str:
     """What :func:`realtime_priority` says on this host: "" if it grants ``priority``, else
-    the sentence why not. Tried on a thread of its own, which then ends, so nothing else of
+    the sentence why not. Asked on a thread of its own, which then ends, so nothing else of
     the process changes."""
     said: list[str] = []
     thread = threading.Thread(target=lambda: said.append(realtime_priority(priority)))

@@ -8,11 +8,11 @@
   Port::healthy_check). If the port's listener has been idle since the port's watchdog last looked,
   the check sleeps port_wait_timeout_ms, a third of the port creator's healthy_check_timeout_ms
   (default 1000 ms, so 333 ms), and it does so inside the participant's send lock, so every
-  publisher of that process waits too (eProsima/Fast-DDS#6535). That is the ~333 ms stall of a
-  wall-clock loop. With 150 ms the wait is 50 ms. Lower values shorten it further, but a port whose
+  publisher of that process waits too (eProsima/Fast-DDS#6535): a stall of a wall-clock loop of up
+  to 333 ms. With 150 ms the wait is at most 50 ms. Lower values shorten it further, but a port whose
   listener is starved for longer than healthy_check_timeout_ms during such a check is judged dead and
-  replaced, which leaves its owner deaf; 150 ms stays above the longest host stall measured here
-  (117 ms, the worst DSP period of a 10-minute soak with the host noisy).
+  replaced, which leaves its owner deaf; 150 ms stays above the longest host stall of a wall-clock
+  soak on a loaded host (docs/performance.md).
 
   rmw_fastrtps (LOCALHOST) adds its own shared-memory and UDP transports after these; the first
   shared-memory transport opens the process's ports, so this one sets their timeout.
