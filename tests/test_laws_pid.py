@@ -26,7 +26,6 @@ from puma_dsp.laws import (
     pd_coefficients,
     pid_coefficients,
 )
-from puma_dsp.laws.pid import PidStructure, PositionalPidLaw, RstPidLaw, pid_rst_polynomials
 
 H = 0.005  # s, the thesis's 200 Hz
 WIDE = 1e9  # V: an output limit the tests' errors never reach, so the law is linear
@@ -47,8 +46,6 @@ def test_every_law_follows_the_control_law_protocol() -> None:
     laws = (
         (PdLaw(PD_1), "pd"),
         (PidLaw(PID_1), "pid"),
-        (PositionalPidLaw(PID_1), "pid_positional"),
-        (RstPidLaw(PID_1), "pid_rst"),
     )
     for law, name in laws:
         assert isinstance(law, ControlLaw)
@@ -233,129 +230,11 @@ def test_pid_error_step_that_saturates_swings_to_the_opposite_rail() -> None:
     assert_allclose(u, [40.0, -40.0, -40.0 + 1.7777778, -40.0 + 2 * 1.7777778], rtol=1e-7)
 
 
-# --- the three PID forms: velocity (4.14), positional (4.11), R/S/T (4.3) -------------------
-
-
-def run_pair(
-    law: ControlLaw, measurements: NDArray[np.float64], references: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Step ``law`` with measurement y(k) and setpoint uc(k)."""
-    pairs = zip(measurements, references, strict=True)
-    return np.array([law.step(float(y), Reference(float(c))) for y, c in pairs])
-
-
-PID_SETS = [PID_1, PidGains(1000.0, 0.275, 0.06875), PidGains(800.0, 0.15, 0.0375)]  # presets
-
-
-@pytest.mark.parametrize("gains", PID_SETS, ids=["joint1", "joint2", "joint3"])
-@pytest.mark.parametrize("seed", [8, 9])
-def test_the_three_pid_forms_agree_when_unsaturated(gains: PidGains, seed: int) -> None:
-    # Eq. (4.11) summed, eq. (4.14) differenced and eq. (4.3) with R = z(z − 1), S = T = (q0,
-    # q1, q2) are one transfer function; with |e| ≤ 1 mrad (and y, uc apart) |u| stays below
-    # 28 V, off the rails, and the outputs agree to rounding (≈ 1e-13 V).
-    rng = np.random.default_rng(seed)
-    y = rng.uniform(-1e-3, 1e-3, 400)
-    c = y + rng.uniform(-1e-3, 1e-3, 400)
-    velocity = run_pair(PidLaw(gains, H), y, c)
-    assert np.max(np.abs(velocity)) < 40.0
-    assert_allclose(run_pair(PositionalPidLaw(gains, H), y, c), velocity, rtol=0.0, atol=1e-9)
-    assert_allclose(run_pair(RstPidLaw(gains, H), y, c), velocity, rtol=0.0, atol=1e-9)
-
-
-def test_positional_integral_is_the_running_sum_of_past_errors() -> None:
-    # I(k) = (Kg·h/Ti)·Σ_{i<k} e(i): after three steps of 1 mrad, 3·(800·0.005/0.225)·1e-3 V.
-    law = PositionalPidLaw(PID_1, H)
-    run(law, [1e-3] * 3)
-    assert law.integral == pytest.approx(3 * 800 * H / 0.225 * 1e-3, rel=1e-12)
-
-
-def test_saturated_error_step_positional_holds_the_rail_velocity_and_rst_swing() -> None:
-    # An error step of 0.1 rad, joint-1 preset. Positional: u(0) = 980 V, then Kg·0.1 = 80 V
-    # (P alone) plus a sum frozen at 0 while u > 40 V and e > 0: +40 V throughout. Velocity
-    # (test_pid_error_step_that_saturates_swings_to_the_opposite_rail): 40, −40, −38.2 …
-    # R/S/T stores the clamped u as its past output, the very recursion of the velocity form.
-    errors = [0.1] * 4
-    assert_allclose(run(PositionalPidLaw(PID_1, H), errors), [40.0] * 4)
-    velocity = run(PidLaw(PID_1, H), errors)
-    assert velocity[1] == -40.0
-    assert_allclose(run(RstPidLaw(PID_1, H), errors), velocity, rtol=1e-12)
-
-
-def test_positional_integral_is_frozen_while_saturated_in_the_error_direction() -> None:
-    # 1 s at e = 0.1 rad: every u > 40 V with e > 0, the sum stays 0 (a plain sum would reach
-    # 200·17.78·0.1 = 355.6 V). Then e = −1 mrad: u = −0.8 + 0 + 9000·(−0.101) → −40 V with
-    # e < 0: still frozen; next u = −0.8 V (P alone, Δe = 0); the sum then takes
-    # Kg·h/Ti·e = −0.01778 V per sample.
-    law = PositionalPidLaw(PID_1, H)
-    u = run(law, [0.1] * 200 + [-1e-3] * 3)
-    assert_allclose(u[198:], [40.0, 40.0, -40.0, -0.8, -0.8 - 800 * H / 0.225 * 1e-3], rtol=1e-12)
-
-
-def test_positional_integral_unwinds_while_clamped_against_the_error() -> None:
-    # e = −0.1 rad holds u at −40 V (sum frozen at 0); then e = −1 mrad: the derivative kick
-    # 9000·0.099 = 891 V puts u on the +40 V rail although e < 0: it points back inside, so
-    # the sum takes −17.78·1e-3 V at once and the next u = −0.8 − 0.01778 V.
-    law = PositionalPidLaw(PID_1, H)
-    u = run(law, [-0.1] * 5 + [-1e-3] * 2)
-    assert_allclose(u[4:], [-40.0, 40.0, -0.8 - 800 * H / 0.225 * 1e-3], rtol=1e-12)
-
-
-@pytest.mark.parametrize(
-    ("structure", "t"),
-    [
-        # t = Kg·(1 + Td/h, h/Ti − 2·Td/h − 1, Td/h) = (9800, −18782.2, 9000) = S (Fig 4.1a);
-        # Kg·(1, h/Ti − 1, 0) = (800, −782.2, 0) (Fig 4.1b); Kg·(0, h/Ti, 0) (Fig 4.1c).
-        (PidStructure.ERROR, (9800.0, 800 * (1 / 45 - 23.5), 9000.0)),
-        (PidStructure.DERIVATIVE_ON_MEASUREMENT, (800.0, 800 * (1 / 45 - 1), 0.0)),
-        (PidStructure.SETPOINT_ON_INTEGRAL, (0.0, 800 / 45, 0.0)),
-    ],
-)
-def test_rst_structures_share_r_and_s_and_differ_in_t(
-    structure: PidStructure, t: tuple[float, float, float]
-) -> None:
-    polynomials = pid_rst_polynomials(PID_1, H, structure)
-    assert polynomials.r == (1.0, -1.0, 0.0)  # R = z(z − 1): δ = 0, no derivative filter
-    assert_allclose(polynomials.s, pid_coefficients(PID_1, H), rtol=1e-13)
-    assert_allclose(polynomials.t, t, rtol=1e-13, atol=1e-12)
-    assert RstPidLaw(PID_1, H, structure=structure).polynomials == polynomials
-
-
-def test_rst_structures_respond_alike_to_the_measurement() -> None:
-    # With uc = 0 only S acts (eq. 4.5: the same response to a disturbance for every form).
-    y = random_errors(10)
-    outputs = [
-        run_pair(RstPidLaw(PID_1, H, u_limit=WIDE, structure=s), y, np.zeros_like(y))
-        for s in PidStructure
-    ]
-    for other in outputs[1:]:
-        assert_allclose(other, outputs[0], rtol=1e-12, atol=1e-12)
-
-
-@pytest.mark.parametrize(
-    ("structure", "first_two"),
-    [
-        # A 1 mrad reference step, y = 0. Fig 4.1a: u(0) = q0·1e-3 = 9.8 V (the kick), then
-        # Kg·1e-3·(1 + h/Ti) = 0.8178 V. Fig 4.1b: u(k) = Kg·1e-3·(1 + k·h/Ti), no kick.
-        # Fig 4.1c: only I sees the step, u(k) = Kg·(h/Ti)·k·1e-3.
-        (PidStructure.ERROR, (9.8, 0.8 * (1 + 1 / 45))),
-        (PidStructure.DERIVATIVE_ON_MEASUREMENT, (0.8, 0.8 * (1 + 1 / 45))),
-        (PidStructure.SETPOINT_ON_INTEGRAL, (0.0, 0.8 / 45)),
-    ],
-)
-def test_rst_structures_meet_a_reference_step_differently(
-    structure: PidStructure, first_two: tuple[float, float]
-) -> None:
-    u = run(RstPidLaw(PID_1, H, structure=structure), [1e-3, 1e-3])
-    assert_allclose(u, first_two, rtol=1e-10, atol=1e-15)
-
-
 MAKERS: list[Callable[[], ControlLaw]] = [
     lambda: PdLaw(PD_1, H),
     lambda: PidLaw(PID_1, H),
-    lambda: PositionalPidLaw(PID_1, H),
-    lambda: RstPidLaw(PID_1, H, structure=PidStructure.DERIVATIVE_ON_MEASUREMENT),
 ]
-MAKER_IDS = ["pd", "pid", "pid_positional", "pid_rst"]
+MAKER_IDS = ["pd", "pid"]
 
 
 @pytest.mark.parametrize("make", MAKERS, ids=MAKER_IDS)
@@ -440,8 +319,6 @@ def test_gains_are_floats_and_gain_errors_are_value_errors() -> None:
 BUILDERS: list[Callable[[float, float], ControlLaw]] = [
     lambda h, u_limit: PdLaw(PD_1, h, u_limit),
     lambda h, u_limit: PidLaw(PID_1, h, u_limit),
-    lambda h, u_limit: PositionalPidLaw(PID_1, h, u_limit),
-    lambda h, u_limit: RstPidLaw(PID_1, h, u_limit),
 ]
 
 
