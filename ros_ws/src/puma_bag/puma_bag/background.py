@@ -1,34 +1,18 @@
 """A :class:`~.writer.BagWriter` in a process of its own, so that its caller only queues.
 
-Putting a message into an MCAP chunk is Python work (the ``mcap`` package builds each record):
-6 µs per message alone, 13 µs inside a graph, and closing a chunk compresses it for 10–30 ms.
-In a graph composed into one process, that work sat on the loop's only thread (README
-"Performance of the graph"). rosbag2 keeps it off its subscriptions too: its
-``SequentialWriter`` fills a message cache that a cache-consumer thread writes to storage. A
-Python thread would need the GIL the graph runs on, so here the consumer is a child process,
-``python -m puma_bag.writer_process``, running a :class:`~.writer.BagWriter` with the same
-calls in the same order: the file is byte for byte what :class:`~.writer.BagWriter` writes.
+Putting a message into an MCAP chunk, and compressing the chunk when it closes, is Python work
+that would otherwise run on the recorder's callback thread (in a composed graph, the loop's only
+thread). As in rosbag2, whose ``SequentialWriter`` hands its message cache to a consumer thread,
+the work goes elsewhere; a Python thread would need the GIL the graph runs on, so the consumer is
+a child process, ``python -m puma_bag.writer_process`` (protocol there), running a
+:class:`~.writer.BagWriter` with the same calls in the same order: the file is byte for byte what
+:class:`~.writer.BagWriter` writes.
 
-:meth:`BackgroundBagWriter.write` checks the topic and the times at once (the named errors of
-:class:`~.writer.BagWriter`) and queues the message. The queue goes to the child when it holds
-``batch_messages`` messages, when its first message has waited ``batch_age_s`` (wall time,
-checked on each write), on :meth:`~BackgroundBagWriter.hand_over` and on close. A failed child
-(a full disk, a kill, …) raises :class:`~.errors.WriterProcessError`, naming it, at the next
-hand-over; a child that does not answer, or leaves its input pipe full, for ``reply_timeout_s``
-is killed and raises it too.
-
-If the parent dies, SIGKILL included, the child reads the end of its input and finishes the
-file (last chunk, summary, statistics): what it had been handed is kept, and only the parent's
-queue is lost (at most ``batch_messages`` messages or ``batch_age_s`` of them). The child
-ignores SIGINT and SIGTERM, which a terminal or a launcher may send to the whole process group:
-the parent decides when the file ends, and the child ends with it.
-
-Protocol, on the child's stdin (each frame: a 4-byte little-endian length, then a pickle):
-``("open", kwargs)`` first, then ``("add_topic", (name, type_name, qos_yaml, definition))``,
-``("write", [(topic, data, log_ns, publish_ns), …])`` and ``("close", None)``. The child
-answers ``open``, ``add_topic`` and ``close`` on its stdout with ``("ok", value)`` or
-``("error", exception)``; a ``write`` that fails answers ``("failed", exception)`` at once and
-ends the child.
+:meth:`BackgroundBagWriter.write` checks the topic and the times at once and queues the message;
+the queue goes to the child at ``batch_messages`` messages, at ``batch_age_s``, on
+:meth:`~BackgroundBagWriter.hand_over` and on close. A failed or silent child raises
+:class:`~.errors.WriterProcessError` at the next hand-over. If the parent dies, the child
+finishes the file with what it was handed: only the parent's queue is lost.
 """
 
 from __future__ import annotations
@@ -62,7 +46,7 @@ FRAME_LENGTH: Final = struct.Struct("<I")
 """Each frame on the pipes: this length (4 bytes, little-endian), then a pickle."""
 _PIPE_BYTES: Final = 1 << 20
 """Pipe capacity asked for (Linux ``F_SETPIPE_SZ``; 1 MiB is the unprivileged maximum): while
-the child compresses a chunk (10–30 ms) the parent goes on queueing without blocking."""
+the child compresses a chunk the parent goes on queueing without blocking."""
 _EXIT_TIMEOUT_S: Final = 5.0
 
 Message = tuple[str, bytes, int, int]
@@ -234,7 +218,7 @@ class BackgroundBagWriter(Closing):
         pipe: stopped, hung) is killed and raises."""
         deadline = time.monotonic() + self._timeout_s
         try:
-            for piece in encode_frame(message):  # not joined: a 13-MB table is not copied
+            for piece in encode_frame(message):  # not joined: a large message is not copied
                 rest = memoryview(piece)
                 while rest:
                     try:

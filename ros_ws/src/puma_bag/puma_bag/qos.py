@@ -2,20 +2,9 @@
 
 rosbag2 stores the QoS profiles the publishers of a topic offered, so ``ros2 bag play`` can
 offer the same. In an MCAP channel's metadata it is a YAML *string* (``YAML::Dump`` of a list);
-inside the ``serialized_metadata`` YAML (version 9) it is the same list as a YAML *node*. Each
-profile is a map, with policy names as strings (version 9; version 8 used integers)::
-
-    - history: keep_last
-      depth: 10
-      reliability: reliable
-      durability: volatile
-      deadline:
-        sec: 0
-        nsec: 0
-      lifespan: {sec, nsec}
-      liveliness: automatic
-      liveliness_lease_duration: {sec, nsec}
-      avoid_ros_namespace_conventions: false
+inside the ``serialized_metadata`` YAML it is the same list as a YAML *node*. Each profile is a
+map with the :data:`QOS_KEYS`: policies as strings (``keep_last``, ``reliable``; version 8 used
+integers), ``depth`` an integer, durations as ``{sec, nsec}``.
 
 No rclpy import: :func:`qos_profile_dict` reads an ``rclpy.qos.QoSProfile`` by duck typing.
 """

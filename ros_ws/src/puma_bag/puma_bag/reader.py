@@ -8,8 +8,8 @@ recovered and :attr:`BagReader.truncated` / :attr:`BagReader.status` say how muc
 Messages come out as :class:`BagMessage` tuples ``(topic, type, log_time, publish_time, data)``
 in log-time order (ties in file order), ``data`` being the CDR bytes: decoding is the caller's
 job (:func:`puma_bag.deserialize`). Chunks are parsed with ``struct`` directly rather
-than through ``mcap``'s record objects, about four times faster (~1 M messages/s here); the
-record-level work is in :mod:`.mcapfile`.
+than through ``mcap``'s record objects (this is the reader's hot loop); the record-level work
+is in :mod:`.mcapfile`.
 """
 
 from __future__ import annotations

@@ -1,30 +1,16 @@
 """Message definitions for MCAP schemas, built exactly as rosbag2 builds them.
 
-rosbag2 (``rosbag2_cpp::LocalMessageDefinitionSource::get_full_text``, Jazzy) stores, for each
-message type, the raw text of the type's ``.msg`` file followed by the raw text of every type it
-depends on, depth first and without repeats::
-
-    <root .msg text>
-    "\\n" + "=" * 80 + "\\n" + "MSG: " + <dependency as written, e.g. std_msgs/Header> + "\\n"
-    <dependency .msg text>
-    ...
-
-Details this module reproduces:
-
-- dependencies are the first token of each line that matches rosbag2's regular expression
-  ``(?:^|\\n)\\s*([a-zA-Z0-9_/]+)(?:\\[[^\\]]*\\])?\\s+`` and is not a primitive type; a name
-  without a package (``JointTrajectoryPoint``) gets the package of the file that uses it
-  (``trajectory_msgs/JointTrajectoryPoint``);
-- the dependencies of one file are visited in sorted order (rosbag2 keeps them in a
-  ``std::set<std::string>``), each one only the first time it is met anywhere in the tree;
-- the text of each file is used verbatim (comments, constants, default values, trailing blank
-  lines), so the result is byte-identical to what ``ros2 bag record`` writes;
-- when a ``.msg`` file is missing anywhere in the tree, rosbag2 falls back to the ``.idl`` files
-  (encoding ``ros2idl``, delimiters ``IDL: pkg/msg/Type``, dependencies from ``#include``).
+rosbag2 (``LocalMessageDefinitionSource::get_full_text``, Jazzy) stores, for each type, the raw
+text of its ``.msg`` file followed by the text of every type it depends on, depth first and
+without repeats, each after a delimiter line of 80 ``=`` and a line ``MSG: <type as written>``.
+Dependencies are found with rosbag2's regular expression and visited in sorted order; a name
+without a package gets that of the file using it; file texts are copied verbatim, so the result
+is byte-identical to what ``ros2 bag record`` writes. When a ``.msg`` file is missing anywhere
+in the tree, the ``.idl`` files are used (encoding ``ros2idl``).
 
 The files come from ``<prefix>/share/<pkg>/msg/`` for each prefix of ``AMENT_PREFIX_PATH`` (or
-``sys.prefix`` when it is unset), which is where the ROS wheels from PyPI install them. The same
-directory holds ``<Type>.json`` type descriptions carrying the ``RIHS01_…`` type hash.
+``sys.prefix``), where the ROS wheels from PyPI install them, beside the ``<Type>.json`` type
+descriptions that carry the ``RIHS01_…`` type hash.
 """
 
 from __future__ import annotations

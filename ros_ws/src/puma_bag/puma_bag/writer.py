@@ -1,22 +1,15 @@
 """Write MCAP files in rosbag2's layout (what ``ros2 bag record -s mcap`` writes in Jazzy).
 
-Layout (see ``rosbag2_storage_mcap/src/mcap_storage.cpp``, branch ``jazzy``):
+The layout of ``rosbag2_storage_mcap`` (``mcap_storage.cpp``, branch ``jazzy``): header profile
+``"ros2"``; one schema per message type (``ros2msg``, rosbag2's concatenated definition,
+:mod:`.schema`); one ``cdr`` channel per topic with metadata ``offered_qos_profiles`` and
+``topic_type_hash``; a ``"rosbag2"`` metadata record (:mod:`.metadata`) on open and on close;
+zstd chunks, each closed before ``chunk_duration_ns`` of log time or ``chunk_size`` bytes and
+flushed to the operating system, so a run killed mid-way leaves a file readable up to its last
+chunk.
 
-- header profile ``"ros2"``;
-- one schema per message type: name ``pkg/msg/Type``, encoding ``ros2msg``, data = rosbag2's
-  concatenated definition (:mod:`.schema`);
-- one channel per topic: message encoding ``cdr``, metadata ``offered_qos_profiles`` (YAML text)
-  and ``topic_type_hash`` (``RIHS01_…`` or ``""``);
-- messages with log time = receive time and publish time = send time, both given by the caller
-  (from the ROS clock in use; there is no default), and a per-channel sequence number;
-- a ``"rosbag2"`` metadata record with ``serialized_metadata`` when the file is opened and again
-  when it is closed (:mod:`.metadata`);
-- zstd-compressed chunks, each closed after less than ``chunk_duration_ns`` of log time or
-  ``chunk_size`` bytes and flushed to the operating system, so a run killed mid-way leaves a
-  file readable up to its last chunk; on close, statistics, chunk and message indexes and the
-  repeated schemas/channels in the summary (the ``mcap`` package's ``Writer`` writes those).
-
-Serialising messages is the caller's job: :meth:`BagWriter.write` takes CDR bytes (from
+Both times of a message (log = receive, publish = send, ns of the ROS clock in use) are given by
+the caller; there is no default. :meth:`BagWriter.write` takes CDR bytes (from
 ``rclpy.serialization.serialize_message`` or a ``raw=True`` subscription).
 """
 

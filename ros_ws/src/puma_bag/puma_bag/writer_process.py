@@ -1,10 +1,17 @@
 """The child process of :class:`~.background.BackgroundBagWriter`: a :class:`~.writer.BagWriter`
-serving its parent's requests on stdin, answering on stdout (the protocol:
-:mod:`.background`). Run as ``python -m puma_bag.writer_process``; the package does not
-import it, so it runs once, as ``__main__``.
+serving its parent's requests on stdin, answering on stdout. Run as
+``python -m puma_bag.writer_process``; the package does not import it, so it runs once, as
+``__main__``.
 
-It ignores SIGINT and SIGTERM (the parent ends the file) and, at the end of its input (the
-parent is gone, SIGKILL included), finishes the file with what it was handed.
+Protocol (each frame: a 4-byte little-endian length, then a pickle): ``("open", kwargs)``
+first, then ``("add_topic", (name, type_name, qos_yaml, definition))``,
+``("write", [(topic, data, log_ns, publish_ns), …])`` and ``("close", None)``. ``open``,
+``add_topic`` and ``close`` are answered with ``("ok", value)`` or ``("error", exception)``;
+a ``write`` that fails answers ``("failed", exception)`` at once and ends the child.
+
+It ignores SIGINT and SIGTERM, which a terminal or a launcher may send to the whole process
+group (the parent ends the file) and, at the end of its input (the parent is gone, SIGKILL
+included), finishes the file with what it was handed.
 """
 
 from __future__ import annotations

@@ -1,24 +1,16 @@
 """What a replay publishes: options, topic selection, remapping, QoS and the time window.
 
 Plain library (no rclpy): :func:`plan_replay` turns a recording's topics
-(:attr:`puma_bag.BagReader.topics`) and :class:`ReplayOptions` into a
-:class:`ReplayPlan`, the list of topics to publish (each with its output name and the QoS
-profile to offer) and the window of log time to play. The options are ``ros2 bag play``'s:
+(:attr:`puma_bag.BagReader.topics`) and :class:`ReplayOptions` (``ros2 bag play``'s options)
+into a :class:`ReplayPlan`: the topics to publish, each with its output name and the QoS profile
+to offer, and the window of log time to play. Topic patterns are matched against the whole name
+(``re.fullmatch``); ``clock`` publishes ``/clock`` from the log time and drops the recorded one.
 
-- ``topics`` / ``exclude``: names or regular expressions, each matched against the whole
-  topic name (``re.fullmatch``; a plain name matches itself). No ``topics`` means every topic.
-- ``remap``: ``old:=new`` pairs, absolute names; the old name must be a topic of the recording.
-- ``clock``: publish ``/clock`` from the recording's log time, and drop the recording's own
-  ``/clock`` (as ``ros2 bag play --clock``); without it the recorded ``/clock`` is replayed
-  like any other topic.
-- ``start_offset`` (s after the first message), ``duration`` (s of log time; ``None`` = to the
-  end), ``delay`` (wall s before the first message), ``rate`` (> 0), ``loop``, ``start_paused``.
-
-QoS (rosbag2's player does the same): each topic is offered what its recorded publishers
-offered (the channel's ``offered_qos_profiles``): reliable only if every recorded publisher
-was, transient-local only if every one was, the largest keep-last depth. Deadline and liveliness
-lease are the strictest recorded (so readers that matched the original publishers match the
-replay); lifespan and manual liveliness are not carried over (rates change in a replay).
+QoS, as rosbag2's player: each topic is offered what its recorded publishers offered (the
+channel's ``offered_qos_profiles``): reliable only if every one was, transient-local only if
+every one was, the largest keep-last depth, the strictest deadline and liveliness lease (so
+readers that matched the original publishers match the replay); lifespan and manual liveliness
+are not carried over (rates change in a replay).
 """
 
 from __future__ import annotations

@@ -8,13 +8,10 @@ rate changes and seeks, so none of them makes later messages look late::
 
     wall(t_log) = anchor_wall + (t_log - anchor_log) / rate
 
-which, from the start (anchor = (start + delay, first log time of the window)), is
-``start + (log_time - t0) / rate``. :class:`Playback` walks a plan's messages in log-time
-order and, on each :meth:`Playback.poll`, publishes every message that is due, counting the
-ones published more than :data:`LATE_NS` after their due time. After a stall (GC, host), the
-backlog goes out in bursts of about half a topic's QoS depth (:data:`CATCH_UP_NS`), so a
-subscriber with the recorded keep-last depth gets to take it instead of having its queue
-overrun.
+:class:`Playback` walks a plan's messages in log-time order and, on each :meth:`Playback.poll`,
+publishes every message that is due, counting those more than :data:`LATE_NS` late. After a
+stall the backlog goes out in bursts of about half a topic's QoS depth (:data:`CATCH_UP_NS`), so
+a subscriber with the recorded keep-last depth takes it instead of having its queue overrun.
 """
 
 from __future__ import annotations
@@ -265,9 +262,9 @@ class Playback:
     def _read_ahead(self, until_ns: int) -> None:
         """Read messages ahead while there is time: start no read after wall ``until_ns``.
 
-        The source decodes a whole chunk (≈ 1 s of log, 2–3 ms here) on the ``next()`` that
-        reaches it. Done here, in the slack before the next due message, that cost is not added
-        to any message's lateness; it helps when messages come in bursts with gaps of more than
+        The source decodes a whole chunk (≈ 1 s of log) on the ``next()`` that reaches it.
+        Done here, in the slack before the next due message, that cost is not added to any
+        message's lateness; it helps when messages come in bursts with gaps of more than
         READ_AHEAD_SLACK_NS (a lockstep recording played at rate <= 1) and while paused.
         """
         nxt, ahead, clock = self._next, self._ahead, self._clock
