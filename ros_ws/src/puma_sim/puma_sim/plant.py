@@ -5,18 +5,13 @@ Per joint, the armature circuit (eq. 2.21-2.24) and the rigid body (eq. 2.1):
     L di/dt = V − R i − ke·N·q̇          (ke at the motor shaft, motor speed N·q̇)
     (D(q) + Ia) q̈ = kt i − c(q, q̇) − G(q) − H q̇
 
-The thesis eliminates the current and integrates (q, q̇, q̈) (eq. 2.26-2.30), which needs the
-time derivatives of D, C and G. With i = (F)/kt, F the joint torque, the two forms are the same
-ODE, so this module integrates the equivalent state (q, q̇, i) — nine states per arm in the
-order ``STATE_FIELDS`` — and exposes q̈ through :meth:`Plant.accelerations` (the tests show the
-equivalence against eq. 2.26's form).
-
-A :class:`Plant` advances N independent arms at once (state shape (N, 9)); N = 1 runs the very
-same term functions on Python floats (``math``), which is several times faster than numpy on
-length-1 arrays. Voltages are held constant over a step (§2.3); a step may be split into
-substeps. Joint limits are hard stops (the joint stops at the limit, its velocity is zeroed and
-the hit is reported); a brake locks a joint (q̇ = q̈ = 0 while applied); motor voltages are
-clipped to the amplifier rails ±voltage_limit and the clipping reported.
+The thesis integrates (q, q̇, q̈) (eq. 2.26-2.30), which needs the time derivatives of D, C and
+G; with i = F/kt (F the joint torque) the two forms are the same ODE, so this module integrates
+the state (q, q̇, i), nine states per arm in the order ``STATE_FIELDS``, and gives q̈ through
+:meth:`Plant.accelerations`. A :class:`Plant` advances N independent arms (state (N, 9)); N = 1
+runs the same term functions on Python floats, where numpy's per-call overhead would dominate.
+Voltages are held constant over a step (§2.3), clipped to ±voltage_limit (reported); joint
+limits are hard stops (velocity zeroed, hit reported); a brake locks its joint (q̇ = q̈ = 0).
 """
 
 from __future__ import annotations
@@ -254,8 +249,8 @@ class Plant:
         return StepReport(limit_hits=hits, saturated=saturated)
 
     def _step_one(self, volts: ArrayLike, h: float, substeps: int) -> StepReport:
-        """One arm, in floats: the volts checked and clipped with ``math``, not numpy (the
-        graph's plant steps once per 5 ms; numpy's per-call cost was half of a step)."""
+        """One arm, in floats: the volts checked and clipped with ``math``, not numpy (on the
+        200 Hz path numpy's per-call overhead would be a large part of a one-arm step)."""
         v = _three_floats(volts)
         if v is None or not all(map(math.isfinite, v)):
             v = self._volts(volts)[0].tolist()  # raises the error naming the bad value

@@ -7,35 +7,11 @@ A step is ``sense`` → ``command`` (one per joint, from the DSPs) → ``actuate
         board.command(j, dsp_output[j])       # DAC word + ARM RESET, stamped stamp_ns
     out = board.actuate()                     # motor volts for the plant, watchdog, brakes
 
-No clock is read: time is the stamp the caller passes (ns, strictly increasing).
-
-Counter (§8.2.1)
-    The unwrapped count is ``floor((q − q_zero)·S·N/(2π) + ½) + base`` and the word is that
-    mod 2**bits (the codec's rule, :func:`puma_msgs_py.codecs.encoder.joint_angle_to_count`).
-    ``preset=True``: q_zero = 0, base = 0 (counters as after a calibration; the no-homing
-    runs). ``preset=False``: q_zero = the start angle, base = the power-on word. An index reset
-    sets q_zero to the index angle and base to 0.
-Index pulse and reset circuit (§8.2, §8.2.4)
-    Pulses sit at offset + n·2π/N. A sample's ``index_pulse`` is true when the index number
-    floor((q − offset)/(2π/N)) differs from the previous sample's (a pulse crossed and crossed
-    back within one sample goes unseen). ARM RESET arms the circuit on its 0 → 1 edge; the
-    first index then crossed, in the direction of motion, zeroes the counter at that index
-    angle and disarms the circuit (ARMED STATUS reads false again).
-Potentiometer (§8.2.1)
-    ADC word of v0 + k·q + the pot's (emulated, unknown to the DSP) error.
-Output and watchdog (§8.2.2, §8.2.4)
-    A command word is fresh if stamped with the current step and given before ``actuate``;
-    otherwise it is counted in ``stale_commands`` and ignored (ARM RESET included). A joint's
-    watchdog is armed by its first fresh word (a DSP still starting up is not "silent"; its
-    DAC reads 0). A watched joint with no fresh word holds its last one; after
-    ``watchdog_periods`` consecutive misses its
-    output is 0 V (until a fresh word comes) and the watchdog trips: the BRAKE RELEASE ENABLE
-    line drops (brakes applied) and stays down until the enable is toggled off and on while
-    no joint is still over the limit. The line is ``enabled and not tripped``.
-Injected link faults (:mod:`puma_sim.board.link`, ``--inject``)
-    A lost sample is still sensed but flagged not :attr:`Board.delivered` (its DSP never sees
-    it, so it will not reply); a lost reply is dropped in :meth:`Board.command` as if it had
-    never come; pot noise is added to the ADC word (clamped to its range).
+No clock is read: time is the stamp the caller passes (ns, strictly increasing). The counters
+follow the encoder codec's rule (§8.2.1), an armed reset circuit zeroes a counter at the first
+index crossed (§8.2.4), a command word counts only if stamped with the current step, and the
+watchdog puts a silent joint at 0 V and drops the brake line (§8.2.2, §8.2.4); each method
+states its rule.
 """
 
 from __future__ import annotations
@@ -208,7 +184,19 @@ class Board:
     ) -> tuple[SensorWords, SensorWords, SensorWords]:
         """Start step ``stamp_ns`` (ns, > the previous) at joint angles ``q`` (rad).
 
-        Returns each joint's counter word, pot word, index flag, ARMED STATUS and brake line.
+        Returns each joint's counter word, pot word, index flag, ARMED STATUS and brake line:
+
+        * counter: ``floor((q − q_zero)·S·N/(2π) + ½) + base`` mod 2**bits (the codec's rule,
+          :func:`puma_msgs_py.codecs.encoder.joint_angle_to_count`); ``preset=True``: q_zero =
+          0, base = 0; ``preset=False``: q_zero = the start angle, base = the power-on word;
+        * index flag: the index number floor((q − offset)/(2π/N)) differs from the previous
+          sample's (a pulse crossed and crossed back within one sample goes unseen); when the
+          reset circuit is armed, the first index crossed in the direction of motion sets
+          q_zero to its angle and base to 0, and disarms the circuit;
+        * pot: the ADC word of v0 + k·q plus the pot's error (unknown to the DSP) and any
+          injected noise (clamped to the ADC's range);
+        * a sample lost on its link (injected) is still sensed, but not :attr:`delivered`.
+
         Raises :class:`BoardInputError` (state unchanged) for a non-finite angle or a stamp
         that does not increase.
         """
@@ -266,8 +254,9 @@ class Board:
 
         Fresh (stamped with the current step, before :meth:`actuate`): the DAC word is taken
         and a 0 → 1 edge of ``arm_reset`` arms the reset circuit. Otherwise the word is counted
-        in :attr:`stale_commands` and ignored. Raises :class:`BoardInputError` for a joint
-        other than 1-3 or a DAC word outside −2048 … 2047.
+        in :attr:`stale_commands` and ignored (ARM RESET included); a reply lost on its link
+        (injected) is dropped as if it had never come. Raises :class:`BoardInputError` for a
+        joint other than 1-3 or a DAC word outside −2048 … 2047.
         """
         if type(joint) is not int or not 1 <= joint <= JOINTS:
             raise BoardInputError(f"joint {joint!r} is not one of 1, 2, 3")
@@ -293,6 +282,13 @@ class Board:
 
     def actuate(self) -> BoardOutput:
         """End the step: drive the DACs, run the watchdog, set the brake line.
+
+        A joint's watchdog is armed by its first fresh word (a DSP still starting up is not
+        silent; its DAC reads 0). A watched joint with no fresh word holds its last one; after
+        ``watchdog_periods`` consecutive misses its output is 0 V (until a fresh word comes)
+        and the watchdog trips: the BRAKE RELEASE ENABLE line (``enabled and not tripped``)
+        drops and stays down until the enable is toggled off and on while no joint is still
+        over the limit.
 
         Raises :class:`BoardInputError` if no step is open (before the first :meth:`sense`, or
         a second call for the same step).

@@ -4,30 +4,20 @@
 state's step); ``/board/joint{j}/command`` DAC words → amplifier → ``/plant/motor_volts``; the
 operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_release``.
 
-* **lockstep**: step k's volts go out as soon as the three DSP replies stamped k are in. Once
-  every DSP has answered once, a reply missing ``reply_timeout_s`` (wall) after the sensors
-  went out counts as a missed period for that joint (the card's watchdog: 3 missed → 0 V and
-  brakes applied), and the step goes on without it, so a dead DSP stops the arm, not the run.
-  (Before that, a DSP still starting up is waited for; the plant reports the stall.)
-  A state the plant publishes again (the same stamp: a reply was lost on the best-effort
-  buses) is not sensed again: the card re-sends the samples still unanswered, or the volts
-  if the step is done, byte for byte.
-* **wall**: the DAC register holds the last word written, whatever sample it answered: a
-  word is fresh for the sample in hand when it arrives. The volts go out once all three DSPs
-  have written; a joint that has not written by the next sample counts a missed period. The
-  brakes are released on request only once every DSP has written (an interlock: the plant
-  runs from the start, and a DSP still loading its move must not leave a joint at 0 V).
+* **lockstep**: step k's volts go out once the three replies stamped k are in. Once every DSP
+  has answered once, a reply missing ``reply_timeout_s`` (wall) after the sensors went out
+  counts as a missed period (the card's watchdog), so a dead DSP stops the arm, not the run. A
+  state published again (same stamp) is answered, byte for byte, with what was sent for it.
+* **wall**: the DAC register holds the last word written, whichever sample it answered; a
+  joint that has not written by the next sample misses a period. The brakes are released on
+  request only once every DSP has written (a DSP still loading its move must not leave a
+  joint at 0 V while the plant runs).
 
-Each joint's watchdog is armed by its DSP's first word (:class:`puma_sim.board.Board`).
-
-The board takes part once its publishers have matched the subscribers the run's ``roles``
-expect; only then does it pass the brake release on, which is what lets the plant start.
-
-Injected faults (``puma run --inject``; all off by default): ``inject_drop_encoder`` and
-``inject_drop_dac`` (per-joint probabilities), ``inject_adc_noise_lsb``, ``inject_seed``
-(:mod:`puma_sim.board.link`; a lost sample is not published, and a lockstep step then waits
-only for the DSPs whose samples went out), ``inject_encoder_delay_s`` (per joint, s: the
-sample is published that much later).
+The board passes the brake release on once its publishers have matched the subscribers the
+run's ``roles`` expect. Injected faults (``puma run --inject``, off by default):
+``inject_drop_encoder``, ``inject_drop_dac``, ``inject_adc_noise_lsb``, ``inject_seed``
+(:mod:`puma_sim.board.link`; a lost sample is not published and its DSP is not waited for),
+``inject_encoder_delay_s`` (per joint, s).
 """
 
 from __future__ import annotations
@@ -140,7 +130,7 @@ class BoardNode(Node):
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         if any(self._delay_ns):
             self.create_timer(0.0005, self._release_delayed, clock=steady)
-        # Warm rclpy's logger (its first call costs ≈ 35 ms) before the loop runs.
+        # Warm rclpy's logger (its first call is slow) before the loop runs.
         self.get_logger().info(f"{'lockstep' if self._lockstep else 'wall clock'}, watchdog on")
         prioritise_lockstep(self, self._lockstep)
 

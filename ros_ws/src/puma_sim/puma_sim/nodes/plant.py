@@ -3,30 +3,17 @@
 Publishes the ground truth ``/joint_states`` of every step (effort = motor torque kt·i, N·m)
 and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload.
 
-* **lockstep** (``lockstep: true``, the simulated-time mode): the node owns ``/clock``. Step k:
-  publish the state stamped k·h (and ``/clock`` = k·h on every n-th step, n = 1/(``clock_hz``·h),
-  4 at the default 50 Hz), then wait for the motor volts stamped k·h; only then integrate to
-  k + 1. The loop needs no ``/clock`` (each of its messages carries its step); ``/clock``
-  serves the nodes with ``use_sim_time`` (the upper level's 10 Hz status, ROS tools), at a
-  rate below the step rate, as ``ros2 bag play --clock`` publishes it (40 Hz), since each
-  delivery costs as much CPU as a loop message. The card's buses are best effort
-  (``qos.BUS``): a step with no reply after ``retry_period_s`` (wall) is published again,
-  byte for byte, and every node answers a repeat with its answer to the first copy (the only
-  losses on one host are a reader's first samples, which its side of discovery may drop
-  before it has matched; the recorder keeps one copy). A wait longer than
-  ``reply_timeout_s`` is reported on ``/diagnostics`` (level WARN, naming the step), one
-  longer than ``stall_timeout_s`` at level ERROR; never a silent hang.
+* **lockstep** (``lockstep: true``, simulated time): step k publishes the state stamped k·h
+  (and ``/clock`` = k·h every n-th step, n = 1/(``clock_hz``·h)), waits for the volts stamped
+  k·h, then integrates to k + 1. A step with no reply after ``retry_period_s`` (wall) is
+  published again, byte for byte (the card's buses are best effort); a wait longer than
+  ``reply_timeout_s`` is reported at WARN, one longer than ``stall_timeout_s`` at ERROR.
 * **wall**: a timer every h integrates with the latest volts and publishes the state.
 
-``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1): a
-variant of the arm's model (:class:`~puma_description.dynamics.ModelVariant`; ``puma evaluate
---model``).
-
-The run starts once every subscriber the run's ``roles`` expect has matched and, in lockstep,
-the brakes are released (in wall time the plant runs from then on, braked until the board
-releases it), and ends ``last_step`` steps after its start (state ``finished``); in wall time
-those steps count from the first brake release, the start of the arm's run, however long the
-other nodes took to come up.
+``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1) select
+a model variant (:class:`~puma_description.dynamics.ModelVariant`). The run starts once the
+expected subscribers have matched (lockstep: and the brakes are released) and ends
+``last_step`` steps after the first brake release.
 """
 
 from __future__ import annotations
