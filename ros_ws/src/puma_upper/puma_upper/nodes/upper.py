@@ -1,32 +1,18 @@
 """The upper-level node: goals in, whole setpoint tables out (thesis §3.2 planning, §8.3 download).
 
-A thin adapter around :mod:`puma_upper.goals`: message → arrays → library call → message.
+A thin adapter around :mod:`puma_upper.goals` (which holds the goal formats): message → arrays →
+library call → message. A valid goal on ``/upper/goal`` or ``/upper/goal_pose`` is planned and
+its table published on ``/upper/setpoints`` (latched; ``header.stamp`` = the start on this
+node's clock); a new goal preempts the move before it, a rejected one publishes nothing. A goal
+is refused, naming the missing nodes, while a DSP (or the recorder) the run expects does not
+listen on ``/upper/setpoints``. With ``scenario`` set, that scenario is downloaded at start-up.
 
-- Subscribes ``/upper/goal`` (joint goal, ``JointTrajectory``) and ``/upper/goal_pose`` (pose
-  goal, ``MultiDOFJointTrajectory``); the formats are in :mod:`puma_upper.goals`. A valid goal's
-  table is published on ``/upper/setpoints`` (latched) as one ``JointTrajectory``: joint_names
-  joint1..3, positions / velocities / accelerations, time_from_start = k·h, header.stamp = the
-  start on this node's clock. A new goal preempts the move before it (joint_trajectory_controller
-  semantics); a rejected goal publishes nothing and leaves the current move as it was.
-- With ``scenario`` set, that scenario is downloaded at startup, once the setpoints have
-  matched the subscribers the run's ``roles`` expect.
-- After the first download (``release_brakes``), once the setpoints have matched the
-  subscribers the run's ``roles`` expect and, if the roles include the recorder, it has
-  reported ``ready`` on ``/diagnostics`` (every loop publisher matched on its side, so it
-  misses no step), publishes true on ``/board/brake_release``.
-- Publishes its state on ``/upper/status`` (latched) and ``/diagnostics``, name ``upper``;
-  values ``state`` (idle | downloaded | running | done | rejected | aborted), ``move`` (1, 2, …;
-  0 = none), ``source``, ``start``, ``end`` (s on this node's clock), ``progress`` (0..1). A
-  10 Hz timer on the node's clock (simulated time with ``use_sim_time``) moves the state from
-  downloaded to running to done. An ERROR status on ``/diagnostics`` from the plant, the board
-  or a DSP aborts the current move's status; a serious fault event from them (a joint out of
-  its path tolerance, a watchdog trip, :mod:`puma_msgs_py.faults`) also applies
-  ``abort_action``: ``hold`` publishes an empty trajectory (every DSP stops and holds where it
-  is, joint_trajectory_controller's convention) and ``brake`` applies the brakes. After a fault
-  that leaves a joint unable to hold (a non-finite law, lost counts, a silent or dead DSP:
-  ``BRAKING_KINDS``) it brakes whatever ``abort_action`` says.
-- A goal is refused while a DSP (or the recorder) the run expects is not listening on
-  ``/upper/setpoints``, naming the missing nodes: no move starts on a partial arm.
+After the first download (``release_brakes``), once the recorder (if the run has one) reports
+``ready``, the node publishes true on ``/board/brake_release``. Its state goes out on
+``/upper/status`` and ``/diagnostics`` (idle | downloaded | running | done | rejected |
+aborted), advanced by a 10 Hz timer on the node's clock. An ERROR from the plant, the board or
+a DSP aborts the move; a serious fault event applies ``abort_action`` (``hold``: an empty
+trajectory, every DSP holds where it is; ``brake``), and one of ``BRAKING_KINDS`` brakes.
 """
 
 from __future__ import annotations
