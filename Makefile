@@ -10,7 +10,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 export MPLBACKEND := Agg
 
-.PHONY: venv demo test lint bench clean
+.PHONY: venv demo test lint bench soak clean
 
 venv: $(STAMP)
 
@@ -33,8 +33,21 @@ lint: venv
 	$(BIN)/ruff check ros_ws/src tests
 	$(BIN)/mypy
 
+# The benchmarks of tests/bench (all but the soak; their figures to .bench/results.json), then
+# docs/performance.md from them. The page is written even when a benchmark fails (it lists what
+# ran), and make still fails. `make soak`: the 10-minute wall-clock soak, then the page again.
+BENCH_RUN := $(BIN)/python -m pytest -p no:cacheprovider --benchmark-enable --benchmark-only --benchmark-columns=median,mean,min,max,rounds
+BENCH_PAGE := $(BIN)/python tests/bench/write_performance.py --results .bench/results.json --soak .bench/soak.json --out docs/performance.md
+
 bench: venv
-	$(BIN)/python -m pytest tests/bench -p no:cacheprovider --benchmark-enable --benchmark-only --benchmark-columns=median,mean,min,max,rounds
+	mkdir -p .bench && rm -f .bench/results.json
+	$(BENCH_RUN) tests/bench --ignore=tests/bench/test_bench_soak.py --benchmark-json=.bench/results.json; \
+	  status=$$?; $(BENCH_PAGE) && exit $$status
+
+soak: venv
+	mkdir -p .bench && rm -f .bench/soak.json
+	$(BENCH_RUN) tests/bench/test_bench_soak.py --benchmark-json=.bench/soak.json; \
+	  status=$$?; $(BENCH_PAGE) && exit $$status
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache

@@ -1,4 +1,4 @@
-"""How much of the machine the host gave a benchmark: CPU steal time, and the CPU's speed.
+"""The host a benchmark ran on: what the machine is, how much of it the host gave, how fast.
 
 On a virtual machine the hypervisor runs other guests on "our" cores; ``/proc/stat`` counts
 the time a vCPU wanted to run and could not as *steal*. A graph benchmark taken while the host
@@ -7,15 +7,21 @@ steals 20 % of the CPUs is not comparable with one taken at 1 %, so each reports
 Steal does not tell all: on this machine a fixed Python loop ran anywhere from 0.073 to
 0.154 s within a few minutes with steal at 0–0.2 % (the vCPU's share of its physical core
 varies unseen). :func:`python_speed_ms` times such a loop, so that each figure can be read
-beside the speed of the minute it was taken in.
+beside the speed of the minute it was taken in. :func:`describe_host` names the machine (CPU
+model, cores, memory, OS, kernel, Python) for the page the benchmarks write.
 """
 
 from __future__ import annotations
 
+import os
+import platform
 import time
 from pathlib import Path
 
 _STAT = Path("/proc/stat")
+_CPUINFO = Path("/proc/cpuinfo")
+_MEMINFO = Path("/proc/meminfo")
+_OS_RELEASE = Path("/etc/os-release")
 
 
 def cpu_ticks(stat: str) -> tuple[int, int]:
@@ -55,9 +61,60 @@ def python_speed_ms(additions: int = 1_000_000, repeats: int = 3) -> float:
     best = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        total = 0
-        for i in range(additions):
-            total += i
+        add_up(additions)
         best = min(best, time.perf_counter() - start)
     return best * 1e3
+
+
+def add_up(additions: int) -> int:
+    """0 + 1 + … + (additions − 1) in a plain Python loop: the work the speed probe times."""
+    total = 0
+    for i in range(additions):
+        total += i
+    return total
+
+
+def cpu_model(cpuinfo: str) -> str | None:
+    """The first ``model name`` of ``/proc/cpuinfo`` text (None if it has none)."""
+    for line in cpuinfo.splitlines():
+        key, _, value = line.partition(":")
+        if key.strip() == "model name":
+            return value.strip()
+    return None
+
+
+def memory_gib(meminfo: str) -> float | None:
+    """``MemTotal`` of ``/proc/meminfo`` text (given in KiB) in GiB (None if absent)."""
+    for line in meminfo.splitlines():
+        if line.startswith("MemTotal:"):
+            return int(line.split()[1]) / 2**20
+    return None
+
+
+def os_name(os_release: str) -> str | None:
+    """``PRETTY_NAME`` of ``/etc/os-release`` text, unquoted (None if absent)."""
+    for line in os_release.splitlines():
+        key, _, value = line.partition("=")
+        if key == "PRETTY_NAME":
+            return value.strip().strip('"')
+    return None
+
+
+def _text(path: Path) -> str:
+    try:
+        return path.read_text()
+    except OSError:
+        return ""
+
+
+def describe_host() -> dict[str, str | int | float | None]:
+    """This machine: CPU model, logical cores, memory (GiB), OS, kernel, Python."""
+    return {
+        "cpu": cpu_model(_text(_CPUINFO)) or platform.processor() or None,
+        "cores": os.cpu_count(),
+        "memory_gib": memory_gib(_text(_MEMINFO)),
+        "os": os_name(_text(_OS_RELEASE)) or platform.system(),
+        "kernel": platform.release(),
+        "python": f"{platform.python_implementation()} {platform.python_version()}",
+    }
 

@@ -1,8 +1,8 @@
 """MCAP bag benchmarks (``make bench``): write and read 100k small messages.
 
-Goal: reading a 60 s run of all topics (≈ 200 msg/s × 10 topics = 120k messages) well under 1 s.
-The rate is reported in ``extra_info["msgs_per_s"]`` (pytest-benchmark's JSON / table). No
-timing is asserted here.
+Goal: reading a 60 s run of all topics (≈ 200 msg/s × 10 topics = 120k messages) well under 1 s,
+that is at least 120k messages per second. The messages per call are in ``extra_info["messages"]``
+and the rate (from the mean) in ``extra_info["msgs_per_s"]``. No timing is asserted here.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import at_least, describe
 from puma_bag import BagReader, BagWriter, offered_qos_yaml
 
 N = 100_000
@@ -41,6 +42,8 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_bench_write_100k_messages(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "write 100k messages of 96 bytes on 10 topics (in memory)")
+    benchmark.extra_info["messages"] = N
     benchmark.pedantic(lambda: _write(io.BytesIO()), rounds=3, iterations=1)  # type: ignore[no-untyped-call]
     if benchmark.stats is not None:
         benchmark.extra_info["msgs_per_s"] = round(N / benchmark.stats.stats.mean)
@@ -51,6 +54,8 @@ def test_bench_read_100k_messages(benchmark: BenchmarkFixture, recorded: Path) -
         with BagReader(recorded) as reader:
             return sum(1 for _ in reader.messages())
 
+    describe(benchmark, "read back all 100k messages", {"msgs_per_s": at_least(120_000)})
+    benchmark.extra_info["messages"] = N
     assert benchmark.pedantic(read, rounds=5, iterations=1) == N  # type: ignore[no-untyped-call]
     if benchmark.stats is not None:
         benchmark.extra_info["msgs_per_s"] = round(N / benchmark.stats.stats.mean)
@@ -61,4 +66,6 @@ def test_bench_read_one_topic_of_100k(benchmark: BenchmarkFixture, recorded: Pat
         with BagReader(recorded) as reader:
             return sum(1 for _ in reader.messages(TOPICS[3]))
 
+    describe(benchmark, "read back one topic of ten (10k of the 100k messages)")
+    benchmark.extra_info["messages"] = N // 10
     assert benchmark.pedantic(read, rounds=5, iterations=1) == N // 10  # type: ignore[no-untyped-call]

@@ -1,6 +1,6 @@
 """Node-graph benchmarks (``make bench`` only): lockstep (processes, composed) and wall time.
 
-Goals (issue: node graph): lockstep with one process per node ≥ 4× real time, composed ≥ 8×
+Goals: lockstep with one process per node ≥ 4× real time, composed ≥ 8×
 (the one-process-per-node figure both as shipped and with ``--lockstep-priority 50``);
 wall clock 60 s with recording: DSP period jitter p99 ≤ 0.5 ms and missed periods ≤ 0.2 % per
 node; each node process ≤ 150 MB peak RSS.
@@ -20,6 +20,7 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import Goal, at_least, at_most, describe
 from bench_host import StealMeter, python_speed_ms
 from puma_bringup.graph import NodeSpec, describe_graph
 from puma_bringup.launcher import GraphResult, Outcome, run_composed, run_processes
@@ -38,6 +39,9 @@ def _graph_benchmarks_only_in_make_bench(request: pytest.FixtureRequest) -> None
 
 #: Lockstep runs per benchmark: the figure is their median (one run takes 4–10 s here).
 LOCKSTEP_ROUNDS = 5
+
+#: Every node process's peak resident memory, MB.
+RSS_GOAL: dict[str, Goal] = {"peak_rss_mb": at_most(150.0)}
 
 
 @dataclass
@@ -101,6 +105,8 @@ def _lockstep_specs(tmp_path: Path, k: int, options: RunOptions | None = None) -
 
 
 def test_bench_lockstep_one_process_per_node(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    describe(benchmark, "lockstep standard run, one process per node",
+             {"real_time_factor": at_least(4.0), **RSS_GOAL}, per="run")
     _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_processes(
         _lockstep_specs(tmp_path, k), 120.0, True, tmp_path / f"logs{k}"
     )))
@@ -113,6 +119,9 @@ def test_bench_lockstep_one_process_per_node_prioritised(
     # SCHED_FIFO 50. Where the host refuses it, the nodes run as the benchmark above.
     refused = realtime_refusal(50)
     benchmark.extra_info["sched_fifo"] = refused or "granted"
+    describe(benchmark, "lockstep standard run, one process per node, `--lockstep-priority 50` "
+             f"({'SCHED_FIFO refused: as shipped' if refused else 'SCHED_FIFO granted'})",
+             {"real_time_factor": at_least(4.0), **RSS_GOAL}, per="run")
     print(f"\nSCHED_FIFO: {refused or 'granted'}")
     options = RunOptions(lockstep_priority=50)
     _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_processes(
@@ -121,6 +130,8 @@ def test_bench_lockstep_one_process_per_node_prioritised(
 
 
 def test_bench_lockstep_composed(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    describe(benchmark, "lockstep standard run, composed (one process)",
+             {"real_time_factor": at_least(8.0)}, per="run")
     _report(benchmark, _rounds(benchmark, LOCKSTEP_ROUNDS, lambda k: run_composed(
         _lockstep_specs(tmp_path, k), 120.0, True
     )))
@@ -131,6 +142,8 @@ def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: P
     # which the card's 3 would (rightly) turn into a fault ending the run; the benchmark
     # measures the jitter and the missed periods instead.
     options = RunOptions(clock="wall", run_length=60.0, watchdog_periods=40)
+    describe(benchmark, "wall clock, 60 s, recorded, one process per node", {
+        "jitter_p99_ms": at_most(0.5), "missed_pct": at_most(0.2), **RSS_GOAL}, per="run")
     specs = describe_graph(plan_run(options), tmp_path / "run.mcap")
     _report(benchmark, _rounds(benchmark, 1, lambda _: run_processes(
         specs, 200.0, False, tmp_path / "logs"

@@ -1,4 +1,4 @@
-"""Kinematics benchmarks (``make bench``). Goal (issue 3): all eight inverse solutions of one
+"""Kinematics benchmarks (``make bench``). Goal: all eight inverse solutions of one
 pose ≤ 100 µs; the Robotics Toolbox's ``ikine_a`` is timed alongside for comparison. No timing
 is asserted here."""
 
@@ -8,6 +8,7 @@ import numpy as np
 import roboticstoolbox as rtb
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import at_most, describe
 from puma_upper.kinematics import (
     CONFIGURATIONS,
     forward,
@@ -24,28 +25,34 @@ T = forward(Q)
 
 
 def test_bench_forward(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "forward kinematics, one pose")
     benchmark(forward, Q)
 
 
 def test_bench_link_frames(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "the frames of all six links, one pose")
     benchmark(link_frames, Q)
 
 
 def test_bench_inverse_one_configuration(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "inverse kinematics, one configuration")
     benchmark(inverse, T, "ldn")
 
 
 def test_bench_inverse_all_eight(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "inverse kinematics, all eight solutions", {"time_s": at_most(100e-6)})
     benchmark(inverse_all, T)
 
 
 def test_bench_inverse_nearest(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "inverse kinematics, the solution nearest a joint vector")
     benchmark(inverse_nearest, T, Q)
 
 
 def test_bench_pick_place_knots(benchmark: BenchmarkFixture) -> None:
     start = pose_xyz_rpy([0.5, 0.2, 0.1], [np.pi, 0.0, 0.3])
     end = pose_xyz_rpy([0.2, 0.55, 0.05], [np.pi, 0.0, -0.4])
+    describe(benchmark, "pick-and-place knots from two Cartesian poses")
     benchmark(pick_place_knots, start, end, 0.05, 0.08)
 
 
@@ -58,4 +65,5 @@ def test_bench_robotics_toolbox_ikine_a_eight(benchmark: BenchmarkFixture) -> No
         for word in CONFIGURATIONS:
             robot.ikine_a(pose, word)
 
+    describe(benchmark, "anchor: Robotics Toolbox `ikine_a`, all eight configurations")
     benchmark(eight)

@@ -15,9 +15,10 @@ from __future__ import annotations
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import at_most, describe
 from puma_bringup.offline import build_controllers, run_offline
 from puma_bringup.options import RunOptions
-from puma_dsp.laws import Reference, law_names, make_law
+from puma_dsp.laws import Reference, law_info, law_names, make_law
 
 CHUNK = 100
 JOINT = 2
@@ -48,5 +49,8 @@ def test_bench_100_closed_loop_steps_of_each_law(name: str, benchmark: Benchmark
             law.step(measurement, reference)
         position[0] = k + CHUNK
 
-    benchmark.extra_info["steps_per_call"] = CHUNK
+    section = law_info(name).section
+    goal = at_most(30e-6 if section.startswith("4.") else 60e-6)  # chapter 4: fixed laws
+    describe(benchmark, f"`{name}` (§{section}), joint 2: one `step`", {"time_s": goal},
+             per="step", per_count=CHUNK)
     benchmark(chunk)

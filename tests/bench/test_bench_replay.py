@@ -1,6 +1,6 @@
 """Replay benchmarks (``make bench`` only): how many messages ``puma replay`` publishes late.
 
-Goal (issue: replay): at ``--rate 20`` on a lockstep recording (6 s of log, ≈ 9,750 messages
+Goal: at ``--rate 20`` on a lockstep recording (6 s of log, ≈ 9,750 messages
 replayed, 40,000 messages per wall second), at most 1 % of the messages published more than
 5 ms after their due time. Measured through :func:`puma_bringup.nodes.player.replay`, the code
 ``puma replay`` runs (its own rclpy context, gc frozen after start-up), with no subscriber.
@@ -16,6 +16,7 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import at_most, describe
 from puma_bag.replay import LATE_NS
 from puma_bringup.graph import describe_graph
 from puma_bringup.launcher import Outcome, run_composed
@@ -54,13 +55,14 @@ def _bench(benchmark: BenchmarkFixture, path: Path, rate: float, rounds: int) ->
     figures = {
         "rate": rate,
         "rounds": len(results),
-        "messages": published,
+        "published": published,
         f"late_over_{LATE_NS // 1_000_000}ms": late,
         "late_pct": round(100.0 * late / published, 3),
         "late_pct_per_round": [round(100.0 * r.stats.late_fraction, 3) for r in results],
         "worst_late_ms": round(max(r.stats.worst_late_ns for r in results) / 1e6, 3),
-        "goal_late_pct": 1.0,
     }
+    describe(benchmark, f"`puma replay --rate {rate:g}` of a 6-s lockstep recording",
+             {"late_pct": at_most(1.0)}, per="replay")
     benchmark.extra_info.update(figures)
     print(f"\nreplay at rate {rate:g}: {figures}")
 

@@ -12,6 +12,7 @@ from pytest_benchmark.fixture import BenchmarkFixture
 from rclpy.serialization import deserialize_message, serialize_message
 from trajectory_msgs.msg import JointTrajectory
 
+from bench_figures import describe
 from puma_dsp.setpoints import JointTable, joint_table
 from puma_msgs_py.codecs.messages import (
     trajectory_from_cdr,
@@ -39,6 +40,7 @@ def test_bench_setpoints_taken_typed(benchmark: BenchmarkFixture) -> None:
         msg = deserialize_message(data, JointTrajectory)
         return joint_table(trajectory_from_msg(msg), "joint2", H_NS, RANGE)
 
+    describe(benchmark, "a minute's table taken by a DSP: rclpy's typed take")
     _check(benchmark(take, CDR))
 
 
@@ -46,6 +48,7 @@ def test_bench_setpoints_taken_as_cdr(benchmark: BenchmarkFixture) -> None:
     def take(data: bytes) -> JointTable:
         return joint_table(trajectory_from_cdr(data), "joint2", H_NS, RANGE)
 
+    describe(benchmark, "a minute's table taken by a DSP: read from the CDR bytes")
     _check(benchmark(take, CDR))
 
 
@@ -53,8 +56,10 @@ def test_bench_setpoints_built_typed(benchmark: BenchmarkFixture) -> None:
     def build() -> bytes:
         return bytes(serialize_message(trajectory_to_msg(0, JOINT_NAMES, T, Q, Q, Q)))
 
+    describe(benchmark, "a minute's table built: typed message, rclpy serialisation")
     assert len(benchmark(build)) >= len(CDR)  # rclpy's buffer may end in spare bytes
 
 
 def test_bench_setpoints_built_as_cdr(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "a minute's table built: CDR bytes written directly")
     assert benchmark(trajectory_to_cdr, 0, JOINT_NAMES, T, Q, Q, Q) == CDR

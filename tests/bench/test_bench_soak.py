@@ -1,14 +1,14 @@
-"""Soak (``make bench`` only): 10 minutes of repeated moves in wall-clock time, recorded.
+"""Soak (``make soak`` only): 10 minutes of repeated moves in wall-clock time, recorded.
 
-Issue (safety): no memory growth beyond 10 %, missed periods within the node graph's bound
+Goals: no memory growth beyond 10 %, missed periods within the node graph's bound
 (0.2 % per node), a complete and consistent MCAP. ``puma run --clock wall`` runs as a user
 starts it; this test process plays the operator, sending a new joint goal every
-``MOVE_EVERY_S`` and sampling each node process's resident memory. Figures are printed and
-kept in the benchmark's extra info; nothing about time is asserted, the memory and the
-recording are. This shared 2-core host is no real-time system: a stall of its scheduler for
-tens of milliseconds happens a few times a minute and would trip the card's 3-period watchdog
-(rightly) and end the soak, so the soak runs with ``--watchdog-periods 40`` (200 ms) and
-reports the missed periods instead.
+``MOVE_EVERY_S`` and sampling each node process's resident memory and its peak. Figures are
+printed and kept in the benchmark's extra info (``make soak`` writes them to .bench/soak.json);
+nothing about time is asserted, the memory and the recording are. This shared 2-core host is
+no real-time system: a stall of its scheduler for tens of milliseconds happens a few times a
+minute and would trip the card's 3-period watchdog (rightly) and end the soak, so the soak
+runs with ``--watchdog-periods 40`` (200 ms) and reports the missed periods instead.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import os
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,7 @@ from pytest_benchmark.fixture import BenchmarkFixture
 from rclpy.context import Context
 from rclpy.node import Node
 
+from bench_figures import at_most, describe
 from puma_bag import BagReader
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.messages import trajectory_to_msg
@@ -45,11 +47,12 @@ NODES = ("plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder")
 @pytest.fixture(autouse=True)
 def _soak_only_in_make_bench(request: pytest.FixtureRequest) -> None:
     if not request.config.getoption("benchmark_only"):
-        pytest.skip("the 10-minute soak runs with make bench")
+        pytest.skip("the 10-minute soak runs with make soak")
 
 
-def rss_mb() -> dict[str, float]:
-    """Resident memory (MB) of each node process of the run, by node name."""
+def memory_mb(field: str) -> dict[str, float]:
+    """``field`` of each node process's ``/proc/PID/status`` in MB, by node name: ``VmRSS``
+    its resident memory now, ``VmHWM`` the peak of it so far."""
     out: dict[str, float] = {}
     for name in NODES:
         found = subprocess.run(["pgrep", "-f", f"__node:={name}$"], capture_output=True,
@@ -60,14 +63,25 @@ def rss_mb() -> dict[str, float]:
             except OSError:
                 continue
             kb = next(int(line.split()[1]) for line in status.splitlines()
-                      if line.startswith("VmRSS:"))
+                      if line.startswith(f"{field}:"))
             out[name] = kb / 1024.0
     return out
 
 
-@pytest.mark.timeout(SOAK_S + 300.0)
-def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
-    record = tmp_path / "soak.mcap"
+@dataclass
+class Soak:
+    """What the operator saw: ``puma run``'s JSON summary, the resident memory of each node
+    process sampled every 30 s (s since start, MB by node), each one's peak (MB), the moves sent."""
+
+    summary: dict[str, Any]
+    samples: list[tuple[float, dict[str, float]]]
+    peaks: dict[str, float]
+    moves: int
+
+
+def soak(record: Path) -> Soak:
+    """``puma run --clock wall`` for ``SOAK_S``, recorded to ``record``, a move every
+    ``MOVE_EVERY_S``."""
     run = subprocess.Popen(
         [PUMA, "run", "--clock", "wall", "--run-length", str(SOAK_S), "--json",
          "--watchdog-periods", "40",
@@ -81,6 +95,7 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
     executor = make_executor(context)
     executor.add_node(operator)
     samples: list[tuple[float, dict[str, float]]] = []
+    peaks: dict[str, float] = {}
     started = time.monotonic()
     try:
         k = 0
@@ -93,7 +108,9 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
                                                 [here, there]))
                 k += 1
             if not samples or elapsed - samples[-1][0] > 30.0:
-                samples.append((elapsed, rss_mb()))
+                samples.append((elapsed, memory_mb("VmRSS")))
+                for name, mb in memory_mb("VmHWM").items():
+                    peaks[name] = max(peaks.get(name, 0.0), mb)
         out, _ = run.communicate(timeout=180)
     finally:
         run.kill()
@@ -101,14 +118,28 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
         operator.destroy_node()  # type: ignore[no-untyped-call]
         executor.shutdown()
         rclpy.shutdown(context=context)
-    summary: dict[str, Any] = json.loads(out)
-    assert summary["exit_code"] == 0, summary["outcome"]
+    return Soak(json.loads(out), samples, peaks, k)
+
+
+@pytest.mark.timeout(SOAK_S + 300.0)
+def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    record = tmp_path / "soak.mcap"
+    pedantic: Any = benchmark.pedantic  # untyped in pytest-benchmark
+    done: Soak = pedantic(soak, (record,), rounds=1, iterations=1)
+    summary, samples, k = done.summary, done.samples, done.moves
     early = next(s for t, s in samples if t > 60.0)  # after start-up and the first moves
     late = samples[-2][1]  # the last sample with every node alive
     growth = {name: late[name] / early[name] - 1.0 for name in early if name in late}
-    benchmark.extra_info.update({"loop": summary["loop"], "rss_growth": growth, "moves": k})
+    describe(benchmark, f"10 min wall clock, recorded, a move every {MOVE_EVERY_S:g} s "
+             f"({k} moves), one process per node",
+             {"rss_growth_pct": at_most(10.0), "missed_pct": at_most(0.2)}, per=None)
+    benchmark.extra_info.update({
+        **summary["loop"], "moves": k, "peak_rss_mb": done.peaks,
+        "rss_growth_pct": {name: 100.0 * g for name, g in growth.items()},
+    })
     print(f"\nsoak: {k} moves, loop {summary['loop']}, outcome {summary['outcome']}\n"
           f"RSS early {early}\nRSS late {late}\ngrowth {growth}")
+    assert summary["exit_code"] == 0, summary["outcome"]
     assert max(growth.values()) <= 0.10
     with BagReader(record) as bag:
         stamps = [m.log_time for m in bag.messages([topics.JOINT_STATES])]

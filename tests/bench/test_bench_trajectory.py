@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import at_most, describe
 from puma_upper.trajectory import (
     METHODS,
     SetpointTable,
@@ -32,6 +33,9 @@ def _standard(method: str) -> SetpointTable:
 def test_bench_plan_and_sample_the_standard_move(
     benchmark: BenchmarkFixture, method: str
 ) -> None:
+    goals = {"time_s": at_most(1e-3)} if method == "5cubic" else None
+    describe(benchmark, f"standard move, {method}: planned and sampled (3 joints × 1201 rows)",
+             goals)
     table = benchmark(_standard, method)
     assert table.q.shape == (1201, 3)
 
@@ -42,5 +46,6 @@ def test_bench_plan_and_sample_six_joints_800_rows_like_jtraj(benchmark: Benchma
     def run() -> SetpointTable:
         return sample(plan("5cubic", knots, (1.0, 2.0, 0.995)), 0.005)
 
+    describe(benchmark, "5-cubic planned and sampled, 6 joints × 800 rows (jtraj's size)")
     table = benchmark(run)
     assert table.q.shape == (800, 6)
