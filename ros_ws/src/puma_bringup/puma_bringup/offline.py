@@ -1,9 +1,9 @@
 """The run loop with no ROS: the graph's plant, board and DSP objects in one Python loop.
 
-Step k, in the graph's order (ARCHITECTURE "Clock modes"): the plant's state of step k → the
-board's words stamped k → each DSP's reply for step k → the board's amplifier volts and brake
-line → the plant advances to k + 1. The graph in simulated time does exactly this with
-messages in between, so its recording equals this loop's (``--offline``).
+Step k, in the graph's order (docs/architecture.md, "Clock modes"): the plant's state of
+step k → the board's words stamped k → each DSP's reply for step k → the board's amplifier
+volts and brake line → the plant advances to k + 1. The graph in simulated time does exactly
+this with messages in between, so its recording equals this loop's (``--offline``).
 With ``sensors="ideal"`` (the thesis's own simulations) the DSPs see the exact angles and the
 motors get their continuous volts; there is no board.
 
