@@ -8,7 +8,7 @@ Steal does not tell all: on this machine a fixed Python loop ran anywhere from 0
 0.154 s within a few minutes with steal at 0–0.2 % (the vCPU's share of its physical core
 varies unseen). :func:`python_speed_ms` times such a loop, so that each figure can be read
 beside the speed of the minute it was taken in. :func:`describe_host` names the machine (CPU
-model, cores, memory, OS, kernel, Python) for the page the benchmarks write.
+model, cores, memory, OS, kernel, Python) and its load for the page the benchmarks write.
 """
 
 from __future__ import annotations
@@ -107,8 +107,16 @@ def _text(path: Path) -> str:
         return ""
 
 
+def _load_1min() -> float | None:
+    try:
+        return os.getloadavg()[0]
+    except OSError:
+        return None
+
+
 def describe_host() -> dict[str, str | int | float | None]:
-    """This machine: CPU model, logical cores, memory (GiB), OS, kernel, Python."""
+    """This machine: CPU model, logical cores, memory (GiB), OS, kernel, Python, and its
+    1-minute load average now (runnable processes; above the cores, some wait for a CPU)."""
     return {
         "cpu": cpu_model(_text(_CPUINFO)) or platform.processor() or None,
         "cores": os.cpu_count(),
@@ -116,5 +124,6 @@ def describe_host() -> dict[str, str | int | float | None]:
         "os": os_name(_text(_OS_RELEASE)) or platform.system(),
         "kernel": platform.release(),
         "python": f"{platform.python_implementation()} {platform.python_version()}",
+        "load_1min": _load_1min(),
     }
 

@@ -60,7 +60,7 @@ def test_the_machine_is_read_from_cpuinfo_meminfo_and_os_release() -> None:
 
 def test_this_machine_has_a_description() -> None:
     host = describe_host()
-    assert set(host) == {"cpu", "cores", "memory_gib", "os", "kernel", "python"}
+    assert set(host) == {"cpu", "cores", "memory_gib", "os", "kernel", "python", "load_1min"}
     assert isinstance(host["python"], str) and host["python"]
 
 

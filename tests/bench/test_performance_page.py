@@ -41,7 +41,7 @@ def _bench(file: str, name: str, info: dict[str, Any], median: float, low: float
 
 def made_up_results() -> dict[str, Any]:
     host = {"host": {"cpu": "AMD EPYC 7B13", "cores": 2, "memory_gib": 7.75, "os": "Debian 12",
-                     "kernel": "6.1.0", "python": "CPython 3.11.7"},
+                     "kernel": "6.1.0", "python": "CPython 3.11.7", "load_1min": 2.5},
             **_declare("host-speed probe", per="loop")}
     step = _declare("one RK4 step of one arm", {"time_s": at_most(100e-6)})
     law = _declare("`mrac`, one `step`", {"time_s": at_most(30e-6)}, "step", 100)
@@ -164,6 +164,7 @@ def test_one_table_per_file_in_the_pages_order_and_the_machine_above() -> None:
     assert "- Run: 2030-01-02 03:04 UTC, commit `0123456789ab`" in page
     # the probe benchmark: 0.1 s median of 5 rounds; beside it, the graph rounds' probes
     assert "100 ms median, 90–200 ms over 5 rounds" in page
+    assert "- Load average (1 min) at the probe: 2.50 on 2 cores" in page
     assert "- The same probe beside the graph and offline benchmarks: 75–150 ms (4 probes)" in page
     assert "- CPU steal time during the graph runs: 0.1–2 % (3 runs)" in page
 

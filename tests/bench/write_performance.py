@@ -288,6 +288,9 @@ def machine(results: dict[str, Any]) -> list[str]:
             f"{number(1e3 * float(stats['min']))}–{number(1e3 * float(stats['max']))} ms over "
             f"{stats['rounds']} rounds (`{probe['name']}`)"
         )
+        if isinstance(host.get("load_1min"), int | float):
+            lines.append(f"- Load average (1 min) at the probe: {float(host['load_1min']):.2f} "
+                         f"on {cores} cores (above the cores, processes wait for a CPU)")
     else:
         lines.append("- Host-speed probe: not in this run (`test_bench_host.py`)")
     others = [b for b in benches if not _is_host(b)]
@@ -311,11 +314,12 @@ def contents(results: dict[str, Any], bench_dir: Path) -> list[str]:
     missing = [f for f in files if f not in counts]
     held = ", ".join(f"`{f}` ({n})" for f, n in sorted(counts.items()))
     total = sum(counts.values())
+    benchmarks = f"{total} benchmark{'' if total == 1 else 's'}"
     if not missing:
-        return [f"This page holds {total} benchmarks from all {len(files)} benchmark files of "
+        return [f"This page holds {benchmarks} from all {len(files)} benchmark files of "
                 f"`tests/bench/` (all but the soak): {held}."]
     return [
-        f"This page holds {total} benchmarks from {len(counts)} of the {len(files)} benchmark "
+        f"This page holds {benchmarks} from {len(counts)} of the {len(files)} benchmark "
         f"files of `tests/bench/`: {held}. Not in this run: "
         f"{', '.join(f'`{f}`' for f in missing)}; the full `make bench` runs them."
     ]
