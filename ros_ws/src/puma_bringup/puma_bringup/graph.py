@@ -1,9 +1,9 @@
-"""The one description of the node graph of a run (ARCHITECTURE "One description of the graph").
+"""The one description of the node graph of a run (docs/architecture.md).
 
 :func:`describe_graph` turns a :class:`~puma_bringup.options.RunPlan` into the nodes of the
 run, each with its role, console script, node class and parameters. ``puma run`` starts them
 as processes (``--ros-args --params-file``) or composes them in one process; the integration
-tests compose them; the launch file shipped in ``puma_upper/launch`` builds launch_ros
+tests compose them; the launch file shipped in ``puma_bringup/launch`` builds launch_ros
 ``Node`` actions from the same list.
 """
 

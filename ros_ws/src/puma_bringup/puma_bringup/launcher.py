@@ -53,8 +53,8 @@ _FINAL_REPORTS_S = 3.0
 _FAULT_GRACE_S = 3.0
 """Wall s the graph runs on after its latest serious fault, so that the safety chain's
 reaction (a watchdog trip after a kill: 3 missed periods of 0.5 s each in lockstep) is
-recorded and reported before the run ends. 1.5 s of margin: with 2.0 s, a full ``make test``
-once ended a run before the board's trip came in."""
+recorded and reported before the run ends; the rest is margin for a trip that comes in late
+on a loaded host."""
 
 
 class Outcome(enum.IntEnum):
@@ -158,7 +158,7 @@ def _wait_finished(
         if gone:
             return Outcome.NODE_EXITED, gone
         if fault_deadline is None:
-            # Runs the callbacks in C++ until settled (2× spin_once's rate), back every 0.1 s.
+            # Runs the callbacks in C++ until settled, back every 0.1 s.
             executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
         else:  # settled already: spin_until_future_complete would return at once
             executor.spin_once(timeout_sec=0.01)

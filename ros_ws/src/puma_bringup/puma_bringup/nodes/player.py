@@ -1,39 +1,17 @@
 """The player node: republishes a recording with its original timing, types and QoS.
 
-A thin adapter around :mod:`puma_bag.replay` (what to publish, and when):
+A thin adapter around :mod:`puma_bag.replay` (what to publish, and when). Every selected topic
+is republished **raw** (the recorded CDR bytes), under its recorded type, offering the QoS its
+recorded publishers offered, optionally remapped. A message logged at ``t`` is published at
+``start + (t − t0) / rate`` on the steady clock by a 1 ms timer; messages more than 5 ms late
+are counted and reported. With ``clock`` (default) ``/clock`` carries the log time being played
+(as ``ros2 bag play --clock``) and the recording's own ``/clock`` is not replayed. A topic that
+another node already publishes is warned about once.
 
-- Every selected topic is republished **raw** (the recorded CDR bytes, ``Publisher.publish``
-  of ``bytes``: no deserialise / serialise), under its recorded type, offering the QoS its
-  recorded publishers offered (reliability, durability, depth from the channel's
-  ``offered_qos_profiles``), optionally remapped.
-- A message logged at ``t`` is published at ``start + (t − t0) / rate`` on the steady clock, by
-  a 1 ms timer that publishes everything due (bounded waits only). Messages published more than
-  5 ms after their due time are counted and reported (progress line, final summary).
-- With ``clock`` (default) ``/clock`` carries the log time being played, ``clock_hz`` times per
-  wall second (as ``ros2 bag play --clock``), so nodes with ``use_sim_time`` follow the
-  replay; the recording's own ``/clock`` is then not replayed.
-- A progress line on stderr (``progress``): position / end of the window in s after the
-  recording's first message, rate, playing / paused, messages published and late.
-- A topic that already has a publisher of another node in the graph (``count_publishers``) is
-  warned about once: a replay into a running graph mixes with the live messages unless remapped.
-
-Control at runtime is through **ROS parameters**, checked in an on-set callback (a bad value
-is refused with the reason and changes nothing)::
-
-    ros2 param set /player paused true     # pause / resume
-    ros2 param set /player rate 2.0        # speed (> 0)
-    ros2 param set /player seek_s 3.0      # jump to 3 s after the recording's first message
-    ros2 param set /player loop true
-
-``ros2 bag play`` offers these as services of ``rosbag2_interfaces`` (Pause, Resume, SetRate,
-Seek), a package that is not on PyPI; the parameter services every node has are the standard
-interface available here (``ros2 param``, ``rclpy.parameter_client``, rqt).
-
-Parameters (read-only unless marked runtime): ``path`` (.mcap file), ``rate`` (runtime),
-``loop`` (runtime), ``topics`` / ``exclude`` (names or regexes), ``start_offset`` (s),
-``duration`` (s, 0 = to the end), ``delay`` (wall s), ``start_paused``, ``paused`` (runtime),
-``seek_s`` (runtime; its start-up value is ignored, use ``start_offset``), ``remap``
-(``old:=new`` strings), ``clock``, ``clock_hz`` (Hz), ``progress`` (runtime).
+Control at runtime is through ROS parameters (``paused``, ``rate``, ``seek_s``, ``loop``,
+``progress``; ``ros2 param set /player rate 2.0``), checked in an on-set callback: a bad value
+is refused with the reason. ``ros2 bag play``'s services (``rosbag2_interfaces``) are not on
+PyPI; the parameter services every node has are the standard interface available here.
 """
 
 from __future__ import annotations
@@ -401,8 +379,8 @@ def replay(
             player = PlayerNode(reader=reader, context=context, parameter_overrides=overrides)
             executor = make_executor(context)
             executor.add_node(player)
-            # Start-up objects out of the collector's way: without this, full collections (the
-            # reader makes many small tuples) stall the playback by 10–30 ms at rate 20.
+            # Start-up objects out of the collector's way: full collections (the reader makes
+            # many small tuples) would otherwise stall the playback at high rates.
             gc.collect()
             gc.freeze()
             try:

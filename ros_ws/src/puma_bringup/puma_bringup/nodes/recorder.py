@@ -1,42 +1,18 @@
 """The recorder node: every topic of the graph into one MCAP file in rosbag2's layout.
 
-Raw subscriptions hand over the CDR bytes as they came off the wire (no deserialise /
-serialise); each channel's ``offered_qos_profiles`` is the contract's profile of the topic.
-Log time is the receive time on the clock in use (publish time, which rclpy does not report
-on that clock, is stored equal to it): the node's clock, or with ``lockstep`` the graph's
-simulated time. In lockstep a message of a :data:`~puma_msgs_py.topics.STEP_TOPICS` topic is
-logged at its own step, the stamp it carries (``/clock`` included), whatever it arrived
-between; any other message at the stamp of the latest ``/clock`` received, read from the
-recorded ``/clock`` itself (what ``use_sim_time`` would give, without a second ``/clock``
-subscription and its cost; the plant publishes it at ``clock_hz``, 50 Hz by default). A step
-the plant published again (a reply lost on the best-effort buses; see ``puma_sim.nodes.plant``)
-is recorded once: a step topic's message equal to that topic's previous one is a repeat,
-counted in :attr:`RecorderNode.repeats`.
+Raw subscriptions hand over the CDR bytes as they came off the wire; each channel's
+``offered_qos_profiles`` is the contract's profile of the topic. Log time (= publish time) is
+the receive time on the node's clock; in ``lockstep``, a message of a
+:data:`~puma_msgs_py.topics.STEP_TOPICS` topic is logged at the step it carries, any other at
+the latest recorded ``/clock``, and a repeated step (a reply lost on the best-effort buses) is
+written once (:attr:`RecorderNode.repeats`).
 
-The file is written by a child process (:class:`~puma_bag.BackgroundBagWriter`, like
-rosbag2's cache consumer): the node's callbacks only queue the bytes, and the queue goes to
-the child every 256 messages, 0.1 s or :data:`HAND_OVER_PERIOD_S`. A recorder killed mid-way
-leaves a finished file with all it had handed over (its child finishes it); if the child dies
-too, the file is readable up to its last chunk (chunks span at most 1 s of log time). If the
-child fails (a full disk, …), the node reports it at level ERROR, stops writing and goes on:
-the rest of the graph is not stopped by its recording.
-
-Ready: the recorder reports ``ready`` on ``/diagnostics`` (status ``recorder``, hardware_id =
-the file it writes; at once and then every second) once each loop topic
-(:data:`~puma_msgs_py.topics.STEP_TOPICS`) has matched, on the recorder's own side, every
-publisher the run's ``roles`` expect, and its ``/diagnostics`` has matched every subscriber.
-A reader drops what a writer sends before the reader's side of discovery has matched it, and
-that side can come tens of milliseconds after the writer's: the upper level waits for this
-status before it releases the brakes, which starts the run, so the recording holds the run
-from its first step.
-
-``lockstep_priority`` (read-only, 0 = off): as the loop's nodes have it
-(:func:`puma_runtime.node.prioritise_lockstep`); ``puma run --lockstep-priority N`` gives
-the recorder N − 1, so that it yields to the loop but not to the rest of the host.
-
-Stopping (Ctrl-C / SIGTERM) drains first: the node keeps taking messages until none has
-come for ``drain_quiet_s`` (at most ``drain_max_s``), then closes the file, so the last steps
-of a run are not lost to the shutdown.
+The file is written by a child process (:class:`~puma_bag.BackgroundBagWriter`): the callbacks
+only queue. A failed child is reported at ERROR and the node goes on without recording. The
+node reports ``ready`` on ``/diagnostics`` once every loop topic has matched, on its own side,
+the publishers the run's ``roles`` expect; the upper level waits for it before releasing the
+brakes, so the recording holds the run from its first step. Ctrl-C / SIGTERM drains first
+(until ``drain_quiet_s`` without a message, at most ``drain_max_s``), then closes the file.
 """
 
 from __future__ import annotations
@@ -75,9 +51,9 @@ from puma_runtime.node import (
 )
 
 QUEUE_DEPTH = 1000
-"""Samples each subscription queues. The writer process compresses chunks (10–30 ms each), but
-a hand-over to it waits while its pipe is full, and a host stall holds the node up as well: at a
-5× replay of the loop topics (1 kHz each) either is more than a depth of 10."""
+"""Samples each subscription queues. A hand-over to the writer process waits while its pipe is
+full (the child compressing a chunk), and a host stall holds the node up as well: at a 5×
+replay of the loop topics (1 kHz each) either outlasts a depth of 10."""
 HAND_OVER_PERIOD_S = 0.5
 """Steady s: the queue goes to the writer process at least this often, also when idle."""
 
