@@ -1,14 +1,12 @@
 """Resumable campaigns: a case already computed for the same inputs and code is read back.
 
 Each result is one JSON file in the cache directory, named by a hash of the case's inputs
-(:meth:`~puma_tools.evaluation.cases.Case.inputs`: law, test, sensors, mode, plant model, sweep
-factors) and of the *code version*: a hash of every source and data file a case's result
-depends on — the packages ``puma_msgs_py``, ``puma_description``, ``puma_sim``, ``puma_dsp``
-(laws, presets, plant and board data), ``puma_upper`` (trajectories) and ``puma_bringup`` (the
-run loop), the metrics and the evaluation's case and sweep modules. Editing the grading, the report or the CLI recomputes
-nothing; editing a law or the plant recomputes everything. Results that are errors are never
-stored (a law fixed since is tried again). Files are written whole (a temporary file renamed
-into place), so a campaign killed mid-way leaves only complete entries.
+(:meth:`~puma_tools.evaluation.cases.Case.inputs`) and of the *code version*: a hash of every
+source and data file a case's result depends on (:func:`code_files`: the packages the run loop
+is made of, the metrics, the evaluation's case and sweep modules). Editing the grading, the
+report or the CLI recomputes nothing; editing a law or the plant recomputes everything. An
+error result is never stored, so it is computed again next time. Files are written whole (a
+temporary file renamed into place), so a campaign killed mid-way leaves only complete entries.
 """
 
 from __future__ import annotations

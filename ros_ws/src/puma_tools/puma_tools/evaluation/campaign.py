@@ -3,17 +3,12 @@
 :func:`run_campaign` builds the cases of every law (:func:`~puma_tools.evaluation.cases.
 cases_of`), reads those already computed from the cache, runs the rest (in ``jobs`` worker
 processes, the slowest first, with a progress bar on stderr) and turns them into one
-:class:`LawResult` per law:
-
-* transient grade ← the ``standard`` run's peak |e| per joint;
-* static grade ← the ``setpoint`` run's |e| at the end, per joint;
-* payload grade ← the error the payload *adds*, summed over the samples:
-  Σ_k |e_payload(k) − e_standard(k)| per joint (rad; thesis ch. 7's varying-load test, whose
-  printed "total error" figures, e.g. fixed PID 0.066 / 0.148 / 0.043, have the magnitude of
-  this sample sum; Σ|e|·h would be 200× smaller);
-* robustness grade ← the sweep's factor (:mod:`puma_tools.evaluation.robustness`);
-* computation grade ← the median ``step`` cost;
-* design grade ← the thesis's own (:func:`puma_tools.evaluation.thesis.design_grade`).
+:class:`~puma_tools.evaluation.results.LawResult` per law. Transient grade ← the ``standard``
+run's peak |e|; static ← the ``setpoint`` run's final |e|; payload ← the error the payload
+adds, Σ_k |e_payload(k) − e_standard(k)| per joint (rad: the magnitude of the thesis's printed
+"total error" of ch. 7; Σ|e|·h would be 200× smaller); robustness ← the sweep's factor
+(:mod:`~puma_tools.evaluation.robustness`); computation ← the median ``step`` cost; design ←
+the thesis's own (:func:`~puma_tools.evaluation.thesis.design_grade`).
 
 Points by Table 7.1; our order of merit is by points, then the weighted criteria's points, then
 the smaller worst-joint peak error. Beside each law: the thesis's grades, points and rank (its

@@ -1,19 +1,13 @@
 """One test of one law (a *case*): its inputs, and running it offline or through the graph.
 
-The tests of a law (thesis ch. 7 and the team's scenario file):
-
-* ``standard``: the standard move; peak |e| per joint (transient grade), and the error trace
-  that ``payload`` is compared with;
-* ``setpoint``: the 0.5 rad step; the static |e| at the end (static grade);
-* ``payload``: the standard move with 2.5 kg added at t = 3 s; its error trace (the campaign
-  subtracts ``standard``'s: the error the payload adds);
-* ``mismatch``: the standard move with the law's internal model's gravity × 0.5 (laws with an
-  internal model only);
-* ``robustness``: the gain sweep of :mod:`puma_tools.evaluation.robustness`, all its arms in one
-  batch of the plant (offline) or one graph run per arm (``graph``, stopping at the first
-  failing factor);
-* ``cost``: the law's median ``step`` time (µs), timed offline on the standard move's
-  measurements and setpoints (the same whatever the sensors or the mode).
+The tests of a law (thesis ch. 7 and the team's scenario file): ``standard`` (the standard
+move: peak |e| per joint, the transient grade, and the error trace ``payload`` is compared
+with); ``setpoint`` (the 0.5 rad step: static |e| at the end); ``payload`` (the standard move
+with 2.5 kg added at t = 3 s: its error trace); ``mismatch`` (the law's internal model's
+gravity × 0.5; laws with an internal model only); ``robustness`` (the gain sweep of
+:mod:`puma_tools.evaluation.robustness`: all its arms in one batch of the plant offline, or one
+graph run per arm stopping at the first failing factor); ``cost`` (the law's median ``step``
+time, µs, timed offline on the standard move whatever the sensors or the mode).
 
 A case's result is a JSON-able dict (:func:`run_case`); a case that raises gives
 ``{"error": sentence}``: a law that cannot be built or that raises is reported, not fatal.
@@ -79,7 +73,7 @@ MODELS = (*PLANT_MODELS, IDENTIFIED)
 @functools.cache
 def _identified_plant() -> PlantFactory:
     """The identified arm's factory: the §8.4 large-motion experiment on the card's words, once
-    per process (≈ 1.5 s)."""
+    per process."""
     from puma_tools.identify.model import identified_model, plant_factory  # noqa: PLC0415
 
     return plant_factory(identified_model())

@@ -1,36 +1,17 @@
 """The thesis's grading (Gibbs 1991, §7.1): Table 7.1's grades and points key, totals, ranks.
 
-Six criteria, each graded 1 (best) … 3 (the payload test: … 4), each grade worth the points of
-Table 7.1; the weighted criteria (transient, static, payload) carry the most:
+Six criteria, each graded 1 (best) … 3 (payload: … 4), each grade worth Table 7.1's points
+(:data:`POINTS`); the weighted criteria (transient, static, payload) carry the most. The bands
+are :data:`TRANSIENT_BANDS`, :data:`STATIC_BANDS_JOINT1`, :data:`STATIC_BANDS_JOINTS23`,
+:data:`PAYLOAD_BANDS` (the thesis's) and :data:`COMPUTATION_BANDS_US`, :data:`ROBUSTNESS_BANDS`
+(ours: the thesis judged those two without figures; design is its own judgement,
+:mod:`puma_tools.evaluation.thesis`).
 
-============== ======================================== ================
-criterion      grade 1 / 2 / 3 (/ 4)                      points
-============== ======================================== ================
-design         very complex / medium / relatively simple 1 / 3 / 5
-computation    high / medium / low                        1 / 3 / 5
-transient      peak |e| ≤ 1e-2 / ≤ 1e-1 / more (rad)      7 / 4 / 1
-static         joint 1 ≤ 1e-9 / ≤ 1e-5 / more;            7 / 4 / 1
-               joints 2, 3 ≤ 1e-5 / ≤ 1e-3 / more (rad)
-payload        Σ|e| ≤ 0.35 / ≤ 1.75 / ≤ 3.5 / more       7 / 4 / 1 / 0
-robustness     very robust / ok / poor                    5 / 3 / 1
-============== ======================================== ================
-
-How the joints combine: **the worst joint** sets the grade, for every criterion. The thesis's
-own figures decide it. Its printed payload totals (§7.2) give its payload grades only so: Lead
-0.347 / 3.35 / 0.189 rad is grade 3 (worst joint 3.35 ≤ 3.5; the sum 3.886 would be 4),
-Monoreg 0.212 / 0.317 / 0.329 is grade 1 (the sum 0.858 would be 2); all 17 printed rows
-agree with the worst joint. Likewise the printed peaks: PID 0.006 / 0.011 / 0.008 rad is
-transient grade 2 only through joint 2's 0.011.
-
-Boundaries: a value equal to a threshold takes the better grade (bands are closed above).
-The thesis prints "error < 0.35" for grade 1 and "0.35 < error < 1.75" for grade 2, leaving the
-boundary open, but grades the adaptive PID (worst joint 0.35) and the gain-scheduled Pred2
-(worst joint 0.35) as 1; the same rule is applied to every threshold.
-
-The thesis gives no figures for design (a judgement, :mod:`puma_tools.evaluation.thesis`),
-computation (judged by arithmetic burden) or robustness ("the amount of variation permitted in
-the tuning parameters before the closed loop becomes unstable"); the thresholds of ours
-(:data:`COMPUTATION_BANDS_US`, :data:`ROBUSTNESS_BANDS`) are stated here and in the report.
+**The worst joint** sets the grade, for every criterion: the thesis's printed figures decide it
+(Lead's payload totals 0.347 / 3.35 / 0.189 rad are grade 3 by the worst joint, 4 by the sum;
+all 17 printed rows agree with the worst joint). A value equal to a threshold takes the better
+grade (bands are closed above): the thesis grades the adaptive PID and Pred2, worst joint 0.35,
+as 1 although it prints "error < 0.35".
 """
 
 from __future__ import annotations
@@ -68,9 +49,9 @@ PAYLOAD_BANDS = (0.35, 1.75, 3.5)
 COMPUTATION_BANDS_US = (5.0, 50.0)
 """µs, ours: the law's median ``step`` cost ≤ 5 → grade 3 (low), ≤ 50 → 2 (medium), more → 1.
 
-Set on this machine's Python so that a fixed difference equation (0.2-2.3 µs) is low and a law
-with a recursive estimator or an inverse model per sample (tens of µs) medium, as the thesis
-judged them by their arithmetic (its µPD77230: 0.45-0.74 ms for computed torque)."""
+Set so that a fixed difference equation is low and a law with a recursive estimator or an
+inverse model per sample medium, as the thesis judged them by their arithmetic (its µPD77230:
+0.45-0.74 ms for computed torque)."""
 
 ROBUSTNESS_BANDS = (5.0, 2.0)
 """Ours: the sweep's factor s (every tuning parameter × s and ÷ s still stable and within 10×

@@ -1,32 +1,19 @@
 """The robustness sweep (thesis §7.1: "the amount of variation permitted in the tuning
 parameters or control gains before the closed-loop system becomes unstable").
 
-**Which parameters, and how they scale by a factor s.** Every parameter of the law's gains
-class (``law_info(name).gains.SPECS``) at once, each joint from its preset, by one rule per
-parameter, decided by asking the law itself (:func:`parameter_rules`):
+Every parameter of the law's gains class is scaled at once by a factor s, each joint from its
+preset, by one rule per parameter found by asking the law itself (:func:`parameter_rules`):
+``held`` (a whole number the law refuses a millionth off: horizons, windows), ``time_constant``
+(a preset in (0, 1) the law refuses at 1 + 1e-6: a pole or forgetting factor p, scaled in its
+time constant, p → p^(1/s), so it stays inside (0, 1)) or ``scale`` (p → s·p). A factor at
+which a law cannot be built counts as a failure.
 
-* ``held`` — a *structural* parameter: a whole number that the law refuses a millionth off it,
-  up or down (horizons, windows, identifier choices). Not scaled.
-* ``time_constant`` — a per-sample decay, pole radius or forgetting factor: the preset lies in
-  (0, 1) and the law refuses 1 + 1e-6. Scaled through its time constant τ = −h / ln p, so
-  p → p^(1/s): × s is a slower pole (a longer memory), ÷ s a faster one, and every factor
-  stays inside (0, 1). (Multiplying p itself would leave (0, 1) at s = 1/p.)
-* ``scale`` — everything else (gains, time constants in s, weights, specifications): p → s·p.
-
-A factor at which a law cannot be built (a parameter outside its valid range, a design that
-fails) counts as a failure at that factor.
-
-**The verdict of one arm** (:func:`arm_verdict`), on the standard scenario against the nominal
-arm of the same batch: it fails if the loop reports a fault or a non-finite angle, if any
-joint's peak |e| exceeds both :data:`PEAK_LIMIT` × the nominal one's and
-:data:`PEAK_FLOOR_RAD`, or if any joint is still swinging in the final hold — its error about
-its straight-line trend spans more than :data:`HOLD_SPAN_LIMIT` × the nominal span, and more
-than :data:`HOLD_SPAN_FLOOR_RAD`, over the last :data:`HOLD_WINDOW_S` (a limit cycle that the
-peak test would let pass; the trend is taken out so that a slow but stable loop, still creeping
-towards the setpoint, passes). A supervised law's own reports of a degraded condition are left
-to these figures. The robustness factor is the largest sweep factor s with
-every factor up to s passing both × s and ÷ s (1 if the smallest one already fails; inf for a
-law with no parameter to vary).
+An arm fails (:func:`arm_verdict`, against the nominal arm) on a loop fault, a non-finite angle,
+a peak |e| over :data:`PEAK_LIMIT` × the nominal and :data:`PEAK_FLOOR_RAD`, or a final hold
+still swinging about its straight-line trend (span over :data:`HOLD_SPAN_LIMIT` × the nominal
+and :data:`HOLD_SPAN_FLOOR_RAD` in the last :data:`HOLD_WINDOW_S`). The robustness factor is the
+largest s with every factor up to s passing × s and ÷ s (1 if the smallest fails; inf for a law
+with nothing to vary).
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ import yaml
 from puma_tools.evaluation.grading import Grades, GradingError, order_of_merit
 
 DATA_FILE = "data/thesis_table_7_2.yaml"
-"""The data file, inside the ``puma_upper`` package."""
+"""The data file, inside the ``puma_tools`` package."""
 
 
 @dataclass(frozen=True)

@@ -7,33 +7,15 @@ sample, ``update(y(k), u(k−1))``:
     y(k) = −a1 y(k−1) − a2 y(k−2) + b1 u(k−1) + b2 u(k−2) + c + e(k)
     G(z) = (b1 z + b2) / (z² + a1 z + a2)
 
-with the variable forgetting factor of §8.4, μ from 0.8 rising exponentially to 0.995 at the
-end of the test (``Forgetting.reaching(0.8, 0.995, updates)``) and P0 = 1000.
+with §8.4's variable forgetting factor (μ rising exponentially from 0.8 to 0.995 at the end of
+the test) and P0 = 1000. The forcing term c (MRLS, eq. 5.10-5.13) is on by default: a joint held
+still against gravity by a constant u₀ needs (1 + a1 + a2)·y = (b1 + b2)·u₀, which a pole at 1
+cannot give, so without c the estimate bends the poles; ``forcing=False`` is the thesis's fit.
 
-The forcing term c (MRLS, eq. 5.10-5.13) is on by default; the thesis's plain RLS has none.
-A joint under gravity is held still by a constant holding voltage u₀: at rest the model says
-(1 + a1 + a2)·y = (b1 + b2)·u₀, which a pole at 1 (1 + a1 + a2 = 0) cannot satisfy, so
-without c the estimate bends the poles instead. Measured on the small-motion experiment (ideal
-sensors): joint 2, held against 13.7 V, came out as a complex pair 0.990 ± 0.039j with its
-numerator sum a ninth of the true one; with c, 0.9989 and 0.9416 against the local model's
-1.0000 and 0.9343. Joints 1 and 3 (no holding volts) are the same either way.
-``forcing=False`` gives the thesis's 4-parameter fit.
-
-Position dependence
--------------------
-Once μ has reached ``settled_mu`` (0.96: a memory 1/(1 − μ) of 25 samples, three bits of the
-experiment's PRBS; with μ = 0.8 the memory is 5 samples, shorter than one bit, and the
-estimates wander), each sample's estimate θ(k) is put in the bin of the joint's own angle
-y(k); a bin's model is the mean θ of its samples. The joint's own angle names the bin: where
-the three joints move together along a path (the experiment's holds, a tracking run) it
-stands for the configuration, which is what the dynamics depend on (joint 1's inertia on q2
-and q3, joint 2's gravity stiffness on q2 + q3). The variation is the spread of the bins'
-poles and zero (max − min) and the ratio of their largest to smallest numerator sum b1 + b2
-(∝ 1/J: the high-frequency gain).
-
-The zero −b2/b1 is ill-conditioned: b1 (the volts' effect within the same period, through the
-armature's lag) is a tenth of b2 or less, so a small error in b1 moves the zero a long way.
-With the counters' quantisation the zeros of one position scatter by ±1-2.
+Position dependence: once μ ≥ ``settled_mu``, each estimate θ(k) goes in the bin of the joint's
+own angle y(k); a bin's model is the mean θ of its samples. The variation is the spread of the
+bins' poles and zero and the ratio of their largest to smallest b1 + b2 (∝ 1/J). The zero
+−b2/b1 is ill-conditioned: b1 is a tenth of b2 or less.
 """
 
 from __future__ import annotations
@@ -68,7 +50,10 @@ class EstimateSettings:
     """The estimator's settings (§8.4): P0, μ from ``mu_initial`` to ``mu_final`` over the
     test, the forcing term; the position summary takes the samples whose μ has reached
     ``settled_mu`` and puts them in ``bins`` (a count of equal-width bins over the joint's
-    range of angles, or the edges between them, rad)."""
+    range of angles, or the edges between them, rad).
+
+    ``settled_mu`` 0.96 is a memory 1/(1 − μ) of 25 samples, three bits of the experiment's
+    PRBS; at μ = 0.8 the memory (5 samples) is shorter than one bit and the estimates wander."""
 
     p0: float = 1000.0
     mu_initial: float = 0.8

@@ -1,44 +1,19 @@
 """The excitation experiment on the plant (thesis §5.1.5, §8.4): PRBS volts on one joint.
 
-Each joint is identified in its own run. The joint under test is held by a soft stabilising
-PID (:data:`STABILISER`, the registry's velocity-form PID with softer gains) whose output gets
-a PRBS of ±``amplitude`` volts added; the other two joints follow the same path under the
-preset PID (§4.1.2), stiff enough that they stay put to within 0.3 mrad, so the joint under
-test sees the plant's diagonal dynamics (:func:`puma_tools.identify.reference.local_model`).
-Each run has its own one-arm :class:`~puma_sim.plant.Plant` (the scalar path: the
-experiment runs twice as fast as on a batch of three arms).
+Each joint is identified in its own run, on a one-arm :class:`~puma_sim.plant.Plant`. The joint
+under test is held by a soft PID (:data:`STABILISER`) whose output gets a PRBS of
+±``amplitude`` volts added (each bit held 8 samples, 9 bits: its input never repeats within a
+test); the other two joints follow the same path under the preset PID (§4.1.2), so the joint
+under test sees the plant's diagonal dynamics (:func:`puma_tools.identify.reference.local_model`).
+``settle_s`` of stabiliser alone comes before the record, so its integrator has taken up the
+holding volts against gravity.
 
-Why these numbers (measured on the plant, ideal sensors, 10 s at q = 0)
----------------------------------------------------------------------
-* The stabiliser's loop gain must be small beside the PRBS: under the preset PID (Kg = 800-1000
-  V/rad, Td = 56-69 ms) the volts are mostly feedback of the output, and the 2nd-order fit of
-  the closed loop gave joint 2 a mechanical pole at 0.63 instead of 0.93. With Kg = 100 V/rad,
-  Ti = 0.5 s, no derivative, the PRBS moves the joint by 0.07-0.1 rad peak to peak and the fits
-  land within 0.007 (joints 1, 2) and 0.028 (joint 3) of the local model's mechanical pole.
-* The PRBS clock: a 2nd-order model of the 3rd-order joint (its fast electrical pole ≈ 0.2 is
-  left out) is biased towards whatever the input excites most; held 8 samples (40 ms, flat to
-  ≈ 11 Hz), the bias of the mechanical pole on eq. 2.33's own model is +0.013 to +0.035,
-  against +0.04 to +0.09 for a white (1-sample) PRBS. 9 bits: period 511·8 samples (20 s),
-  longer than the small test, so its input never repeats.
-* ``settle_s`` of stabiliser alone before the record, so the PID's integrator has taken up the
-  holding volts against gravity (the laws start from u = 0).
-
-Motions
--------
-``small``: one configuration (the standard scenario's start, q = 0) held for 10 s: the small
-motion the linear models describe. ``large``: five configurations from (−0.5, 0.5, −0.5) to
-(1.5, −1.5, 1.5) rad and back, each held 2 s, with 1 s cosine moves between (26 s): joint 2
-goes from below the horizontal to near upright (gravity's stiffness changes sign), and D11
-changes by 16 %. There and back, because the forgetting factor of §8.4 rises slowly: μ reaches
-0.96 (a memory of three PRBS bits) only 37 % into the test, so every position is visited again
-once the estimates have settled.
-
-Sensors
--------
-``hardware``: the stabiliser sees the counters' angle and the plant gets the DAC words'
-volts, through the emulated card (:class:`~puma_sim.board.Board`, preset counters); the
-samples are the words converted back (:mod:`~puma_tools.identify.words`). ``ideal``: exact
-angles and continuous volts.
+Motions: ``small`` holds q = 0 for 10 s; ``large`` holds five configurations from (−0.5, 0.5,
+−0.5) to (1.5, −1.5, 1.5) rad and back (2 s each, 1 s cosine moves between), so every position
+is visited again once §8.4's slowly rising forgetting factor has settled. Sensors:
+``hardware`` runs the loop through the emulated card (:class:`~puma_sim.board.Board`, preset
+counters) and takes the samples from its words (:mod:`~puma_tools.identify.words`); ``ideal``
+uses exact angles and continuous volts.
 """
 
 from __future__ import annotations
@@ -69,7 +44,9 @@ MOTIONS = ("small", "large")
 SENSORS = ("hardware", "ideal")
 JOINTS = (1, 2, 3)
 STABILISER: Mapping[str, float] = {"kg": 100.0, "ti": 0.5, "td": 0.0}
-"""The PID gains holding the joint under test (V/rad, s, s); see the module notes."""
+"""The PID gains holding the joint under test (V/rad, s, s): soft, so that the volts are mostly
+the PRBS rather than feedback of the output (under the stiff preset PID the fit would identify
+the closed loop)."""
 SMALL_AT = (0.0, 0.0, 0.0)
 LARGE_FROM = (-0.5, 0.5, -0.5)
 LARGE_TO = (1.5, -1.5, 1.5)
@@ -206,7 +183,7 @@ class Experiment:
 
 
 def experiment(motion: str = "small", sensors: str = "hardware") -> Experiment:
-    """The standard experiment of ``motion`` (``small`` or ``large``), see the module notes."""
+    """The standard experiment of ``motion`` (``small`` or ``large``), see the module."""
     if motion == "small":
         return Experiment("small", sensors)
     if motion == "large":

@@ -4,28 +4,16 @@ Per joint, the identified difference equation (:mod:`~puma_tools.identify.estima
 
     y(k+1) = −a1 y(k) − a2 y(k−1) + b1 u(k) + b2 u(k−1) + c
 
-with θ = (a1, a2, b1, b2, c) scheduled on
+with θ = (a1, a2, b1, b2, c) scheduled on ``position`` (default: the joint's own angle,
+interpolated between the position bins' mean models, :class:`JointModel`) or ``time`` (the
+estimate θ(t) replayed from ``start_s`` into the identification: the thesis's "time varying
+second order model").
 
-* ``position`` (default): the joint's own angle y(k), interpolated linearly between the
-  position bins' mean models and held beyond the outer ones (one bin, or none: a constant
-  model, the last estimate); the forcing is interpolated as the equilibrium it gives at each
-  bin (:class:`JointModel`);
-* ``time``: the estimate θ(t) itself, replayed from ``start_s`` into the identification (t = 0
-  when the plant is set) and held after its end: the thesis's "time varying second order
-  model". ``start_s`` defaults to when μ reached ``settled_mu``; 0 replays the start-up
-  estimates too (the thesis's undesirable initial response of §8.5.1).
-
-:class:`IdentifiedPlant` offers the part of :class:`puma_sim.plant.Plant` that the
-offline loop uses (:class:`PlantLike`): ``state`` (N, 9), ``set_positions``, ``set_brakes``,
-``set_payload``, ``torques()`` and ``step(volts, h)``. What it cannot know it says plainly:
-the velocity is the backward difference (y(k) − y(k−1))/h, the armature currents and the
-torques are 0 (the model has none), a payload is recorded but changes nothing (identify on a
-run with the payload instead), a braked joint holds still, the joint limits are hard stops as
-in the plant, the volts are clipped at ±voltage_limit.
-
-:func:`run_on_identified` runs a :class:`~puma_bringup.options.RunOptions` on it with the
-offline loop (:func:`puma_bringup.offline.run_offline`), so PID, the explicit STR and
-computed torque with feedback (§8.5) run on the identified arm exactly as on the model.
+:class:`IdentifiedPlant` offers the part of :class:`puma_sim.plant.Plant` the offline loop uses
+(:class:`PlantLike`). What it cannot know it says plainly: the velocity is the backward
+difference, the currents and torques are 0, a payload is recorded but changes nothing, a braked
+joint holds still, the joint limits are hard stops and the volts are clipped at ±voltage_limit.
+:func:`run_on_identified` runs a :class:`~puma_bringup.options.RunOptions` on it (§8.5).
 """
 
 from __future__ import annotations
@@ -345,8 +333,8 @@ def identified_model(
     motion: str = "large", sensors: str = "hardware", schedule: str = "position"
 ) -> IdentifiedModel:
     """The whole §8.4 chain on the plant: the ``motion`` experiment read with ``sensors``,
-    estimated per joint (bins at the experiment's positions), scheduled by ``schedule``
-    (≈ 1.5 s for the large motion). What ``puma evaluate --model identified`` needs."""
+    estimated per joint (bins at the experiment's positions), scheduled by ``schedule``.
+    What ``puma evaluate --model identified`` needs."""
     plan = experiment(motion, sensors)
     estimates = estimate(run_experiment(plan), bins={j: plan.bin_edges(j) for j in (1, 2, 3)})
     return IdentifiedModel.from_estimates(estimates, schedule)

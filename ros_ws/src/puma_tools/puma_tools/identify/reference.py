@@ -6,17 +6,10 @@ still, joint j of the plant is the same motor driving
 
     J q̈ + H q̇ + k q = kt i,      J = Ia + D_jj(q),   k = ∂G_j/∂q_j (q)
 
-so its transfer function from the motor volts is
-
-    Q(s)/V(s) = kt / (L J s³ + (R J + L H) s² + (R H + L k + kt·ke·N) s + R k)
-
-(k = 0 and D_jj = 0 give eq. 2.33). The ZOH poles are exp(s_i h) of the three roots: the
-integrator (exactly 1 without gravity stiffness; above 1 where gravity topples the link, below
-where it restores it), the mechanical pole and the fast electrical pole (≈ 0.2 at 5 ms). The
-identified 2nd-order model can only hold the *dominant* two of them: those are the reference.
-The link inertia is not small beside Ia (D11 = 1.7-2.2 kg·m² against Ia1 = 1.14, D22 ≈ 2.2
-against 4.71), so the plant's joints 1 and 2 are slower than eq. 2.33 says: their mechanical
-poles are ≈ 0.94 and ≈ 0.93 rather than 0.827 and 0.903.
+so Q(s)/V(s) = kt / (L J s³ + (R J + L H) s² + (R H + L k + kt·ke·N) s + R k) (k = 0 and
+D_jj = 0 give eq. 2.33). Of its three ZOH poles (the integrator, exactly 1 without gravity
+stiffness; the mechanical pole; the fast electrical pole) the identified 2nd-order model can
+hold only the dominant two: those are the reference.
 """
 
 from __future__ import annotations
