@@ -15,7 +15,7 @@
 #   payload_totals  e_total per joint 1-3 of the varying-load test as printed in §7.2 (MRAC's
 #                 digits are lost in the scan: null)
 #   peak_rad      the standard-trajectory peak errors of chapter 4's text (fixed laws only;
-#                 as quoted in the README's "Control laws"), null where not printed
+#                 as quoted in docs/laws.md), null where not printed
 #   design, computation, robustness   the thesis's reason for that grade (§7.2)
 #
 # extra: registered laws that are not rows of Table 7.2, with our design grade and reason.
