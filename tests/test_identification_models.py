@@ -10,10 +10,10 @@ import pytest
 from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 
+from puma_dsp.gains import GainError
 from puma_dsp.identification.models import ArxEstimator, second_order
 from puma_dsp.identification.prbs import Prbs
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
-from puma_dsp.laws.base import GainError
 
 # (a1, a2, b1, b2) of G(z) = (b1 z + b2)/(z² + a1 z + a2): poles 0.75 ± 0.371j, zero −0.5.
 A1, A2, B1, B2 = -1.5, 0.7, 1.0, 0.5

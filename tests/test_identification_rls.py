@@ -10,9 +10,9 @@ import pytest
 from numpy.testing import assert_allclose
 from numpy.typing import NDArray
 
+from puma_dsp.gains import GainError
 from puma_dsp.identification.prbs import Prbs
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
-from puma_dsp.laws.base import GainError
 
 # θ = (a1, a2, b1, b2) of y(k) = −a1 y(k−1) − a2 y(k−2) + b1 u(k−1) + b2 u(k−2). STABLE:
 # z² − 1.5z + 0.7 has poles 0.75 ± 0.371j (|p| = √0.7 = 0.837). JOINT_LIKE: (z − 1)(z − 0.9),

@@ -10,8 +10,8 @@ import pytest
 from numpy.lib.stride_tricks import sliding_window_view
 from numpy.testing import assert_array_equal
 
+from puma_dsp.gains import GainError
 from puma_dsp.identification.prbs import TAPS, Prbs, polynomial
-from puma_dsp.laws.base import GainError
 
 
 @pytest.mark.parametrize("bits", sorted(TAPS))

@@ -1,5 +1,8 @@
 """PD by pole cancellation and Ziegler-Nichols PID tuning (thesis §4.1, eq. 4.6-4.15).
 
+The gains both produce, :class:`PdGains` and :class:`PidGains`, are declared here, below the
+laws that step them (:mod:`puma_dsp.laws.pid`).
+
 The plant is a joint's ZOH model G(z) (:meth:`puma_description.linear.LinearJointModel.zoh`).
 
 PD (§4.1.1.2). The PD of eq. (4.7) is, eq. (4.10),
@@ -37,6 +40,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from numbers import Real
 from types import MappingProxyType
+from typing import ClassVar
 
 import numpy as np
 import scipy  # submodules load on first use: no scipy.signal in a PID DSP
@@ -45,10 +49,36 @@ from numpy.typing import NDArray
 from puma_description.linear import DiscreteModel, linear_models
 from puma_description.parameters import PlantParameters, load_parameters
 from puma_dsp.design.frequency import DesignError, velocity_constant
-from puma_dsp.laws.base import DEFAULT_H, GainError, check_value
-from puma_dsp.laws.pid import PdGains, PidGains
+from puma_dsp.gains import DEFAULT_H, GainError, Gains, check_value, gain
 
 FloatArray = NDArray[np.float64]
+
+
+class PdGains(Gains):
+    """Gains of the PD law, eq. (4.6): G_c(s) = Kp + Kd·s (:class:`puma_dsp.laws.pid.PdLaw`)."""
+
+    LAW: ClassVar[str] = "pd"
+
+    kp: float = gain("V/rad", source="eq. 4.6")
+    """Proportional gain Kp."""
+    kd: float = gain("V·s/rad", source="eq. 4.6")
+    """Derivative gain Kd."""
+
+
+class PidGains(Gains):
+    """Gains of the PID law, eq. (4.11): Kg·[e + (h/Ti)·Σe + (Td/h)·Δe]
+    (:class:`puma_dsp.laws.pid.PidLaw`)."""
+
+    LAW: ClassVar[str] = "pid"
+
+    kg: float = gain("V/rad", source="eq. 4.11")
+    """Loop gain Kg."""
+    ti: float = gain("s", positive=True, source="eq. 4.11")
+    """Integral time Ti."""
+    td: float = gain("s", source="eq. 4.11")
+    """Derivative time Td."""
+
+
 PdSet = tuple[PdGains, PdGains, PdGains]
 
 THESIS_PD_GAINS: Mapping[str, PdSet] = MappingProxyType(
@@ -358,6 +388,8 @@ __all__ = [
     "DEFAULT_STEP_DURATION",
     "DEFAULT_ULTIMATE_DURATION",
     "THESIS_PD_GAINS",
+    "PdGains",
+    "PidGains",
     "TransientResponse",
     "UltimateSensitivity",
     "joint_model",

@@ -43,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from puma_description.linear import DiscreteModel
+from puma_dsp.identification.prbs import Prbs
 
 FloatArray = NDArray[np.float64]
 
@@ -275,9 +276,6 @@ def arx_fit(model: DiscreteModel, hold: int = 4) -> tuple[float, float, float, f
     y(k) = −a1·y(k−1) − a2·y(k−2) + b0·u(k−1) + b1·u(k−2): what RLS with μ = 1 converges to
     on that experiment. The self-tuning laws start from it.
     """
-    # not at the top: puma_dsp.identification loads the laws, whose STR laws import this module
-    from puma_dsp.identification.prbs import Prbs  # noqa: PLC0415
-
     excitation = Prbs(bits=7, clock=hold)
     u = excitation.sequence(2 * excitation.period)
     num = np.asarray(model.num, dtype=np.float64)

@@ -6,9 +6,6 @@ NLS) as estimators fed raw samples, and the poles/zero/gain of a 2nd-order estim
 :mod:`~puma_dsp.identification.prbs` the excitation signal of §5.1.5.
 """
 
-# The laws import this package's rls, and rls imports puma_dsp.laws.base: loading the laws
-# package first makes either import order work (identification first, or laws first).
-import puma_dsp.laws  # noqa: F401
 from puma_dsp.identification.models import ArxEstimator, SecondOrder, second_order
 from puma_dsp.identification.prbs import Prbs
 from puma_dsp.identification.rls import Forgetting, Rls, RlsHealth, RlsSettings

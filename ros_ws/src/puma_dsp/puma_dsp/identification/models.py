@@ -60,8 +60,8 @@ from collections.abc import Mapping, Sequence
 from operator import mul
 from typing import NamedTuple
 
+from puma_dsp.gains import GainError
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
-from puma_dsp.laws.base import GainError
 
 MAX_ORDER = 8
 """The largest na, nb or nc accepted (the thesis uses 2)."""

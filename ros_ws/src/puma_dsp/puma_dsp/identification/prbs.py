@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from puma_dsp.laws.base import GainError, check_value
+from puma_dsp.gains import GainError, check_value
 
 TAPS: dict[int, tuple[int, ...]] = {
     2: (2, 1), 3: (3, 2), 4: (4, 3), 5: (5, 3), 6: (6, 5), 7: (7, 6), 8: (8, 6, 5, 4),

@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 from numbers import Real
 from operator import mul
 
-from puma_dsp.laws.base import GainError, check_value
+from puma_dsp.gains import GainError, check_value
 
 
 class Forgetting:

@@ -12,17 +12,8 @@ with :func:`make_law` (preset gains per joint from ``puma_dsp/data/gains.yaml``)
 
 from __future__ import annotations
 
-from puma_dsp.laws.base import (
-    ControlLaw,
-    GainError,
-    Gains,
-    GainSpec,
-    LawError,
-    Reference,
-    Supervised,
-    UnknownLawError,
-    law_condition,
-)
+from puma_dsp.gains import GainError, Gains, GainSpec, LawError
+from puma_dsp.laws.base import ControlLaw, Reference, Supervised, UnknownLawError, law_condition
 from puma_dsp.laws.pid import (
     PdGains,
     PdLaw,

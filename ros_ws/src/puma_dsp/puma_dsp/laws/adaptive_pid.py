@@ -60,7 +60,6 @@ RLS arithmetic from overflowing), returns NaN and leaves every state exactly as 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from math import isfinite, isnan, nan
 from typing import ClassVar
 
@@ -70,18 +69,9 @@ from puma_dsp.design.adaptive_pid import (
     pid_from_estimate,
     reduced_model,
 )
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, check_value, gain
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    FallsBack,
-    GainError,
-    GainSpec,
-    Reference,
-    check_value,
-    clamp,
-)
+from puma_dsp.laws.base import ClampedLaw, FallsBack, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains, joint_model
 
 GAIN_RATIO = 10.0
@@ -379,50 +369,25 @@ def _check_factor(label: str, value: object) -> float:
     return mu
 
 
-def _check_flag(gains: ModelGains, name: str) -> bool:
-    value = float(getattr(gains, name))
-    if value not in (0.0, 1.0):
-        raise GainError(f"{gains.LAW} gain {name} is {value!r}; it must be 0 (off) or 1 (on)")
-    return value == 1.0
+_FORCING = ((0.0, "off"), (1.0, "on"))
+"""The values of the gain ``forcing``: plain RLS (eq. 5.1) or MRLS's forcing term (eq. 5.10)."""
 
 
-@dataclass(frozen=True)
 class AdaptivePdGains(ModelGains):
-    """Gains of the adaptive PD (§5.2.1).
-
-    Attributes
-    ----------
-    kv : float
-        Velocity constant of eq. (5.28) as printed, dimensionless (Kv[1/s]·h), > 0.
-    mu : float
-        RLS forgetting factor, in (0, 1].
-    p0 : float
-        RLS initial covariance P(0) = p0·I, > 0 (the thesis: 1000).
-    learning : float
-        Learning period (s), ≥ 0, during which the gains stay at the design on θ0.
-    forcing : float
-        1: identify with MRLS's forcing term (eq. 5.10); 0: plain RLS (eq. 5.1).
-    """
+    """Gains of the adaptive PD (§5.2.1)."""
 
     LAW: ClassVar[str] = "adaptive_pd"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("kv", "(Kv·h)", positive=True),
-        GainSpec("mu", "", positive=True),
-        GainSpec("p0", "", positive=True),
-        GainSpec("learning", "s"),
-        GainSpec("forcing", "(0 or 1)"),
-    )
 
-    kv: float
-    mu: float
-    p0: float
-    learning: float
-    forcing: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        _check_factor(f"{self.LAW} gain mu", self.mu)
-        _check_flag(self, "forcing")
+    kv: float = gain("(Kv·h)", positive=True, source="eq. 5.28")
+    """Velocity constant Kv as printed, dimensionless (Kv[1/s]·h)."""
+    mu: float = gain(positive=True, at_most=1.0, source="eq. 5.7")
+    """RLS forgetting factor μ."""
+    p0: float = gain(positive=True, source="§5.1.1")
+    """RLS initial covariance P(0) = p0·I (the thesis: 1000)."""
+    learning: float = gain("s", source="§5.2.2")
+    """Learning period, during which the gains stay at the design on θ0."""
+    forcing: float = gain("(0 or 1)", choices=_FORCING, source="eq. 5.10")
+    """1: identify with MRLS's forcing term; 0: plain RLS (eq. 5.1)."""
 
 
 class AdaptivePdLaw(ClampedLaw[AdaptivePdGains]):
@@ -499,52 +464,27 @@ def _joint(gains: ModelGains) -> int:
     return gains.joint
 
 
-@dataclass(frozen=True)
 class AdaptivePidGains(ModelGains):
-    """Gains of the adaptive pole-placement PID (§5.2.2).
-
-    Attributes
-    ----------
-    wn : float
-        Natural frequency (rad/s) of the two closed-loop poles C places (c3 = c4 = 0: the
-        other two at z = 0, §5.2.2.2), > 0.
-    zeta : float
-        Their damping ratio, > 0.
-    mu : float
-        RLS forgetting factor, in (0, 1] (the thesis: 0.995).
-    p0 : float
-        RLS initial covariance, > 0 (the thesis: 1000).
-    learning : float
-        Learning period (s), ≥ 0: the estimator runs, the PID stays at the design on θ0.
-    forcing : float
-        1: MRLS's forcing term (eq. 5.10); 0: plain RLS (eq. 5.1).
-    """
+    """Gains of the adaptive pole-placement PID (§5.2.2)."""
 
     LAW: ClassVar[str] = "adaptive_pid"
     FROZEN: ClassVar[bool] = False
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("wn", "rad/s", positive=True),
-        GainSpec("zeta", "", positive=True),
-        GainSpec("mu", "", positive=True),
-        GainSpec("p0", "", positive=True),
-        GainSpec("learning", "s"),
-        GainSpec("forcing", "(0 or 1)"),
-    )
 
-    wn: float
-    zeta: float
-    mu: float
-    p0: float
-    learning: float
-    forcing: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        _check_factor(f"{self.LAW} gain mu", self.mu)
-        _check_flag(self, "forcing")
+    wn: float = gain("rad/s", positive=True, source="eq. 5.37")
+    """Natural frequency of the two closed-loop poles C places (c3 = c4 = 0: the other two at
+    z = 0, §5.2.2.2)."""
+    zeta: float = gain(positive=True, source="eq. 5.37")
+    """Their damping ratio."""
+    mu: float = gain(positive=True, at_most=1.0, source="eq. 5.7")
+    """RLS forgetting factor μ (the thesis: 0.995)."""
+    p0: float = gain(positive=True, source="§5.1.1")
+    """RLS initial covariance P(0) = p0·I (the thesis: 1000)."""
+    learning: float = gain("s", source="§5.2.2")
+    """Learning period: the estimator runs, the PID stays at the design on θ0."""
+    forcing: float = gain("(0 or 1)", choices=_FORCING, source="eq. 5.10")
+    """1: MRLS's forcing term; 0: plain RLS (eq. 5.1)."""
 
 
-@dataclass(frozen=True)
 class AdaptivePidFrozenGains(AdaptivePidGains):
     """Gains of the self-tuning PID (§5.2.2.2, Fig 5.7): as :class:`AdaptivePidGains`; at the
     end of the learning period the PID is designed once and identification stops (with

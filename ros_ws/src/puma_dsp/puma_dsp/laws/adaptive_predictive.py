@@ -63,7 +63,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import field
 from importlib import resources
 from math import isfinite, nan
 from operator import mul
@@ -84,22 +84,12 @@ from puma_dsp.design.predictive import (
     schur_stable,
     third_order,
 )
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
 from puma_dsp.identification.models import ArxEstimator
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
 from puma_dsp.laws.adaptive_pid import INPUT_LIMIT
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    FallsBack,
-    GainError,
-    Gains,
-    GainSpec,
-    Reference,
-    clamp,
-)
+from puma_dsp.laws.base import ClampedLaw, FallsBack, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
-from puma_dsp.laws.predictive import check_alpha, check_count
 
 FORGETTING_START = 0.95
 """μ(0) of eq. (5.9)'s schedule (the printed "μ(0) equal to zero" would divide P by zero)."""
@@ -190,114 +180,54 @@ def table_5_2() -> tuple[ScheduleRow, ...]:
 # -- gains ---------------------------------------------------------------------------------------
 
 
-def _check_estimator(gains: Gains, order: float, forgetting: float) -> None:
-    if order not in ORDERS:
-        raise GainError(f"{gains.LAW} gain order is {order!r}; it must be 2 or 3")
-    if forgetting > 1.0:
-        raise GainError(f"{gains.LAW} gain forgetting is {forgetting!r}; it must lie in (0, 1]")
+_ORDERS = tuple((float(order), "") for order in ORDERS)
 
 
-_ESTIMATOR_SPECS = (
-    GainSpec("order", "", positive=True),
-    GainSpec("p0", "", positive=True),
-    GainSpec("forgetting", "", positive=True),
-)
-
-
-@dataclass(frozen=True)
 class AdaptiveMonoregGains(ModelGains):
-    """Tuning of the adaptive Monoreg law (§5.5.1).
-
-    Attributes
-    ----------
-    alpha : float
-        The reference trajectory's decay per sample, 0 < α < 1.
-    horizon : float
-        The coincidence horizon H (samples), a whole number ≥ 1.
-    order : float
-        The identified model's order, 2 (the thesis, §5.5.1.1) or 3 (the joint's ZOH model).
-    p0 : float
-        RLS initial covariance P(0) = p0·I, > 0 (the thesis: 1000).
-    forgetting : float
-        μ∞, the forgetting factor eq. (5.9)'s schedule rises to from 0.95, in (0, 1].
-    """
+    """Tuning of the adaptive Monoreg law (§5.5.1)."""
 
     LAW: ClassVar[str] = "adaptive_monoreg"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("alpha", "per sample", positive=True),
-        GainSpec("horizon", "samples", positive=True),
-        *_ESTIMATOR_SPECS,
-    )
 
-    alpha: float
-    horizon: float
-    order: float
-    p0: float
-    forgetting: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_alpha(self, self.alpha)
-        check_count(self, "horizon", self.horizon, 1)
-        _check_estimator(self, self.order, self.forgetting)
+    alpha: float = gain("per sample", positive=True, below=1.0, source="eq. 4.47")
+    """The reference trajectory's decay per sample α."""
+    horizon: float = gain("samples", positive=True, whole=1, source="eq. 4.48")
+    """The coincidence horizon H."""
+    order: float = gain(positive=True, choices=_ORDERS, source="§5.5.1.1")
+    """The identified model's order: 2 (the thesis) or 3 (the joint's ZOH model)."""
+    p0: float = gain(positive=True, source="§5.1.1")
+    """RLS initial covariance P(0) = p0·I (the thesis: 1000)."""
+    forgetting: float = gain(positive=True, at_most=1.0, source="eq. 5.9")
+    """μ∞, the forgetting factor eq. (5.9)'s schedule rises to from 0.95."""
 
 
-@dataclass(frozen=True)
 class AdaptiveOutputFeedbackGains(ModelGains):
-    """Tuning of the adaptive output-feedback law (§5.5.3).
-
-    Attributes
-    ----------
-    alpha : float
-        The reference trajectory's decay per sample, 0 < α < 1 (the thesis: ≥ 0.97).
-    horizon : float
-        H (samples), a whole number ≥ 1 (eq. 5.91: 4).
-    window : float
-        N, the mismatch line's length (samples), a whole number ≥ 2 (as the fixed law).
-    order, p0, forgetting : float
-        The estimator's, as :class:`AdaptiveMonoregGains`.
-    """
+    """Tuning of the adaptive output-feedback law (§5.5.3)."""
 
     LAW: ClassVar[str] = "adaptive_output_feedback"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("alpha", "per sample", positive=True),
-        GainSpec("horizon", "samples", positive=True),
-        GainSpec("window", "samples", positive=True),
-        *_ESTIMATOR_SPECS,
-    )
 
-    alpha: float
-    horizon: float
-    window: float
-    order: float
-    p0: float
-    forgetting: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_alpha(self, self.alpha)
-        check_count(self, "horizon", self.horizon, 1)
-        check_count(self, "window", self.window, 2)
-        _check_estimator(self, self.order, self.forgetting)
+    alpha: float = gain("per sample", positive=True, below=1.0, source="eq. 4.69")
+    """The reference trajectory's decay per sample α (the thesis: ≥ 0.97)."""
+    horizon: float = gain("samples", positive=True, whole=1, source="eq. 5.91")
+    """H (eq. 5.91: 4)."""
+    window: float = gain("samples", positive=True, whole=2, source="§4.4.2.1")
+    """N, the mismatch line's length (as the fixed law)."""
+    order: float = gain(positive=True, choices=_ORDERS, source="§5.5.1.1")
+    """The identified model's order: 2 or 3."""
+    p0: float = gain(positive=True, source="§5.1.1")
+    """RLS initial covariance P(0) = p0·I."""
+    forgetting: float = gain(positive=True, at_most=1.0, source="eq. 5.9")
+    """μ∞ of eq. (5.9)'s forgetting schedule."""
 
 
-@dataclass(frozen=True)
 class GainScheduledGains(ModelGains):
-    """Tuning of the gain-scheduled Monoreg law (§5.5.2).
-
-    Attributes
-    ----------
-    duration : float
-        The trajectory time T (s) the schedule's shares are fractions of, > 0.
-    schedule : tuple of ScheduleRow
-        Keyword-only, not a gain: the rows (share, α, H); Table 5.2 by default.
-    """
+    """Tuning of the gain-scheduled Monoreg law (§5.5.2)."""
 
     LAW: ClassVar[str] = "gain_scheduled"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (GainSpec("duration", "s", positive=True),)
 
-    duration: float
+    duration: float = gain("s", positive=True, source="Table 5.2")
+    """The trajectory time T the schedule's shares are fractions of."""
     schedule: tuple[ScheduleRow, ...] = field(default_factory=table_5_2, kw_only=True)
+    """Not a gain: the rows (share, α, H); Table 5.2 by default."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

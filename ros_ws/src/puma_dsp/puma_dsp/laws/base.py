@@ -1,11 +1,9 @@
-"""What every control law shares: the per-step reference, the protocol, gains and errors.
+"""What every control law shares: the per-step reference, the protocol and the registry entry.
 
-A control law is a plain object built from validated gains and a fixed sampling interval h. It
-holds no ROS, no clock and no logging: the DSP controller that wraps it owns time, I/O and fault
-reporting, and calls :meth:`ControlLaw.step` once per sample (200 Hz, h = 5 ms in the thesis).
-
-Errors form one small hierarchy rooted at :class:`LawError`, a ``ValueError``; every message
-names the offending value. They are raised only while building a law, never inside ``step``.
+A control law is a plain object built from validated gains (:mod:`puma_dsp.gains`) and a fixed
+sampling interval h. It holds no ROS, no clock and no logging: the DSP controller that wraps it
+owns time, I/O and fault reporting, and calls :meth:`ControlLaw.step` once per sample (200 Hz,
+h = 5 ms in the thesis).
 
 :class:`ClampedLaw` holds what every law has besides its arithmetic: the registry name, the
 validated h and u_limit (:func:`check_sampling`) and the gains; :func:`clamp` is the output limit
@@ -14,30 +12,16 @@ the laws' ``step`` applies.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from math import isfinite
-from numbers import Real
-from typing import ClassVar, Generic, NamedTuple, Protocol, Self, TypeVar, runtime_checkable
+from typing import Generic, NamedTuple, Protocol, TypeVar, runtime_checkable
 
-DEFAULT_H = 0.005
-"""The thesis's sampling interval (s): 200 Hz."""
-
-DEFAULT_U_LIMIT = 40.0
-"""The amplifier's rails (V), thesis §4.3.4."""
-
-
-class LawError(ValueError):
-    """Base class of every error raised while building a control law (bad name, joint, gain)."""
+from puma_dsp.gains import Gains, LawError, check_value
 
 
 class UnknownLawError(LawError):
     """A control-law name is not registered; the message lists the valid names."""
-
-
-class GainError(LawError):
-    """A gain, sampling interval, output limit or preset is malformed; the message names it."""
 
 
 class Reference(NamedTuple):
@@ -178,102 +162,6 @@ def law_condition(law: object) -> dict[str, str]:
     return values
 
 
-def check_value(label: str, value: object, unit: str, *, positive: bool) -> float:
-    """Return ``value`` as a float, or raise :class:`GainError` naming ``label`` and the value.
-
-    Parameters
-    ----------
-    label : str
-        What the value is, as it should read in the message (``"pid gain ti of joint 2"``).
-    value : object
-        The candidate: a real number (``bool`` is refused).
-    unit : str
-        Its unit, printed after the value (``"s"``, ``"V/rad"``).
-    positive : bool
-        True: it must be > 0; False: it must be ≥ 0. Either way it must be finite.
-    """
-    rule = "a finite positive number" if positive else "a finite non-negative number"
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise GainError(f"{label} is {value!r}; it must be {rule}")
-    number = float(value)
-    if not math.isfinite(number) or number < 0.0 or (positive and number == 0.0):
-        raise GainError(f"{label} is {number!r} {unit}; it must be {rule}")
-    return number
-
-
-@dataclass(frozen=True, slots=True)
-class GainSpec:
-    """One gain of a law: its key, its unit and whether it must be strictly positive."""
-
-    name: str
-    unit: str
-    positive: bool = False
-
-
-def _listed(names: Iterable[str]) -> str:
-    return ", ".join(names)
-
-
-@dataclass(frozen=True)
-class Gains:
-    """Base of every law's gains: a frozen dataclass of floats, validated on construction.
-
-    A subclass sets ``LAW`` (the registry name) and ``SPECS`` (one :class:`GainSpec` per field,
-    in field order). Construction converts each field to float and raises :class:`GainError`
-    for a non-finite, negative (or, where required, zero) value.
-    """
-
-    LAW: ClassVar[str] = ""
-    SPECS: ClassVar[tuple[GainSpec, ...]] = ()
-
-    def __post_init__(self) -> None:
-        for spec in self.SPECS:
-            label = f"{self.LAW} gain {spec.name}"
-            value = check_value(label, getattr(self, spec.name), spec.unit, positive=spec.positive)
-            object.__setattr__(self, spec.name, value)
-
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        """The gain keys, in field order."""
-        return tuple(spec.name for spec in cls.SPECS)
-
-    @classmethod
-    def check_keys(cls, keys: Iterable[str]) -> None:
-        """Raise :class:`GainError` if ``keys`` holds an unknown key or lacks one of the gains."""
-        names = cls.names()
-        present = list(keys)
-        unknown = sorted(set(present) - set(names))
-        if unknown:
-            plural = "s" if len(unknown) > 1 else ""
-            raise GainError(
-                f"unknown {cls.LAW} gain{plural} {_listed(unknown)}; "
-                f"the {cls.LAW} gains are {_listed(names)}"
-            )
-        missing = [name for name in names if name not in present]
-        if missing:
-            raise GainError(f"missing {cls.LAW} gain {_listed(missing)}")
-
-    @classmethod
-    def from_mapping(cls, values: Mapping[str, object], joint: int | None = None) -> Self:
-        """Build from a key → value mapping; ``joint`` (1-3) only adds itself to messages."""
-        cls.check_keys(values)
-        where = "" if joint is None else f" of joint {joint}"
-        checked = {
-            spec.name: check_value(
-                f"{cls.LAW} gain {spec.name}{where}",
-                values[spec.name],
-                spec.unit,
-                positive=spec.positive,
-            )
-            for spec in cls.SPECS
-        }
-        return cls(**checked)
-
-    def as_dict(self) -> dict[str, float]:
-        """The gains as a fresh key → value dict, in field order."""
-        return {spec.name: float(getattr(self, spec.name)) for spec in self.SPECS}
-
-
 G = TypeVar("G", bound=Gains)
 
 
@@ -399,21 +287,14 @@ class LawInfo(Generic[G]):
 
 
 __all__ = [
-    "DEFAULT_H",
-    "DEFAULT_U_LIMIT",
     "ClampedLaw",
     "ControlLaw",
     "FallsBack",
-    "GainError",
-    "GainSpec",
-    "Gains",
-    "LawError",
     "LawInfo",
     "Reference",
     "Supervised",
     "UnknownLawError",
     "check_sampling",
-    "check_value",
     "clamp",
     "finite_inputs",
     "law_condition",

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import functools
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 from math import isfinite, isnan, nan
 from typing import ClassVar
 
@@ -47,15 +46,8 @@ from puma_dsp.design.frequency import (
     design_lag_lead,
     design_lead,
 )
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    GainError,
-    GainSpec,
-    Reference,
-    clamp,
-)
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
 
 SPEC_A: tuple[dict[str, float], ...] = (
@@ -72,37 +64,25 @@ SPEC_B: tuple[dict[str, float], ...] = (
 )
 """Specification b per joint (1-3), for lead and lag: ``make_law("lead", j, gains=SPEC_B[j-1])``."""
 
-_KV = GainSpec("kv", "1/s", positive=True)
-_PHASE_MARGIN = GainSpec("phase_margin_deg", "deg", positive=True)
-_CORNER_RATIO = GainSpec("corner_ratio", "(ratio)", positive=True)
 
 
-@dataclass(frozen=True)
 class CompensatorGains(ModelGains, ABC):
     """Base of the compensators' specifications: Kv and the phase margin, the joint, ``design``.
 
     Every procedure of §4.2 meets a velocity-error constant and a phase margin; a subclass adds
-    its own specifications and the design it runs.
-
-    Attributes
-    ----------
-    kv : float
-        Velocity-error constant Kv (1/s), > 0.
-    phase_margin_deg : float
-        Phase margin (deg), 0 < PM < 90.
+    its own specifications and the design it runs (which refuses a phase margin of 90° or more).
     """
 
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN)
-
-    kv: float
-    phase_margin_deg: float
+    kv: float = gain("1/s", positive=True, source="§4.2.1.2")
+    """Velocity-error constant Kv."""
+    phase_margin_deg: float = gain("deg", positive=True, source="§4.2.1.2")
+    """Phase margin, below 90°."""
 
     @abstractmethod
     def design(self, plant: DiscreteModel) -> Compensator:
         """The compensator meeting these specifications on ``plant`` (the joint's ZOH model)."""
 
 
-@dataclass(frozen=True)
 class LeadGains(CompensatorGains):
     """Specifications of the lead compensator, §4.2.1 (eq. 4.17-4.21): Kv and the phase margin."""
 
@@ -113,29 +93,16 @@ class LeadGains(CompensatorGains):
         return design_lead(plant, self.kv, self.phase_margin_deg)
 
 
-@dataclass(frozen=True)
 class _LagSectionGains(CompensatorGains):
-    """Specifications of a compensator with a lag section (lag, lag-lead): Kv, PM, corner ratio.
+    """Specifications of a compensator with a lag section (lag, lag-lead): Kv, PM, corner ratio."""
 
-    Attributes
-    ----------
-    corner_ratio : float
-        The lag section's new crossover over its upper corner 1/(a·τ), > 1 (eq. 4.24;
-        thesis 10).
-    """
-
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (_KV, _PHASE_MARGIN, _CORNER_RATIO)
-
-    corner_ratio: float
+    corner_ratio: float = gain("(ratio)", positive=True, source="eq. 4.24")
+    """The lag section's new crossover over its upper corner 1/(a·τ), above 1 (the thesis:
+    10); the design refuses 1 or less."""
 
 
-@dataclass(frozen=True)
 class LagGains(_LagSectionGains):
-    """Specifications of the lag compensator, §4.2.2 (eq. 4.22-4.24).
-
-    Its fields are ``kv`` (1/s), ``phase_margin_deg`` (deg) and ``corner_ratio``, the new
-    crossover over the upper corner 1/(a·τ), > 1 (eq. 4.24; thesis 10).
-    """
+    """Specifications of the lag compensator, §4.2.2 (eq. 4.22-4.24): Kv, PM, corner ratio."""
 
     LAW: ClassVar[str] = "lag"
 
@@ -144,13 +111,8 @@ class LagGains(_LagSectionGains):
         return design_lag(plant, self.kv, self.phase_margin_deg, self.corner_ratio)
 
 
-@dataclass(frozen=True)
 class LagLeadGains(_LagSectionGains):
-    """Specifications of the lag-lead compensator, §4.2.3 (eq. 4.25).
-
-    Its fields are ``kv`` (1/s), ``phase_margin_deg`` (deg) and ``corner_ratio``, the lag
-    section's crossover over its upper corner, > 1 (thesis 10).
-    """
+    """Specifications of the lag-lead compensator, §4.2.3 (eq. 4.25): Kv, PM, corner ratio."""
 
     LAW: ClassVar[str] = "lag_lead"
 

@@ -40,7 +40,6 @@ from __future__ import annotations
 import cmath
 import functools
 from collections.abc import Sequence
-from dataclasses import dataclass
 from math import isfinite, isnan, nan
 from typing import ClassVar, NamedTuple
 
@@ -54,18 +53,10 @@ from puma_description.dynamics import (
     trig,
 )
 from puma_description.parameters import PlantParameters, load_parameters
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError
 from puma_dsp.identification.rls import Rls
 from puma_dsp.laws.adaptive_pid import AdaptivePdFeedback, AdaptivePdGains, adaptive_pd_feedback
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    GainError,
-    GainSpec,
-    Reference,
-    clamp,
-    finite_inputs,
-)
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp, finite_inputs
 from puma_dsp.laws.model_gains import MODEL_JOINTS, ModelGains
 
 Vector = tuple[float, float, float]
@@ -296,7 +287,6 @@ def _model_joint(gains: ModelGains) -> int:
     return gains.joint
 
 
-@dataclass(frozen=True)
 class ComputedTorqueGains(ModelGains):
     """Computed torque has no gains: only the joint and the internal model's variant.
 
@@ -306,7 +296,6 @@ class ComputedTorqueGains(ModelGains):
     """
 
     LAW: ClassVar[str] = "computed_torque"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = ()
 
 
 class ComputedTorqueLaw(ClampedLaw[ComputedTorqueGains]):
@@ -357,7 +346,6 @@ class ComputedTorqueLaw(ClampedLaw[ComputedTorqueGains]):
         return clamp(u, self._limit)
 
 
-@dataclass(frozen=True)
 class ComputedTorqueApdGains(AdaptivePdGains):
     """Gains of the adaptive PD feedback layer of §6.2.2: those of ``adaptive_pd`` (§5.2.1).
 

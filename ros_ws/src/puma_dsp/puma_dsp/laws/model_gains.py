@@ -2,10 +2,10 @@
 
 A model-based law (lead/lag, optimal, predictive) needs to know its joint, and the registry's
 factory receives only (gains, h, u_limit): :class:`ModelGains` therefore carries the joint beside
-the gains. It is not a gain (not in ``SPECS``, not in :meth:`~puma_dsp.laws.base.Gains.as_dict`,
+the gains. It is not a gain (not in ``SPECS``, not in :meth:`~puma_dsp.gains.Gains.as_dict`,
 not a preset key); :meth:`ModelGains.from_mapping` sets it from the ``joint`` that
 :func:`~puma_dsp.laws.registry.make_law` passes, and :meth:`ModelGains.model` raises
-:class:`~puma_dsp.laws.base.GainError` for gains with no joint.
+:class:`~puma_dsp.gains.GainError` for gains with no joint.
 """
 
 from __future__ import annotations
@@ -13,13 +13,13 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Self
 
 from puma_description.dynamics import NOMINAL, ModelVariant
 from puma_description.linear import DiscreteModel
 from puma_dsp.design import pid_design
-from puma_dsp.laws.base import GainError, Gains
+from puma_dsp.gains import GainError, Gains
 
 MODEL_JOINTS = (1, 2, 3)
 """The joints with a linear model (eq. 2.33)."""
@@ -32,7 +32,6 @@ def joint_model(joint: int, h: float) -> DiscreteModel:
     return pid_design.joint_model(joint, h)
 
 
-@dataclass(frozen=True)
 class ModelGains(Gains):
     """Gains of a law designed on its joint's linear model: the gains, plus the joint.
 

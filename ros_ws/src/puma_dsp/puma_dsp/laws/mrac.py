@@ -58,7 +58,6 @@ the rails break eq. (5.44), and the plant's lag would be read as gains too low.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from math import isfinite, isnan, nan
 from typing import ClassVar
 
@@ -68,76 +67,46 @@ from puma_dsp.design.mrac import (
     reference_model,
     strictly_positive_real,
 )
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    GainError,
-    Gains,
-    GainSpec,
-    Reference,
-    clamp,
-    finite_inputs,
-)
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, Gains, gain
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp, finite_inputs
 
 
-@dataclass(frozen=True)
 class MracGains(Gains):
     """Tuning of the MRAC law (§5.3.3): reference model, adaptation and initial PD gains.
 
-    Attributes
-    ----------
-    pole1, pole2 : float
-        The reference model's poles p1, p2 (1/s), > 0: Q_m/R = p1·p2/((s + p1)(s + p2)),
-        a_m = 1/(p1·p2), b_m = (p1 + p2)/(p1·p2). Real poles, as both of the thesis's models.
-    alpha : float
-        Adaptation gain α of eq. (5.63) (s³/rad²), ≥ 0 (0 freezes Kp's adaptation).
-    beta : float
-        Adaptation gain β of eq. (5.64) (s/rad²), ≥ 0.
-    d0, d1, d2 : float
-        The error compensator v = d0·e + d1·ė + d2·ë: d0 > 0, d1 (s) and d2 (s²) ≥ 0; together
-        with the model they must make D(s)/(a_m·s² + b_m·s + 1) strictly positive real.
-    kp : float
-        Initial Kp (V/rad), in [kp_min, kp_max].
-    kd : float
-        Initial Kd (V·s/rad), ≥ 0 and ≤ kd_max.
-    kp_min : float
-        Smallest Kp the adaptation may reach (V/rad), > 0: below it the loop no longer holds
-        the arm (a gradient adaptation with too large an α can drive Kp towards 0).
-    kp_max : float
-        Largest Kp the adaptation may reach (V/rad), ≥ kp_min.
-    kd_max : float
-        Largest Kd the adaptation may reach (V·s/rad), > 0.
+    The reference model's poles p1, p2 give Q_m/R = p1·p2/((s + p1)(s + p2)), a_m = 1/(p1·p2),
+    b_m = (p1 + p2)/(p1·p2); real poles, as both of the thesis's models. The error compensator
+    v = d0·e + d1·ė + d2·ë must, with the model, make D(s)/(a_m·s² + b_m·s + 1) strictly
+    positive real. The Kp and Kd limits are this law's safeguards, not the thesis's.
     """
 
     LAW: ClassVar[str] = "mrac"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("pole1", "1/s", positive=True),
-        GainSpec("pole2", "1/s", positive=True),
-        GainSpec("alpha", "s³/rad²"),
-        GainSpec("beta", "s/rad²"),
-        GainSpec("d0", "", positive=True),
-        GainSpec("d1", "s"),
-        GainSpec("d2", "s²"),
-        GainSpec("kp", "V/rad", positive=True),
-        GainSpec("kd", "V·s/rad"),
-        GainSpec("kp_min", "V/rad", positive=True),
-        GainSpec("kp_max", "V/rad", positive=True),
-        GainSpec("kd_max", "V·s/rad", positive=True),
-    )
 
-    pole1: float
-    pole2: float
-    alpha: float
-    beta: float
-    d0: float
-    d1: float
-    d2: float
-    kp: float
-    kd: float
-    kp_min: float
-    kp_max: float
-    kd_max: float
+    pole1: float = gain("1/s", positive=True, source="eq. 5.45")
+    """The reference model's first pole p1."""
+    pole2: float = gain("1/s", positive=True, source="eq. 5.45")
+    """Its second pole p2."""
+    alpha: float = gain("s³/rad²", source="eq. 5.63")
+    """Adaptation gain α (0 freezes Kp's adaptation)."""
+    beta: float = gain("s/rad²", source="eq. 5.64")
+    """Adaptation gain β."""
+    d0: float = gain("", positive=True, source="§5.3.2")
+    """The compensator's weight on the error e."""
+    d1: float = gain("s", source="§5.3.2")
+    """Its weight on ė."""
+    d2: float = gain("s²", source="§5.3.2")
+    """Its weight on ë."""
+    kp: float = gain("V/rad", positive=True, source="eq. 5.65")
+    """Initial Kp, in [kp_min, kp_max]."""
+    kd: float = gain("V·s/rad", source="eq. 5.65")
+    """Initial Kd, at most kd_max."""
+    kp_min: float = gain("V/rad", positive=True, source="eq. 5.60")
+    """Smallest Kp the adaptation may reach: below it the loop would not hold the arm (a
+    gradient adaptation with too large an α can drive Kp towards 0)."""
+    kp_max: float = gain("V/rad", positive=True, source="eq. 5.60")
+    """Largest Kp the adaptation may reach, ≥ kp_min."""
+    kd_max: float = gain("V·s/rad", positive=True, source="eq. 5.61")
+    """Largest Kd the adaptation may reach."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

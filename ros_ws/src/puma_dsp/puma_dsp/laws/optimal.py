@@ -11,42 +11,29 @@ Its gains carry the joint whose model it is designed on (:mod:`puma_dsp.laws.mod
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from math import isfinite, nan
 from typing import ClassVar
 
 from puma_description.linear import DiscreteModel
 from puma_dsp.design.optimal import OptimalController, optimal_controller
-from puma_dsp.laws.base import DEFAULT_H, DEFAULT_U_LIMIT, ClampedLaw, GainSpec, Reference, clamp
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, gain
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
 
 
-@dataclass(frozen=True)
 class OptimalGains(ModelGains):
-    """Design parameters of the optimal law: the weights of J = Σ q·e² + r·u² (eq. 4.26).
-
-    Attributes
-    ----------
-    q : float
-        Error weight q (1/rad²), > 0. Only q/r shapes K(z) (eq. 4.46 is unchanged when both
-        are scaled together).
-    r : float
-        Control weight r (1/V²), > 0.
-    kscale : float
-        Factor on the designed K(z), > 0: 1 is the optimal controller; the thesis lowered joint
-        2's (§4.3.4, "gain reduced to 695" from 836.32).
-    """
+    """Design parameters of the optimal law: the weights of J = Σ q·e² + r·u² (eq. 4.26)."""
 
     LAW: ClassVar[str] = "optimal"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("q", "1/rad²", positive=True),
-        GainSpec("r", "1/V²", positive=True),
-        GainSpec("kscale", "(factor on K(z))", positive=True),
-    )
 
-    q: float
-    r: float
-    kscale: float = 1.0
+    q: float = gain("1/rad²", positive=True, source="eq. 4.26")
+    """Error weight q. Only q/r shapes K(z) (eq. 4.46 is unchanged when both are scaled
+    together)."""
+    r: float = gain("1/V²", positive=True, source="eq. 4.26")
+    """Control weight r."""
+    kscale: float = gain("(factor on K(z))", positive=True, source="§4.3.4", default=1.0)
+    """Factor on the designed K(z): 1 is the optimal controller; the thesis lowered joint 2's
+    ("gain reduced to 695" from 836.32)."""
 
 
 @functools.lru_cache(maxsize=64)

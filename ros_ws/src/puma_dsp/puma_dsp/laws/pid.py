@@ -6,69 +6,17 @@ DAC, thesis §4.3.4). All start from the zero state (every past error and output
 no bumpless hold voltage; the DSP controller decides what to apply before the first step.
 
 The PID is the velocity form of eq. (4.14) (:class:`PidLaw`), which unsaturated equals the
-positional form of eq. (4.11).
+positional form of eq. (4.11). Their gains, :class:`PdGains` and :class:`PidGains`, are declared
+with the §4.1 procedures that tune them (:mod:`puma_dsp.design.pid_design`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from math import isfinite, isnan, nan
-from typing import ClassVar
 
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    Gains,
-    GainSpec,
-    Reference,
-    clamp,
-)
-
-
-@dataclass(frozen=True)
-class PdGains(Gains):
-    """Gains of the PD law, eq. (4.6): G_c(s) = Kp + Kd·s.
-
-    Attributes
-    ----------
-    kp : float
-        Proportional gain Kp (V/rad), ≥ 0.
-    kd : float
-        Derivative gain Kd (V·s/rad), ≥ 0.
-    """
-
-    LAW: ClassVar[str] = "pd"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (GainSpec("kp", "V/rad"), GainSpec("kd", "V·s/rad"))
-
-    kp: float
-    kd: float
-
-
-@dataclass(frozen=True)
-class PidGains(Gains):
-    """Gains of the PID law, eq. (4.11): Kg·[e + (h/Ti)·Σe + (Td/h)·Δe].
-
-    Attributes
-    ----------
-    kg : float
-        Loop gain Kg (V/rad), ≥ 0.
-    ti : float
-        Integral time Ti (s), > 0.
-    td : float
-        Derivative time Td (s), ≥ 0.
-    """
-
-    LAW: ClassVar[str] = "pid"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("kg", "V/rad"),
-        GainSpec("ti", "s", positive=True),
-        GainSpec("td", "s"),
-    )
-
-    kg: float
-    ti: float
-    td: float
+from puma_dsp.design.pid_design import PdGains, PidGains
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp
 
 
 def pd_coefficients(gains: PdGains, h: float) -> tuple[float, float]:
@@ -205,8 +153,6 @@ class PidLaw(ClampedLaw[PidGains]):
 
 
 __all__ = [
-    "DEFAULT_H",
-    "DEFAULT_U_LIMIT",
     "PdGains",
     "PdLaw",
     "PidGains",

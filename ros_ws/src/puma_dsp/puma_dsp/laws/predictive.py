@@ -20,7 +20,6 @@ rest state.)
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from math import isnan, nan
 from operator import mul
 from typing import ClassVar
@@ -32,97 +31,36 @@ from puma_dsp.design.predictive import (
     monoreg_design,
     output_feedback_design,
 )
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    GainError,
-    Gains,
-    GainSpec,
-    Reference,
-    clamp,
-    finite_inputs,
-)
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, gain
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp, finite_inputs
 from puma_dsp.laws.model_gains import ModelGains
 
 
-def check_alpha(gains: Gains, alpha: float) -> None:
-    """GainError unless 0 < α < 1 (the reference trajectory's decay per sample)."""
-    if not 0.0 < alpha < 1.0:
-        raise GainError(
-            f"{gains.LAW} gain alpha is {alpha!r} per sample; it must lie strictly between 0 and 1"
-        )
-
-
-def check_count(gains: Gains, name: str, value: float, minimum: int) -> None:
-    """GainError unless gain ``name`` (a number of samples) is a whole number ≥ ``minimum``."""
-    if not (value.is_integer() and value >= minimum):
-        raise GainError(
-            f"{gains.LAW} gain {name} is {value!r} samples; it must be a whole number ≥ {minimum}"
-        )
-
-
-@dataclass(frozen=True)
 class MonoregGains(ModelGains):
-    """Tuning parameters of the adapted Monoreg law (§4.4.1.1).
-
-    Attributes
-    ----------
-    alpha : float
-        The reference trajectory's decay per sample, 0 < α < 1. The thesis's rule: α* =
-        exp(−h/τ) for the system time constant τ; α < α* is faster with larger inputs.
-    horizon : float
-        The coincidence horizon H (samples), a whole number ≥ 1 (stored as a float, like every
-        gain). H = 1 inverts the model and is unstable: the ZOH zero at −2.57 becomes a pole.
-    """
+    """Tuning parameters of the adapted Monoreg law (§4.4.1.1)."""
 
     LAW: ClassVar[str] = "monoreg"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("alpha", "per sample", positive=True),
-        GainSpec("horizon", "samples", positive=True),
-    )
 
-    alpha: float
-    horizon: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_alpha(self, self.alpha)
-        check_count(self, "horizon", self.horizon, 1)
+    alpha: float = gain("per sample", positive=True, below=1.0, source="eq. 4.47")
+    """The reference trajectory's decay per sample α. The thesis's rule: α* = exp(−h/τ) for the
+    system time constant τ; α < α* is faster with larger inputs."""
+    horizon: float = gain("samples", positive=True, whole=1, source="eq. 4.48")
+    """The coincidence horizon H (stored as a float, like every gain). H = 1 inverts the model
+    and is unstable: the ZOH zero at −2.57 becomes a pole."""
 
 
-@dataclass(frozen=True)
 class OutputFeedbackGains(ModelGains):
-    """Tuning parameters of the output-feedback (inverse-model) law (§4.4.2.1).
-
-    Attributes
-    ----------
-    alpha : float
-        The reference trajectory's decay per sample, 0 < α < 1 (the thesis: close to 1 at
-        200 Hz; 0.95).
-    horizon : float
-        H (samples), a whole number ≥ 1; the thesis's H = 4 equates u(k) … u(k+3) (eq. 4.68).
-    window : float
-        N, the number of past model-mismatch samples the least-squares straight line is fitted
-        to, a whole number ≥ 2 (the thesis does not state it).
-    """
+    """Tuning parameters of the output-feedback (inverse-model) law (§4.4.2.1)."""
 
     LAW: ClassVar[str] = "output_feedback"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("alpha", "per sample", positive=True),
-        GainSpec("horizon", "samples", positive=True),
-        GainSpec("window", "samples", positive=True),
-    )
 
-    alpha: float
-    horizon: float
-    window: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_alpha(self, self.alpha)
-        check_count(self, "horizon", self.horizon, 1)
-        check_count(self, "window", self.window, 2)
+    alpha: float = gain("per sample", positive=True, below=1.0, source="eq. 4.69")
+    """The reference trajectory's decay per sample α (the thesis: close to 1 at 200 Hz; 0.95)."""
+    horizon: float = gain("samples", positive=True, whole=1, source="eq. 4.68")
+    """H; the thesis's H = 4 equates u(k) … u(k+3)."""
+    window: float = gain("samples", positive=True, whole=2, source="§4.4.2.1")
+    """N, the number of past model-mismatch samples the least-squares straight line is fitted
+    to (the thesis does not state it)."""
 
 
 @functools.lru_cache(maxsize=64)
@@ -323,6 +261,4 @@ __all__ = [
     "MonoregLaw",
     "OutputFeedbackGains",
     "OutputFeedbackLaw",
-    "check_alpha",
-    "check_count",
 ]

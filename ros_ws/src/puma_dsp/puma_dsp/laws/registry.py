@@ -17,6 +17,7 @@ from typing import Any
 import yaml
 
 from puma_description.dynamics import NOMINAL, ModelVariant
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, Gains, LawError
 from puma_dsp.laws.adaptive_pid import (
     AdaptivePdGains,
     AdaptivePdLaw,
@@ -32,16 +33,7 @@ from puma_dsp.laws.adaptive_predictive import (
     GainScheduledGains,
     GainScheduledLaw,
 )
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ControlLaw,
-    GainError,
-    Gains,
-    LawError,
-    LawInfo,
-    UnknownLawError,
-)
+from puma_dsp.laws.base import ControlLaw, LawInfo, UnknownLawError
 from puma_dsp.laws.compensators import CompensatorLaw, LagGains, LagLeadGains, LeadGains
 from puma_dsp.laws.computed_torque import (
     ComputedTorqueApdGains,

@@ -33,7 +33,6 @@ estimate admits no controller they keep the last good one and say so in :attr:`f
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from math import isnan, nan
 from typing import ClassVar, TypeVar
 
@@ -49,23 +48,17 @@ from puma_dsp.design.self_tuning import (
     minimum_phase,
     reference_model,
 )
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
-from puma_dsp.laws.base import (
-    DEFAULT_H,
-    DEFAULT_U_LIMIT,
-    ClampedLaw,
-    FallsBack,
-    GainError,
-    GainSpec,
-    Reference,
-    clamp,
-    finite_inputs,
-)
+from puma_dsp.laws.base import ClampedLaw, FallsBack, Reference, clamp, finite_inputs
 from puma_dsp.laws.model_gains import ModelGains
 
 ANGLE_LIMIT = 1e6
 """|angle| (rad) beyond which a measurement or setpoint is refused like a non-finite one: it
 would overflow the estimator's regressor, and no joint turns a million radians."""
+
+_FORCING = ((0.0, "RLS"), (1.0, "MRLS, eq. 5.10"))
+"""The values of the gain ``forcing``: plain RLS (eq. 5.1-5.4) or MRLS's forcing term."""
 
 
 def _usable(measurement: float, reference: Reference) -> bool:
@@ -76,115 +69,44 @@ def _usable(measurement: float, reference: Reference) -> bool:
     )
 
 
-def _below_one(gains: ModelGains, name: str, unit: str, *, closed: bool) -> None:
-    value = getattr(gains, name)
-    if value > 1.0 or (not closed and value == 1.0):
-        rule = "[0, 1]" if closed else "[0, 1)"
-        raise GainError(f"{gains.LAW} gain {name} is {value!r} {unit}; it must lie in {rule}")
-
-
-def _check_mu(gains: ModelGains, mu: float) -> None:
-    if mu > 1.0:
-        raise GainError(f"{gains.LAW} gain mu is {mu!r}; the forgetting factor must lie in (0, 1]")
-
-
-def _check_forcing(gains: ModelGains, forcing: float) -> None:
-    if forcing not in (0.0, 1.0):
-        raise GainError(
-            f"{gains.LAW} gain forcing is {forcing!r}; it must be 0 (RLS) or 1 (MRLS, eq. 5.10)"
-        )
-
-
-@dataclass(frozen=True)
 class ExplicitStrGains(ModelGains):
-    """Tuning of the explicit STR (§5.4.1).
-
-    Attributes
-    ----------
-    pole : float
-        The reference model's double pole m (per sample), 0 ≤ m < 1: Am = (z − m)². The
-        thesis's Hm1 is 0.7 (p1 = −1.4, p2 = 0.49), the faster Hm2 0.4 (§5.4.1.2).
-    observer_pole : float
-        ao, 0 ≤ ao < 1: the observer pole added when the zero is not cancelled (the closed
-        loop is Am·(z − ao)); 0 is dead-beat.
-    cancel_radius : float
-        The zero b of B is cancelled (the thesis's design, eq. 5.81) only if |b| is below this,
-        0 ≤ radius ≤ 1; 0 never cancels.
-    mu : float
-        RLS forgetting factor, 0 < μ ≤ 1 (eq. 5.7).
-    p0 : float
-        RLS initial covariance P(0) = p0·I, > 0.
-    forcing : float
-        1: the estimator has the forcing term h of MRLS (eq. 5.10-5.12), which the law
-        cancels; 0: plain RLS (eq. 5.1-5.4).
-    """
+    """Tuning of the explicit STR (§5.4.1)."""
 
     LAW: ClassVar[str] = "str_explicit"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("pole", "per sample"),
-        GainSpec("observer_pole", "per sample"),
-        GainSpec("cancel_radius", ""),
-        GainSpec("mu", "", positive=True),
-        GainSpec("p0", "", positive=True),
-        GainSpec("forcing", "(0 or 1)"),
-    )
 
-    pole: float
-    observer_pole: float
-    cancel_radius: float
-    mu: float
-    p0: float
-    forcing: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        _below_one(self, "pole", "per sample", closed=False)
-        _below_one(self, "observer_pole", "per sample", closed=False)
-        _below_one(self, "cancel_radius", "", closed=True)
-        _check_mu(self, self.mu)
-        _check_forcing(self, self.forcing)
+    pole: float = gain("per sample", below=1.0, source="eq. 5.80")
+    """The reference model's double pole m: Am = (z − m)². The thesis's Hm1 is 0.7 (p1 = −1.4,
+    p2 = 0.49), the faster Hm2 0.4 (§5.4.1.2)."""
+    observer_pole: float = gain("per sample", below=1.0, source="eq. 5.72-5.78")
+    """ao: the observer pole added when the zero is not cancelled (the closed loop is
+    Am·(z − ao)); 0 is dead-beat."""
+    cancel_radius: float = gain(at_most=1.0, source="eq. 5.81")
+    """The zero b of B is cancelled (the thesis's design) only if |b| is below this; 0 never
+    cancels."""
+    mu: float = gain(positive=True, at_most=1.0, source="eq. 5.7")
+    """RLS forgetting factor μ."""
+    p0: float = gain(positive=True, source="§5.1.1")
+    """RLS initial covariance P(0) = p0·I."""
+    forcing: float = gain("(0 or 1)", choices=_FORCING, source="eq. 5.10-5.12")
+    """1: the estimator has the forcing term h of MRLS, which the law cancels; 0: plain RLS."""
 
 
-@dataclass(frozen=True)
 class ImplicitStrGains(ModelGains):
-    """Tuning of the implicit STR (§5.4.2).
-
-    Attributes
-    ----------
-    pole : float
-        The reference model's double pole m (per sample), 0 ≤ m < 1 (Hm1: 0.7, Hm2: 0.4).
-    pole_radius : float
-        An identified controller is used only if its pole −r1/r0 lies inside this radius,
-        0 < radius ≤ 1 (1: merely stable); otherwise the last good one is kept.
-    mu : float
-        RLS forgetting factor, 0 < μ ≤ 1.
-    p0 : float
-        RLS initial covariance P(0) = p0·I, > 0.
-    forcing : float
-        1: the identification model has the forcing term h (MRLS, eq. 5.10), 0: it has not.
-    """
+    """Tuning of the implicit STR (§5.4.2)."""
 
     LAW: ClassVar[str] = "str_implicit"
-    SPECS: ClassVar[tuple[GainSpec, ...]] = (
-        GainSpec("pole", "per sample"),
-        GainSpec("pole_radius", "", positive=True),
-        GainSpec("mu", "", positive=True),
-        GainSpec("p0", "", positive=True),
-        GainSpec("forcing", "(0 or 1)"),
-    )
 
-    pole: float
-    pole_radius: float
-    mu: float
-    p0: float
-    forcing: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        _below_one(self, "pole", "per sample", closed=False)
-        _below_one(self, "pole_radius", "", closed=True)
-        _check_mu(self, self.mu)
-        _check_forcing(self, self.forcing)
+    pole: float = gain("per sample", below=1.0, source="eq. 5.80")
+    """The reference model's double pole m (Hm1: 0.7, Hm2: 0.4)."""
+    pole_radius: float = gain(positive=True, at_most=1.0, source="eq. 5.89")
+    """An identified controller is used only if its pole −r1/r0 lies inside this radius
+    (1: merely stable); otherwise the last good one is kept."""
+    mu: float = gain(positive=True, at_most=1.0, source="eq. 5.7")
+    """RLS forgetting factor μ."""
+    p0: float = gain(positive=True, source="§5.1.1")
+    """RLS initial covariance P(0) = p0·I."""
+    forcing: float = gain("(0 or 1)", choices=_FORCING, source="eq. 5.10-5.12")
+    """1: the identification model has the forcing term h (MRLS), 0: it has not."""
 
 
 @functools.lru_cache(maxsize=16)
