@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from puma_analysis.cdr import decode
 from puma_analysis.recording import read_run
 from puma_bag import BagReader
+from puma_bag import deserialize as decode
 from puma_bag.background import MODULE as WRITER
 from puma_bringup.graph import describe_graph
 from puma_bringup.inject import parse_injections
@@ -146,9 +146,8 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     # The launcher stamps the kill with the step it has seen on /joint_states, which under load can
     # lag the plant by a step or more; the card counts from DSP 2's last word (lockstep: logged at
     # its step's stamp), so it trips 3 periods after it. One publish reaches the card and the
-    # recorder one after the other, and the kill can land between the two, either way round (seen
-    # under load: recorded last word 1.145 s, trip 1.165 s; recorded 1.03 s, trip 1.04 s), so the
-    # card's last word may be one step after or before the recorded one.
+    # recorder one after the other, and the kill can land between the two, either way round, so
+    # the card's last word may be one step after or before the recorded one.
     with BagReader(record) as bag:
         last_word = max(m.log_time for m in bag.messages([topics.command_topic(2)])) / 1e9
     assert killed >= 1.0
@@ -157,8 +156,7 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     # The card drops the brake-release line at the trip. The recorder logs that message (not a
     # step topic) at the latest /clock it has heard, and the plant sends /clock on its own topic
     # every 1/CLOCK_HZ = 20 ms of simulated time: the log time can be up to one /clock period
-    # before the trip, and so before the launcher's kill stamp, which lags the plant (CI once
-    # failed an assertion that it came after the kill).
+    # before the trip, and so before the launcher's kill stamp, which lags the plant.
     line = brake_line(record)
     assert [released for _, released in line][-2:] == [True, False], line
     assert line[-1][0] >= tripped - 1.0 / topics.CLOCK_HZ - 1e-9, (line, tripped)

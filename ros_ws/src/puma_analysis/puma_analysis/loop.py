@@ -29,10 +29,9 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from puma_analysis.cdr import decode
-from puma_bag import BagMessage
+from puma_bag import BagMessage, deserialize
 from puma_msgs_py import topics
-from puma_msgs_py.codecs import DacSpec, dac_words_to_volts
+from puma_msgs_py.codecs import DacSpec, dac_words_to_volts, stamp_to_ns
 
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
@@ -72,9 +71,8 @@ class LoopCollector:
     """Collects the loop's messages (:attr:`topics`, fed in log-time order) into a
     :class:`LoopRecording`. ``/joint_states`` gives only its receive time here: its stamps
     are decoded once, by :class:`puma_analysis.recording.RunCollector`, and passed to
-    :meth:`recording`. ``volts``: take ``/plant/motor_volts`` too (only the figures use it;
-    a fifth of the decoding otherwise). ``/clock`` is not read: whether the recording has it
-    is enough (the bag's counts tell)."""
+    :meth:`recording`. ``volts``: take ``/plant/motor_volts`` too (only the figures use it).
+    ``/clock`` is not read: whether the recording has it is enough (the bag's counts tell)."""
 
     def __init__(self, *, volts: bool = True) -> None:
         self._decode_volts = volts
@@ -100,9 +98,9 @@ class LoopCollector:
         topic = message.topic
         joint = _COMMANDS.get(topic)
         if joint is not None:
-            msg = decode(message.data, message.type)
+            msg = deserialize(message.data, message.type)
             stamps, logs, words, resets = self._commands[joint]
-            stamps.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+            stamps.append(stamp_to_ns(msg.header.stamp))
             logs.append(message.log_time)
             position = msg.position
             words.append(position[0] if len(position) else 0.0)
@@ -110,14 +108,12 @@ class LoopCollector:
         elif topic == topics.JOINT_STATES:
             self._state_log.append(message.log_time)
         elif topic == topics.MOTOR_VOLTS and self._decode_volts:
-            msg = decode(message.data, message.type)
+            msg = deserialize(message.data, message.type)
             if len(msg.effort) == len(topics.JOINTS):
-                self._volts_stamp.append(
-                    msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-                )
+                self._volts_stamp.append(stamp_to_ns(msg.header.stamp))
                 self._volts.append(msg.effort.tolist())
         elif topic == topics.DIAGNOSTICS:
-            for status in decode(message.data, message.type).status:
+            for status in deserialize(message.data, message.type).status:
                 if status.name in _DSP_NAMES:
                     self._reports[status.name] = {kv.key: kv.value for kv in status.values}
 

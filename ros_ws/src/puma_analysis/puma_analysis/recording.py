@@ -2,7 +2,8 @@
 
 The ground truth is ``/joint_states`` (stamped with the step in lockstep runs, with the ROS
 time in wall runs); the reference is the last move on ``/upper/setpoints``. Plain library: the
-bag reader and rosbags' CDR decoders (:mod:`puma_analysis.cdr`), no rclpy, no node.
+bag reader and its decoder (:func:`puma_bag.deserialize`, rosbags' type store), no rclpy, no
+node.
 """
 
 from __future__ import annotations
@@ -14,13 +15,11 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from puma_analysis.cdr import decode
 from puma_analysis.metrics import JointMetrics, tracking_metrics
-from puma_bag import BagMessage, BagReader
+from puma_bag import BagMessage, BagReader, deserialize, header_stamp_ns
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.messages import TrajectoryArrays, trajectory_arrays
-from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
-from puma_msgs_py.codecs.wire import stamp_from_cdr
+from puma_msgs_py.codecs import stamp_to_ns
+from puma_msgs_py.codecs.messages import TrajectoryArrays, trajectory_from_msg
 
 
 class RecordingError(ValueError):
@@ -88,15 +87,15 @@ class RunCollector:
     def add(self, message: BagMessage) -> None:
         """Take one recorded message of :data:`TOPICS` (others are ignored)."""
         if message.topic == topics.JOINT_STATES:
-            msg = decode(message.data, message.type)
-            self.stamp_ns.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+            msg = deserialize(message.data, message.type)
+            self.stamp_ns.append(stamp_to_ns(msg.header.stamp))
             self.q.append(msg.position.tolist())
         elif message.topic == topics.MOTOR_VOLTS:
-            self.volts_stamp_ns.append(stamp_from_cdr(message.data))
+            self.volts_stamp_ns.append(header_stamp_ns(message.data, message.type))
         elif message.topic == topics.SETPOINTS:
-            fields = trajectory_fields_from_cdr(message.data)
-            if fields.time_from_start_ns.size:  # an empty trajectory is a "stop and hold"
-                self.move = trajectory_arrays(fields)
+            msg = deserialize(message.data, message.type)
+            if msg.points:  # an empty trajectory is a "stop and hold"
+                self.move = trajectory_from_msg(msg)
 
     def run(self, name: str) -> RecordedRun:
         """The recorded run; :class:`RecordingError` naming ``name`` if a topic had nothing."""

@@ -1,5 +1,5 @@
 """A recorded run's report: ``puma run``'s tracking metrics and what the recording tells of the
-loop, from one pass over the file (no rclpy).
+loop, from one pass over the file (no rclpy; messages decoded by :func:`puma_bag.deserialize`).
 
 The metrics are :meth:`puma_analysis.recording.RecordedRun.metrics` of the run built by
 :class:`~puma_analysis.recording.RunCollector`, the very code ``puma run`` prints its figures
@@ -91,10 +91,10 @@ def build_report(
     bag: BagReader, dac: DacSpec | None = None, *, motor_volts: bool = True
 ) -> RunReport:
     """Read ``bag`` once and report it; ``dac``: the board's DAC (``None`` = the shipped one);
-    ``motor_volts``: keep ``/plant/motor_volts`` for the figures (decoding it costs a fifth).
+    ``motor_volts``: decode ``/plant/motor_volts`` in full for the figures (else only stamps).
 
     Raises :class:`RecordingError` for a complete file without setpoints or joint states, and
-    :class:`~puma_analysis.cdr.DecodeError` for a message that does not decode.
+    :class:`puma_bag.DecodeError` for a message that does not decode.
     """
     run_collector, loop_collector = RunCollector(), LoopCollector(volts=motor_volts)
     wanted = {*RunCollector.TOPICS, *loop_collector.topics}

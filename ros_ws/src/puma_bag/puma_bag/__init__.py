@@ -1,7 +1,7 @@
 """MCAP recording and reading in rosbag2's own layout (Jazzy), as a plain library.
 
-No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` yields them.
-:func:`deserialize` / :func:`serialize` import rclpy when called.
+No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` yields them;
+:func:`deserialize` decodes them with rosbags' type store (:mod:`.serialization`).
 
 - :mod:`.schema`: rosbag2's concatenated ``ros2msg`` definitions and ``RIHS01`` type hashes.
 - :mod:`.qos`: the ``offered_qos_profiles`` YAML of a topic.
@@ -30,7 +30,7 @@ from .errors import (
 from .qos import offered_qos_yaml, parse_offered_qos, qos_profile_dict
 from .reader import BagMessage, BagReader, TopicInfo
 from .schema import MessageDefinition, message_definition, schema_text, type_hash
-from .serialization import deserialize, serialize
+from .serialization import DecodeError, deserialize, header_stamp_ns
 from .writer import BagWriter
 
 __all__ = [
@@ -41,6 +41,7 @@ __all__ = [
     "BagReader",
     "BagWriter",
     "CorruptBagError",
+    "DecodeError",
     "DefinitionNotFoundError",
     "InvalidQosError",
     "InvalidTimestampError",
@@ -53,11 +54,11 @@ __all__ = [
     "UnknownTopicError",
     "WriterProcessError",
     "deserialize",
+    "header_stamp_ns",
     "message_definition",
     "offered_qos_yaml",
     "parse_offered_qos",
     "qos_profile_dict",
     "schema_text",
-    "serialize",
     "type_hash",
 ]

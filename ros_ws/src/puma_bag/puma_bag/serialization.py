@@ -1,51 +1,88 @@
-"""CDR (de)serialisation of rclpy messages, importing rclpy only when called.
+"""CDR bytes → message objects without rclpy: rosbags' generated deserialisers (ROS 2 Jazzy).
 
-The rest of :mod:`puma_bag` handles CDR bytes and never imports rclpy; these two helpers
-are for callers that want message objects (tests, analysis scripts).
+The one decoder of recorded messages: ``puma info``, ``puma report``, a run's recording read
+back and identification from a recording all decode :class:`~puma_bag.BagReader`'s bytes here,
+so they need neither rclpy nor a DDS installation. The message objects are rosbags'
+dataclasses, with the ROS messages' field names (``msg.header.stamp.sec``,
+``msg.points[i].positions`` …) and float64 sequences as numpy arrays.
+
+Bytes past the end of the message are ignored, as rclpy and mcap-ros2-support do: rclpy's
+``serialize_message`` can hand out a buffer longer than the CDR it holds (8 bytes per trailing
+empty float64 sequence), which rosbags' own ``Typestore.deserialize_cdr`` refuses. A recorder's
+raw subscription stores the exact payload.
 """
 
 from __future__ import annotations
 
-import importlib
+import struct
 from functools import cache
-from typing import Any
+from typing import Any, Final
 
-from .errors import TypeNameError
+from rosbags.interfaces import Msgdef, Nodetype
+from rosbags.serde import SerdeError
+from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.store import Typestore
+
+from .errors import BagError
+
+HEADER: Final = "std_msgs/msg/Header"
+_NS_PER_S: Final = 1_000_000_000
+
+
+class DecodeError(BagError, ValueError):
+    """CDR bytes that are not a message of the type they are said to be; names type and fault."""
 
 
 @cache
-def message_class(type_name: str) -> Any:
-    """Return the rclpy message class of ``pkg/msg/Type`` (or ``pkg/Type``)."""
-    parts = type_name.split("/")
-    if len(parts) == 3 and parts[1] == "msg":
-        package, name = parts[0], parts[2]
-    elif len(parts) == 2:
-        package, name = parts
-    else:
-        raise TypeNameError(
-            f"Message type name {type_name!r} is not of the form 'pkg/msg/Type' or 'pkg/Type'."
-        )
+def typestore() -> Typestore:
+    """rosbags' type store of ROS 2 Jazzy's standard messages (built once)."""
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+@cache
+def _msgdef(type_name: str) -> Msgdef[object]:
     try:
-        return getattr(importlib.import_module(f"{package}.msg"), name)
-    except (ImportError, AttributeError):
-        raise TypeNameError(
-            f"Message type {type_name!r} is not installed ({package}.msg.{name})."
+        return typestore().get_msgdef(type_name)
+    except KeyError:
+        raise DecodeError(
+            f"message type {type_name!r} is not one of ROS 2 Jazzy's standard types"
         ) from None
 
 
-def deserialize(data: bytes, type_name: str) -> Any:
-    """Turn CDR bytes into an rclpy message of ``type_name`` (imports rclpy lazily)."""
-    from rclpy.serialization import deserialize_message  # noqa: PLC0415 - lazy rclpy
+def deserialize(data: bytes | memoryview, type_name: str) -> Any:
+    """The message of ``type_name`` (``pkg/msg/Type``) serialised in ``data`` (CDR bytes).
 
-    return deserialize_message(data, message_class(type_name))
+    The encapsulation header must be plain CDR, big- or little-endian (``00 00`` / ``00 01``).
+    Raises :class:`DecodeError` for an unknown type, another header or bytes that do not hold
+    such a message (too short, invalid UTF-8 …).
+    """
+    msgdef = _msgdef(type_name)
+    if len(data) < 4 or data[0] != 0 or data[1] > 1:
+        raise DecodeError(
+            f"{type_name} data starts with {bytes(data[:4])!r}, not a CDR encapsulation header"
+        )
+    decoder = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
+    try:
+        message, _ = decoder(data[4:], 0, msgdef.cls, typestore())
+    except (struct.error, UnicodeDecodeError, ValueError, IndexError, SerdeError) as exc:
+        raise DecodeError(f"{len(data)} bytes do not hold a {type_name}: {exc}") from exc
+    return message
 
 
-def serialize(message: Any) -> bytes:
-    """Turn an rclpy message into CDR bytes (imports rclpy lazily)."""
-    from rclpy.serialization import serialize_message  # noqa: PLC0415 - lazy rclpy
-
-    data: bytes = serialize_message(message)
-    return data
+@cache
+def _begins_with_header(type_name: str) -> bool:
+    fields = _msgdef(type_name).fields
+    return bool(fields) and fields[0][1] == (Nodetype.NAME, HEADER)
 
 
-__all__ = ["deserialize", "message_class", "serialize"]
+def header_stamp_ns(data: bytes | memoryview, type_name: str) -> int:
+    """``header.stamp`` (ns) of a ``type_name`` message whose first field is a
+    ``std_msgs/Header`` (JointState, JointTrajectory, DiagnosticArray …), decoding only the
+    header; :class:`DecodeError` for another type or bytes that do not hold a header."""
+    if not _begins_with_header(type_name):
+        raise DecodeError(f"{type_name} does not begin with a {HEADER}")
+    stamp = deserialize(data, HEADER).stamp
+    return int(stamp.sec) * _NS_PER_S + int(stamp.nanosec)
+
+
+__all__ = ["HEADER", "DecodeError", "deserialize", "header_stamp_ns", "typestore"]

@@ -12,7 +12,6 @@ Hardware words (thesis §8.2) travel in ``sensor_msgs/JointState``: ``name`` nam
 
 from __future__ import annotations
 
-import itertools
 import math
 from array import array
 from collections.abc import Sequence
@@ -101,7 +100,7 @@ def joint_state_to_msg(
     n = len(names)
     sec, nanosec = ns_to_sec_nanosec(stamp_ns)
     msg = JointState()
-    stamp = msg.header.stamp  # fill the default Header in place: 2 µs cheaper than a new one
+    stamp = msg.header.stamp  # fill the default Header in place, cheaper than a new one
     stamp.sec = sec
     stamp.nanosec = nanosec
     if not all(isinstance(name, str) for name in names):
@@ -489,8 +488,8 @@ def trajectory_to_cdr(
     qdd: npt.ArrayLike | None = None,
 ) -> bytes:
     """The CDR bytes of :func:`trajectory_to_msg`'s message (same arguments and checks),
-    built column-wise: ≈ 3 ms for 12 001 points against ≈ 230 ms for the typed message and
-    its serialisation. ``Publisher.publish`` sends them as they are."""
+    built column by column rather than point by point. ``Publisher.publish`` sends them as
+    they are."""
     table = _checked_table(joint_names, t, q, qd, qdd)
     return trajectory_cdr.trajectory_to_cdr(start_ns, table.names, table.t_ns, table.columns)
 
@@ -550,20 +549,25 @@ def trajectory_arrays(
 
 
 def _ragged(points: Sequence[Any], field: str) -> Ragged:
-    lengths = np.array([len(getattr(p, field)) for p in points], dtype=np.int64)
-    flat = np.fromiter(
-        itertools.chain.from_iterable(getattr(p, field) for p in points), dtype=np.float64
-    )
-    return Ragged(lengths, flat)
+    """One field of every point, joined with one ``concatenate`` (each point's values are an
+    ``array('d')`` in rclpy's messages, a float64 array in rosbags')."""
+    values = [getattr(p, field) for p in points]
+    lengths = np.fromiter(map(len, values), dtype=np.int64, count=len(values))
+    if not values:
+        return Ragged(lengths, np.zeros(0))
+    return Ragged(lengths, np.concatenate(values, dtype=np.float64))
 
 
 def trajectory_fields_of_msg(msg: Any) -> TrajectoryFields:
-    """The plain values of a typed JointTrajectory (unchecked)."""
+    """The plain values of a JointTrajectory message object (unchecked): rclpy's typed message
+    or a decoded recording's (:func:`puma_bag.deserialize`)."""
     points = list(msg.points)
     return TrajectoryFields(
         stamp_to_ns(msg.header.stamp),
         tuple(msg.joint_names),
-        np.array([stamp_to_ns(p.time_from_start) for p in points], dtype=np.int64),
+        np.fromiter(
+            (stamp_to_ns(p.time_from_start) for p in points), dtype=np.int64, count=len(points)
+        ),
         tuple(_ragged(points, field) for field in POINT_FIELDS),
     )
 
@@ -579,7 +583,7 @@ def trajectory_from_cdr(
     data: bytes | memoryview, expected_joints: Sequence[str] | None = None
 ) -> TrajectoryArrays:
     """Decode and check a JointTrajectory's CDR bytes (a raw subscription's), as
-    :func:`trajectory_from_msg`: ≈ 1 ms for 12 001 points against ≈ 240 ms typed."""
+    :func:`trajectory_from_msg`, column by column."""
     return trajectory_arrays(trajectory_fields_from_cdr(data), expected_joints)
 
 

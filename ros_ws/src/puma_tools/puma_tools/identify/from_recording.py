@@ -27,12 +27,13 @@ import numpy as np
 import numpy.typing as npt
 
 from puma_analysis.baginfo import open_recording
-from puma_analysis.cdr import decode
+from puma_bag import deserialize
 from puma_bringup.offline import StepTrace, run_offline
 from puma_bringup.options import RunOptions
 from puma_description.board import load_board_spec
 from puma_description.parameters import load_parameters
 from puma_msgs_py import topics
+from puma_msgs_py.codecs import stamp_to_ns
 from puma_tools.identify.errors import IdentifyError
 from puma_tools.identify.experiment import JOINTS, JointSamples
 from puma_tools.identify.words import hardware_series
@@ -56,11 +57,6 @@ class RecordedWords:
     held: int = 0
 
 
-def _stamp(msg: object) -> int:
-    stamp = msg.header.stamp  # type: ignore[attr-defined]
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 def read_words(path: str | Path) -> RecordedWords:
     """The sensor and command words of the recording at ``path``; see the module."""
     sensors: list[dict[int, tuple[int, int, bool]]] = [{} for _ in JOINTS]
@@ -70,12 +66,12 @@ def read_words(path: str | Path) -> RecordedWords:
     with open_recording(path) as bag:
         for message in bag.messages(tuple(by_topic)):
             j = by_topic[message.topic]
-            msg = decode(message.data, message.type)
-            p = msg.position
+            msg = deserialize(message.data, message.type)
+            p, stamp = msg.position, stamp_to_ns(msg.header.stamp)
             if j > 0 and len(p) >= 4:
-                sensors[j - 1].setdefault(_stamp(msg), (round(p[0]), round(p[1]), p[3] != 0.0))
+                sensors[j - 1].setdefault(stamp, (round(p[0]), round(p[1]), p[3] != 0.0))
             elif j < 0 and len(p) >= 1:
-                commands[-j - 1].setdefault(_stamp(msg), round(p[0]))
+                commands[-j - 1].setdefault(stamp, round(p[0]))
     name = Path(path).name
     for j in JOINTS:
         if not sensors[j - 1]:
