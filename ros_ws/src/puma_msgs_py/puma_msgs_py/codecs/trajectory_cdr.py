@@ -1,12 +1,12 @@
 """``trajectory_msgs/JointTrajectory`` as CDR bytes ↔ numpy columns (the setpoint download).
 
-Pure (numpy and the standard library; no ROS package). A setpoint table of n points is one
-message of ≈ 112·n bytes (n = 12 001 for a minute at h = 5 ms). rclpy's typed path turns every
-point into Python objects: measured here (rclpy 7.1.6), taking a 12 001-point table costs
-≈ 150 ms and converting it into arrays another 90 ms, all of it on the executor thread of
-the DSP that runs the 200 Hz loop. These functions move whole columns with numpy views
-instead; the bytes are the ones rclpy serialises (plain CDR, XCDR1), so typed subscribers,
-rosbag2 and the recorder see the standard message.
+On the 200 Hz path: the upper node builds ``/upper/setpoints`` here and each DSP takes it with a
+raw subscription on the executor thread that runs its 200 Hz loop. A table is one message of
+n points (12 001 for a minute at h = 5 ms), which rclpy's typed path would turn into Python
+objects point by point while that loop waits (``tests/bench/test_bench_codecs.py``); these
+functions move whole columns with numpy views instead. Pure (numpy and the standard library).
+The bytes are the ones rclpy serialises (plain CDR, XCDR1), so typed subscribers, rosbag2 and
+the recorder see the standard message.
 
 Layout (offsets from the byte after the 4-byte encapsulation header, as in
 :mod:`puma_msgs_py.codecs.wire`): ``header`` (stamp int32 sec + uint32 nanosec, frame_id

@@ -1,12 +1,11 @@
 """The control loop's messages as CDR bytes: ``sensor_msgs/JointState`` and ``rosgraph_msgs/Clock``.
 
-Pure (standard library only; no ROS package). The loop's nodes publish these bytes with
-``Publisher.publish(bytes)`` and take them with raw subscriptions, so a message never becomes
-a Python message object on its way: measured here (2 cores, rclpy 7.1.6) a typed JointState
-publish costs ≈ 160 µs and a raw one ≈ 65 µs, and a 4-process ring of JointState hops runs
-at 830 µs per loop typed against 530 µs raw. On the wire nothing changes: the bytes are the
-ones rclpy serialises (plain CDR, XCDR1), which any subscriber, typed or raw, rosbag2,
-Foxglove and the recorder read as the standard type.
+On the 200 Hz path: the plant, board and DSP nodes publish these bytes with
+``Publisher.publish(bytes)`` and take them with raw subscriptions, and the recorder reads their
+stamps, so no sample becomes a Python message object on its way (rclpy's typed path builds one
+per message, on every hop of every step: ``tests/bench/test_bench_codecs.py``). Pure (standard
+library only). The bytes are the ones rclpy serialises (plain CDR, XCDR1), which any
+subscriber, typed or raw, rosbag2, Foxglove and the recorder read as the standard type.
 
 Layout (OMG CDR 1, alignment counted from the byte after the 4-byte encapsulation header
 ``00 01 00 00`` = little-endian; ``00 00 …`` = big-endian, accepted when decoding):
@@ -123,10 +122,10 @@ def _joint_state_layout(names: tuple[str, ...], lengths: tuple[int, int, int]) -
 class JointStateCodec:
     """CDR of one topic's JointState layout: fixed ``names``, expected field ``lengths``.
 
-    :meth:`encode` packs the layout in one ``struct`` call (≈ 2 µs). :meth:`decode` takes any
+    :meth:`encode` packs the layout in one ``struct`` call. :meth:`decode` takes any
     JointState: bytes in this layout (the prefix of names and the counts match) are unpacked
-    in one call (≈ 2 µs), others go through the general reader (≈ 20 µs), so a message from a
-    foreign publisher is decoded all the same and the contract's checks can name its fault.
+    in one call, others go through the general reader, so a message from a foreign publisher
+    is decoded all the same and the contract's checks can name its fault.
     """
 
     def __init__(self, names: Sequence[str], lengths: tuple[int, int, int]) -> None:
