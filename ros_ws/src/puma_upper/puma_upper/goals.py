@@ -110,7 +110,7 @@ POSE_FRAMES: Final = ("hand", "retreat")
 DEFAULT_CONFIG: Final = "lun"
 DEFAULT_HOLD_TIME: Final = 2.0
 MAX_SETPOINTS: Final = 120_001
-"""Most rows one download may hold: 10 min at 5 ms, a 13 MB message built in ~1.4 s here."""
+"""Most rows one download may hold: 10 min at 5 ms (the download is one message)."""
 _UNIT_TOLERANCE = 1e-6  # |quaternion| - 1
 _RETREAT_TOLERANCE = 1e-9  # m off the approach axis, and quaternion components off identity
 
@@ -499,37 +499,29 @@ def _retreat_distance(transform: Any, p: int) -> float:
     return max(0.0, float(-z))
 
 
+def _rotation() -> Any:
+    """scipy's ``Rotation`` (imported on first use: scipy.spatial is slow to import, and only
+    pose goals need it)."""
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415 - see the docstring
+
+    return Rotation
+
+
 def pose_from_quaternion(translation: npt.ArrayLike, quaternion: npt.ArrayLike) -> FloatArray:
-    """The 4×4 pose of a translation (m) and a unit quaternion (x, y, z, w)."""
-    x, y, z, w = (float(v) for v in np.asarray(quaternion, dtype=np.float64))
+    """The 4×4 pose of a translation (m) and a unit quaternion (x, y, z, w), scalar last as in
+    ``geometry_msgs/Quaternion``."""
     T = np.eye(4)
-    T[:3, :3] = [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)],
-        [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)],
-        [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)],
-    ]
+    q = np.asarray(quaternion, dtype=np.float64)
+    T[:3, :3] = _rotation().from_quat(q, scalar_first=False).as_matrix()
     T[:3, 3] = np.asarray(translation, dtype=np.float64)
     return T
 
 
 def quaternion_of(T: npt.ArrayLike) -> FloatArray:
-    """The unit quaternion (x, y, z, w) of the rotation part of the 4×4 pose ``T`` (Shepperd)."""
+    """The unit quaternion (x, y, z, w), w ≥ 0, of the rotation part of the 4×4 pose ``T``."""
     R = np.asarray(T, dtype=np.float64)[:3, :3]
-    trace = float(R[0, 0] + R[1, 1] + R[2, 2])
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        q = (R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1], s * s / 4.0)
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = (s * s / 4.0, R[0, 1] + R[1, 0], R[0, 2] + R[2, 0], R[2, 1] - R[1, 2])
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = (R[0, 1] + R[1, 0], s * s / 4.0, R[1, 2] + R[2, 1], R[0, 2] - R[2, 0])
-    else:
-        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = (R[0, 2] + R[2, 0], R[1, 2] + R[2, 1], s * s / 4.0, R[1, 0] - R[0, 1])
-    quaternion = np.asarray(q, dtype=np.float64) / s
-    return quaternion / np.linalg.norm(quaternion)
+    quaternion: FloatArray = _rotation().from_matrix(R).as_quat(canonical=True, scalar_first=False)
+    return quaternion
 
 
 def pose_goal_to_msg(goal: PoseGoal) -> Any:
