@@ -2,12 +2,10 @@
 
 The recording is the offline loop written in the recorder's layout: 12001 steps × 9 loop topics
 (/clock, /joint_states, /plant/motor_volts, 3 × sensors, 3 × commands) + a 12001-point setpoint
-table + brake line and diagnostics = 108 012 messages, 3.3 MB. Timed: ``main(["report", FILE,
-"--json"])`` in this process (argument parsing, reading, decoding 48 k messages with rosbags,
-metrics, loop figures, JSON), not the interpreter's start-up (``puma`` itself spends ~1.5 s
-importing before it runs: scipy, via ``puma_tools.cli.model``).
-
-Goal (issue: replay, inspection and analysis): ``puma report`` ≤ 1 s. No timing is asserted.
+table + brake line and diagnostics = 108 012 messages. Timed: ``main(["report", FILE,
+"--json"])`` in this process (argument parsing, reading, decoding with
+:func:`puma_bag.deserialize`, metrics, loop figures, JSON), not the interpreter's start-up.
+No timing is asserted.
 """
 
 from __future__ import annotations
@@ -19,6 +17,7 @@ from typing import Any
 import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
+from bench_figures import at_most, describe
 from puma_bringup.options import RunOptions
 from puma_tools.cli import main
 from run_recordings import OfflineRecording, record_offline
@@ -26,7 +25,7 @@ from run_recordings import OfflineRecording, record_offline
 
 @pytest.fixture(autouse=True, scope="module")
 def _report_benchmarks_only_in_make_bench(request: pytest.FixtureRequest) -> None:
-    """Making the 60 s recording takes ~5 s: only ``make bench`` (``--benchmark-only``)."""
+    """Making the 60 s recording takes a while: only ``make bench`` (``--benchmark-only``)."""
     if not request.config.getoption("benchmark_only"):
         pytest.skip("report benchmarks run with make bench")
 
@@ -44,6 +43,8 @@ def _quiet(args: list[str]) -> int:
 
 
 def _timed(benchmark: BenchmarkFixture, args: list[str], messages: int) -> None:
+    goals = {"time_s": at_most(1.0)} if args[0] == "report" else None
+    describe(benchmark, f"puma {args[0]} --json of a 60 s run ({messages} messages)", goals)
     pedantic: Any = benchmark.pedantic  # untyped in pytest-benchmark
     assert pedantic(_quiet, (args,), rounds=5, iterations=1, warmup_rounds=1) == 0
     if benchmark.stats is not None:
