@@ -1,6 +1,6 @@
 """Every ``puma`` subcommand refuses bad input with exit code 2 and one line naming the value.
 
-The README's "Bad input" table lists these; each row here is one of its CLI entries, run
+docs/safety-and-faults.md ("Bad input") lists these; each row here is one of its CLI entries, run
 in-process through ``puma_tools.cli.main``. Nothing runs: every refusal comes before a node
 starts or a file is written.
 """

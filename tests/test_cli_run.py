@@ -45,7 +45,7 @@ def test_puma_run_prints_the_metrics_as_json_and_exits_0(tmp_path: Path) -> None
     rss = summary["loop"]["peak_rss_mb"]
     assert set(rss) == {"plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder",
                         "recorder:children"}
-    assert 0.0 < rss["recorder:children"] < rss["recorder"]  # ≈ 23 against ≈ 80 MB here
+    assert 0.0 < rss["recorder:children"] < rss["recorder"]  # the writer is the smaller
     assert [j["joint"] for j in summary["joints"]] == [1, 2, 3]
     # The hardware-sensor PID figures (offline: 0.0027 / 0.0108 / 0.0015 rad).
     for joint in summary["joints"]:

@@ -1,8 +1,8 @@
 """Bad input thrown at every node of a running lockstep graph: each refused with a sentence
 naming it, and the motion unharmed — the run still equals the offline loop to the last step.
 
-The README's "Bad input" table lists these rows (topics and parameters); the CLI's rows are in
-tests/test_bad_input_cli.py, the files' in the loaders' own tests.
+docs/safety-and-faults.md ("Bad input") lists these rows (topics and parameters); the CLI's
+rows are in tests/test_bad_input_cli.py, the files' in the loaders' own tests.
 """
 
 from __future__ import annotations

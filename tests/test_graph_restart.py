@@ -1,5 +1,5 @@
 """A DSP killed mid-move and restarted: the watchdog brakes the arm, the new DSP re-homes from
-the card's running counters, and the arm takes the next move (issue: safety, faults).
+the card's running counters, and the arm takes the next move.
 
 Composed in the test process (lockstep): "killing" a node is taking it off the executor and
 destroying it; the restart is a fresh :class:`DspNode` under the same name and parameters.

@@ -11,7 +11,7 @@ def test_each_test_process_is_on_a_localhost_dds_domain() -> None:
     assert 1 <= int(os.environ["ROS_DOMAIN_ID"]) <= 100
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert os.environ["AMENT_PREFIX_PATH"]
-    # Fast DDS publishes from the calling thread (the lockstep graph's faster mode).
+    # Fast DDS publishes from the calling thread (no sender thread to wake per message).
     assert os.environ["RMW_FASTRTPS_PUBLICATION_MODE"] == "SYNCHRONOUS"
 
 

@@ -46,9 +46,9 @@ def energy_drift(h: float) -> float:
 
 
 def test_energy_is_conserved_without_friction_and_motor_to_rk4_accuracy() -> None:
-    # 2 s of free swinging (|E| ≈ 15 J, speeds up to ~2 rad/s). RK4's global error is O(h⁴):
-    # measured drift 4.0e-9 J at h = 2 ms and 2.5e-10 J at 1 ms (ratio 15.9 ≈ 2⁴). A model
-    # error (a wrong Christoffel term) would make the drift O(1) J and independent of h.
+    # 2 s of free swinging (|E| ≈ 15 J, speeds up to ~2 rad/s). RK4's global error is O(h⁴),
+    # so halving h divides the drift by ≈ 2⁴ = 16. A model error (a wrong Christoffel term)
+    # would make the drift O(1) J and independent of h.
     coarse, fine = energy_drift(0.002), energy_drift(0.001)
     assert coarse < 1e-8
     assert 12.0 < coarse / fine < 20.0

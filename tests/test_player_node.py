@@ -116,11 +116,11 @@ def by_topic(messages: Any) -> dict[str, list[tuple[int, bytes]]]:
     return out
 
 
-# -- a session of nodes -------------------------------------------------------------------
+# -- the nodes of a test ------------------------------------------------------------------
 
 
 @dataclass
-class Session:
+class Nodes:
     """Nodes on one executor in a fresh context; bounded spinning."""
 
     context: Context
@@ -166,10 +166,10 @@ class Session:
 
 
 @contextmanager
-def session() -> Iterator[Session]:
+def nodes() -> Iterator[Nodes]:
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    s = Session(context, make_executor(context))
+    s = Nodes(context, make_executor(context))
     try:
         yield s
     finally:
@@ -186,11 +186,11 @@ def rerecord(
     """Replay ``source`` (player ``parameters``) while a RecorderNode records ``record``.
 
     Both on one executor: matching within one participant is immediate on both sides, so
-    nothing is lost at the start. The recorder closes a chunk (zstd) in the same thread, which
-    holds the player up for a few ms per MB recorded; the player then catches up in a burst,
-    which must stay within the recorder's keep-last-10 queues: fast rates use few topics.
+    nothing is lost at the start. The recorder's hand-overs to its writer process run in the
+    same thread and can hold the player up; the player then catches up in a burst, which must
+    stay within the recorder's subscription queues: fast rates use few topics.
     """
-    with session() as s:
+    with nodes() as s:
         recorder = s.add(RecorderNode(context=s.context, parameter_overrides=[
             param("path", str(out)), param("topics", list(record)),
         ]))
@@ -300,7 +300,7 @@ def test_a_whole_lockstep_run_replays_at_rate_5_as_recorded(
 
 
 def test_latched_topics_are_offered_with_their_recorded_durability(synthetic: Path) -> None:
-    with session() as s:
+    with nodes() as s:
         player = s.player(synthetic, start_paused=True)
         qos = {t.name: t.qos for t in player.playback.plan.topics}
     assert qos[topics.SETPOINTS] == topics.topic_spec(topics.SETPOINTS).qos  # transient_local
@@ -334,7 +334,7 @@ def test_without_clock_the_recorded_clock_is_replayed(synthetic: Path, tmp_path:
 
 
 def test_a_node_on_simulated_time_follows_the_replay(synthetic: Path) -> None:
-    with session() as s:
+    with nodes() as s:
         follower = s.add(Node("follower", context=s.context, parameter_overrides=[
             param("use_sim_time", True),
         ]))
@@ -375,7 +375,7 @@ def test_start_offset_and_duration_replay_exactly_that_window(
 
 def test_a_remapped_topic_is_published_under_its_new_name_only(synthetic: Path) -> None:
     received: dict[str, list[bytes]] = {topics.JOINT_STATES: [], "/replay/joint_states": []}
-    with session() as s:
+    with nodes() as s:
         probe = s.add(Node("probe", context=s.context))
         qos = topics.topic_spec(topics.JOINT_STATES).qos.to_rclpy()
         for name, got in received.items():
@@ -393,7 +393,7 @@ def test_a_remapped_topic_is_published_under_its_new_name_only(synthetic: Path) 
 
 
 def test_a_topic_with_a_live_publisher_is_reported_unless_remapped(synthetic: Path) -> None:
-    with session() as s:
+    with nodes() as s:
         live = s.add(Node("plant", context=s.context))
         publisher(live, topics.JOINT_STATES)
         clashing = s.player(synthetic, start_paused=True, clock=False,
@@ -414,7 +414,7 @@ def test_a_topic_with_a_live_publisher_is_reported_unless_remapped(synthetic: Pa
 
 
 def test_pause_rate_and_seek_through_the_parameter_services(synthetic: Path) -> None:
-    with session() as s:
+    with nodes() as s:
         player = s.player(synthetic, topics=[topics.JOINT_STATES])
         operator = s.add(Node("operator", context=s.context))
         client = AsyncParameterClient(operator, "player")
@@ -455,7 +455,7 @@ def test_pause_rate_and_seek_through_the_parameter_services(synthetic: Path) -> 
 def test_bad_runtime_values_are_refused_with_the_reason(
     synthetic: Path, name: str, value: float, reason: str
 ) -> None:
-    with session() as s:
+    with nodes() as s:
         player = s.player(synthetic, start_paused=True)
         before = player.get_parameter(name).value
         result = player.set_parameters([param(name, value)])[0]
@@ -466,7 +466,7 @@ def test_bad_runtime_values_are_refused_with_the_reason(
 
 
 def test_start_up_parameters_cannot_change_while_playing(synthetic: Path) -> None:
-    with session() as s:
+    with nodes() as s:
         player = s.player(synthetic, start_paused=True)
         result = player.set_parameters([param("topics", ["/x"])])[0]
     assert not result.successful
@@ -474,7 +474,7 @@ def test_start_up_parameters_cannot_change_while_playing(synthetic: Path) -> Non
 
 
 def test_a_bad_start_up_parameter_refuses_to_start(synthetic: Path) -> None:
-    with session() as s, pytest.raises(ValueError, match=r"rate -1\.0 must be > 0"):
+    with nodes() as s, pytest.raises(ValueError, match=r"rate -1\.0 must be > 0"):
         s.player(synthetic, rate=-1.0)
 
 

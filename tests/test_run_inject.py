@@ -10,7 +10,7 @@ from puma_bringup.inject import InjectionError, Injections, ProcessFault, parse_
 from puma_sim.board import LinkFaults
 
 
-def test_the_issues_examples_become_their_faults() -> None:
+def test_each_kind_of_spec_becomes_its_fault() -> None:
     injections = parse_injections([
         "kill:dsp2@2.0", "stall:board@1.5+0.1", "drop:dac3=0.2", "delay:encoder1=2ms",
         "noise:adc=3lsb", "nan:law1@2.5",

@@ -191,8 +191,8 @@ def test_an_observer_sees_every_step_of_the_hardware_loop_in_order() -> None:
 
 
 def test_the_mismatch_scenario_halves_gravity_in_every_dsps_internal_model() -> None:
-    # scenarios.md: mismatch = standard with the law's model built with gravity × 0.5; the
-    # offline loop and the graph's DSP parameters carry the same factor.
+    # The scenario specification: mismatch = standard with the law's model built with
+    # gravity × 0.5; the offline loop and the graph's DSP parameters carry the same factor.
     plan = plan_run(RunOptions(scenario="mismatch", law="optimal"))
     for controller in build_controllers(plan):
         gains = controller.law.gains  # type: ignore[attr-defined]
