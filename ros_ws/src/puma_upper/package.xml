@@ -3,7 +3,7 @@
 <package format="3">
   <name>puma_upper</name>
   <version>0.1.0</version>
-  <description>Upper level: kinematics, trajectory planning, setpoint download, and the puma command line.</description>
+  <description>Upper level: kinematics, trajectory planning, goal validation, setpoint download, and the upper node.</description>
   <maintainer email="puma560-ros@example.org">puma560-ros team</maintainer>
   <license>Apache-2.0</license>
 
