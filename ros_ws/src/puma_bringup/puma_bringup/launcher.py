@@ -1,20 +1,14 @@
 """Start the graph of a run, wait for it to finish, stop it cleanly (``puma run``).
 
-Two ways, from the same :func:`~puma_bringup.graph.describe_graph` list:
+Two ways, from the same :func:`~puma_bringup.graph.describe_graph` list: **processes**
+(default), one per node from its console script with a ROS params file, each dying with the
+launcher (``PR_SET_PDEATHSIG``) and stopped on Ctrl-C, an early exit or the timeout (SIGINT,
+then SIGTERM, then SIGKILL), the shared-memory segments of killed ones removed afterwards
+(:mod:`puma_runtime.shm`); or **composed**, every node in this process on one executor.
 
-* **processes** (default): one process per node from its console script, parameters in a
-  ROS params file. Each child dies with the launcher (``PR_SET_PDEATHSIG``), so nothing is
-  orphaned even if the launcher itself is killed; on Ctrl-C, on a node process that exits
-  early, or on the timeout every child is stopped (SIGINT, then SIGTERM, then SIGKILL). The
-  shared-memory segments of the children killed (by SIGKILL, or an injected kill) are removed
-  afterwards (:mod:`puma_runtime.shm`).
-* **composed**: every node in this process, on one executor.
-
-Nodes gate their own start on matched endpoints (no fixed sleeps): the plant steps only once
-its subscribers have matched and the brakes are released, which the board passes on only once
-its own subscribers have matched. The launcher waits, with a deadline, for the plant's
-``finished`` status, then for the DSPs' last loop figures, stops the nodes, and lets the
-recorder drain and close its file last.
+Nodes gate their own start on matched endpoints (no fixed sleeps). The launcher waits, with a
+deadline, for the plant's ``finished`` status, then for the DSPs' last loop figures, stops the
+nodes, and lets the recorder drain and close its file last.
 """
 
 from __future__ import annotations

@@ -4,20 +4,15 @@
 state's step); ``/board/joint{j}/command`` DAC words → amplifier → ``/plant/motor_volts``; the
 operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_release``.
 
-* **lockstep**: step k's volts go out once the three replies stamped k are in. Once every DSP
-  has answered once, a reply missing ``reply_timeout_s`` (wall) after the sensors went out
-  counts as a missed period (the card's watchdog), so a dead DSP stops the arm, not the run. A
-  state published again (same stamp) is answered, byte for byte, with what was sent for it.
-* **wall**: the DAC register holds the last word written, whichever sample it answered; a
-  joint that has not written by the next sample misses a period. The brakes are released on
-  request only once every DSP has written (a DSP still loading its move must not leave a
-  joint at 0 V while the plant runs).
+* **lockstep**: step k's volts go out once the three replies stamped k are in; once every DSP
+  has answered once, a reply missing ``reply_timeout_s`` (wall) counts as a missed period, so a
+  dead DSP stops the arm, not the run. A repeated state is answered with what was sent for it.
+* **wall**: a word is fresh for the sample in hand when it arrives; a joint that has not
+  written by the next sample misses a period. The brakes are released only once every DSP has
+  written (a DSP still loading its move must not leave a joint at 0 V while the plant runs).
 
-The board passes the brake release on once its publishers have matched the subscribers the
-run's ``roles`` expect. Injected faults (``puma run --inject``, off by default):
-``inject_drop_encoder``, ``inject_drop_dac``, ``inject_adc_noise_lsb``, ``inject_seed``
-(:mod:`puma_sim.board.link`; a lost sample is not published and its DSP is not waited for),
-``inject_encoder_delay_s`` (per joint, s).
+The brake release passes on once the board's publishers have matched the run's ``roles``.
+Injected faults (``inject_*`` parameters, off by default): :mod:`puma_sim.board.link`.
 """
 
 from __future__ import annotations

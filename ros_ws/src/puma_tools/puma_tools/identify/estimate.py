@@ -1,21 +1,18 @@
 """Recursive identification of each joint's 2nd-order model (thesis §8.4.1) and its position
 dependence.
 
-Per joint, one :class:`~puma_dsp.identification.ArxEstimator` with na = nb = 2 is fed every
+Per joint, one :class:`~puma_dsp.identification.ArxEstimator` (na = nb = 2) is fed every
 sample, ``update(y(k), u(k−1))``:
 
     y(k) = −a1 y(k−1) − a2 y(k−2) + b1 u(k−1) + b2 u(k−2) + c + e(k)
     G(z) = (b1 z + b2) / (z² + a1 z + a2)
 
-with §8.4's variable forgetting factor (μ rising exponentially from 0.8 to 0.995 at the end of
-the test) and P0 = 1000. The forcing term c (MRLS, eq. 5.10-5.13) is on by default: a joint held
-still against gravity by a constant u₀ needs (1 + a1 + a2)·y = (b1 + b2)·u₀, which a pole at 1
-cannot give, so without c the estimate bends the poles; ``forcing=False`` is the thesis's fit.
-
-Position dependence: once μ ≥ ``settled_mu``, each estimate θ(k) goes in the bin of the joint's
-own angle y(k); a bin's model is the mean θ of its samples. The variation is the spread of the
-bins' poles and zero and the ratio of their largest to smallest b1 + b2 (∝ 1/J). The zero
-−b2/b1 is ill-conditioned: b1 is a tenth of b2 or less.
+with §8.4's forgetting factor (μ rising from 0.8 to 0.995 over the test) and P0 = 1000. The
+forcing term c (MRLS, eq. 5.10-5.13; ``forcing=False``: the thesis's fit) lets a joint held
+against gravity by constant volts keep its integrator at 1. Once μ ≥ ``settled_mu`` each
+estimate θ(k) goes in the bin of the joint's own angle; the variation is the spread of the
+bins' poles and zero and the ratio of their b1 + b2 (∝ 1/J). The zero −b2/b1 is
+ill-conditioned: b1 is a tenth of b2 or less.
 """
 
 from __future__ import annotations
