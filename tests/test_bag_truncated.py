@@ -178,7 +178,7 @@ def test_messages_outside_chunks_are_read_too() -> None:
 
 
 def test_a_damaged_chunk_in_a_complete_file_is_a_named_error() -> None:
-    # Flip one byte inside the first chunk's compressed records: its CRC-32 no longer matches.
+    # Flip one byte inside the first chunk's compressed records: its CRC-32 then fails.
     summary = make_reader(io.BytesIO(FULL)).get_summary()
     assert summary is not None
     first = summary.chunk_indexes[0]
