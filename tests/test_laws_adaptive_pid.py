@@ -18,13 +18,13 @@ from puma_dsp.design.adaptive_pid import (
     split_poles,
 )
 from puma_dsp.laws import GainError, Reference, make_law
-from puma_dsp.laws.adaptive_pid import (
+from puma_dsp.laws.adaptive_pd import (
     AdaptivePdFeedback,
     AdaptivePdLaw,
-    AdaptivePidLaw,
     initial_estimate,
     pd_from_estimate,
 )
+from puma_dsp.laws.adaptive_pid import AdaptivePidLaw
 from puma_dsp.laws.model_gains import joint_model
 
 H = 0.005  # s

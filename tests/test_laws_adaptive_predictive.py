@@ -1,5 +1,6 @@
-"""Adaptive predictive control, thesis §5.5: gain-scheduled, adaptive Monoreg, adaptive output
-feedback (puma_dsp.laws.adaptive_predictive) and the float designs they redesign with."""
+"""Adaptive predictive control, thesis §5.5: gain-scheduled and adaptive Monoreg
+(puma_dsp.laws.adaptive_monoreg), adaptive output feedback (puma_dsp.laws.adaptive_output_feedback)
+and the float designs they redesign with."""
 
 from __future__ import annotations
 
@@ -25,19 +26,19 @@ from puma_dsp.design.predictive import (
     schur_stable,
     third_order,
 )
+from puma_dsp.identification.increments import IdentifiedModel
 from puma_dsp.laws import ControlLaw, GainError, Reference, Supervised, law_condition, make_law
-from puma_dsp.laws.adaptive_predictive import (
+from puma_dsp.laws.adaptive_monoreg import (
     AdaptiveMonoregGains,
     AdaptiveMonoregLaw,
-    AdaptiveOutputFeedbackGains,
-    AdaptiveOutputFeedbackLaw,
     GainScheduledGains,
     GainScheduledLaw,
-    IdentifiedModel,
-    ScheduleRow,
-    inverse_model_on,
     monoreg_on,
-    table_5_2,
+)
+from puma_dsp.laws.adaptive_output_feedback import (
+    AdaptiveOutputFeedbackGains,
+    AdaptiveOutputFeedbackLaw,
+    inverse_model_on,
 )
 from puma_dsp.laws.model_gains import joint_model
 from puma_dsp.laws.predictive import (
@@ -46,6 +47,7 @@ from puma_dsp.laws.predictive import (
     OutputFeedbackGains,
     OutputFeedbackLaw,
 )
+from puma_dsp.laws.schedule import ScheduleRow, table_5_2
 from puma_msgs_py.faults import FaultKind
 
 H = 0.005  # s

@@ -14,12 +14,14 @@ from puma_bringup.options import RunOptions
 from puma_description.dynamics import Dynamics, ModelVariant
 from puma_description.parameters import load_parameters
 from puma_dsp.laws import ControlLaw, GainError, Reference, Supervised, make_law
-from puma_dsp.laws.adaptive_pid import AdaptivePdFeedback, initial_estimate
+from puma_dsp.laws.adaptive_pd import AdaptivePdFeedback, initial_estimate
 from puma_dsp.laws.computed_torque import (
     ComputedTorqueApdGains,
     ComputedTorqueApdLaw,
     ComputedTorqueGains,
     ComputedTorqueLaw,
+)
+from puma_dsp.laws.feedforward import (
     Desired,
     Feedforward,
     JointInverse,

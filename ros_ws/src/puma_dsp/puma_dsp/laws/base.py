@@ -19,6 +19,11 @@ from typing import Generic, NamedTuple, Protocol, TypeVar, runtime_checkable
 
 from puma_dsp.gains import Gains, LawError, check_value
 
+INPUT_LIMIT = 1e6
+"""|angle| (rad), |error| (rad) or |volts| (V) beyond which an adaptive law refuses a sample as
+it refuses a non-finite one: no joint turns a million radians, and it keeps the estimator's
+arithmetic from overflowing."""
+
 
 class UnknownLawError(LawError):
     """A control-law name is not registered; the message lists the valid names."""
@@ -145,6 +150,11 @@ class FallsBack:
     def _fall_back(self, sentence: str) -> None:
         self._fallbacks += 1
         self._fault = sentence
+
+
+def estimate_text(values: Sequence[float]) -> str:
+    """An estimate θ as it reads in a fallback sentence: ``(v1, v2, …)``, 6 significant digits."""
+    return "(" + ", ".join(f"{v:.6g}" for v in values) + ")"
 
 
 def law_condition(law: object) -> dict[str, str]:
@@ -287,6 +297,7 @@ class LawInfo(Generic[G]):
 
 
 __all__ = [
+    "INPUT_LIMIT",
     "ClampedLaw",
     "ControlLaw",
     "FallsBack",
@@ -296,6 +307,7 @@ __all__ = [
     "UnknownLawError",
     "check_sampling",
     "clamp",
+    "estimate_text",
     "finite_inputs",
     "law_condition",
 ]

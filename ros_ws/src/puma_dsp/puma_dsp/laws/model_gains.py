@@ -63,14 +63,18 @@ class ModelGains(Gains):
         designed on (and names itself in the messages of the base checks)."""
         return dataclasses.replace(super().from_mapping(values, joint), joint=joint)
 
-    def model(self, h: float) -> DiscreteModel:
-        """The ZOH model (at ``h`` s) the law is designed on; GainError if no joint is set."""
+    def checked_joint(self) -> int:
+        """The joint (1-3) the law is designed on; GainError if no joint is set."""
         if self.joint is None:
             raise GainError(
                 f"{self.LAW} is designed on its joint's model, but its gains name no joint; "
                 f"build them with joint=1, 2 or 3"
             )
-        return joint_model(self.joint, h)
+        return self.joint
+
+    def model(self, h: float) -> DiscreteModel:
+        """The ZOH model (at ``h`` s) the law is designed on; GainError if no joint is set."""
+        return joint_model(self.checked_joint(), h)
 
 
 __all__ = ["MODEL_JOINTS", "ModelGains", "joint_model"]

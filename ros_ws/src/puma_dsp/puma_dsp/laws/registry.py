@@ -18,21 +18,18 @@ import yaml
 
 from puma_description.dynamics import NOMINAL, ModelVariant
 from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, Gains, LawError
-from puma_dsp.laws.adaptive_pid import (
-    AdaptivePdGains,
-    AdaptivePdLaw,
-    AdaptivePidFrozenGains,
-    AdaptivePidGains,
-    AdaptivePidLaw,
-)
-from puma_dsp.laws.adaptive_predictive import (
+from puma_dsp.laws.adaptive_monoreg import (
     AdaptiveMonoregGains,
     AdaptiveMonoregLaw,
-    AdaptiveOutputFeedbackGains,
-    AdaptiveOutputFeedbackLaw,
     GainScheduledGains,
     GainScheduledLaw,
 )
+from puma_dsp.laws.adaptive_output_feedback import (
+    AdaptiveOutputFeedbackGains,
+    AdaptiveOutputFeedbackLaw,
+)
+from puma_dsp.laws.adaptive_pd import AdaptivePdGains, AdaptivePdLaw
+from puma_dsp.laws.adaptive_pid import AdaptivePidFrozenGains, AdaptivePidGains, AdaptivePidLaw
 from puma_dsp.laws.base import ControlLaw, LawInfo, UnknownLawError
 from puma_dsp.laws.compensators import CompensatorLaw, LagGains, LagLeadGains, LeadGains
 from puma_dsp.laws.computed_torque import (

@@ -50,12 +50,15 @@ from puma_dsp.design.self_tuning import (
 )
 from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
 from puma_dsp.identification.rls import Forgetting, Rls, RlsSettings
-from puma_dsp.laws.base import ClampedLaw, FallsBack, Reference, clamp, finite_inputs
+from puma_dsp.laws.base import (
+    INPUT_LIMIT,
+    ClampedLaw,
+    FallsBack,
+    Reference,
+    clamp,
+    finite_inputs,
+)
 from puma_dsp.laws.model_gains import ModelGains
-
-ANGLE_LIMIT = 1e6
-"""|angle| (rad) beyond which a measurement or setpoint is refused like a non-finite one: it
-would overflow the estimator's regressor, and no joint turns a million radians."""
 
 _FORCING = ((0.0, "RLS"), (1.0, "MRLS, eq. 5.10"))
 """The values of the gain ``forcing``: plain RLS (eq. 5.1-5.4) or MRLS's forcing term."""
@@ -64,8 +67,8 @@ _FORCING = ((0.0, "RLS"), (1.0, "MRLS, eq. 5.10"))
 def _usable(measurement: float, reference: Reference) -> bool:
     return (
         finite_inputs(measurement, reference)
-        and abs(measurement) < ANGLE_LIMIT
-        and abs(reference.q) < ANGLE_LIMIT
+        and abs(measurement) < INPUT_LIMIT
+        and abs(reference.q) < INPUT_LIMIT
     )
 
 
@@ -177,8 +180,9 @@ class _SelfTuningLaw(FallsBack, ClampedLaw[G]):
     def _control(self, y: float, uc: float) -> float:
         """u(k) of eq. (5.84) with the controller in use, clamped, and the history moved on.
 
-        Finite gains, |angles| < :data:`ANGLE_LIMIT` and |u(k−1)| ≤ u_limit keep every term
-        finite unless a gain is near 1e300 (inf − inf): then u(k−1) is held and reported.
+        Finite gains, |angles| < :data:`~puma_dsp.laws.base.INPUT_LIMIT` and |u(k−1)| ≤ u_limit
+        keep every term finite unless a gain is near 1e300 (inf − inf): then u(k−1) is held and
+        reported.
         """
         if self._rest:
             y1, uc1, u1 = y, uc, 0.0
