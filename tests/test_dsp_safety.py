@@ -11,7 +11,9 @@ from puma_description.board import load_board_spec
 from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_range
 from puma_dsp.controller import JointController
-from puma_dsp.laws import Reference, make_law
+from puma_dsp.injection import NanFrom, inject_nan
+from puma_dsp.laws import ControlLaw, Reference, Supervised, make_law
+from puma_dsp.laws.adaptive_pd import AdaptivePdLaw
 from puma_dsp.safety import SafetyError, SafetySettings, Supervisor
 from puma_dsp.setpoints import JointTable
 from puma_msgs_py.faults import FaultKind
@@ -149,7 +151,7 @@ def test_an_injected_nan_is_one_law_fault_and_holds_the_last_word() -> None:
     # reports one LAW event for the run of NaNs.
     c = controller(tolerance=0.0)
     c.set_table(ramp())
-    c.nan_from_ns = 2 * H_NS
+    inject_nan(c, 2 * H_NS)
     assert c.step_ideal(0, 0.0) == 0.0  # PD on e = 0: 0 V
     c.step_ideal(H_NS, 0.0)
     assert c.drain() == []
@@ -158,6 +160,34 @@ def test_an_injected_nan_is_one_law_fault_and_holds_the_last_word() -> None:
     (event,) = c.drain()
     assert (event.t_ns, event.kind) == (2 * H_NS, FaultKind.LAW)
     assert c.faults == 2
+
+
+def test_the_injected_nan_wraps_the_law_and_leaves_its_state_and_name() -> None:
+    # NanFrom steps the real law every sample, so after the fault its state is the unwrapped
+    # law's; only the returned volts are NaN, from the controller's time T on.
+    c = controller(tolerance=0.0)
+    plain = make_law("pd", 1)
+    inject_nan(c, 2 * H_NS)
+    wrapped = c.law
+    assert isinstance(wrapped, NanFrom) and isinstance(wrapped, ControlLaw)
+    assert (wrapped.name, wrapped.h, wrapped.fault, wrapped.estimator) == ("pd", 0.005, "", None)
+    c.set_table(ramp())
+    volts = [c.control(k * H_NS, 0.0, True) for k in range(4)]
+    expected = [plain.step(0.0, ramp().at(k * H_NS)) for k in range(4)]
+    assert volts[:2] == expected[:2]
+    assert all(math.isnan(v) for v in volts[2:])
+    # PD on the ramp's e(k) = 5·k mrad: the next finite step shows the law kept stepping.
+    assert wrapped.law.step(0.0, Reference(0.02)) == plain.step(0.0, Reference(0.02))
+
+
+def test_the_injected_nan_shows_an_adaptive_laws_fault_and_estimator() -> None:
+    law = make_law("adaptive_pd", 1)
+    assert isinstance(law, AdaptivePdLaw)
+    wrapped = NanFrom(law, 0, lambda: 0)
+    assert isinstance(wrapped, Supervised)
+    assert wrapped.estimator is law.estimator
+    assert math.isnan(wrapped.step(0.0, Reference(0.0)))
+    assert wrapped.fault == law.fault
 
 
 class FallingBackLaw:

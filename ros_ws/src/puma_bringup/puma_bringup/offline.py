@@ -31,6 +31,7 @@ from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
+from puma_dsp.injection import inject_nan
 from puma_dsp.safety import SafetySettings
 from puma_dsp.setpoints import joint_table
 from puma_msgs_py.codecs.messages import CommandWords, SensorWords, trajectory_from_cdr
@@ -95,7 +96,7 @@ def build_controllers(plan: RunPlan) -> list[JointController]:
         controller.set_table(joint_table(arrays, name, plan.h_ns, joint_range(params, joint)))
         nan_at = options.injections.nan_at_s[joint - 1]
         if nan_at is not None:
-            controller.nan_from_ns = seconds_to_ns(nan_at)
+            inject_nan(controller, seconds_to_ns(nan_at))
         controllers.append(controller)
     return controllers
 

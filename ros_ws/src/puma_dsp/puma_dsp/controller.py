@@ -129,9 +129,7 @@ class JointController:
             round(law.h * 1e9), dac.amplifier_limit_volts,
         )
         self.events: list[Fault] = []  #: faults not yet drained by the node, in order
-        #: fault injection (``--inject nan:lawJ@T``): from this time (ns) the law's output is
-        #: replaced by NaN, to exercise the loop's handling of it end to end; None = off
-        self.nan_from_ns: int | None = None
+        self.t_ns = 0  #: time of the last sample (ns), set before the law steps
         self.angle = math.nan  #: joint angle of the last sample (rad)
         self.reference = Reference(math.nan)  #: reference of the last sample
         self.volts = 0.0  #: law output of the last sample (V)
@@ -222,6 +220,7 @@ class JointController:
 
     def control(self, now_ns: int, angle: float, brakes_released: bool) -> float:
         """The law's volts for ``angle`` (rad) at ``now_ns``; 0 V with the law reset if braked."""
+        self.t_ns = now_ns
         if not brakes_released:
             self.law.reset()
             self.volts = 0.0
@@ -237,8 +236,6 @@ class JointController:
                 self._held = angle
                 self.reference = Reference(angle)
         self.volts = self._law.step(angle, self.reference)
-        if self.nan_from_ns is not None and now_ns >= self.nan_from_ns:
-            self.volts = math.nan
         event = self._supervisor.saturation(now_ns, self.volts)
         if event is not None:
             self.events.append(event)

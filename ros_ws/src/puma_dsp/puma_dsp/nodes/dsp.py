@@ -51,6 +51,7 @@ from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
 from puma_dsp.homing import HomingSettings
+from puma_dsp.injection import inject_nan
 from puma_dsp.laws import LawError, law_condition, law_names, make_law, preset_gains
 from puma_dsp.loopstats import LoopStats
 from puma_dsp.safety import SafetySettings
@@ -134,8 +135,9 @@ class DspNode(Node):
         )
         nan_at = float(declare(self, "inject_nan_at", -1.0, "law output NaN from (s); <0 off",
                                read_only=True))
-        if nan_at >= 0.0:
-            self.controller.nan_from_ns = seconds_to_ns(nan_at)
+        self._nan_from_ns = seconds_to_ns(nan_at) if nan_at >= 0.0 else None
+        if self._nan_from_ns is not None:
+            inject_nan(self.controller, self._nan_from_ns)
         self._lockstep = lockstep
         self._h_ns = seconds_to_ns(self._h)
         self._sample: SensorWords | None = None
@@ -200,6 +202,8 @@ class DspNode(Node):
         except LawError as error:
             return SetParametersResult(successful=False, reason=str(error))
         self.controller.law = new_law
+        if self._nan_from_ns is not None:  # the injected fault outlives a change of law
+            inject_nan(self.controller, self._nan_from_ns)
         self.get_logger().info(f"law {law} with gains {gains} from the next tick")
         return SetParametersResult(successful=True)
 
