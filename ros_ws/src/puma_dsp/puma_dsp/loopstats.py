@@ -8,8 +8,7 @@ are missed when the interval exceeds (k + ½) nominal periods past the one expec
 Constant time per tick and bounded memory, however long the run: the jitter goes into 1 µs
 bins up to 10 ms (a longer one is kept exactly; such a period is missed anyway), the compute
 times into a running sum and maximum. The 99th percentile is therefore exact to the 1 µs
-below it; the maxima and the mean are exact. (Keeping every sample and sorting them cost the
-DSP's executor 31 ms once a second after 10 minutes: six missed periods each time.)
+below it; the maxima and the mean are exact.
 """
 
 from __future__ import annotations

@@ -1,9 +1,5 @@
 """Control design on an identified second-order joint model (thesis §5.2, eq. 5.23-5.43).
 
-Every function here is pure and works in plain floats: the adaptive laws call the design on the
-current estimate every sample (200 Hz), where numpy on 4-element arrays would cost more than the
-arithmetic. numpy appears only in :func:`reduced_model`, called once per law.
-
 The model (eq. 5.24), in the convention of §5.2.1, with θ = (a1, a0, b1, b0):
 
     Y(z)/U(z) = (b1·z + b0)/(z² + a1·z + a0),
@@ -11,47 +7,12 @@ The model (eq. 5.24), in the convention of §5.2.1, with θ = (a1, a0, b1, b0):
 
 §5.2.2 writes the same model as A(z⁻¹)·Y = z⁻¹·B(z⁻¹)·U with A = 1 + a1·z⁻¹ + a2·z⁻² and its
 b0 as the leading numerator coefficient: its (a1, a2, b0, b1) are our (a1, a0, b1, b0).
+:func:`pd_from_estimate` is the adaptive PD's design (§5.2.1), :func:`pid_from_estimate` the
+adaptive PID's (§5.2.2); their notes give the printed equations' corrections.
 
-Adaptive PD (§5.2.1). The PD of eq. (5.23), K(z) = (Kp·h + Kd)·(z − c)/(h·z) with
-c = Kd/(Kp·h + Kd), puts its zero c on the non-integrator pole p2 (eq. 5.26, 5.27), and the
-velocity constant of eq. (5.28),
-
-    Kv = (b1 + b0)·(Kp·h + Kd)/h        (dimensionless: Kv[1/s]·h, see below)
-
-fixes the scale: Kp·h + Kd = Kv·h/(b1 + b0), so
-
-    Kd = p2·Kv·h/(b1 + b0)          (eq. 5.29, whose "p_z" is p2)
-    Kp = (1 − p2)·Kv/(b1 + b0).
-
-Printed-equation notes. Eq. (5.25) as printed, p2 = (−a1 + √(a1² − 4·a0))/2, is the *larger*
-root, which is the integrator p1 ≈ 1 (for joint 1's model, roots 1 and 0.827): the minus sign is
-meant. :func:`split_poles` takes the root nearer 1 as p1 and the other as p2, which is what
-the text means and does not depend on which root is larger. Eq. (5.28) has h, not h², in the
-denominator: chapter 4's Kv = (1/h)·lim (z − 1)·G0(z) (1/s) would be (b1 + b0)(Kp·h + Kd)/h².
-The laws keep eq. (5.28) as printed, a dimensionless Kv that equals Kv[1/s]·h, because the
-thesis's numbers are in that unit: chapter 6's Kv = 0.4 and 0.6 (§6.2.3) are 80 and 120 1/s
-(Kp ≈ 1300-2300 V/rad, feedback strong enough to remove the static error as the thesis
-reports), whereas 0.4 1/s would be Kp ≈ 7-11 V/rad, a feedback too weak to do anything in the
-run's 6 s.
-
-Adaptive PID (§5.2.2). S(z⁻¹)·u = R(z⁻¹)·e with S = (1 − z⁻¹)(1 + s1·z⁻¹) and
-R = r0 + r1·z⁻¹ + r2·z⁻² (eq. 5.31-5.33; the printed "R = 1 + r0 + …" has a stray 1), i.e.
-
-    u(k) = (1 − s1)·u(k−1) + s1·u(k−2) + r0·e(k) + r1·e(k−1) + r2·e(k−2).
-
-The closed loop is A·S + B̃·R = C (eq. 5.36) with B̃ = b1·z⁻¹ + b0·z⁻² (our naming) and
-C = 1 + c1·z⁻¹ + … + c4·z⁻⁴. Writing A·(1 − z⁻¹) = 1 + α1·z⁻¹ + α2·z⁻² + α3·z⁻³
-(α1 = a1 − 1, α2 = a0 − a1, α3 = −a0) and equating the coefficients of z⁻¹ … z⁻⁴:
-
-    ⎡ 1   b1  0   0  ⎤ ⎡s1⎤   ⎡c1 − α1⎤
-    ⎢ α1  b0  b1  0  ⎥ ⎢r0⎥ = ⎢c2 − α2⎥
-    ⎢ α2  0   b0  b1 ⎥ ⎢r1⎥   ⎢c3 − α3⎥
-    ⎣ α3  0   0   b0 ⎦ ⎣r2⎦   ⎣c4     ⎦
-
-a Sylvester system, regular unless A·(1 − z⁻¹) and B̃ share a root. :func:`pid_from_estimate`
-solves it by elimination. The printed closed forms (eq. 5.38-5.43) are too garbled by the OCR to
-use (eq. 5.40 has two lines of terms that do not balance dimensionally); their last one,
-r2 = (c4 + a·s1)/b, agrees with the fourth row above.
+Every function here is pure and works in plain floats: the adaptive laws call the design on the
+current estimate every sample (200 Hz), where numpy on 4-element arrays would cost more than the
+arithmetic. numpy appears only in :func:`reduced_model`, called once per law.
 """
 
 from __future__ import annotations
@@ -110,6 +71,30 @@ def pd_from_estimate(theta: Sequence[float], kv: float, h: float) -> tuple[float
     --------
     Joint 1's reduced model (p2 = 0.827088, b1 + b0 = 5.3116e-5 rad/V) with Kv = 0.2:
     Kp = 0.172912·0.2/5.3116e-5 = 651.1 V/rad, Kd = 0.827088·0.2·0.005/5.3116e-5 = 15.57.
+
+    Notes
+    -----
+    Adaptive PD (§5.2.1). The PD of eq. (5.23), K(z) = (Kp·h + Kd)·(z − c)/(h·z) with
+    c = Kd/(Kp·h + Kd), puts its zero c on the non-integrator pole p2 (eq. 5.26, 5.27), and the
+    velocity constant of eq. (5.28),
+
+        Kv = (b1 + b0)·(Kp·h + Kd)/h        (dimensionless: Kv[1/s]·h, see below)
+
+    fixes the scale: Kp·h + Kd = Kv·h/(b1 + b0), so
+
+        Kd = p2·Kv·h/(b1 + b0)          (eq. 5.29, whose "p_z" is p2)
+        Kp = (1 − p2)·Kv/(b1 + b0).
+
+    Printed-equation notes. Eq. (5.25) as printed, p2 = (−a1 + √(a1² − 4·a0))/2, is the *larger*
+    root, which is the integrator p1 ≈ 1 (for joint 1's model, roots 1 and 0.827): the minus sign is
+    meant. :func:`split_poles` takes the root nearer 1 as p1 and the other as p2, which is what
+    the text means and does not depend on which root is larger. Eq. (5.28) has h, not h², in the
+    denominator: chapter 4's Kv = (1/h)·lim (z − 1)·G0(z) (1/s) would be (b1 + b0)(Kp·h + Kd)/h².
+    The laws keep eq. (5.28) as printed, a dimensionless Kv that equals Kv[1/s]·h, because the
+    thesis's numbers are in that unit: chapter 6's Kv = 0.4 and 0.6 (§6.2.3) are 80 and 120 1/s
+    (Kp ≈ 1300-2300 V/rad, feedback strong enough to remove the static error as the thesis
+    reports), whereas 0.4 1/s would be Kp ≈ 7-11 V/rad, a feedback too weak to do anything in the
+    run's 6 s.
     """
     a1, a0, b1, b0 = theta
     poles = split_poles(a1, a0)
@@ -151,7 +136,7 @@ def pid_from_estimate(
 ) -> PidCoefficients | None:
     """The pole-placement PID (s1, r0, r1, r2) for an estimate θ and closed-loop C, eq. (5.36).
 
-    Solves the Sylvester system of the module notes by Gaussian elimination with partial
+    Solves the Sylvester system of the notes below by Gaussian elimination with partial
     pivoting, in floats.
 
     Parameters
@@ -168,6 +153,27 @@ def pid_from_estimate(
         b1 = b0 = 0), the result is not finite, or the controller's own pole −s1 lies on or
         outside the unit circle (|s1| ≥ 1: an unstable controller, which winds up against the
         ±40 V rails even though the linear loop would be stable).
+
+    Notes
+    -----
+    Adaptive PID (§5.2.2). S(z⁻¹)·u = R(z⁻¹)·e with S = (1 − z⁻¹)(1 + s1·z⁻¹) and
+    R = r0 + r1·z⁻¹ + r2·z⁻² (eq. 5.31-5.33; the printed "R = 1 + r0 + …" has a stray 1), i.e.
+
+        u(k) = (1 − s1)·u(k−1) + s1·u(k−2) + r0·e(k) + r1·e(k−1) + r2·e(k−2).
+
+    The closed loop is A·S + B̃·R = C (eq. 5.36) with B̃ = b1·z⁻¹ + b0·z⁻² (our naming) and
+    C = 1 + c1·z⁻¹ + … + c4·z⁻⁴. Writing A·(1 − z⁻¹) = 1 + α1·z⁻¹ + α2·z⁻² + α3·z⁻³
+    (α1 = a1 − 1, α2 = a0 − a1, α3 = −a0) and equating the coefficients of z⁻¹ … z⁻⁴:
+
+        ⎡ 1   b1  0   0  ⎤ ⎡s1⎤   ⎡c1 − α1⎤
+        ⎢ α1  b0  b1  0  ⎥ ⎢r0⎥ = ⎢c2 − α2⎥
+        ⎢ α2  0   b0  b1 ⎥ ⎢r1⎥   ⎢c3 − α3⎥
+        ⎣ α3  0   0   b0 ⎦ ⎣r2⎦   ⎣c4     ⎦
+
+    a Sylvester system, regular unless A·(1 − z⁻¹) and B̃ share a root. :func:`pid_from_estimate`
+    solves it by elimination. The printed closed forms (eq. 5.38-5.43) are too garbled by the OCR to
+    use (eq. 5.40 has two lines of terms that do not balance dimensionally); their last one,
+    r2 = (c4 + a·s1)/b, agrees with the fourth row above.
     """
     a1, a0, b1, b0 = theta
     c1, c2, c3, c4 = c

@@ -15,24 +15,12 @@ K from the velocity-error constant (eq. 4.21: Kv = lim_{w→0} w·K·G(w), in 1/
 have unit DC gain), and D(z) follows by substituting eq. (4.16) back
 (:func:`scipy.signal.bilinear`). Phase margins are in degrees, frequencies in rad/s.
 
-Each textbook procedure leaves the designer one rule-of-thumb choice, which the thesis fixes by
-hand and then checks on the Bode plot (its step "redraw the Bode plot and check"):
-
-- lead (§4.2.1.1): the safety margin ε of eq. (4.18), Φm = Φs − Φ1 + ε (thesis: 5°);
-- lag (§4.2.2.1): the safety margin ε of eq. (4.23), Φ2 = Φs + ε (thesis: 5°, range 5-15°);
-- lag-lead (§4.2.3.1): the phase the lag section supplies, the uncompensated loop's phase
-  margin at the lag crossover less Φ1 (thesis: 15°, "10° phase (15° for safety)").
-
-Give the choice and the procedure runs as printed; leave it ``None`` (the default) and it is
-solved for (:func:`scipy.optimize.brentq`) so that the compensated loop's phase margin equals
-the specification: the check-and-redo loop done exactly. If K alone already gives Φs or more,
-no network is added and D = K (the procedures compensate "if it is found unsatisfactory",
-§4.2.1).
-
-The thesis's own joint-1 numbers (K = 800 V/rad, i.e. Kv = 48.99/s): lead a = 1.698,
-τ = 0.018 s, aτ = 0.0305 s, which eq. (4.16) maps to 1287.8 (z − 0.8485)/(z − 0.7561), not the
-printed 1256 (z − 0.848)/(z − 0.762); lag 464 (z − 0.988)/(z − 0.993); lag-lead
-770 (z − 0.988)(z − 0.895)/((z − 0.993)(z − 0.822)).
+Each procedure leaves one rule-of-thumb choice, which the thesis fixes by hand and checks on the
+Bode plot: the safety margin ε of the lead (eq. 4.18, thesis 5°) and of the lag (eq. 4.23, 5°),
+and the phase the lag-lead's lag section supplies (§4.2.3.1, 15°). Given, the procedure runs as
+printed; left ``None`` (the default), it is solved for (:func:`scipy.optimize.brentq`) so that
+the compensated loop's phase margin equals the specification. If K alone already gives it, no
+network is added and D = K (§4.2.1: compensate "if it is found unsatisfactory").
 """
 
 from __future__ import annotations

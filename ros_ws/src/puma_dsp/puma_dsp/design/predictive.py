@@ -23,9 +23,9 @@ thesis says (§4.4.1.2, §4.4.2.2), the setpoint too: Cp is the setpoint of the 
 Both designs are computed by pure-float functions (:func:`monoreg_terms`,
 :func:`monoreg_polynomials`, :func:`inverse_model_terms`) on a model of order ≤ 3 padded to
 third order (:func:`third_order`: a second-order model is a third-order one with b3 = a3 = 0).
-They take a few µs, so the adaptive laws of §5.5 (:mod:`puma_dsp.laws.adaptive_predictive`)
-redesign with them on every sample's estimate; the fixed laws wrap their results in numpy
-arrays once. :func:`rst_characteristic` and :func:`schur_stable` check a design's closed loop.
+The adaptive laws of §5.5 (:mod:`puma_dsp.laws.adaptive_predictive`) redesign with them on
+every sample's estimate, on the 200 Hz path; the fixed laws wrap their results in numpy arrays
+once. :func:`rst_characteristic` and :func:`schur_stable` check a design's closed loop.
 The offset h of a model σ(q)·y = δ(q)·u + h (MRLS's forcing term, eq. 5.10; 0 for the joint
 models) is carried as a constant input to the first state of the observable form.
 """

@@ -24,33 +24,6 @@ u³(k−1)] and θ = (a1, …, a_na, b1, …, b_nb, h, c1, …, c_nc, n1, n2), e
 when chosen. §5.2.1 writes the same model (b1 z + b0)/(z² + a1 z + a0): its a0, b0 are a2, b2
 here; §5.2.2 writes A = 1 + a1 z⁻¹ + a2 z⁻², z⁻¹B with B = b0 + b1 z⁻¹ (printed with one z⁻¹
 too many): its b0, b1 are b1, b2 here.
-
-Printed-equation notes
-----------------------
-* Eq. 5.16 and 5.21 list e(k), …, e(k−n+1) in φ(k−1); e(k) is the very error being
-  predicted and is unknown when φ(k−1) is formed. The noise regressors are e(k−1) … e(k−nc),
-  C(q⁻¹) = 1 + c1 q⁻¹ + … + c_nc q⁻ⁿᶜ.
-* Eq. 5.19 prints n2 twice; the coefficients are n1 (of u²) and n2 (of u³), as eq. 5.20 lists.
-* Eq. 5.21 prints "u(k−1), …, u(k−1)" for the input block; it is u(k−1), …, u(k−nb).
-
-Extended least squares residual
--------------------------------
-The unknown e(k−i) are replaced by the **a-posteriori** residuals ê(k) = y(k) − θ(k)ᵀφ(k−1),
-formed with the estimate *after* the update of sample k, not the a-priori prediction errors
-ε(k) = y(k) − θ(k−1)ᵀφ(k−1). The residual uses the newest θ and is the smaller of the two
-(ê = ε·μ/(μ + φᵀPφ) when no bound is active), which keeps the noise regressors from feeding
-the large start-up prediction errors back into the estimate; it is the form of recursive ELS
-whose convergence Ljung & Söderström prove (under the usual condition that 1/C(z) − ½ is
-strictly positive real, i.e. |c1| < 1 for nc = 1). The cost is one extra dot product per
-sample.
-
-Start-up
---------
-No update is made until na past outputs and nb − 1 past inputs are stored (with the u(k−1)
-of the call, the regressor is full): the first max(na, nb − 1) calls store data and return
-NaN (2 for the thesis's na = nb = 2). The residual history starts at zero. A refused sample
-(non-finite y or u) is counted in the estimator's health and leaves every history untouched,
-as if it had never arrived.
 """
 
 from __future__ import annotations
@@ -91,7 +64,7 @@ class ArxEstimator:
         offset of the amplifier.
     noise_order : int
         nc ≥ 0: estimate C(q⁻¹) = 1 + c1 q⁻¹ + … (ELS, eq. 5.14-5.17) with the a-posteriori
-        residuals as regressors (see the module notes). 0 = no noise model.
+        residuals as regressors (see the notes). 0 = no noise model.
     nonlinear : bool
         Add n1 u²(k−1) + n2 u³(k−1) (NLS, eq. 5.18-5.22); u in V. Needs a multi-level input:
         under a binary one (a PRBS, u = ±A) u² = A² is a constant (a forcing term) and
@@ -103,6 +76,31 @@ class ArxEstimator:
         :attr:`names`).
     theta0 : sequence of float or None
         Initial estimate in the order of :attr:`names`; None = all zero.
+
+    Notes
+    -----
+    Printed-equation notes:
+
+    * Eq. 5.16 and 5.21 list e(k), …, e(k−n+1) in φ(k−1); e(k) is the very error being
+      predicted and is unknown when φ(k−1) is formed. The noise regressors are e(k−1) … e(k−nc),
+      C(q⁻¹) = 1 + c1 q⁻¹ + … + c_nc q⁻ⁿᶜ.
+    * Eq. 5.19 prints n2 twice; the coefficients are n1 (of u²) and n2 (of u³), as eq. 5.20 lists.
+    * Eq. 5.21 prints "u(k−1), …, u(k−1)" for the input block; it is u(k−1), …, u(k−nb).
+
+    Extended least squares: the unknown e(k−i) are replaced by the **a-posteriori** residuals
+    ê(k) = y(k) − θ(k)ᵀφ(k−1), formed with the estimate *after* the update of sample k, not the
+    a-priori prediction errors ε(k) = y(k) − θ(k−1)ᵀφ(k−1). The residual uses the newest θ and is
+    the smaller of the two (ê = ε·μ/(μ + φᵀPφ) when no bound is active), which keeps the noise
+    regressors from feeding the large start-up prediction errors back into the estimate; it is the
+    form of recursive ELS whose convergence Ljung & Söderström prove (under the usual condition that
+    1/C(z) − ½ is strictly positive real, i.e. |c1| < 1 for nc = 1). The cost is one extra dot
+    product per sample.
+
+    Start-up: no update is made until na past outputs and nb − 1 past inputs are stored (with the
+    u(k−1) of the call, the regressor is full): the first max(na, nb − 1) calls store data and
+    return NaN (2 for the thesis's na = nb = 2). The residual history starts at zero. A refused
+    sample (non-finite y or u) is counted in the estimator's health and leaves every history
+    untouched, as if it had never arrived.
     """
 
     __slots__ = ("_e", "_forcing", "_na", "_names", "_nb", "_nc", "_nonlinear", "_rls",

@@ -11,33 +11,11 @@ The model is linear in its parameters, y(k) = θᵀ φ(k−1) + e(k) (eq. 5.4); 
 vector, written here in the form that needs no inverse.) The rank-one term of eq. 5.7 is
 formed as w wᵀ with w = P(k−1) φ / √(μ + φᵀPφ): a product w_i w_j is the same float either
 way round, so P stays exactly symmetric over any number of samples (the textbook form
-L (Pφ)ᵀ drifts from symmetry by rounding, and with μ < 1 the drift is amplified).
+L (Pφ)ᵀ drifts from symmetry by rounding, and with μ < 1 the drift is amplified). μ is the
+forgetting factor (:class:`Forgetting`); :class:`Rls` lists the safeguards.
 
-μ is the forgetting factor; a :class:`Forgetting` schedule gives one value per sample:
-constant, or the exponential schedule μ(k) = ρ μ(k−1) + (1 − ρ) μ∞. Eq. 5.9 prints
-"μ(t) = 0.95 μ(t−1) + 0.95 with μ(0) equal to zero": that recursion exceeds 1 as soon as
-μ > 1/19, and μ(0) = 0 would divide P by zero on the first sample, so it is read as ρ = 0.95,
-μ∞ = 1 (the Ljung-Söderström schedule of the thesis's ref. [29]) from a non-zero start,
-``Forgetting(0.95, 1.0, 0.95)``. §8.4's "0.8, increasing exponentially to 0.995 at the end of
-the test" is :meth:`Forgetting.reaching`.
-
-Safeguards (each counted in :class:`RlsHealth`, none silent):
-
-* **covariance bound** — with μ < 1 and a regressor that excites only some directions of the
-  parameter space (a joint at rest: φ constant), P grows as μ⁻ᵏ in the others ("wind-up");
-  when trace P exceeds ``trace_max`` P is scaled back to that trace;
-* **lost excitation** — when φᵀPφ ≤ ``excitation_floor`` the sample carries no new information:
-  θ and P are left as they were (no forgetting either), and after ``excitation_window`` such
-  samples in a row :attr:`RlsHealth.excited` turns False until an informative sample arrives;
-* **parameter constraints** — optional (lower, upper) bounds per parameter; an estimate
-  outside is projected onto the box;
-* **non-finite data or divergence** — a NaN/inf in φ or y is refused (state unchanged); an
-  update that overflows (φᵀPφ or ε not finite), produces a non-finite θ or P, or a P with a
-  non-positive diagonal (lost positive definiteness, from rounding) is undone: θ is kept and
-  P is reset to p0·I.
-
-Pure Python floats: for the 4-7 parameters of the thesis's models this is several times faster
-per sample than numpy on tiny arrays (the laws step it at 200 Hz inside the DSP loop).
+Pure Python floats, not numpy arrays: the laws step it at 200 Hz inside the DSP loop, on the
+4-7 parameters of the thesis's models, where numpy's per-call overhead dominates.
 """
 
 from __future__ import annotations
@@ -68,8 +46,18 @@ class Forgetting:
 
     Examples
     --------
-    Eq. 5.9 (as read, see the module notes): ``Forgetting(0.95, 1.0, 0.95)``. §8.4 over a 10 s
+    Eq. 5.9 (as read, see the notes): ``Forgetting(0.95, 1.0, 0.95)``. §8.4 over a 10 s
     record at 200 Hz: ``Forgetting.reaching(0.8, 0.995, 2000)``.
+
+    Notes
+    -----
+    A schedule gives one value per sample: constant, or the exponential schedule
+    μ(k) = ρ μ(k−1) + (1 − ρ) μ∞. Eq. 5.9 prints
+    "μ(t) = 0.95 μ(t−1) + 0.95 with μ(0) equal to zero": that recursion exceeds 1 as soon as
+    μ > 1/19, and μ(0) = 0 would divide P by zero on the first sample, so it is read as ρ = 0.95,
+    μ∞ = 1 (the Ljung-Söderström schedule of the thesis's ref. [29]) from a non-zero start,
+    ``Forgetting(0.95, 1.0, 0.95)``. §8.4's "0.8, increasing exponentially to 0.995 at the end of
+    the test" is :meth:`Forgetting.reaching`.
     """
 
     __slots__ = ("_final", "_initial", "_mu", "_rate")
@@ -259,6 +247,21 @@ class Rls:
     With P(0) = p0·I and μ = 1 the estimate after N samples is the regularised least-squares
     solution θ = (ΦᵀΦ + I/p0)⁻¹ (ΦᵀY + θ(0)/p0): the prior biases it towards θ(0) by
     O(1/(p0·λmin(ΦᵀΦ))), which is why p0 is made large (1000-10 000 in the thesis).
+
+    Safeguards (each counted in :class:`RlsHealth`, none silent):
+
+    * **covariance bound** — with μ < 1 and a regressor that excites only some directions of the
+      parameter space (a joint at rest: φ constant), P grows as μ⁻ᵏ in the others ("wind-up");
+      when trace P exceeds ``trace_max`` P is scaled back to that trace;
+    * **lost excitation** — when φᵀPφ ≤ ``excitation_floor`` the sample carries no new information:
+      θ and P are left as they were (no forgetting either), and after ``excitation_window`` such
+      samples in a row :attr:`RlsHealth.excited` turns False until an informative sample arrives;
+    * **parameter constraints** — optional (lower, upper) bounds per parameter; an estimate
+      outside is projected onto the box;
+    * **non-finite data or divergence** — a NaN/inf in φ or y is refused (state unchanged); an
+      update that overflows (φᵀPφ or ε not finite), produces a non-finite θ or P, or a P with a
+      non-positive diagonal (lost positive definiteness, from rounding) is undone: θ is kept and
+      P is reset to p0·I.
     """
 
     __slots__ = ("_bounds", "_floor", "_forgetting", "_n", "_p", "_p0", "_theta", "_theta0",
@@ -347,7 +350,7 @@ class Rls:
         """Take one sample (φ(k−1), y(k)); return the prediction error ε(k).
 
         Never raises for bad numbers (it runs in the 200 Hz loop): a non-finite φ or y returns
-        NaN with the state unchanged; a diverging update is undone (see the module notes). An
+        NaN with the state unchanged; a diverging update is undone (see :class:`Rls`). An
         unexcited sample returns its (finite) ε with θ, P and μ unchanged.
         """
         n = self._n

@@ -7,52 +7,8 @@ The law ``mrac`` is the PD of eq. (5.65) with Kd on the measured velocity,
 (y the measured angle in rad, r = ``reference.q`` in rad, u in V, clamped to ±u_limit), whose
 gains are adapted every sample so that the joint follows the reference model of eq. (5.45),
 a_m·q̈_m + b_m·q̇_m + q_m = r, here p1·p2/((s + p1)(s + p2)) as in §5.3.3
-(:mod:`puma_dsp.design.mrac`).
-
-Derivation (what eq. 5.44-5.67 say once the OCR's lost dots are restored). The joint reduced to
-J·q̈ + B·q̇ = K·u under eq. (5.65) is eq. (5.44), a_p·q̈_p + b_p·q̇_p + q_p = r, with
-a_p = J/(K·Kp) and b_p = (B + K·Kd)/(K·Kp). Subtracting it from eq. (5.45), e = q_m − q_p obeys
-
-    (a_m·p² + b_m·p + 1)·e = (a_p − a_m)·q̈_p + (b_p − b_m)·q̇_p.
-
-Eq. (5.62) prints "= −w" with this very w: wrong by a sign for e = q_m − q_p (eq. 5.46); with
-it, eq. (5.63)-(5.64) would need the opposite sign (Landau's form "−w₁" needs
-w₁ = (a_m − a_p)·q̈_p + (b_m − b_p)·q̇_p). With v = d0·e + d1·ė + d2·ë and positive adaptation
-gains α, β, Popov's integral inequality −∫v·((a_p − a_m)·q̈_p + (b_p − b_m)·q̇_p)dt ≥ −γ²
-holds (the integrand is ((a_p − a_m)²/(2α) + (b_p − b_m)²/(2β))˙) for
-
-    ȧ_p = −α·v·q̈_p   (5.63),        ḃ_p = −β·v·q̇_p   (5.64),
-
-provided D(s)/(a_m·s² + b_m·s + 1) is strictly positive real (checked by :class:`MracGains`).
-The printed "v = De, D = [d0·I + d1·I]" has lost the derivative (and d2). Eq. (5.66)
-then replaces q̈_p by the control u(t): that holds only up to the unknown factor K/J and only
-if B = 0, since J·q̈_p = K·u − B·q̇_p; this law keeps q̈_p, measured by the second difference.
-The gain rates follow from Kp = J/(K·a_p) and Kd = b_p·Kp − B/K:
-
-    K̇p = −ȧ_p·Kp/a_p,    K̇d = ḃ_p·Kp + b_p·K̇p = Kp·(ḃ_p − b_p·ȧ_p/a_p),
-
-and with assumption 1 of §5.3.2 (a_p ≈ a_m, b_p ≈ b_m) K̇p = −ȧ_p·Kp/a_m (eq. 5.60, as printed)
-and K̇d = Kp·(ḃ_p − b_m·ȧ_p/a_m). Eq. (5.57)/(5.61) print K̇d = ḃ_p·Kp − ȧ_p·Kd/a_m: b_p·Kp is
-Kd + B/K, so the printed form is right only for B = 0. Here B/K is the back-EMF ke·N plus
-friction, a2/b of eq. (2.33) = 16.3, 28.2, 14.0 V·s/rad, as large as Kd itself; this law
-uses the derived form. (The sensitivity/MIT-rule form of eq. 5.47-5.59, with its sensitivity
-filters, is not implemented: §5.3.3's results are for this hyperstability form, §5.3.4.)
-
-Discretisation (forward Euler at h, backward differences of the measured signals):
-
-    e(k) = q_m(k) − y(k),  v(k) = d0·e(k) + d1·Δe(k)/h + d2·Δ²e(k)/h²,
-    Kp(k) = Kp(k−1)·(1 + (α/(a_m·h))·v(k)·Δ²y(k)),
-    Kd(k) = Kd(k−1) + Kp(k−1)·v(k)·((b_m·α/(a_m·h))·Δ²y(k) − β·Δy(k)),
-
-with Δx(k) = x(k) − x(k−1), then u(k) with the new gains, then the model advances one sample
-from the held r(k). ė and ë are differences of e itself rather than q̇_m minus a differenced
-ẏ (§5.3.3's "velocity reference model"): a backward difference lags by h/2, and with d1 = 10 s
-a half-sample lag on one side only would put 10·q̈·h/2 of bias into v.
-
-Safeguards. An adapted gain that is non-finite or leaves its range (kp_min ≤ Kp ≤ kp_max,
-0 ≤ Kd ≤ kd_max) is not taken: that gain keeps its last good value and :attr:`MracLaw.fault`
-says so. Adaptation is frozen on a sample when either of the two previous outputs was clamped:
-the rails break eq. (5.44), and the plant's lag would be read as gains too low.
+(:mod:`puma_dsp.design.mrac`). :class:`MracLaw` has the derivation (with the printed
+equations' corrections), the discrete recursion and the safeguards.
 """
 
 from __future__ import annotations
@@ -142,8 +98,6 @@ def _reference_model(am: float, bm: float, h: float) -> ReferenceModel:
 class MracLaw(ClampedLaw[MracGains]):
     """MRAC by hyperstability: the adaptive PD of eq. (5.65) with gains adapted by (5.60)-(5.64).
 
-    See the module docstring for the derivation and the discrete recursion.
-
     Parameters
     ----------
     gains : MracGains
@@ -160,6 +114,51 @@ class MracLaw(ClampedLaw[MracGains]):
     y(k−1) = y(k−2) = y, so neither the model nor the differences see a jump however far from
     0 the joint stands. ``reference.qd``, ``qdd`` and ``ahead`` are not used (a non-finite
     field still gives NaN, with the state unchanged).
+
+    Derivation (what eq. 5.44-5.67 say once the OCR's lost dots are restored). The joint reduced to
+    J·q̈ + B·q̇ = K·u under eq. (5.65) is eq. (5.44), a_p·q̈_p + b_p·q̇_p + q_p = r, with
+    a_p = J/(K·Kp) and b_p = (B + K·Kd)/(K·Kp). Subtracting it from eq. (5.45), e = q_m − q_p obeys
+
+        (a_m·p² + b_m·p + 1)·e = (a_p − a_m)·q̈_p + (b_p − b_m)·q̇_p.
+
+    Eq. (5.62) prints "= −w" with this very w: wrong by a sign for e = q_m − q_p (eq. 5.46); with
+    it, eq. (5.63)-(5.64) would need the opposite sign (Landau's form "−w₁" needs
+    w₁ = (a_m − a_p)·q̈_p + (b_m − b_p)·q̇_p). With v = d0·e + d1·ė + d2·ë and positive adaptation
+    gains α, β, Popov's integral inequality −∫v·((a_p − a_m)·q̈_p + (b_p − b_m)·q̇_p)dt ≥ −γ²
+    holds (the integrand is ((a_p − a_m)²/(2α) + (b_p − b_m)²/(2β))˙) for
+
+        ȧ_p = −α·v·q̈_p   (5.63),        ḃ_p = −β·v·q̇_p   (5.64),
+
+    provided D(s)/(a_m·s² + b_m·s + 1) is strictly positive real (checked by :class:`MracGains`).
+    The printed "v = De, D = [d0·I + d1·I]" has lost the derivative (and d2). Eq. (5.66)
+    then replaces q̈_p by the control u(t): that holds only up to the unknown factor K/J and only
+    if B = 0, since J·q̈_p = K·u − B·q̇_p; this law keeps q̈_p, measured by the second difference.
+    The gain rates follow from Kp = J/(K·a_p) and Kd = b_p·Kp − B/K:
+
+        K̇p = −ȧ_p·Kp/a_p,    K̇d = ḃ_p·Kp + b_p·K̇p = Kp·(ḃ_p − b_p·ȧ_p/a_p),
+
+    and with assumption 1 of §5.3.2 (a_p ≈ a_m, b_p ≈ b_m) K̇p = −ȧ_p·Kp/a_m (eq. 5.60, as printed)
+    and K̇d = Kp·(ḃ_p − b_m·ȧ_p/a_m). Eq. (5.57)/(5.61) print K̇d = ḃ_p·Kp − ȧ_p·Kd/a_m: b_p·Kp is
+    Kd + B/K, so the printed form is right only for B = 0. Here B/K is the back-EMF ke·N plus
+    friction, a2/b of eq. (2.33) = 16.3, 28.2, 14.0 V·s/rad, as large as Kd itself; this law
+    uses the derived form. (The sensitivity/MIT-rule form of eq. 5.47-5.59, with its sensitivity
+    filters, is not implemented: §5.3.3's results are for this hyperstability form, §5.3.4.)
+
+    Discretisation (forward Euler at h, backward differences of the measured signals):
+
+        e(k) = q_m(k) − y(k),  v(k) = d0·e(k) + d1·Δe(k)/h + d2·Δ²e(k)/h²,
+        Kp(k) = Kp(k−1)·(1 + (α/(a_m·h))·v(k)·Δ²y(k)),
+        Kd(k) = Kd(k−1) + Kp(k−1)·v(k)·((b_m·α/(a_m·h))·Δ²y(k) − β·Δy(k)),
+
+    with Δx(k) = x(k) − x(k−1), then u(k) with the new gains, then the model advances one sample
+    from the held r(k). ė and ë are differences of e itself rather than q̇_m minus a differenced
+    ẏ (§5.3.3's "velocity reference model"): a backward difference lags by h/2, and with d1 = 10 s
+    a half-sample lag on one side only would put 10·q̈·h/2 of bias into v.
+
+    Safeguards. An adapted gain that is non-finite or leaves its range (kp_min ≤ Kp ≤ kp_max,
+    0 ≤ Kd ≤ kd_max) is not taken: that gain keeps its last good value and :attr:`MracLaw.fault`
+    says so. Adaptation is frozen on a sample when either of the two previous outputs was clamped:
+    the rails break eq. (5.44), and the plant's lag would be read as gains too low.
     """
 
     __slots__ = (

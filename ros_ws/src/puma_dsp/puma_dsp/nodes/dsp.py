@@ -165,8 +165,9 @@ class DspNode(Node):
         once_when(self, self._matched, self._join, 0.01)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
-        # The first rclpy log call builds inspect's module cache (≈ 35 ms here): pay for it
-        # now, not at the first overrun inside the 5 ms loop (that would trip the watchdog).
+        # The first rclpy log call builds inspect's module cache, which takes several periods:
+        # pay for it now, not at the first overrun inside the 5 ms loop (that would trip the
+        # watchdog).
         self.get_logger().info(
             f"joint {self.joint}: law {law}, h = {self._h:g} s, "
             f"{'homing' if homing else 'counters preset'}"
@@ -220,8 +221,8 @@ class DspNode(Node):
         subscription(self, topics.SETPOINTS, self._on_setpoints, raw=True)
 
     def _on_setpoints(self, data: bytes) -> None:
-        """A download: decoded column-wise from its CDR bytes (≈ 1 ms for a minute's table;
-        rclpy's typed message would hold this loop ≈ 240 ms)."""
+        """A download, decoded column-wise from its CDR bytes (rclpy's typed message would
+        hold this loop for many periods on a long table)."""
         name = topics.joint_name(self.joint)
         try:
             fields = trajectory_fields_from_cdr(data)
