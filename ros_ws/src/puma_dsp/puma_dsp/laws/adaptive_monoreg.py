@@ -15,7 +15,6 @@ the adaptive laws share (θ0, the checks on an estimate, the inputs refused) is 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import field
 from math import isfinite, nan
 from typing import ClassVar, TypeVar
@@ -27,11 +26,10 @@ from puma_dsp.design.predictive import (
     schur_stable,
     third_order,
 )
-from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
-from puma_dsp.identification.increments import IdentifiedModel, IncrementIdentifier
-from puma_dsp.identification.rls import Rls
-from puma_dsp.laws.adaptive_predictive import ORDER_CHOICES, prior_model, usable
-from puma_dsp.laws.base import ClampedLaw, FallsBack, Reference, clamp, estimate_text
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, gain
+from puma_dsp.identification.increments import IdentifiedModel
+from puma_dsp.laws.adaptive_predictive import ORDER_CHOICES, Redesigns, usable
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
 from puma_dsp.laws.schedule import ScheduleRow, check_schedule, table_5_2
 
@@ -198,7 +196,7 @@ class GainScheduledLaw(_PolynomialMonoreg[GainScheduledGains]):
         return self._control(y, reference.q, self._poly, 0.0)
 
 
-class AdaptiveMonoregLaw(FallsBack, _PolynomialMonoreg[AdaptiveMonoregGains]):
+class AdaptiveMonoregLaw(Redesigns[MonoregPolynomials], _PolynomialMonoreg[AdaptiveMonoregGains]):
     """The adaptive Monoreg law, eq. (5.90): identify, redesign eq. (4.63), apply.
 
     Each sample: (1) the estimator takes Δy(k) and u(k−1); (2) if the estimate changed, the
@@ -230,61 +228,21 @@ class AdaptiveMonoregLaw(FallsBack, _PolynomialMonoreg[AdaptiveMonoregGains]):
         unstable closed-loop pole).
     """
 
-    __slots__ = ("_fallbacks", "_fault", "_identifier", "_initial", "_model", "_theta")
+    __slots__ = ("_fallbacks", "_fault", "_identifier", "_in_use", "_initial", "_model", "_theta")
 
     def __init__(
         self, gains: AdaptiveMonoregGains, h: float = DEFAULT_H, u_limit: float = DEFAULT_U_LIMIT
     ) -> None:
         super().__init__(gains.LAW, gains, h, u_limit)
-        order = int(gains.order)
-        prior = prior_model(gains, self._h, order)
-        self._identifier = IncrementIdentifier(prior, order, self._h, gains.p0, gains.forgetting)
-        theta = self._identifier.rls.theta
-        design = self._design(theta)
-        if isinstance(design, str):
-            raise GainError(
-                f"{gains.LAW} design on joint {gains.joint}'s model with alpha = {gains.alpha!r},"
-                f" horizon = {gains.horizon!r} fails: it {design}"
-            )
-        self._initial = (theta, self._identifier.model(theta), design)
-        self._theta, self._model, self._poly = self._initial
-        self._clear_fallbacks()
+        self._start_identifier(gains, self._h)
 
-    @property
-    def estimator(self) -> Rls:
-        """The RLS estimator (its ``health`` feeds the DSP's diagnostics)."""
-        return self._identifier.rls
-
-    @property
-    def identifier(self) -> IncrementIdentifier:
-        """The increment-model identifier around :attr:`estimator`."""
-        return self._identifier
-
-
-
-    @property
-    def model(self) -> IdentifiedModel:
-        """The model the design in use was made on."""
-        return self._model
-
-    @property
-    def design(self) -> MonoregPolynomials:
-        """The design in use."""
-        return self._poly
-
-    def _design(self, theta: Sequence[float]) -> MonoregPolynomials | str:
-        why = self._identifier.implausible(theta)
-        if why:
-            return why
-        gains = self._gains
-        return monoreg_on(self._identifier.model(theta), gains.alpha, int(gains.horizon))
+    def _design_on(self, model: IdentifiedModel) -> MonoregPolynomials | str:
+        return monoreg_on(model, self._gains.alpha, int(self._gains.horizon))
 
     def reset(self) -> None:
         """Back to θ0, its design and no fault; the next step starts at rest."""
         self._forget()
-        self._identifier.reset()
-        self._theta, self._model, self._poly = self._initial
-        self._clear_fallbacks()
+        self._restart_identifier()
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (5.90): the clamped voltage (V), or NaN for unusable inputs."""
@@ -295,19 +253,8 @@ class AdaptiveMonoregLaw(FallsBack, _PolynomialMonoreg[AdaptiveMonoregGains]):
             self._y1 = self._y2 = y
             self._identifier.observe(0.0, 0.0)  # at rest: Δy = 0 under 0 V
         else:
-            self._identifier.observe(y - self._y1, self._u1)
-            theta = self._identifier.rls.theta
-            if theta != self._theta:
-                self._theta = theta
-                design = self._design(theta)
-                if isinstance(design, str):
-                    self._fall_back(
-                        f"estimate θ = {estimate_text(theta)} {design}; keeping the last good gains"
-                    )
-                else:
-                    self._model = self._identifier.model(theta)
-                    self._poly = design
-        return self._control(y, reference.q, self._poly, self._model.offset)
+            self._identify(y - self._y1, self._u1)
+        return self._control(y, reference.q, self._in_use, self._model.offset)
 
 
 __all__ = [

@@ -9,7 +9,6 @@ predictive laws share (θ0, the checks on an estimate, the inputs refused) is in
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from math import isfinite, nan
 from operator import mul
 from typing import ClassVar
@@ -20,11 +19,10 @@ from puma_dsp.design.predictive import (
     rst_characteristic,
     schur_stable,
 )
-from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
-from puma_dsp.identification.increments import IdentifiedModel, IncrementIdentifier
-from puma_dsp.identification.rls import Rls
-from puma_dsp.laws.adaptive_predictive import ORDER_CHOICES, prior_model, usable
-from puma_dsp.laws.base import ClampedLaw, FallsBack, Reference, clamp, estimate_text
+from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, gain
+from puma_dsp.identification.increments import IdentifiedModel
+from puma_dsp.laws.adaptive_predictive import ORDER_CHOICES, Redesigns, usable
+from puma_dsp.laws.base import ClampedLaw, Reference, clamp
 from puma_dsp.laws.model_gains import ModelGains
 
 
@@ -64,7 +62,9 @@ def inverse_model_on(model: IdentifiedModel, alpha: float, horizon: int) -> Inve
     return terms
 
 
-class AdaptiveOutputFeedbackLaw(FallsBack, ClampedLaw[AdaptiveOutputFeedbackGains]):
+class AdaptiveOutputFeedbackLaw(
+    Redesigns[InverseModelTerms], ClampedLaw[AdaptiveOutputFeedbackGains]
+):
     """The adaptive output-feedback law, eq. (5.91): identify, redesign §4.4.2's law, apply.
 
     Each sample the estimator takes Δy(k) and u(k−1); a changed estimate that passes the checks
@@ -97,8 +97,8 @@ class AdaptiveOutputFeedbackLaw(FallsBack, ClampedLaw[AdaptiveOutputFeedbackGain
     """
 
     __slots__ = (
-        "_centre", "_fallbacks", "_fault", "_identifier", "_initial", "_model", "_rest",
-        "_slopes", "_terms", "_theta", "_u", "_window", "_y1", "_ym",
+        "_centre", "_fallbacks", "_fault", "_identifier", "_in_use", "_initial", "_model",
+        "_rest", "_slopes", "_theta", "_u", "_window", "_y1", "_ym",
     )
 
     def __init__(
@@ -108,73 +108,33 @@ class AdaptiveOutputFeedbackLaw(FallsBack, ClampedLaw[AdaptiveOutputFeedbackGain
         u_limit: float = DEFAULT_U_LIMIT,
     ) -> None:
         super().__init__(gains.LAW, gains, h, u_limit)
-        order = int(gains.order)
-        prior = prior_model(gains, self._h, order)
-        self._identifier = IncrementIdentifier(prior, order, self._h, gains.p0, gains.forgetting)
         n = int(gains.window)
         centred = [(n - 1) / 2.0 - m for m in range(n)]  # ε(k − m) sits at time −m
         spread = math.fsum(c * c for c in centred)
         self._slopes = tuple(c / spread for c in centred)  # slope = Σ_m slopes[m]·ε(k − m)
-        theta = self._identifier.rls.theta
-        terms = self._design(theta)
-        if isinstance(terms, str):
-            raise GainError(
-                f"{gains.LAW} design on joint {gains.joint}'s model with alpha = {gains.alpha!r},"
-                f" horizon = {gains.horizon!r} fails: it {terms}"
-            )
-        self._initial = (theta, self._identifier.model(theta), terms)
-        self._theta, self._model, self._terms = self._initial
-        self._centre = self._centre_of(terms)
+        self._start_identifier(gains, self._h)
+        self._centre = self._centre_of(self._in_use)
         self._ym = (0.0, 0.0, 0.0)  # y_m(k), y_m(k−1), y_m(k−2) once stepped
         self._u = (0.0, 0.0, 0.0)  # u(k−1), u(k−2), u(k−3)
         self._window = (0.0,) * n  # ε(k−1) … ε(k−N)
         self._y1 = 0.0
         self._rest = True
-        self._clear_fallbacks()
-
-    @property
-    def estimator(self) -> Rls:
-        """The RLS estimator (its ``health`` feeds the DSP's diagnostics)."""
-        return self._identifier.rls
-
-    @property
-    def identifier(self) -> IncrementIdentifier:
-        """The increment-model identifier around :attr:`estimator`."""
-        return self._identifier
-
-
-
-    @property
-    def model(self) -> IdentifiedModel:
-        """The internal model in use."""
-        return self._model
-
-    @property
-    def design(self) -> InverseModelTerms:
-        """The inverse model in use."""
-        return self._terms
 
     def _centre_of(self, terms: InverseModelTerms) -> float:
         return terms.lead + terms.level * (len(self._slopes) - 1) / 2.0
 
-    def _design(self, theta: Sequence[float]) -> InverseModelTerms | str:
-        why = self._identifier.implausible(theta)
-        if why:
-            return why
-        gains = self._gains
-        return inverse_model_on(self._identifier.model(theta), gains.alpha, int(gains.horizon))
+    def _design_on(self, model: IdentifiedModel) -> InverseModelTerms | str:
+        return inverse_model_on(model, self._gains.alpha, int(self._gains.horizon))
 
     def reset(self) -> None:
         """Back to θ0, its design and no fault; the next step starts at rest."""
-        self._identifier.reset()
-        self._theta, self._model, self._terms = self._initial
-        self._centre = self._centre_of(self._terms)
+        self._restart_identifier()
+        self._centre = self._centre_of(self._in_use)
         self._ym = (0.0, 0.0, 0.0)
         self._u = (0.0, 0.0, 0.0)
         self._window = (0.0,) * len(self._slopes)
         self._y1 = 0.0
         self._rest = True
-        self._clear_fallbacks()
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. (5.91) with compensation: the clamped voltage (V), or NaN."""
@@ -186,25 +146,14 @@ class AdaptiveOutputFeedbackLaw(FallsBack, ClampedLaw[AdaptiveOutputFeedbackGain
             self._identifier.observe(0.0, 0.0)  # at rest: Δy = 0 under 0 V
             ym = ym1 = ym2 = y
         else:
-            self._identifier.observe(y - self._y1, u1)
-            theta = self._identifier.rls.theta
-            if theta != self._theta:
-                self._theta = theta
-                terms = self._design(theta)
-                if isinstance(terms, str):
-                    self._fall_back(
-                        f"estimate θ = {estimate_text(theta)} {terms}; keeping the last good gains"
-                    )
-                else:
-                    self._model = self._identifier.model(theta)
-                    self._terms = terms
-                    self._centre = self._centre_of(terms)
+            if self._identify(y - self._y1, u1):
+                self._centre = self._centre_of(self._in_use)
             (_, b1, b2, b3), (a1, a2, a3), offset = self._model
             ym0, ym1, ym2 = self._ym
             ym = -b1 * ym0 - b2 * ym1 - b3 * ym2 + a1 * u1 + a2 * u2 + a3 * u3 + offset
             ym1, ym2 = ym0, ym1
         window = (y - ym, *self._window[:-1])
-        terms = self._terms
+        terms = self._in_use
         fitted = (terms.level * sum(window) / len(window)
                   + self._centre * sum(map(mul, self._slopes, window)))
         py0, py1, py2 = terms.past_y
