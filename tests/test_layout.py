@@ -189,6 +189,34 @@ def test_no_folders_import_each_other_in_a_loop() -> None:
     assert import_loops(folder_graph(import_graph(SRC))) == []
 
 
+def shadowed_names(src: Path) -> list[str]:
+    """Names a package's ``__init__`` binds (imports from other modules, definitions) that are
+    also the names of submodules it does not load itself: the first import of such a submodule,
+    anywhere, replaces the package's name with the module."""
+    found = []
+    for module, path in module_files(src).items():
+        if path.name != "__init__.py":
+            continue
+        children = {p.stem for p in path.parent.glob("*.py")} | {
+            p.parent.name for p in path.parent.glob("*/__init__.py")
+        }
+        bound: set[str] = set()
+        loaded: set[str] = set()
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.ImportFrom) and node.module not in (None, module):
+                bound.update(a.asname or a.name for a in node.names)
+                loaded.add(node.module.removeprefix(f"{module}."))
+            elif isinstance(node, ast.FunctionDef | ast.ClassDef):
+                bound.add(node.name)
+        found += [f"{module}.{name} is both a name of {module} and a submodule it does not load"
+                  for name in sorted((bound & children) - loaded)]
+    return found
+
+
+def test_no_package_name_is_shadowed_by_a_submodule() -> None:
+    assert shadowed_names(SRC) == []
+
+
 def _write(root: Path, files: Mapping[str, str]) -> None:
     for name, text in files.items():
         path = root / name
@@ -205,6 +233,19 @@ def test_a_dsp_module_importing_the_simulator_is_named(tmp_path: Path) -> None:
     })
     assert forbidden_imports(import_graph(tmp_path)) == [
         "puma_dsp.law imports puma_sim.plant: puma_dsp may not import puma_sim"
+    ]
+
+
+def test_a_function_named_like_its_sibling_module_is_found(tmp_path: Path) -> None:
+    _write(tmp_path, {
+        "puma_dsp/package.xml": "",
+        "puma_dsp/puma_dsp/__init__.py": "",
+        "puma_dsp/puma_dsp/ident/__init__.py": "from puma_dsp.ident.models import fit\n",
+        "puma_dsp/puma_dsp/ident/models.py": "def fit():\n    pass\n",
+        "puma_dsp/puma_dsp/ident/fit.py": "",
+    })
+    assert shadowed_names(tmp_path) == [
+        "puma_dsp.ident.fit is both a name of puma_dsp.ident and a submodule it does not load"
     ]
 
 

@@ -1,7 +1,7 @@
 """Adaptive PD control on a recursively identified joint model (thesis §5.2.1).
 
 Every sample the law identifies the second-order model of eq. (5.24) by RLS
-(:class:`~puma_dsp.identification.second_order.SecondOrderIdentifier`) and redesigns a PD whose
+(:class:`~puma_dsp.identification.second_order_rls.SecondOrderIdentifier`) and redesigns a PD whose
 zero cancels the estimated non-integrator pole p2, scaled to the velocity constant Kv of
 eq. (5.28) (dimensionless, as printed: Kv[1/s]·h); :mod:`puma_dsp.design.adaptive_pid` has the
 algebra and the notes on the printed equations. The same feedback layer,
@@ -35,7 +35,7 @@ from typing import ClassVar
 from puma_dsp.design.adaptive_pid import pd_from_estimate, reduced_model
 from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, check_value, gain
 from puma_dsp.identification.rls import Rls
-from puma_dsp.identification.second_order import SecondOrderIdentifier
+from puma_dsp.identification.second_order_rls import SecondOrderIdentifier
 from puma_dsp.laws.base import (
     INPUT_LIMIT,
     ClampedLaw,

@@ -1,7 +1,7 @@
 """Adaptive pole-placement PID control on a recursively identified joint model (thesis §5.2.2).
 
 Every sample the law identifies the second-order model of eq. (5.24) by RLS
-(:class:`~puma_dsp.identification.second_order.SecondOrderIdentifier`, keeping θ0's sampling
+(:class:`~puma_dsp.identification.second_order_rls.SecondOrderIdentifier`, keeping θ0's sampling
 zero and estimating three parameters) and places the closed-loop poles with a velocity-form PID
 (eq. 5.30-5.43, :mod:`puma_dsp.design.adaptive_pid`), after a learning period:
 
@@ -22,7 +22,7 @@ from typing import ClassVar
 from puma_dsp.design.adaptive_pid import closed_loop_polynomial, pid_from_estimate
 from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError, gain
 from puma_dsp.identification.rls import Rls
-from puma_dsp.identification.second_order import SecondOrderIdentifier
+from puma_dsp.identification.second_order_rls import SecondOrderIdentifier
 from puma_dsp.laws.adaptive_pd import FORCING, GAIN_RATIO, initial_estimate
 from puma_dsp.laws.base import (
     INPUT_LIMIT,
