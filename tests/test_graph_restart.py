@@ -60,7 +60,7 @@ def test_a_restarted_dsp_rehomes_and_the_arm_takes_the_next_move() -> None:
             rehome_and_move(graph, restarted, states)
         finally:
             graph.executor.remove_node(restarted)
-            restarted.destroy_node()  # type: ignore[no-untyped-call]
+            restarted.destroy_node()
 
 
 def rehome_and_move(graph: Any, restarted: DspNode, states: list[Any]) -> None:

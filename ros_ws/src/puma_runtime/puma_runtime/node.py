@@ -30,7 +30,38 @@ from rclpy.utilities import ok, try_shutdown
 from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
 from puma_msgs_py.faults import Fault, fault_status
 from puma_msgs_py.topics import expected_publishers, expected_subscribers, topic_spec
+from puma_runtime.callback_times import CallbackTimes
 from puma_runtime.realtime import check_priority, realtime_priority
+
+
+class TimedNode(Node):
+    """A node whose every callback (subscriptions by topic, timers and parameter callbacks by
+    the callback's name) is timed in :attr:`callback_times`, for its diagnostics."""
+
+    def __init__(self, node_name: str, **kwargs: Any) -> None:
+        self.callback_times = CallbackTimes()
+        super().__init__(node_name, **kwargs)
+
+    def create_subscription(
+        self, msg_type: Any, topic: str, callback: Callable[..., Any], *args: Any, **kwargs: Any
+    ) -> Any:
+        timed = self.callback_times.timed(topic, callback)
+        return super().create_subscription(msg_type, topic, timed, *args, **kwargs)
+
+    def create_timer(
+        self, timer_period_sec: float, callback: Callable[..., Any], *args: Any, **kwargs: Any
+    ) -> Any:
+        timed = self.callback_times.timed(_callback_name(callback), callback)
+        return super().create_timer(timer_period_sec, timed, *args, **kwargs)
+
+    def add_on_set_parameters_callback(self, callback: Callable[..., Any]) -> None:
+        super().add_on_set_parameters_callback(
+            self.callback_times.timed(_callback_name(callback), callback)
+        )
+
+
+def _callback_name(callback: Callable[..., Any]) -> str:
+    return getattr(callback, "__name__", type(callback).__name__).lstrip("_")
 
 
 def publisher(node: Node, topic: str) -> Any:
@@ -126,6 +157,7 @@ def once_when(
         node.destroy_timer(timer)
         action()
 
+    check.__name__ = f"once {_callback_name(action)}"
     timer = node.create_timer(period_s, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
@@ -185,6 +217,23 @@ def prioritise(node: Node, parameter: str, priority: Any, *, every_thread: bool)
     else:
         which = "every thread" if every_thread else "executor thread"
         node.get_logger().info(f"{which} under SCHED_FIFO, priority {priority}")
+
+
+HARDWARE_PRIORITY = 60
+"""The plant's and board's SCHED_FIFO priority in wall time: above the DSPs' 50 (ros2_control's
+default), so that the emulated arm and card, like real ones, never wait for a controller."""
+
+
+def prioritise_hardware(node: Node, lockstep: bool) -> None:
+    """Declare a hardware node's (plant, board) ``thread_priority`` and, in wall time, put
+    every thread of its process under SCHED_FIFO at it (:func:`prioritise`): its samples leave
+    through its DDS threads as well as its executor's. Call it at the end of the constructor."""
+    priority = declare(
+        node, "thread_priority", HARDWARE_PRIORITY,
+        "SCHED_FIFO priority of every thread in wall time (1..99; 0 = off)", read_only=True,
+    )
+    if not lockstep:
+        prioritise(node, "thread_priority", priority, every_thread=True)
 
 
 def prioritise_lockstep(node: Node, lockstep: bool) -> None:
@@ -264,13 +313,16 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 
 
 __all__ = [
+    "HARDWARE_PRIORITY",
     "Matched",
     "Throttle",
+    "TimedNode",
     "declare",
     "freeze_startup_objects",
     "make_executor",
     "once_when",
     "prioritise",
+    "prioritise_hardware",
     "prioritise_lockstep",
     "publisher",
     "run_node",

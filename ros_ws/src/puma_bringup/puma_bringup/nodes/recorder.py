@@ -28,7 +28,6 @@ from typing import Any
 import rclpy
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
@@ -41,6 +40,7 @@ from puma_msgs_py.qos import offered_qos_profiles_yaml
 from puma_runtime.node import (
     Matched,
     Throttle,
+    TimedNode,
     declare,
     freeze_startup_objects,
     make_executor,
@@ -58,7 +58,7 @@ HAND_OVER_PERIOD_S = 0.5
 """Steady s: the queue goes to the writer process at least this often, also when idle."""
 
 
-class RecorderNode(Node):
+class RecorderNode(TimedNode):
     """Records ``topics`` (default: every topic of the contract) to ``path``."""
 
     def __init__(self, **kwargs: Any) -> None:
@@ -118,7 +118,8 @@ class RecorderNode(Node):
         waiting = self._ready.waiting()  # latched: free once matched
         message = self._failure or waiting or "ready: every loop publisher matched"
         values = {"ready": str(not waiting), "messages": str(self.message_count),
-                  "repeats": str(self.repeats), "writer_pid": str(self._bag.pid)}
+                  "repeats": str(self.repeats), "writer_pid": str(self._bag.pid),
+                  **self.callback_times.as_values()}
         level = ERROR if self._failure else OK
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds,

@@ -42,7 +42,6 @@ from typing import Any
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from puma_description.board import load_board_spec
@@ -50,12 +49,13 @@ from puma_description.dynamics import ModelVariant
 from puma_description.parameters import load_parameters
 from puma_dsp.build import joint_controller, joint_range
 from puma_dsp.controller import JointController
+from puma_dsp.downloads import Downloads
 from puma_dsp.homing import HomingSettings
 from puma_dsp.injection import inject_nan
 from puma_dsp.laws import LawError, law_condition, law_names, make_law, preset_gains
 from puma_dsp.loopstats import LoopStats
 from puma_dsp.safety import SafetySettings
-from puma_dsp.setpoints import SetpointError, joint_table
+from puma_dsp.setpoints import JointTable, SetpointError, joint_table
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.dac_adc import volts_to_dac_word
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
@@ -73,6 +73,7 @@ from puma_msgs_py.faults import Fault, FaultKind
 from puma_runtime.node import (
     Matched,
     Throttle,
+    TimedNode,
     declare,
     once_when,
     prioritise,
@@ -85,7 +86,7 @@ from puma_runtime.node import (
 )
 
 
-class DspNode(Node):
+class DspNode(TimedNode):
     """One joint's lower-level controller; see the module docstring."""
 
     def __init__(self, node_name: str = "dsp", **kwargs: Any) -> None:
@@ -151,6 +152,9 @@ class DspNode(Node):
         self.rejected = 0  #: inputs refused (setpoint tables, sensor samples)
         self.last_rejection = ""  #: the sentence of the last refusal
 
+        self._downloads = Downloads(
+            self._decode, (ContractError, SetpointError), background=not lockstep
+        )
         self._command_pub = publisher(self, topics.command_topic(self.joint))
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
         sensors = topics.sensors_topic(self.joint)
@@ -161,7 +165,7 @@ class DspNode(Node):
         self.add_on_set_parameters_callback(self._check_parameters)
         if not lockstep:
             self.create_timer(self._h, self._on_timer)
-            prioritise(self, "thread_priority", priority, every_thread=False)
+            prioritise(self, "thread_priority", priority, every_thread=True)
         once_when(self, self._matched, self._join, 0.01)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
@@ -221,24 +225,36 @@ class DspNode(Node):
         subscription(self, topics.SETPOINTS, self._on_setpoints, raw=True)
 
     def _on_setpoints(self, data: bytes) -> None:
-        """A download, decoded column-wise from its CDR bytes (rclpy's typed message would
-        hold this loop for many periods on a long table)."""
-        name = topics.joint_name(self.joint)
-        try:
-            fields = trajectory_fields_from_cdr(data)
-            if not fields.time_from_start_ns.size:
+        """A download: decoded beside the loop in timer mode (:mod:`puma_dsp.downloads`),
+        at once in lockstep; taken at the start of a sample."""
+        self._downloads.submit(data)
+        if self._lockstep:
+            self._try_tick()
+
+    def _decode(self, data: bytes) -> JointTable | None:
+        """A download's bytes → this joint's table (``None``: empty, "stop and hold"), decoded
+        column-wise (rclpy's typed message would build a Python object per point)."""
+        fields = trajectory_fields_from_cdr(data)
+        if not fields.time_from_start_ns.size:
+            return None
+        arrays = trajectory_arrays(fields)
+        return joint_table(
+            arrays, topics.joint_name(self.joint), self._h_ns,
+            joint_range(self._params, self.joint),
+        )
+
+    def _apply_downloads(self) -> None:
+        """Apply the downloads decoded since the last sample, in order, whole."""
+        for download in self._downloads.take():
+            if download.refusal:
+                self.rejected += 1
+                self.last_rejection = f"refused setpoints: {download.refusal}"
+                self.get_logger().error(self.last_rejection)
+            elif download.table is None:
                 self.controller.hold()
                 self.get_logger().info(f"empty trajectory: joint {self.joint} stops and holds")
-                return
-            arrays = trajectory_arrays(fields)
-            table = joint_table(arrays, name, self._h_ns, joint_range(self._params, self.joint))
-        except (ContractError, SetpointError) as error:
-            self.rejected += 1
-            self.last_rejection = f"refused setpoints: {error}"
-            self.get_logger().error(self.last_rejection)
-            return
-        self.controller.set_table(table)
-        self._try_tick()
+            else:
+                self.controller.set_table(download.table)
 
     def _on_sensors(self, data: bytes) -> None:
         try:
@@ -275,6 +291,7 @@ class DspNode(Node):
         return self._matched()
 
     def _try_tick(self) -> None:
+        self._apply_downloads()
         sample = self._sample
         if sample is None or not self._can_answer():
             return
@@ -343,6 +360,7 @@ class DspNode(Node):
             "rejected": str(self.rejected),
             "angle_rad": repr(c.angle),
             **law_condition(c.law),
+            **self.callback_times.as_values(),
         }
         name = f"dsp{self.joint}"
         if c.fault:
@@ -361,6 +379,11 @@ class DspNode(Node):
         self._diag_pub.publish(
             diagnostics_to_msg(self._now_ns(), [self._status()])
         )
+
+
+    def destroy_node(self) -> None:
+        self._downloads.close()
+        super().destroy_node()
 
 
 def main() -> int:

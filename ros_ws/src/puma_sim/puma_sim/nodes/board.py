@@ -23,7 +23,6 @@ from typing import Any
 
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 from std_msgs.msg import Bool
 
 from puma_description.board import load_board_spec
@@ -41,7 +40,9 @@ from puma_msgs_py.faults import Fault, FaultKind
 from puma_runtime.node import (
     Matched,
     Throttle,
+    TimedNode,
     declare,
+    prioritise_hardware,
     prioritise_lockstep,
     publish_faults,
     publisher,
@@ -52,7 +53,7 @@ from puma_runtime.node import (
 from puma_sim.board import Board, BoardInputError, BoardOutput, LinkFaults
 
 
-class BoardNode(Node):
+class BoardNode(TimedNode):
     """The emulated interface card; see the module docstring."""
 
     def __init__(self, **kwargs: Any) -> None:
@@ -128,6 +129,7 @@ class BoardNode(Node):
         # Warm rclpy's logger (its first call is slow) before the loop runs.
         self.get_logger().info(f"{'lockstep' if self._lockstep else 'wall clock'}, watchdog on")
         prioritise_lockstep(self, self._lockstep)
+        prioritise_hardware(self, self._lockstep)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brake_request(self, msg: Any) -> None:
@@ -259,6 +261,7 @@ class BoardNode(Node):
             "brake_release": str(self.board.brake_release),
             "rejected": str(self._rejected),
             "stale_commands": " ".join(map(str, self.board.stale_commands)),
+            **self.callback_times.as_values(),
         }
         level = ERROR if self._fault else WARN if self._last_rejection else OK
         message = self._fault or self._last_rejection or self._matched.waiting() or "ready"

@@ -23,7 +23,6 @@ from typing import Any
 
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 
 from puma_description.dynamics import ModelVariant
 from puma_msgs_py import topics
@@ -35,7 +34,9 @@ from puma_msgs_py.errors import ContractError
 from puma_runtime.node import (
     Matched,
     Throttle,
+    TimedNode,
     declare,
+    prioritise_hardware,
     prioritise_lockstep,
     publish_faults,
     publisher,
@@ -49,7 +50,7 @@ from puma_sim.stops import StopArrivals
 _WAITING, _RUNNING, _FINISHED = "waiting", "running", "finished"
 
 
-class PlantNode(Node):
+class PlantNode(TimedNode):
     """Integrates the model; see the module docstring for the two modes."""
 
     def __init__(self, **kwargs: Any) -> None:
@@ -121,6 +122,7 @@ class PlantNode(Node):
         if not self._lockstep:
             self.create_timer(self._h, self._on_wall_tick)
         prioritise_lockstep(self, self._lockstep)
+        prioritise_hardware(self, self._lockstep)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brakes(self, msg: Any) -> None:
@@ -225,7 +227,8 @@ class PlantNode(Node):
     # -- diagnostics --------------------------------------------------------------------
     def _status(self) -> Status:
         values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step),
-                  "rejected": str(self._rejected), "repeats": str(self.repeats)}
+                  "rejected": str(self._rejected), "repeats": str(self.repeats),
+                  **self.callback_times.as_values()}
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
             values["sim_s"] = f"{self._last_step * self._h:.4f}"  # steps since the start
