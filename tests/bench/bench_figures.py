@@ -33,6 +33,8 @@ FIGURES: Final[dict[str, Figure]] = {
     "peak_rss_mb": Figure("peak RSS of the largest process", "MB"),
     "rss_growth_pct": Figure("RSS growth after minute 1, the largest", "%"),
     "late_pct": Figure("messages published more than 5 ms late", "%"),
+    "finished_runs": Figure("runs that finished with no fault", "runs"),
+    "longest_callback_ms": Figure("longest callback of the slowest node", "ms"),
     "worst_late_ms": Figure("the latest message's delay", "ms"),
 }
 

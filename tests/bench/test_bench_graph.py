@@ -138,13 +138,49 @@ def test_bench_lockstep_composed(benchmark: BenchmarkFixture, tmp_path: Path) ->
 
 
 def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
-    # Watchdogs at 40 periods (200 ms): this shared host stalls for tens of ms now and then,
-    # which the card's 3 would (rightly) turn into a fault ending the run; the benchmark
-    # measures the jitter and the missed periods instead.
-    options = RunOptions(clock="wall", run_length=60.0, watchdog_periods=40)
+    options = RunOptions(clock="wall", run_length=60.0)  # the card's watchdog: 3 periods
     describe(benchmark, "wall clock, 60 s, recorded, one process per node", {
         "jitter_p99_ms": at_most(0.5), "missed_pct": at_most(0.2), **RSS_GOAL}, per="run")
     specs = describe_graph(plan_run(options), tmp_path / "run.mcap")
     _report(benchmark, _rounds(benchmark, 1, lambda _: run_processes(
         specs, 200.0, False, tmp_path / "logs"
     )))
+
+
+#: Consecutive wall-clock runs of :func:`test_bench_wall_clock_30_s_runs_in_a_row`.
+WALL_RUNS = 20
+
+
+def test_bench_wall_clock_30_s_runs_in_a_row(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
+    # What a user of wall time sees: 30-s moves (6001 setpoints a download) with the card's
+    # 3-period watchdog and recording, one run after another. Every round is kept, finished or
+    # not: the figures are how many finished, the worst DSP jitter over all, and each node's
+    # longest callback over all.
+    options = RunOptions(clock="wall", run_length=30.0)
+    describe(benchmark, f"wall clock, {WALL_RUNS} runs of 30 s in a row, recorded", {
+        "finished_runs": at_least(WALL_RUNS), "jitter_p99_ms": at_most(0.5),
+        "longest_callback_ms": at_most(2.5)}, per="run")
+    rounds = _rounds(benchmark, WALL_RUNS, lambda k: run_processes(
+        describe_graph(plan_run(options), tmp_path / f"run{k}.mcap"), 120.0, False,
+        tmp_path / f"logs{k}",
+    ))
+    loops = [r.result.loop for r in rounds]
+    info = benchmark.extra_info
+    info["finished_runs"] = sum(r.result.outcome is Outcome.OK for r in rounds)
+    info["reasons"] = [r.result.reason for r in rounds if r.result.outcome is not Outcome.OK]
+    info["ticks"] = sum(int(loop.get("ticks") or 0) for loop in loops)
+    info["missed"] = sum(int(loop.get("missed") or 0) for loop in loops)
+    for key in ("jitter_p99_ms", "jitter_max_ms"):
+        values = [float(loop[key]) for loop in loops if loop.get(key) is not None]
+        info[key] = max(values) if values else None
+    longest: dict[str, dict[str, Any]] = {}
+    for loop in loops:
+        for node, figure in (loop.get("longest_callback_ms") or {}).items():
+            if node not in longest or figure["ms"] > longest[node]["ms"]:
+                longest[node] = figure
+    info["longest_callback_ms"] = longest
+    info["rounds"] = [{"outcome": r.result.outcome.name, "host_steal_pct": r.steal_pct,
+                       "python_speed_ms": r.speed_ms} for r in rounds]
+    print(f"\nfinished {info['finished_runs']} of {WALL_RUNS}: {info['reasons']}"
+          f"\njitter p99 {info['jitter_p99_ms']} ms, max {info['jitter_max_ms']} ms, "
+          f"missed {info['missed']} of {info['ticks']}\nlongest callbacks {longest}")

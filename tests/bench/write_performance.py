@@ -197,6 +197,17 @@ def rows_of(bench: dict[str, Any]) -> list[Row]:
             largest = max(by_process, key=lambda k: by_process[k])
             add(key, by_process[largest], _spread(list(by_process.values())), runs,
                 f" (`{largest}`; min–max over the {len(by_process)} processes)")
+    if isinstance(info.get("finished_runs"), int):
+        add("finished_runs", float(info["finished_runs"]), (None, None), runs,
+            f" (of {runs})")
+    callbacks = {k: v for k, v in (info.get("longest_callback_ms") or {}).items()
+                 if isinstance(v, dict) and isinstance(v.get("ms"), int | float)}
+    if callbacks:
+        slowest = max(callbacks, key=lambda k: float(callbacks[k]["ms"]))
+        add("longest_callback_ms", float(callbacks[slowest]["ms"]),
+            _spread([float(v["ms"]) for v in callbacks.values()]), runs,
+            f" (`{slowest}`, `{callbacks[slowest].get('callback')}`; min–max over the "
+            f"{len(callbacks)} nodes)")
     if isinstance(info.get("late_pct"), int | float):
         per_round = [float(v) for v in info.get("late_pct_per_round") or []]
         add("late_pct", float(info["late_pct"]), _spread(per_round), len(per_round) or 1)

@@ -105,9 +105,11 @@ class RunMonitor(Node):
         return float(plant.values["sim_s"]) / wall if wall > 0.0 else None
 
     def loop_figures(self, sim: bool) -> dict[str, Any]:
-        """The run's loop summary: ticks and missed periods of the DSPs, worst jitter (ms).
+        """The run's loop summary: ticks and missed periods of the DSPs, worst jitter (ms), and
+        each node's longest callback (:meth:`longest_callbacks`).
 
-        ``sim``: a lockstep run, whose period jitter is not a wall-clock figure (None).
+        ``sim``: a lockstep run, whose jitter and callback times are no wall-clock figures
+        (None).
         """
         totals = dsp_report_totals(
             {name: self.latest[name].values for name in DSP_NAMES if name in self.latest}
@@ -118,6 +120,17 @@ class RunMonitor(Node):
             "jitter_p99_ms": None if sim else totals.get("jitter_p99_ms"),
             "jitter_max_ms": None if sim else totals.get("jitter_max_ms"),
             "real_time_factor": self.real_time_factor(),
+            "longest_callback_ms": None if sim else self.longest_callbacks(),
+        }
+
+    def longest_callbacks(self) -> dict[str, dict[str, Any]]:
+        """Each node's longest callback so far, from its latest status: ``{node: {"callback":
+        name, "ms": duration}}`` (the loop nodes and the recorder report it)."""
+        return {
+            name: {"callback": status.values["longest_callback"],
+                   "ms": float(status.values["longest_callback_ms"])}
+            for name, status in sorted(self.latest.items())
+            if "longest_callback_ms" in status.values
         }
 
 

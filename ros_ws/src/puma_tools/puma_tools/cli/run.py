@@ -219,6 +219,11 @@ def _print_table(summary: dict[str, Any]) -> None:
     print(f"loop: {loop['ticks']} ticks, {loop['missed']} missed, jitter p99 "
           f"{'—' if jitter is None else f'{jitter:.3f} ms'}"
           + ("" if rtf is None else f", {rtf:.1f}× real time"))
+    callbacks = loop.get("longest_callback_ms") or {}
+    if callbacks:
+        node = max(callbacks, key=lambda name: callbacks[name]["ms"])
+        print(f"longest callback: {callbacks[node]['ms']:.2f} ms ({node}, "
+              f"{callbacks[node]['callback']})")
     print(f"recording: {summary['recording'] or '—'}")
     if summary["outcome"] != "finished":
         print(f"outcome: {summary['outcome']}", file=sys.stderr)
