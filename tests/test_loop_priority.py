@@ -1,6 +1,9 @@
-"""The graph processes' ``lockstep_priority``: opt-in SCHED_FIFO for every thread of the plant,
-the board, the DSPs and the recorder in a lockstep run; refused when out of range, absent by
-default and in wall time.
+"""The graph processes' real-time priorities, and how they stop.
+
+``lockstep_priority``: opt-in SCHED_FIFO for every thread of the plant, the board, the DSPs
+and the recorder in a lockstep run; refused when out of range, absent by default and in wall
+time. In wall time every thread of the plant, board and DSPs runs at its ``thread_priority``.
+A wall-time loop process ends on SIGINT or SIGTERM with exit 0 and no traceback.
 
 Each process case starts a node's console script as ``puma run`` does and reads the policy of
 every thread from ``/proc``. On a host that does not grant real-time priorities the node
@@ -40,25 +43,29 @@ STARTED = "watchdog on"  # the board's start-up line, logged just before its pri
 
 
 @contextmanager
-def _node_process(executable: str, **parameters: Any) -> Iterator[tuple[int, queue.Queue[str]]]:
-    """The node's console script running with ``parameters``; its pid and its output lines."""
+def _node_process(
+    executable: str, stop: signal.Signals = signal.SIGINT, **parameters: Any
+) -> Iterator[tuple[subprocess.Popen[str], queue.Queue[str | None]]]:
+    """The node's console script running with ``parameters``, and its output lines; ``stop``
+    ends it (then SIGKILL after 10 s)."""
     args = [str(Path(sys.executable).with_name(executable)), "--ros-args"]
     for name, value in parameters.items():
         args += ["-p", f"{name}:={value}"]
     process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    lines: queue.Queue[str] = queue.Queue()
+    lines: queue.Queue[str | None] = queue.Queue()  # None: the output has ended
     output = process.stdout
     assert output is not None
 
     def read() -> None:
         for line in output:
             lines.put(line)
+        lines.put(None)
 
     threading.Thread(target=read, daemon=True).start()
     try:
-        yield process.pid, lines
+        yield process, lines
     finally:
-        process.send_signal(signal.SIGINT)
+        process.send_signal(stop)
         try:
             process.wait(timeout=10)
         except subprocess.TimeoutExpired:
@@ -66,13 +73,23 @@ def _node_process(executable: str, **parameters: Any) -> Iterator[tuple[int, que
             process.wait(timeout=10)
 
 
-def _wait_for(lines: queue.Queue[str], *markers: str, timeout_s: float = 30.0) -> str:
+def _rest(lines: queue.Queue[str | None], timeout_s: float = 10.0) -> list[str]:
+    """The output lines still queued, up to its end."""
+    rest = []
+    while (line := lines.get(timeout=timeout_s)) is not None:
+        rest.append(line)
+    return rest
+
+
+def _wait_for(lines: queue.Queue[str | None], *markers: str, timeout_s: float = 30.0) -> str:
     """The first output line holding one of ``markers``; fails after ``timeout_s``."""
     deadline = time.monotonic() + timeout_s
     while (left := deadline - time.monotonic()) > 0:
         try:
             line = lines.get(timeout=left)
         except queue.Empty:
+            break
+        if line is None:
             break
         if any(m in line for m in markers):
             return line
@@ -95,14 +112,42 @@ def test_a_lockstep_graph_process_runs_every_thread_under_sched_fifo_when_asked(
     executable: str, tmp_path: Path,
 ) -> None:
     # The loop's three nodes, and the recorder (which puma run gives one below them).
-    extra = {"path": str(tmp_path / "run.mcap")} if executable == "puma_recorder" else {}
-    with _node_process(executable, lockstep=True, lockstep_priority=10, **extra) as (pid, lines):
-        line = _wait_for(lines, PRIORITISED, REFUSED)
-        if REFUSED in line:  # an unprivileged host: the node says what to grant
-            assert "CAP_SYS_NICE" in line and _policies(pid) == {os.SCHED_OTHER}
-        else:  # the DDS threads started with the node, and the executor's started after it
-            time.sleep(0.2)
-            assert _policies(pid) == {os.SCHED_FIFO}
+    recorder = executable == "puma_recorder"
+    extra: dict[str, Any] = {"path": str(tmp_path / "run.mcap")} if recorder else {}
+    with _node_process(executable, lockstep=True, lockstep_priority=10, **extra) as (node, lines):
+        _assert_every_thread_prioritised(node.pid, lines)
+
+
+def _assert_every_thread_prioritised(pid: int, lines: queue.Queue[str | None]) -> None:
+    line = _wait_for(lines, PRIORITISED, REFUSED)
+    if REFUSED in line:  # an unprivileged host: the node says what to grant
+        assert "CAP_SYS_NICE" in line and _policies(pid) == {os.SCHED_OTHER}
+    else:  # the DDS threads started with the node, and the executor's started after it
+        time.sleep(0.2)
+        assert _policies(pid) == {os.SCHED_FIFO}
+
+
+@pytest.mark.parametrize("executable", ["puma_plant", "puma_board", "puma_dsp"])
+def test_in_wall_time_the_loop_processes_run_every_thread_at_their_thread_priority(
+    executable: str,
+) -> None:
+    # The plant and board (default 60) above the DSPs (default 50): the emulated hardware
+    # never waits for a controller; every thread, for samples arrive through DDS threads.
+    with _node_process(executable, lockstep=False, thread_priority=10) as (node, lines):
+        _assert_every_thread_prioritised(node.pid, lines)
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("executable", ["puma_plant", "puma_board", "puma_dsp"])
+def test_a_wall_time_loop_process_stops_on_a_signal_with_exit_0_and_no_traceback(
+    executable: str, stop: signal.Signals,
+) -> None:
+    with _node_process(executable, stop, lockstep=False, thread_priority=0) as (node, lines):
+        _wait_for(lines, "[INFO]")
+        time.sleep(0.5)  # its timers running
+    assert node.returncode == 0
+    output = "".join(_rest(lines))
+    assert "Traceback" not in output and "Exception in" not in output, output
 
 
 @pytest.mark.parametrize(("lockstep", "priority"), [(True, 0), (False, 10)],
@@ -110,10 +155,11 @@ def test_a_lockstep_graph_process_runs_every_thread_under_sched_fifo_when_asked(
 def test_without_the_priority_or_in_wall_time_the_loop_keeps_ordinary_scheduling(
     lockstep: bool, priority: int,
 ) -> None:
-    with _node_process("puma_board", lockstep=lockstep, lockstep_priority=priority) as (pid, lines):
+    with _node_process("puma_board", lockstep=lockstep, lockstep_priority=priority,
+                       thread_priority=0) as (node, lines):
         _wait_for(lines, STARTED)
         time.sleep(0.2)
-        assert _policies(pid) == {os.SCHED_OTHER}
+        assert _policies(node.pid) == {os.SCHED_OTHER}
 
 
 @pytest.mark.parametrize("factory", [PlantNode, BoardNode, DspNode, RecorderNode],

@@ -151,6 +151,7 @@ def test_bench_wall_clock_60_s_recorded(benchmark: BenchmarkFixture, tmp_path: P
 WALL_RUNS = 20
 
 
+@pytest.mark.timeout(WALL_RUNS * 120.0)
 def test_bench_wall_clock_30_s_runs_in_a_row(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
     # What a user of wall time sees: 30-s moves (6001 setpoints a download) with the card's
     # 3-period watchdog and recording, one run after another. Every round is kept, finished or

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import gc
+import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -24,6 +25,7 @@ from rclpy.clock_type import ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.utilities import ok, try_shutdown
 
@@ -283,13 +285,31 @@ def spin_for(executor: Any, seconds: float) -> None:
     executor.spin_until_future_complete(Future(), timeout_sec=seconds)
 
 
+class StopRequest:
+    """SIGINT and SIGTERM as a request to stop: the handler sets :attr:`requested` and returns,
+    so no exception lands inside a callback (rclpy's own handler would shut the context down
+    under running callbacks, whose publishers then raise)."""
+
+    def __init__(self) -> None:
+        self.requested = False
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self._handle)
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.requested = True
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Init rclpy, build the node with ``factory``, spin until Ctrl-C / SIGTERM / shutdown.
 
-    Returns the process exit code: 0 on a clean stop, 2 when the node refuses its parameters
-    (a ``ValueError`` from its constructor, printed as one line).
+    A signal is a :class:`StopRequest`: the spin ends after the callback in hand (within
+    0.1 s), then the node, the executor and the context are shut down in that order, so the
+    log holds no traceback. Returns the process exit code: 0 on a clean stop, 2 when the node
+    refuses its parameters (a ``ValueError`` from its constructor, printed as one line).
     """
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    stop = StopRequest()
+    rclpy.init(args=list(args) if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = factory()
     except ValueError as error:  # a bad parameter: the node refuses to start
@@ -300,9 +320,9 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     executor.add_node(node)
     freeze_startup_objects()
     try:
-        while ok():
+        while ok() and not stop.requested:
             spin_for(executor, 0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     finally:
         executor.remove_node(node)
@@ -315,6 +335,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 __all__ = [
     "HARDWARE_PRIORITY",
     "Matched",
+    "StopRequest",
     "Throttle",
     "TimedNode",
     "declare",

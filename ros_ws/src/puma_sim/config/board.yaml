@@ -27,5 +27,7 @@ board:
     roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
     # arm's true start (rad)
     start_q: [0.0, 0.0, 0.0]
+    # SCHED_FIFO priority of every thread in wall time (1..99; 0 = off) (read-only)
+    thread_priority: 60
     # missed periods before 0 V and the brakes (the card's 3; more on a host that is not real-time) (read-only)
     watchdog_periods: 3

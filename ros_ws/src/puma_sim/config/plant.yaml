@@ -34,3 +34,5 @@ plant:
     stall_timeout_s: 20.0
     # arm at rest here at t = 0 (rad)
     start_q: [0.0, 0.0, 0.0]
+    # SCHED_FIFO priority of every thread in wall time (1..99; 0 = off) (read-only)
+    thread_priority: 60

@@ -15,15 +15,16 @@ Each sample of ``/board/joint{j}/sensors`` goes through
   or a simulated clock with ``use_sim_time``) controls on the latest sample.
 
 With ``wait_for_setpoints`` (default) the DSP waits for the move's download before its first
-reply (the board keeps the brakes on until every DSP has replied). Loop messages travel as
-CDR bytes (:mod:`puma_msgs_py.codecs.wire`).
+reply (the board keeps the brakes on until every DSP has replied). In timer mode a download
+is decoded beside the loop (:mod:`puma_dsp.downloads`) and taken whole at a sample's start.
+Loop messages travel as CDR bytes (:mod:`puma_msgs_py.codecs.wire`).
 
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
 ``gains.<name>`` (the law's gains, defaults from its presets), ``homing`` and its settings,
 ``path_tolerance`` (rad, 0 = off) and ``saturation_s`` (:mod:`puma_dsp.safety`),
 ``sensor_timeout_periods``, ``inject_nan_at`` (s; the law's output is NaN from then on, an
-injected fault; < 0 off), ``lockstep``, ``thread_priority`` (timer mode: the executor thread
-under SCHED_FIFO at this priority, as ros2_control's controller manager runs its loop; 0 off;
+injected fault; < 0 off), ``lockstep``, ``thread_priority`` (timer mode: every thread of the
+process under SCHED_FIFO at this priority, ros2_control's default for its loop; 0 off;
 refused without CAP_SYS_NICE, with a warning). Diagnostics every wall second: ticks, missed
 periods, period jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also
 at once.
@@ -119,7 +120,7 @@ class DspNode(TimedNode):
         ))
         priority = declare(
             self, "thread_priority", 50,
-            "SCHED_FIFO priority of the executor thread in timer mode (1..99; 0 = off)",
+            "SCHED_FIFO priority of every thread in timer mode (1..99; 0 = off)",
             read_only=True,
         )
         self._wait_for_setpoints = declare(

@@ -121,6 +121,10 @@ class PlantNode(TimedNode):
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         if not self._lockstep:
             self.create_timer(self._h, self._on_wall_tick)
+        # Warm rclpy's logger (its first call is slow) before the loop runs.
+        self.get_logger().info(
+            f"{'lockstep' if self._lockstep else 'wall clock'}, h = {self._h:g} s"
+        )
         prioritise_lockstep(self, self._lockstep)
         prioritise_hardware(self, self._lockstep)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -174,6 +175,10 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
     else:
         workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
         result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes)
+        if result.outcome is Outcome.OK:
+            shutil.rmtree(workdir, ignore_errors=True)
+        else:
+            print(f"puma run: the nodes' logs are kept in {workdir}", file=sys.stderr)
     loop = {**result.loop, "peak_rss_mb": result.peak_rss_mb or None}
     try:
         recorded = read_run(path) if path.exists() else None
