@@ -110,7 +110,10 @@ class NodeSet:
         self.nodes: list[Node] = []
 
     def add(self, factory: Callable[..., Node], *args: Any, **parameters: Any) -> Any:
-        """Build ``factory(*args)`` with ``parameters`` as overrides and spin it."""
+        """Build ``factory(*args)`` with ``parameters`` as overrides and spin it; a wall-time
+        loop node's ``thread_priority`` is 0 unless given, so that the test process keeps its
+        ordinary scheduling (and the processes it starts later with it)."""
+        parameters.setdefault("thread_priority", 0)
         node = factory(*args, context=self.context, parameter_overrides=[
             Parameter(name, value=value)  # type: ignore[no-untyped-call]
             for name, value in parameters.items()

@@ -178,3 +178,14 @@ def test_composed_nodes_refuse_a_lockstep_priority() -> None:
     specs = describe_graph(plan_run(RunOptions(lockstep_priority=50)), None)
     with node_set() as graph, pytest.raises(ValueError, match="node plant: lockstep_priority"):
         compose(specs, graph.context, graph.executor)
+
+
+def test_composed_wall_time_nodes_leave_this_process_unprioritised() -> None:
+    # Their thread_priority is 0: the plant's and board's 60 would take this process (the test
+    # runner, puma run --composed) and every process it starts under SCHED_FIFO.
+    specs = describe_graph(plan_run(RunOptions(clock="wall")), None)
+    with node_set() as graph:
+        nodes = compose(specs, graph.context, graph.executor)
+        assert {n.get_parameter("thread_priority").value for n in nodes
+                if n.has_parameter("thread_priority")} == {0}
+        assert _policies(os.getpid()) == {os.SCHED_OTHER}

@@ -176,7 +176,8 @@ def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[
     """Build every node of ``specs`` in ``context`` and add it to ``executor``.
 
     A ``lockstep_priority`` is refused (``ValueError``): it would put this whole process,
-    whatever else it runs, under SCHED_FIFO."""
+    whatever else it runs, under SCHED_FIFO; for the same reason the wall-time
+    ``thread_priority`` of every node is 0 (composed nodes run unprioritised)."""
     for spec in specs:
         if spec.parameters.get("lockstep_priority"):
             raise ValueError(f"node {spec.name}: lockstep_priority is a node process's; "
@@ -185,7 +186,7 @@ def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[
     for spec in specs:
         node = spec.node_class()(
             context=context,
-            parameter_overrides=_overrides(spec.parameters),
+            parameter_overrides=_overrides({**spec.parameters, "thread_priority": 0}),
             cli_args=["--ros-args", "-r", f"__node:={spec.name}"],
         )
         nodes.append(node)
