@@ -173,6 +173,20 @@ def test_a_priority_outside_0_to_99_refuses_to_start_naming_the_parameter(
         graph.add(factory, lockstep_priority=100, **extra)
 
 
+@pytest.mark.parametrize(("bad", "refused"), [
+    (100, r"^parameter thread_priority: 100 is not a SCHED_FIFO priority 1\.\.99"),
+    (-1, r"^parameter thread_priority: -1 is not a SCHED_FIFO priority 1\.\.99"),
+    ("high", r"^parameter thread_priority: 'high' is not of type int, as its default (50|60)$"),
+    (2.5, r"^parameter thread_priority: 2\.5 is not of type int, as its default (50|60)$"),
+])
+@pytest.mark.parametrize("factory", [PlantNode, BoardNode, DspNode], ids=lambda f: f.__name__)
+def test_a_thread_priority_outside_0_to_99_refuses_to_start_in_either_clock_mode(
+    factory: Any, bad: object, refused: str,
+) -> None:
+    with node_set() as graph, pytest.raises(ValueError, match=refused):
+        graph.add(factory, thread_priority=bad)  # lockstep by default: not applied, still checked
+
+
 def test_composed_nodes_refuse_a_lockstep_priority() -> None:
     # Composed nodes share this process: SCHED_FIFO would take the test process with them.
     specs = describe_graph(plan_run(RunOptions(lockstep_priority=50)), None)

@@ -125,13 +125,16 @@ class RunMonitor(Node):
 
     def longest_callbacks(self) -> dict[str, dict[str, Any]]:
         """Each node's longest callback so far, from its latest status: ``{node: {"callback":
-        name, "ms": duration}}`` (the loop nodes and the recorder report it)."""
-        return {
-            name: {"callback": status.values["longest_callback"],
-                   "ms": float(status.values["longest_callback_ms"])}
-            for name, status in sorted(self.latest.items())
-            if "longest_callback_ms" in status.values
-        }
+        name, "ms": duration}}`` (the loop nodes and the recorder report it; a status whose
+        figure is not a number is left out)."""
+        longest = {}
+        for name, status in sorted(self.latest.items()):
+            try:
+                ms = float(status.values["longest_callback_ms"])
+            except (KeyError, ValueError):
+                continue  # not reported, or not a number (a foreign node's status)
+            longest[name] = {"callback": status.values.get("longest_callback", ""), "ms": ms}
+        return longest
 
 
 __all__ = ["DSP_NAMES", "RunMonitor"]

@@ -22,6 +22,7 @@ import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
@@ -93,9 +94,20 @@ def subscription(
 def declare(
     node: Node, name: str, default: Any, description: str, *, read_only: bool = False
 ) -> Any:
-    """Declare parameter ``name`` with a description (units stated) and return its value."""
+    """Declare parameter ``name`` with a description (units stated) and return its value.
+
+    A value of another type than ``default``'s (``-p joint:=one``) is a ``ValueError`` naming
+    the parameter, the value and the type it must have (the node then refuses to start)."""
     descriptor = ParameterDescriptor(description=description, read_only=read_only)
-    return node.declare_parameter(name, default, descriptor).value
+    try:
+        return node.declare_parameter(name, default, descriptor).value
+    except InvalidParameterTypeException:
+        given = node._parameter_overrides.get(name)  # what the override gave
+        value = given.value if given is not None else None
+        kind = type(default).__name__
+        raise ValueError(
+            f"parameter {name}: {value!r} is not of type {kind}, as its default {default!r}"
+        ) from None
 
 
 class Matched:
@@ -230,10 +242,10 @@ def prioritise_hardware(node: Node, lockstep: bool) -> None:
     """Declare a hardware node's (plant, board) ``thread_priority`` and, in wall time, put
     every thread of its process under SCHED_FIFO at it (:func:`prioritise`): its samples leave
     through its DDS threads as well as its executor's. Call it at the end of the constructor."""
-    priority = declare(
+    priority = check_priority("thread_priority", declare(
         node, "thread_priority", HARDWARE_PRIORITY,
         "SCHED_FIFO priority of every thread in wall time (1..99; 0 = off)", read_only=True,
-    )
+    ))
     if not lockstep:
         prioritise(node, "thread_priority", priority, every_thread=True)
 

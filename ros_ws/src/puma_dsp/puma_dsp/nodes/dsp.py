@@ -85,6 +85,7 @@ from puma_runtime.node import (
     steady_ns,
     subscription,
 )
+from puma_runtime.realtime import check_priority
 
 
 class DspNode(TimedNode):
@@ -118,11 +119,11 @@ class DspNode(TimedNode):
             "answer each stamped sample as it arrives (simulated time); false: a timer every h",
             read_only=True,
         ))
-        priority = declare(
+        priority = check_priority("thread_priority", declare(
             self, "thread_priority", 50,
             "SCHED_FIFO priority of every thread in timer mode (1..99; 0 = off)",
             read_only=True,
-        )
+        ))
         self._wait_for_setpoints = declare(
             self, "wait_for_setpoints", True, "first reply only once a move is downloaded"
         )
