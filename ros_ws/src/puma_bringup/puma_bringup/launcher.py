@@ -38,7 +38,7 @@ from puma_bringup.inject import ProcessFault
 from puma_bringup.monitor import RunMonitor
 from puma_bringup.nodes.recorder import RecorderNode, drain
 from puma_msgs_py.faults import Fault, FaultKind
-from puma_runtime.node import make_executor
+from puma_runtime.node import StopRequest, make_executor
 from puma_runtime.shm import remove_zombie_segments
 
 _PR_SET_PDEATHSIG = 1
@@ -75,26 +75,6 @@ class GraphResult:
     peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process (and children)
 
 
-class _Interrupt:
-    """SIGINT / SIGTERM set a flag instead of raising in the middle of a wait."""
-
-    def __init__(self) -> None:
-        self.received = False
-        self._previous: list[Any] = []
-
-    def __enter__(self) -> _Interrupt:
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            self._previous.append((signum, signal.signal(signum, self._handle)))
-        return self
-
-    def _handle(self, signum: int, frame: Any) -> None:
-        self.received = True
-
-    def __exit__(self, *exc: object) -> None:
-        for signum, handler in self._previous:
-            signal.signal(signum, handler)
-
-
 class _NoAliasDumper(yaml.SafeDumper):
     """rcl's params-file parser refuses YAML aliases: write every value out in full."""
 
@@ -117,7 +97,7 @@ def _wait_finished(
     monitor: RunMonitor,
     names: Sequence[str],
     deadline: float,
-    interrupt: _Interrupt,
+    interrupt: StopRequest,
     exited: Callable[[], str],
     tick: Callable[[], None] = lambda: None,
 ) -> tuple[Outcome, str]:
@@ -132,7 +112,7 @@ def _wait_finished(
     seen = 0
     while not monitor.finished:
         tick()
-        if interrupt.received:
+        if interrupt.requested:
             return Outcome.INTERRUPTED, "interrupted"
         serious = len(monitor.serious_faults())
         if serious > seen:
@@ -205,7 +185,7 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
         monitor = RunMonitor(context=context)
         nodes.append(monitor)
         executor.add_node(monitor)
-        with _Interrupt() as interrupt:
+        with StopRequest() as interrupt:
             outcome, reason = _wait_finished(
                 executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
                 interrupt, lambda: "",
@@ -366,7 +346,7 @@ def run_processes(
         return ""
 
     try:
-        with _Interrupt() as interrupt:
+        with StopRequest() as interrupt:
             for spec in specs:
                 with (workdir / f"{spec.name}.log").open("wb") as log:
                     processes[spec.name] = subprocess.Popen(

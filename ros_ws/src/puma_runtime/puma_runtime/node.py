@@ -298,17 +298,26 @@ def spin_for(executor: Any, seconds: float) -> None:
 
 
 class StopRequest:
-    """SIGINT and SIGTERM as a request to stop: the handler sets :attr:`requested` and returns,
-    so no exception lands inside a callback (rclpy's own handler would shut the context down
-    under running callbacks, whose publishers then raise)."""
+    """SIGINT and SIGTERM as a request to stop, while in its ``with`` block: the handler sets
+    :attr:`requested` and returns, so no exception lands in the middle of a callback or a wait
+    (rclpy's own handler would shut the context down under running callbacks, whose
+    publishers then raise). The previous handlers come back at the block's end."""
 
     def __init__(self) -> None:
         self.requested = False
+        self._previous: list[tuple[int, Any]] = []
+
+    def __enter__(self) -> StopRequest:
         for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, self._handle)
+            self._previous.append((signum, signal.signal(signum, self._handle)))
+        return self
 
     def _handle(self, signum: int, frame: Any) -> None:
         self.requested = True
+
+    def __exit__(self, *exc: object) -> None:
+        for signum, handler in self._previous:
+            signal.signal(signum, handler)
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
@@ -319,28 +328,28 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     log holds no traceback. Returns the process exit code: 0 on a clean stop, 2 when the node
     refuses its parameters (a ``ValueError`` from its constructor, printed as one line).
     """
-    stop = StopRequest()
-    rclpy.init(args=list(args) if args is not None else sys.argv,
-               signal_handler_options=SignalHandlerOptions.NO)
-    try:
-        node = factory()
-    except ValueError as error:  # a bad parameter: the node refuses to start
-        print(f"error: {error}", file=sys.stderr)
-        try_shutdown()
-        return 2
-    executor = make_executor()
-    executor.add_node(node)
-    freeze_startup_objects()
-    try:
-        while ok() and not stop.requested:
-            spin_for(executor, 0.1)
-    except ExternalShutdownException:
-        pass
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        executor.shutdown()
-        try_shutdown()
+    with StopRequest() as stop:
+        rclpy.init(args=list(args) if args is not None else sys.argv,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            node = factory()
+        except ValueError as error:  # a bad parameter: the node refuses to start
+            print(f"error: {error}", file=sys.stderr)
+            try_shutdown()
+            return 2
+        executor = make_executor()
+        executor.add_node(node)
+        freeze_startup_objects()
+        try:
+            while ok() and not stop.requested:
+                spin_for(executor, 0.1)
+        except ExternalShutdownException:
+            pass
+        finally:
+            executor.remove_node(node)
+            node.destroy_node()
+            executor.shutdown()
+            try_shutdown()
     return 0
 
 
