@@ -119,7 +119,7 @@ class RecorderNode(TimedNode):
         message = self._failure or waiting or "ready: every loop publisher matched"
         values = {"ready": str(not waiting), "messages": str(self.message_count),
                   "repeats": str(self.repeats), "writer_pid": str(self._bag.pid),
-                  **self.callback_times.as_values()}
+                  **self.timing_values()}
         level = ERROR if self._failure else OK
         self._diag_pub.publish(diagnostics_to_msg(
             self.get_clock().now().nanoseconds,

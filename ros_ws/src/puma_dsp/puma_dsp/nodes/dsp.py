@@ -362,7 +362,7 @@ class DspNode(TimedNode):
             "rejected": str(self.rejected),
             "angle_rad": repr(c.angle),
             **law_condition(c.law),
-            **self.callback_times.as_values(),
+            **self.timing_values(),
         }
         name = f"dsp{self.joint}"
         if c.fault:

@@ -261,7 +261,7 @@ class BoardNode(TimedNode):
             "brake_release": str(self.board.brake_release),
             "rejected": str(self._rejected),
             "stale_commands": " ".join(map(str, self.board.stale_commands)),
-            **self.callback_times.as_values(),
+            **self.timing_values(),
         }
         level = ERROR if self._fault else WARN if self._last_rejection else OK
         message = self._fault or self._last_rejection or self._matched.waiting() or "ready"

@@ -232,7 +232,7 @@ class PlantNode(TimedNode):
     def _status(self) -> Status:
         values = {"state": self._state, "step": str(self._step), "last_step": str(self._last_step),
                   "rejected": str(self._rejected), "repeats": str(self.repeats),
-                  **self.callback_times.as_values()}
+                  **self.timing_values()}
         if self._state == _FINISHED:  # wall time from step 0 to the last step's volts
             values["wall_s"] = f"{(self._run_wall_ns[1] - self._run_wall_ns[0]) * 1e-9:.4f}"
             values["sim_s"] = f"{self._last_step * self._h:.4f}"  # steps since the start
