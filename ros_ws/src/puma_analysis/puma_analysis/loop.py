@@ -23,7 +23,7 @@ time in lockstep runs, so there its timing figures are exact zeros by constructi
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any, Final
 
 import numpy as np
@@ -175,13 +175,7 @@ class JointLoop:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON form."""
-        return {
-            "joint": self.joint, "ticks": self.ticks, "idle_ticks": self.idle_ticks,
-            "missed_steps": self.missed_steps, "repeated_steps": self.repeated_steps,
-            "late_steps": self.late_steps, "latency_p99_ms": self.latency_p99_ms,
-            "latency_max_ms": self.latency_max_ms, "peak_volts": self.peak_volts,
-            "saturated_words": self.saturated_words,
-        }
+        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -213,16 +207,7 @@ class LoopFigures:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON form (the ``loop`` object of ``puma report --json``)."""
-        return {
-            "clock": self.clock, "h_s": self.h_s, "steps": self.steps,
-            "lost_steps": self.lost_steps, "ticks": self.ticks, "idle_ticks": self.idle_ticks,
-            "missed_steps": self.missed_steps, "repeated_steps": self.repeated_steps,
-            "late_steps": self.late_steps, "latency_p99_ms": self.latency_p99_ms,
-            "latency_max_ms": self.latency_max_ms,
-            "interval_jitter_p99_ms": self.interval_jitter_p99_ms,
-            "interval_jitter_max_ms": self.interval_jitter_max_ms,
-            "joints": [j.as_dict() for j in self.joints], "reported": self.reported,
-        }
+        return {**asdict(self), "joints": [j.as_dict() for j in self.joints]}
 
 
 def period_ns(stamp_ns: npt.ArrayLike) -> int | None:
