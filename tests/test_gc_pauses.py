@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gc
 
-from puma_runtime.gc_pauses import GcPauses, untimed_collect
+from puma_runtime.gc_pauses import GcPauses, process_pauses, untimed_collect
 
 
 def test_each_collection_is_counted_and_timed_in_its_generation() -> None:
@@ -40,3 +40,9 @@ def test_the_start_up_collection_is_not_counted() -> None:
     finally:
         pauses.stop()
     assert pauses.collections == [0, 0, 0]
+
+
+def test_a_process_has_one_timer_of_its_collections_however_many_nodes_ask() -> None:
+    first = process_pauses()
+    assert process_pauses() is first
+    assert sum(callback == first._on_gc for callback in gc.callbacks) == 1

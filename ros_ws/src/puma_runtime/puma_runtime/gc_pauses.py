@@ -65,4 +65,14 @@ class GcPauses:
         }
 
 
-__all__ = ["GcPauses", "untimed_collect"]
+_PROCESS = GcPauses()
+
+
+def process_pauses() -> GcPauses:
+    """The process's one :class:`GcPauses`, started on first use: collections are the
+    process's, so every node of a composed process reports the same figures."""
+    _PROCESS.start()
+    return _PROCESS
+
+
+__all__ = ["GcPauses", "process_pauses", "untimed_collect"]

@@ -34,28 +34,24 @@ from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
 from puma_msgs_py.faults import Fault, fault_status
 from puma_msgs_py.topics import expected_publishers, expected_subscribers, topic_spec
 from puma_runtime.callback_times import CallbackTimes
-from puma_runtime.gc_pauses import GcPauses, untimed_collect
+from puma_runtime.gc_pauses import process_pauses, untimed_collect
 from puma_runtime.realtime import check_priority, realtime_priority
 
 
 class TimedNode(Node):
     """A node whose every callback (subscriptions by topic, timers and parameter callbacks by
-    the callback's name) is timed in :attr:`callback_times`, and its process's garbage
-    collections in :attr:`gc_pauses`, for its diagnostics (:meth:`timing_values`)."""
+    the callback's name) is timed in :attr:`callback_times`; with its process's garbage
+    collections (:attr:`gc_pauses`, :func:`~puma_runtime.gc_pauses.process_pauses`) they
+    make its diagnostics' timing figures (:meth:`timing_values`)."""
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         self.callback_times = CallbackTimes()
-        self.gc_pauses = GcPauses()
+        self.gc_pauses = process_pauses()
         super().__init__(node_name, **kwargs)
-        self.gc_pauses.start()
 
     def timing_values(self) -> dict[str, str]:
         """The diagnostic key-values of :attr:`callback_times` and :attr:`gc_pauses`."""
         return {**self.callback_times.as_values(), **self.gc_pauses.as_values()}
-
-    def destroy_node(self) -> None:
-        self.gc_pauses.stop()
-        super().destroy_node()
 
     def create_subscription(
         self, msg_type: Any, topic: str, callback: Callable[..., Any], *args: Any, **kwargs: Any
