@@ -40,7 +40,7 @@ dsp1:
     saturation_s: 0.5
     # periods without counts before 0 V (wall time) (read-only)
     sensor_timeout_periods: 3
-    # SCHED_FIFO priority of every thread in timer mode (1..99; 0 = off) (read-only)
+    # SCHED_FIFO priority of every thread in wall time (1..99; 0 = off) (read-only)
     thread_priority: 50
     # first reply only once a move is downloaded
     wait_for_setpoints: true

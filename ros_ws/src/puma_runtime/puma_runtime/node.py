@@ -245,13 +245,17 @@ HARDWARE_PRIORITY = 60
 """The plant's and board's SCHED_FIFO priority in wall time: above the DSPs' 50 (ros2_control's
 default), so that the emulated arm and card, like real ones, never wait for a controller."""
 
+CONTROLLER_PRIORITY = 50
+"""The DSPs' SCHED_FIFO priority in wall time: ros2_control's controller manager's default."""
 
-def prioritise_hardware(node: Node, lockstep: bool) -> None:
-    """Declare a hardware node's (plant, board) ``thread_priority`` and, in wall time, put
-    every thread of its process under SCHED_FIFO at it (:func:`prioritise`): its samples leave
-    through its DDS threads as well as its executor's. Call it at the end of the constructor."""
+
+def prioritise_wall_time(node: Node, lockstep: bool, default: int) -> None:
+    """Declare a loop node's ``thread_priority`` (``default``: :data:`HARDWARE_PRIORITY` or
+    :data:`CONTROLLER_PRIORITY`) and, in wall time, put every thread of its process under
+    SCHED_FIFO at it (:func:`prioritise`): its samples come and go through its DDS threads as
+    well as its executor's. Checked in either mode. Call it at the end of the constructor."""
     priority = check_priority("thread_priority", declare(
-        node, "thread_priority", HARDWARE_PRIORITY,
+        node, "thread_priority", default,
         "SCHED_FIFO priority of every thread in wall time (1..99; 0 = off)", read_only=True,
     ))
     if not lockstep:
@@ -362,6 +366,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 
 
 __all__ = [
+    "CONTROLLER_PRIORITY",
     "HARDWARE_PRIORITY",
     "Matched",
     "StopRequest",
@@ -372,8 +377,8 @@ __all__ = [
     "make_executor",
     "once_when",
     "prioritise",
-    "prioritise_hardware",
     "prioritise_lockstep",
+    "prioritise_wall_time",
     "publisher",
     "run_node",
     "spin_for",

@@ -72,20 +72,20 @@ from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_runtime.node import (
+    CONTROLLER_PRIORITY,
     Matched,
     Throttle,
     TimedNode,
     declare,
     once_when,
-    prioritise,
     prioritise_lockstep,
+    prioritise_wall_time,
     publish_faults,
     publisher,
     run_node,
     steady_ns,
     subscription,
 )
-from puma_runtime.realtime import check_priority
 
 
 class DspNode(TimedNode):
@@ -117,11 +117,6 @@ class DspNode(TimedNode):
         lockstep = bool(declare(
             self, "lockstep", True,
             "answer each stamped sample as it arrives (simulated time); false: a timer every h",
-            read_only=True,
-        ))
-        priority = check_priority("thread_priority", declare(
-            self, "thread_priority", 50,
-            "SCHED_FIFO priority of every thread in timer mode (1..99; 0 = off)",
             read_only=True,
         ))
         self._wait_for_setpoints = declare(
@@ -167,7 +162,6 @@ class DspNode(TimedNode):
         self.add_on_set_parameters_callback(self._check_parameters)
         if not lockstep:
             self.create_timer(self._h, self._on_timer)
-            prioritise(self, "thread_priority", priority, every_thread=True)
         once_when(self, self._matched, self._join, 0.01)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
@@ -179,6 +173,7 @@ class DspNode(TimedNode):
             f"{'homing' if homing else 'counters preset'}"
         )
         prioritise_lockstep(self, lockstep)
+        prioritise_wall_time(self, lockstep, CONTROLLER_PRIORITY)
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_gains(self, law: str) -> dict[str, float]:

@@ -38,12 +38,13 @@ from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_runtime.node import (
+    HARDWARE_PRIORITY,
     Matched,
     Throttle,
     TimedNode,
     declare,
-    prioritise_hardware,
     prioritise_lockstep,
+    prioritise_wall_time,
     publish_faults,
     publisher,
     run_node,
@@ -129,7 +130,7 @@ class BoardNode(TimedNode):
         # Warm rclpy's logger (its first call is slow) before the loop runs.
         self.get_logger().info(f"{'lockstep' if self._lockstep else 'wall clock'}, watchdog on")
         prioritise_lockstep(self, self._lockstep)
-        prioritise_hardware(self, self._lockstep)
+        prioritise_wall_time(self, self._lockstep, HARDWARE_PRIORITY)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brake_request(self, msg: Any) -> None:

@@ -32,12 +32,13 @@ from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
 from puma_runtime.node import (
+    HARDWARE_PRIORITY,
     Matched,
     Throttle,
     TimedNode,
     declare,
-    prioritise_hardware,
     prioritise_lockstep,
+    prioritise_wall_time,
     publish_faults,
     publisher,
     run_node,
@@ -126,7 +127,7 @@ class PlantNode(TimedNode):
             f"{'lockstep' if self._lockstep else 'wall clock'}, h = {self._h:g} s"
         )
         prioritise_lockstep(self, self._lockstep)
-        prioritise_hardware(self, self._lockstep)
+        prioritise_wall_time(self, self._lockstep, HARDWARE_PRIORITY)
 
     # -- inputs -------------------------------------------------------------------------
     def _on_brakes(self, msg: Any) -> None:
