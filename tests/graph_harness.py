@@ -124,7 +124,12 @@ class NodeSet:
 
     def operator(self) -> Node:
         """A plain node named ``operator``."""
-        node: Node = self.add(Node, "operator")
+        return self.stand_in("operator")
+
+    def stand_in(self, role: str) -> Node:
+        """A plain node named ``role``: it stands in for that node of the graph (a node of
+        another name never counts towards a role's start gate)."""
+        node: Node = self.add(Node, role)
         return node
 
     def spin(self, seconds: float, until: Callable[[], bool] = lambda: False) -> bool:

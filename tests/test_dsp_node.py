@@ -28,11 +28,11 @@ def test_a_sample_that_came_before_the_board_listened_is_answered_once_it_listen
     # and answers step 0.
     with node_set() as graph:
         dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
-        operator = graph.operator()
+        card = graph.stand_in("board")
         t = np.arange(21) * 0.005  # 0.1 s at rest on the 5 ms grid
-        publisher(operator, topics.SETPOINTS).publish(
+        publisher(card, topics.SETPOINTS).publish(
             trajectory_to_msg(0, topics.JOINT_NAMES, t, np.zeros((21, 3))))
-        sensors = publisher(operator, topics.sensors_topic(1))
+        sensors = publisher(card, topics.sensors_topic(1))
         graph.link(sensors, dsp)
         sensors.publish(sensors_to_msg(1, SensorWords(0, 0, 2048, False, False, True)))
         graph.spin(0.3)  # the sample taken, nobody to answer to yet
@@ -51,22 +51,22 @@ def test_a_dsp_listens_for_setpoints_only_once_it_hears_its_card_and_is_heard() 
     # first (best-effort) samples and words are not dropped.
     with node_set() as graph:
         dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
-        operator = graph.operator()
+        card = graph.stand_in("board")
         graph.spin(0.3)
-        assert operator.count_subscribers(topics.SETPOINTS) == 0  # no card yet
-        sensors = publisher(operator, topics.sensors_topic(1))
+        assert card.count_subscribers(topics.SETPOINTS) == 0  # no card yet
+        sensors = publisher(card, topics.sensors_topic(1))
         graph.link(sensors, dsp)
         graph.spin(0.3)
-        assert operator.count_subscribers(topics.SETPOINTS) == 0  # the card does not listen
+        assert card.count_subscribers(topics.SETPOINTS) == 0  # the card does not listen
         board: Node = graph.add(Node, "board")
         subscription(board, topics.command_topic(1), lambda _: None)
-        assert graph.spin(5.0, lambda: operator.count_subscribers(topics.SETPOINTS) == 1)
+        assert graph.spin(5.0, lambda: card.count_subscribers(topics.SETPOINTS) == 1)
 
 
 def test_in_timer_mode_a_download_being_decoded_never_holds_the_loop(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    # Timer mode on simulated time: the operator plays the card and the plant's clock, one
+    # Timer mode on simulated time: the card plays the card and the plant's clock, one
     # sample and one /clock step of h at a time, and waits for each answer. While a second
     # download's decode is held, every sample is still answered with the first table; once
     # released, the new table is taken whole at the start of a sample. (Decoded on the loop's
@@ -87,16 +87,16 @@ def test_in_timer_mode_a_download_being_decoded_never_holds_the_loop(
     with node_set() as graph:
         dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"], lockstep=False,
                         use_sim_time=True, thread_priority=0)
-        operator = graph.operator()
+        card = graph.stand_in("board")
         board: Node = graph.add(Node, "board")
         answers: list[int] = []
         subscription(board, topics.command_topic(1), lambda msg: answers.append(
             msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec))
-        sensors = publisher(operator, topics.sensors_topic(1))
-        clock = publisher(operator, topics.CLOCK)
+        sensors = publisher(card, topics.sensors_topic(1))
+        clock = publisher(card, topics.CLOCK)
         graph.link(sensors, dsp)
         graph.link(clock, dsp)
-        setpoints = publisher(operator, topics.SETPOINTS)
+        setpoints = publisher(card, topics.SETPOINTS)
         t = np.arange(201) * 0.005
         setpoints.publish(trajectory_to_msg(0, topics.JOINT_NAMES, t, np.zeros((201, 3))))
 

@@ -68,10 +68,10 @@ def test_a_graph_that_cannot_start_times_out_naming_what_each_node_waits_for(
     assert head == "the run did not finish before the deadline"
     by_node = dict(w.split(": waiting for discovery: ") for w in waits)
     assert set(by_node) == {"board", "recorder"}, result.reason
-    assert "/joint_states 0 of 1 publishers" in by_node["board"].split(", ")
-    assert "/plant/motor_volts 1 of 2 subscribers" in by_node["board"].split(", ")
+    assert "/joint_states 0 of 1 publishers (no plant)" in by_node["board"].split(", ")
+    assert "/plant/motor_volts 1 of 2 subscribers (no plant)" in by_node["board"].split(", ")
     assert set(by_node["recorder"].split(", ")) == {
-        "/clock 0 of 1 publishers", "/joint_states 0 of 1 publishers"
+        "/clock 0 of 1 publishers (no plant)", "/joint_states 0 of 1 publishers (no plant)"
     }
 
 

@@ -105,7 +105,7 @@ def test_the_board_answers_a_repeated_state_with_what_it_sent_not_a_second_readi
 
 def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: NodeSet) -> None:
     dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
-    operator = graph.operator()
+    card = graph.stand_in("board")
     steps: list[int] = []
     controller_step = dsp.controller.step
 
@@ -115,13 +115,13 @@ def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: NodeSe
 
     dsp.controller.step = counted_step
     answers: list[bytes] = []
-    subscription(operator, topics.command_topic(1), answers.append, raw=True)
+    subscription(card, topics.command_topic(1), answers.append, raw=True)
     t = np.arange(21) * 0.005  # 0.1 s at rest on the 5 ms grid
-    publisher(operator, topics.SETPOINTS).publish(
+    publisher(card, topics.SETPOINTS).publish(
         trajectory_to_msg(0, topics.JOINT_NAMES, t, np.zeros((21, 3))))
-    sensors = publisher(operator, topics.sensors_topic(1))
+    sensors = publisher(card, topics.sensors_topic(1))
     graph.link(sensors, dsp)
-    graph.link(publisher_of(dsp, topics.command_topic(1)), operator)
+    graph.link(publisher_of(dsp, topics.command_topic(1)), card)
 
     def sample(stamp_ns: int) -> bytes:
         return sensors_to_cdr(1, SensorWords(stamp_ns, 0, 2048, False, False, True))

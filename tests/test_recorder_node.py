@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.node import Node
 
 from graph_harness import node_set
 from puma_bag import BagReader
@@ -61,7 +62,7 @@ def _recorder_ready(statuses: list[Status]) -> list[str]:
 def test_the_recorder_says_ready_once_every_loop_publisher_has_matched(tmp_path: Path) -> None:
     # Roles plant + recorder: of the loop topics only /clock and /joint_states have an
     # expected publisher (the plant's), and /diagnostics one expected subscriber besides the
-    # recorder's own (none: no upper). Until an operator publishes both, it is not ready
+    # recorder's own (none: no upper). Until a node named plant publishes both, it is not ready
     # (its 1-s status says so); once both have matched on its side it says so at once.
     with node_set() as graph:
         graph.add(RecorderNode, path=str(tmp_path / "run.mcap"), lockstep=True,
@@ -75,9 +76,10 @@ def test_the_recorder_says_ready_once_every_loop_publisher_has_matched(tmp_path:
         waiting = next(s.message for s in statuses if s.name == "recorder")
         assert waiting.startswith("waiting for discovery: ")
         assert set(waiting.removeprefix("waiting for discovery: ").split(", ")) == {
-            "/clock 0 of 1 publishers", "/joint_states 0 of 1 publishers"
+            "/clock 0 of 1 publishers (no plant)", "/joint_states 0 of 1 publishers (no plant)"
         }
-        publishers = [publisher(operator, name) for name in (topics.CLOCK, topics.JOINT_STATES)]
+        plant = graph.add(Node, "plant")  # a stand-in: only a node of the role's name counts
+        publishers = [publisher(plant, name) for name in (topics.CLOCK, topics.JOINT_STATES)]
         assert graph.spin(5.0, lambda: "True" in _recorder_ready(statuses))
         assert all(p.get_subscription_count() >= 1 for p in publishers)
 

@@ -32,6 +32,25 @@ def test_a_zero_period_lets_every_call_through() -> None:
     assert all(throttle.ready("overrun") for _ in range(3))
 
 
+class _Info:
+    def __init__(self, node_name: str) -> None:
+        self.node_name = node_name
+
+
+class _FakeGraph:
+    """Who is on each topic, by node name (what a node's graph cache answers)."""
+
+    def __init__(self) -> None:
+        self.subscribers: dict[str, list[str]] = {}
+        self.publishers: dict[str, list[str]] = {}
+
+    def get_subscriptions_info_by_topic(self, topic: str) -> list[_Info]:
+        return [_Info(name) for name in self.subscribers.get(topic, [])]
+
+    def get_publishers_info_by_topic(self, topic: str) -> list[_Info]:
+        return [_Info(name) for name in self.publishers.get(topic, [])]
+
+
 class _FakePublisher:
     def __init__(self) -> None:
         self.subscriptions = 0
@@ -42,19 +61,6 @@ class _FakePublisher:
         return self.subscriptions
 
 
-def test_matched_waits_for_every_expected_subscriber_then_stays_true() -> None:
-    # /joint_states: board and recorder subscribe; with both roles present 2 are expected.
-    pub = _FakePublisher()
-    matched = Matched([(pub, "/joint_states")], ["plant", "board", "recorder"])
-    pub.subscriptions = 1
-    assert not matched()
-    pub.subscriptions = 2
-    assert matched()
-    pub.subscriptions = 0  # latched: the publisher is not asked again
-    asked = pub.asked
-    assert matched() and pub.asked == asked
-
-
 class _FakeSubscription:
     def __init__(self) -> None:
         self.publishers = 0
@@ -63,11 +69,56 @@ class _FakeSubscription:
         return self.publishers
 
 
+def test_matched_waits_for_every_expected_subscriber_then_stays_true() -> None:
+    # /joint_states: board and recorder subscribe; with both roles present both are expected.
+    graph, pub = _FakeGraph(), _FakePublisher()
+    matched = Matched(graph, [(pub, "/joint_states")], ["plant", "board", "recorder"])
+    graph.subscribers["/joint_states"] = ["board"]
+    pub.subscriptions = 1
+    assert not matched()
+    graph.subscribers["/joint_states"] = ["board", "recorder"]
+    assert not matched()  # discovered, not yet matched by the publisher
+    pub.subscriptions = 2
+    assert matched()
+    pub.subscriptions = 0  # latched: the publisher is not asked again
+    asked = pub.asked
+    assert matched() and pub.asked == asked
+
+
+def test_an_outside_subscriber_never_stands_in_for_a_missing_role() -> None:
+    # A user's `ros2 topic echo /joint_states` is matched; the recorder the run expects is not.
+    graph, pub = _FakeGraph(), _FakePublisher()
+    matched = Matched(graph, [(pub, "/joint_states")], ["plant", "board", "recorder"])
+    graph.subscribers["/joint_states"] = ["board", "_ros2cli_echo"]
+    pub.subscriptions = 2
+    assert not matched()
+    assert matched.waiting() == (
+        "waiting for discovery: /joint_states 1 of 2 subscribers (no recorder)"
+    )
+    graph.subscribers["/joint_states"].append("recorder")
+    assert matched.waiting() == "waiting for discovery: /joint_states 2 of 3 subscribers matched"
+    pub.subscriptions = 3
+    assert matched()
+
+
+def test_roles_outside_the_run_are_not_waited_for() -> None:
+    # Without a recorder among the roles, the board alone is expected on /joint_states.
+    graph, pub = _FakeGraph(), _FakePublisher()
+    matched = Matched(graph, [(pub, "/joint_states")], ["plant", "board"])
+    graph.subscribers["/joint_states"] = ["board"]
+    pub.subscriptions = 1
+    assert matched()
+
+
 def test_matched_also_waits_for_its_readers_to_match_every_expected_publisher() -> None:
     # /plant/motor_volts: the board publishes. Its writer sees the plant's reader first; the
     # plant's own side of discovery, which best effort needs, may match it later.
-    pub, sub = _FakePublisher(), _FakeSubscription()
-    matched = Matched([(pub, "/joint_states")], ["plant", "board"], [(sub, "/plant/motor_volts")])
+    graph, pub, sub = _FakeGraph(), _FakePublisher(), _FakeSubscription()
+    matched = Matched(
+        graph, [(pub, "/joint_states")], ["plant", "board"], [(sub, "/plant/motor_volts")]
+    )
+    graph.subscribers["/joint_states"] = ["board"]
+    graph.publishers["/plant/motor_volts"] = ["board"]
     pub.subscriptions = 1
     assert not matched()
     sub.publishers = 1
@@ -75,18 +126,23 @@ def test_matched_also_waits_for_its_readers_to_match_every_expected_publisher() 
 
 
 def test_matched_says_which_endpoints_still_wait_and_nothing_once_matched() -> None:
-    # Roles plant, board, recorder: /joint_states expects 2 subscribers (board, recorder) and
-    # /plant/motor_volts 1 publisher (board); 1 and 0 have matched.
-    pub, sub = _FakePublisher(), _FakeSubscription()
+    # Roles plant, board, recorder: /joint_states expects board and recorder, and
+    # /plant/motor_volts the board's publisher; only the board's subscription is there.
+    graph, pub, sub = _FakeGraph(), _FakePublisher(), _FakeSubscription()
     roles = ["plant", "board", "recorder"]
-    matched = Matched([(pub, "/joint_states")], roles, [(sub, "/plant/motor_volts")])
+    matched = Matched(graph, [(pub, "/joint_states")], roles, [(sub, "/plant/motor_volts")])
+    graph.subscribers["/joint_states"] = ["board"]
     pub.subscriptions = 1
     assert matched.waiting() == (
-        "waiting for discovery: /joint_states 1 of 2 subscribers, "
-        "/plant/motor_volts 0 of 1 publishers"
+        "waiting for discovery: /joint_states 1 of 2 subscribers (no recorder), "
+        "/plant/motor_volts 0 of 1 publishers (no board)"
     )
+    graph.subscribers["/joint_states"].append("recorder")
     pub.subscriptions = 2
-    assert matched.waiting() == "waiting for discovery: /plant/motor_volts 0 of 1 publishers"
+    graph.publishers["/plant/motor_volts"] = ["board"]
+    assert matched.waiting() == (
+        "waiting for discovery: /plant/motor_volts 0 of 1 publishers matched"
+    )
     sub.publishers = 1
     assert matched.waiting() == ""
     assert matched()

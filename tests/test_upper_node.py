@@ -389,7 +389,7 @@ def test_a_recorded_run_releases_the_brakes_only_once_the_recorder_is_ready(
     # With the recorder among the roles, the brake release (which starts a lockstep run)
     # waits for its ready status: a "not ready" one holds it, a ready one lets it go.
     graph.upper(scenario="standard", roles=["upper", "recorder"])
-    probe = graph.probe()
+    probe = graph.probe("recorder")  # stands in for the recorder: its name is the role's
     assert graph.spin_until(lambda: bool(probe.setpoints)
                             and probe.diag_pub.get_subscription_count() >= 1)
 

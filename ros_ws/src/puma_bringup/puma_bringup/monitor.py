@@ -26,7 +26,7 @@ class RunMonitor(Node):
     """Latest ``/diagnostics`` status per node name, and how many came after the finish."""
 
     def __init__(self, *, follow_clock: bool = False, sim: bool = True, **kwargs: Any) -> None:
-        super().__init__("run_monitor", **kwargs)
+        super().__init__("operator", **kwargs)  # the run's operator role
         self.latest: dict[str, Status] = {}
         self.errors: dict[str, str] = {}  #: first ERROR message per node
         #: every fault event of the run, in arrival order; those arriving after the plant has

@@ -234,22 +234,22 @@ STEP_TOPICS: Final = frozenset({
 })
 
 
-def expected_subscribers(topic: str, roles: Sequence[str]) -> int:
-    """How many of the ``roles`` present in a run subscribe to ``topic`` (``operator`` aside).
+def expected_subscriber_roles(topic: str, roles: Sequence[str]) -> tuple[str, ...]:
+    """The ``roles`` present in a run that subscribe to ``topic`` (``operator`` aside).
 
-    A node waits until each of its publishers has matched this many subscriptions before it
-    takes part in a run, so that no message of the loop is published into the void.
+    A node waits until each of its publishers has matched these (each a node of that name)
+    before it takes part in a run, so that no message of the loop is published into the void.
     """
-    return sum(1 for role in topic_spec(topic).subscribers if role in roles)
+    return tuple(role for role in topic_spec(topic).subscribers if role in roles)
 
 
-def expected_publishers(topic: str, roles: Sequence[str]) -> int:
-    """How many of the ``roles`` present in a run publish on ``topic`` (``operator`` aside).
+def expected_publisher_roles(topic: str, roles: Sequence[str]) -> tuple[str, ...]:
+    """The ``roles`` present in a run that publish on ``topic`` (``operator`` aside).
 
     A best-effort reader drops the samples of a writer its own side of discovery has not
-    matched yet, so a node also waits until its loop subscriptions have matched this many.
+    matched yet, so a node also waits until its loop subscriptions have matched these.
     """
-    return sum(1 for role in topic_spec(topic).publishers if role in roles)
+    return tuple(role for role in topic_spec(topic).publishers if role in roles)
 
 
 __all__ = [
@@ -276,8 +276,8 @@ __all__ = [
     "check_joint",
     "command_topic",
     "command_word_names",
-    "expected_publishers",
-    "expected_subscribers",
+    "expected_publisher_roles",
+    "expected_subscriber_roles",
     "joint_index",
     "joint_name",
     "sensor_word_names",

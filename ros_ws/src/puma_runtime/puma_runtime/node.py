@@ -32,7 +32,7 @@ from rclpy.utilities import ok, try_shutdown
 
 from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
 from puma_msgs_py.faults import Fault, fault_status
-from puma_msgs_py.topics import expected_publishers, expected_subscribers, topic_spec
+from puma_msgs_py.topics import expected_publisher_roles, expected_subscriber_roles, topic_spec
 from puma_runtime.callback_times import CallbackTimes
 from puma_runtime.gc_pauses import process_pauses, untimed_collect
 from puma_runtime.realtime import check_priority, realtime_priority
@@ -123,19 +123,30 @@ class Matched:
     and subscriptions every publisher: both sides of discovery (a best-effort reader drops
     what a writer sends before the reader's own side has matched it).
 
-    ``pairs``: (publisher, topic) of the node; ``readers``: (subscription, topic). Latched:
-    once all have matched it stays true (a node waits on it to take part in a run; after that
-    it costs nothing, even at 200 Hz).
+    ``graph``: the node (its ``get_subscriptions_info_by_topic`` /
+    ``get_publishers_info_by_topic`` name who is on a topic); ``pairs``: (publisher, topic) of
+    the node; ``readers``: (subscription, topic). An endpoint has matched when every role the
+    run expects on the other side is on the topic under its own node name, and the endpoint
+    has matched every endpoint seen there: a node of another name (``ros2 topic echo``, a
+    user's node) never stands in for a missing role. Latched: once all have matched it stays
+    true (a node waits on it to take part in a run; after that it costs nothing, even at
+    200 Hz).
     """
 
     def __init__(
         self,
+        graph: Any,
         pairs: Sequence[tuple[Any, str]],
         roles: Sequence[str],
         readers: Sequence[tuple[Any, str]] = (),
     ) -> None:
-        self._expected = [(pub, topic, expected_subscribers(topic, roles)) for pub, topic in pairs]
-        self._heard = [(sub, topic, expected_publishers(topic, roles)) for sub, topic in readers]
+        self._graph = graph
+        self._expected = [
+            (pub, topic, expected_subscriber_roles(topic, roles)) for pub, topic in pairs
+        ]
+        self._heard = [
+            (sub, topic, expected_publisher_roles(topic, roles)) for sub, topic in readers
+        ]
         self._done = False
 
     def __call__(self) -> bool:
@@ -143,20 +154,44 @@ class Matched:
 
     def waiting(self) -> str:
         """What has not matched yet, e.g. ``"waiting for discovery: /joint_states 1 of 2
-        subscribers, /plant/motor_volts 0 of 1 publishers"``; ``""`` once all have."""
+        subscribers (no recorder), /plant/motor_volts 0 of 1 publishers (no board)"``; ``""``
+        once all have."""
         if self._done:
             return ""
         clauses = [
-            f"{topic} {count} of {n} subscribers"
-            for pub, topic, n in self._expected
-            if (count := pub.get_subscription_count()) < n
+            clause
+            for endpoint, topic, roles in self._expected
+            if (clause := self._missing(
+                topic, roles, self._graph.get_subscriptions_info_by_topic(topic),
+                endpoint.get_subscription_count(), "subscribers",
+            ))
         ] + [
-            f"{topic} {count} of {n} publishers"
-            for sub, topic, n in self._heard
-            if (count := sub.get_publisher_count()) < n
+            clause
+            for endpoint, topic, roles in self._heard
+            if (clause := self._missing(
+                topic, roles, self._graph.get_publishers_info_by_topic(topic),
+                endpoint.get_publisher_count(), "publishers",
+            ))
         ]
         self._done = not clauses
         return f"waiting for discovery: {', '.join(clauses)}" if clauses else ""
+
+    @staticmethod
+    def _missing(
+        topic: str, roles: tuple[str, ...], infos: Sequence[Any], matched: int, side: str
+    ) -> str:
+        """``""`` if every role is on the topic and every endpoint there has matched; else
+        the clause saying which roles are there, or how many endpoints have matched."""
+        present = {info.node_name for info in infos}
+        missing = [role for role in roles if role not in present]
+        if missing:
+            return (
+                f"{topic} {len(roles) - len(missing)} of {len(roles)} {side} "
+                f"(no {' or '.join(missing)})"
+            )
+        if matched < len(infos):
+            return f"{topic} {matched} of {len(infos)} {side} matched"
+        return ""
 
 
 def once_when(

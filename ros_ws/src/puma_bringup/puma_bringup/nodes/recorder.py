@@ -99,7 +99,7 @@ class RecorderNode(TimedNode):
             if name in topics.STEP_TOPICS and (self._lockstep or name != topics.CLOCK):
                 readers.append((reader, name))  # (no /clock in wall time)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
-        self._ready = Matched([(self._diag_pub, topics.DIAGNOSTICS)], roles, readers)
+        self._ready = Matched(self, [(self._diag_pub, topics.DIAGNOSTICS)], roles, readers)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._until_ready = self.create_timer(0.01, self._watch, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)

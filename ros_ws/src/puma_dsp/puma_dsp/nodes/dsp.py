@@ -156,6 +156,7 @@ class DspNode(TimedNode):
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
         sensors = topics.sensors_topic(self.joint)
         self._matched = Matched(  # this node is heard by the card and hears it
+            self,
             [(self._command_pub, topics.command_topic(self.joint))], roles,
             readers=[(subscription(self, sensors, self._on_sensors, raw=True), sensors)],
         )

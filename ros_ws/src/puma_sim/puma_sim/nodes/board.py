@@ -119,7 +119,7 @@ class BoardNode(TimedNode):
             readers.append((subscription(
                 self, topics.command_topic(j), functools.partial(self._on_command, j), raw=True
             ), topics.command_topic(j)))
-        self._matched = Matched(watched, roles, readers)
+        self._matched = Matched(self, watched, roles, readers)
         self._ready = False
         subscription(self, topics.BOARD_BRAKE_RELEASE, self._on_brake_request)
         steady = Clock(clock_type=ClockType.STEADY_TIME)

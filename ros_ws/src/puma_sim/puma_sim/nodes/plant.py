@@ -114,7 +114,7 @@ class PlantNode(TimedNode):
         if self._clock_pub is not None:
             watched.append((self._clock_pub, topics.CLOCK))
         volts = subscription(self, topics.MOTOR_VOLTS, self._on_volts, raw=True)
-        self._matched = Matched(watched, roles, readers=[(volts, topics.MOTOR_VOLTS)])
+        self._matched = Matched(self, watched, roles, readers=[(volts, topics.MOTOR_VOLTS)])
         subscription(self, topics.PLANT_BRAKE_RELEASE, self._on_brakes)
         subscription(self, topics.PAYLOAD, self._on_payload)
         steady = Clock(clock_type=ClockType.STEADY_TIME)

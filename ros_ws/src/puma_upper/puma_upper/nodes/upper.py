@@ -154,6 +154,7 @@ class UpperNode(Node):
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
         #: the download has matched every subscriber the run's roles expect (DSPs, recorder)
         self._setpoints_matched = Matched(
+            self,
             [(self._setpoints_pub, topics.SETPOINTS)], list(self.get_parameter("roles").value)
         )
         self._status_pub = publisher(self, topics.STATUS)
