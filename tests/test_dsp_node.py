@@ -27,7 +27,8 @@ def test_a_sample_that_came_before_the_board_listened_is_answered_once_it_listen
     # join the run (no setpoints). Once the board listens it joins, takes the latched move
     # and answers step 0.
     with node_set() as graph:
-        dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
+        dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"], lockstep=True,
+                        wait_for_setpoints=True)
         card = graph.stand_in("board")
         t = np.arange(21) * 0.005  # 0.1 s at rest on the 5 ms grid
         publisher(card, topics.SETPOINTS).publish(
@@ -50,7 +51,8 @@ def test_a_dsp_listens_for_setpoints_only_once_it_hears_its_card_and_is_heard() 
     # sample writer and its word writer has matched the card's reader, so that the run's
     # first (best-effort) samples and words are not dropped.
     with node_set() as graph:
-        dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
+        dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"], lockstep=True,
+                        wait_for_setpoints=True)
         card = graph.stand_in("board")
         graph.spin(0.3)
         assert card.count_subscribers(topics.SETPOINTS) == 0  # no card yet

@@ -48,7 +48,7 @@ def graph() -> Iterator[NodeSet]:
 
 
 def test_the_plant_repeats_a_step_without_reply_until_its_volts_come(graph: NodeSet) -> None:
-    graph.add(PlantNode, roles=["plant"], retry_period_s=0.05)
+    graph.add(PlantNode, roles=["plant"], retry_period_s=0.05, lockstep=True)
     operator = graph.operator()
     states: list[bytes] = []
     subscription(operator, topics.JOINT_STATES, states.append, raw=True)
@@ -66,7 +66,7 @@ def test_the_plant_repeats_a_step_without_reply_until_its_volts_come(graph: Node
 def test_the_board_answers_a_repeated_state_with_what_it_sent_not_a_second_reading(
     graph: NodeSet,
 ) -> None:
-    board = graph.add(BoardNode, roles=["board"])
+    board = graph.add(BoardNode, roles=["board"], lockstep=True)
     operator = graph.operator()
     samples: dict[int, list[bytes]] = {j: [] for j in topics.JOINTS}
     volts: list[bytes] = []
@@ -104,7 +104,8 @@ def test_the_board_answers_a_repeated_state_with_what_it_sent_not_a_second_readi
 
 
 def test_the_dsp_answers_a_repeated_sample_again_with_one_law_step(graph: NodeSet) -> None:
-    dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"])
+    dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"], lockstep=True,
+                    wait_for_setpoints=True)
     card = graph.stand_in("board")
     steps: list[int] = []
     controller_step = dsp.controller.step

@@ -64,7 +64,7 @@ def test_a_lockstep_plant_publishes_the_clock_every_fourth_step_at_50_hz() -> No
     # steps 0 … 11 with 0 V, so the plant publishes states 0 … 12 and /clock at steps 0, 4,
     # 8, 12 (repeats of a step, if any, carry the same stamps).
     with node_set() as graph:
-        plant = graph.add(PlantNode, roles=["plant"], clock_hz=50.0)
+        plant = graph.add(PlantNode, roles=["plant"], clock_hz=50.0, lockstep=True)
         operator = graph.operator()
         volts = publisher(operator, topics.MOTOR_VOLTS)
         states: list[int] = []

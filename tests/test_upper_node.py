@@ -96,9 +96,12 @@ def sim_time(**parameters: Any) -> list[Parameter]:
     """parameter_overrides: simulated time, the upper level alone, the given parameters.
 
     With ``roles = ["upper"]`` the download expects no DSP or recorder subscriptions, so the
-    brakes are released as soon as it is published.
+    brakes are released as soon as it is published. No plant publishes ``/joint_states``, so
+    the start check is off (``start_tolerance`` 0) unless a test sets it.
     """
     overrides = [param("use_sim_time", True), param("roles", ["upper"])]
+    if "start_tolerance" not in parameters:
+        overrides.append(param("start_tolerance", 0.0))
     overrides += [param(name, value) for name, value in parameters.items()]
     return overrides
 
@@ -228,7 +231,8 @@ def test_valid_joint_goal_downloads_the_library_table(graph: Graph) -> None:
     status = probe.last()
     assert status.level == OK
     assert status.values == {
-        "state": "downloaded", "move": "1", "source": "joint goal",
+        "state": "downloaded", "goal": "1", "outcome": "accepted", "move": "1",
+        "source": "joint goal",
         "start": "0.500000000", "end": "6.500000000", "progress": "0.000",
     }
     assert status.message == (
@@ -412,12 +416,12 @@ def test_no_brake_release_when_disabled(graph: Graph) -> None:
     assert probe.brakes == []
 
 
-def test_idle_until_a_goal(graph: Graph) -> None:
+def test_ready_until_a_goal(graph: Graph) -> None:
     graph.upper()
     probe = graph.probe()
     assert graph.spin_until(lambda: bool(probe.statuses))
-    assert probe.last().values["state"] == "idle"
-    assert probe.last().message == "Waiting for a goal on /upper/goal or /upper/goal_pose"
+    assert probe.last().values["state"] == "ready"
+    assert probe.last().message == "Ready: waiting for a goal on /upper/goal or /upper/goal_pose"
 
 
 # --- the move's life on the node's clock ----------------------------------------------------

@@ -111,6 +111,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
             f"dsp{joint}", "puma_dsp", "puma_dsp", "puma_dsp.nodes.dsp:DspNode", {
                 # lockstep: a DSP ticks on each stamped sample and needs no /clock
                 "roles": roles, "use_sim_time": False, "lockstep": sim, **priority,
+                "wait_for_setpoints": True,  # the loop starts with the scenario's move
                 "joint": joint, "law": options.law, "h": h,
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
@@ -128,7 +129,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     }))
     if record_path is not None:
         specs.append(NodeSpec(
-            "recorder", "puma_upper", "puma_recorder", "puma_bringup.nodes.recorder:RecorderNode",
+            "recorder", "puma_bringup", "puma_recorder", "puma_bringup.nodes.recorder:RecorderNode",
             # lockstep: log time from the recorded /clock (no second /clock subscription)
             {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles,
              "lockstep_priority": recorder_priority},

@@ -1,4 +1,5 @@
-"""Start the graph of a run, wait for it to finish, stop it cleanly (``puma run``).
+"""Start the graph of a run, wait for it to finish, stop it cleanly (``puma run``); or keep
+it up until Ctrl-C (``puma bringup``, :func:`bring_up`).
 
 Two ways, from the same :func:`~puma_bringup.graph.describe_graph` list: **processes**
 (default), one per node from its console script with a ROS params file, each dying with the
@@ -31,6 +32,7 @@ import yaml
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.utilities import try_shutdown
 
 from puma_bringup.graph import NodeSpec, params_document
@@ -244,6 +246,34 @@ def _script(spec: NodeSpec) -> str:
     return str(path) if path.exists() else spec.executable
 
 
+def _start_processes(
+    specs: Sequence[NodeSpec], workdir: Path
+) -> dict[str, subprocess.Popen[bytes]]:
+    """One process per node of ``specs`` from its console script, parameters from one params
+    file in ``workdir``, output to ``workdir/<name>.log``; each dies with this process."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    params_file = workdir / "params.yaml"
+    params_file.write_text(
+        yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
+    )
+    processes = {}
+    for spec in specs:
+        with (workdir / f"{spec.name}.log").open("wb") as log:
+            processes[spec.name] = subprocess.Popen(
+                [_script(spec), *spec.arguments(params_file)],
+                stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy(),
+                preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
+            )
+    return processes
+
+
+def _stop_recorder_last(processes: dict[str, subprocess.Popen[bytes]]) -> None:
+    """Stop every node, the recorder last (so that it records the others' last words and
+    closes its file)."""
+    _stop(processes, [name for name in processes if name != "recorder"])
+    _stop(processes, [name for name in processes if name == "recorder"])
+
+
 def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -> None:
     """SIGINT, then SIGTERM, then SIGKILL, each after a grace period."""
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
@@ -319,11 +349,6 @@ def run_processes(
 
     ``process_faults``: injected kills and stalls (:class:`~puma_bringup.inject.ProcessFault`).
     """
-    workdir.mkdir(parents=True, exist_ok=True)
-    params_file = workdir / "params.yaml"
-    params_file.write_text(
-        yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
-    )
     processes: dict[str, subprocess.Popen[bytes]] = {}
     started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
@@ -347,13 +372,7 @@ def run_processes(
 
     try:
         with StopRequest() as interrupt:
-            for spec in specs:
-                with (workdir / f"{spec.name}.log").open("wb") as log:
-                    processes[spec.name] = subprocess.Popen(
-                        [_script(spec), *spec.arguments(params_file)],
-                        stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy(),
-                        preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
-                    )
+            processes.update(_start_processes(specs, workdir))
             outcome, reason = _wait_finished(
                 executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
                 interrupt, exited, injected,
@@ -362,9 +381,7 @@ def run_processes(
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
             faults = list(monitor.faults)
             rss = _peak_rss_by_process(processes)
-            recorders = [s.name for s in specs if s.name == "recorder"]
-            _stop(processes, [s.name for s in specs if s.name not in recorders])
-            _stop(processes, recorders)
+            _stop_recorder_last(processes)
     finally:
         _stop(processes, list(processes))
         executor.remove_node(monitor)
@@ -377,4 +394,69 @@ def run_processes(
     return GraphResult(outcome, reason, loop, errors, faults, codes, peaks)
 
 
-__all__ = ["GraphResult", "Outcome", "compose", "run_composed", "run_processes"]
+def _arm_state(monitor: RunMonitor) -> str:
+    upper = monitor.latest.get("upper")
+    return upper.values.get("state", "") if upper is not None else ""
+
+
+def bring_up(
+    specs: Sequence[NodeSpec], *, composed: bool, workdir: Path,
+    announce: Callable[[str], None],
+) -> GraphResult:
+    """Start the graph of ``specs`` and keep it up until Ctrl-C or SIGTERM (``puma bringup``).
+
+    ``announce`` gets one sentence when the arm is ready (its ``ready`` status after the
+    brakes' release) and one for each ERROR a node reports. The run ends ``INTERRUPTED`` on a
+    signal (its normal end: every node is stopped cleanly, the recorder last, which finishes
+    its file) or ``NODE_EXITED`` when a node process ends by itself.
+    """
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    executor = make_executor(context)
+    monitor = RunMonitor(context=context)
+    executor.add_node(monitor)
+    processes: dict[str, subprocess.Popen[bytes]] = {}
+    nodes: list[Any] = []
+    started_s = time.time()
+    started = time.monotonic()
+    outcome, reason = Outcome.INTERRUPTED, "interrupted"
+    try:
+        with StopRequest() as interrupt:
+            if composed:
+                nodes = compose(specs, context, executor)
+            else:
+                processes.update(_start_processes(specs, workdir))
+            ready = False
+            told: set[str] = set()
+            while not interrupt.requested:
+                executor.spin_until_future_complete(Future(), timeout_sec=0.05)
+                if not ready and _arm_state(monitor) in ("ready", "holding"):
+                    ready = True
+                    announce(f"the arm is ready after {time.monotonic() - started:.1f} s")
+                for name, message in monitor.errors.items():
+                    if name not in told:
+                        told.add(name)
+                        announce(f"{name} reports an error: {message}")
+                gone = [(n, p.returncode) for n, p in processes.items() if p.poll() is not None]
+                if gone:
+                    name, code = gone[0]
+                    outcome = Outcome.NODE_EXITED
+                    reason = f"node {name} exited with code {code} (log: {workdir / name}.log)"
+                    break
+        for node in nodes:
+            if isinstance(node, RecorderNode):
+                drain(executor, node, quiet_s=0.3, max_s=5.0)
+        _stop_recorder_last(processes)
+    finally:
+        _stop(processes, list(processes))
+        for node in [*nodes, monitor]:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        try_shutdown(context=context)
+        remove_zombie_segments(since_s=started_s)
+    codes = {name: p.returncode for name, p in processes.items()}
+    return GraphResult(outcome, reason, {}, dict(monitor.errors), list(monitor.faults), codes)
+
+
+__all__ = ["GraphResult", "Outcome", "bring_up", "compose", "run_composed", "run_processes"]

@@ -27,7 +27,7 @@ dsp1:
     # control law: a registry name (puma_dsp.laws.law_names(); the README's law table)
     law: "pid"
     # answer each stamped sample as it arrives (simulated time); false: a timer every h (read-only)
-    lockstep: true
+    lockstep: false
     # SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off) (read-only)
     lockstep_priority: 0
     # gravity factor of the law's internal model (mismatch: 0.5) (read-only)
@@ -35,12 +35,12 @@ dsp1:
     # largest |error| in a move (rad), 0 off (read-only)
     path_tolerance: 0.0
     # roles taking part in the run
-    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
+    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper"]
     # s on the rail before it is reported (read-only)
     saturation_s: 0.5
     # periods without counts before 0 V (wall time) (read-only)
     sensor_timeout_periods: 3
     # SCHED_FIFO priority of every thread in wall time (1..99; 0 = off) (read-only)
     thread_priority: 50
-    # first reply only once a move is downloaded
-    wait_for_setpoints: true
+    # first reply only once a move is downloaded (false: hold where the joint is)
+    wait_for_setpoints: false

@@ -153,8 +153,12 @@ BUS: Final = QosSpec(reliability="best_effort", durability="volatile", depth=10)
 LATCHED: Final = QosSpec(reliability="reliable", durability="transient_local", depth=1)
 #: The setpoint table (thesis §8.3 download): reliable + transient-local, depth 1.
 SETPOINTS: Final = LATCHED
-#: Goals to the upper level: reliable, volatile (a restarted node does not re-run old goals).
-COMMAND: Final = QosSpec(reliability="reliable", durability="volatile", depth=10)
+#: Goals to the upper level: reliable, volatile (a restarted node does not re-run old goals);
+#: 100 deep, so that a burst of goals (100 in a second) waits for the planner, none lost.
+COMMAND: Final = QosSpec(reliability="reliable", durability="volatile", depth=100)
+#: The upper level's status: reliable, transient-local, 100 deep. Every goal's outcome is one
+#: status; a reader of depth 1 gets the latest (latched), a deeper one every outcome of a burst.
+STATUS: Final = QosSpec(reliability="reliable", durability="transient_local", depth=100)
 #: What the plant offers on ``/clock`` (compatible with rclpy's best-effort reader).
 CLOCK_PUBLISHER: Final = QosSpec(reliability="reliable", durability="volatile", depth=10)
 #: What rclpy's ``TimeSource`` requests on ``/clock`` (rclpy/time_source.py, Jazzy).
@@ -231,6 +235,7 @@ __all__ = [
     "LOOP",
     "RELIABILITY_POLICIES",
     "SETPOINTS",
+    "STATUS",
     "QosSpec",
     "offered_qos_profiles",
     "offered_qos_profiles_yaml",

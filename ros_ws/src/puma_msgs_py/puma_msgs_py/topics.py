@@ -131,11 +131,12 @@ def _table() -> dict[str, TopicSpec]:
             "message of its step) and need no clock",
         ),
         TopicSpec(
-            JOINT_STATES, _JOINT_STATE, qos.LOOP, ("plant",), ("board", "recorder", "operator"),
+            JOINT_STATES, _JOINT_STATE, qos.LOOP, ("plant",),
+            ("board", "upper", "recorder", "operator"),
             "ground truth of step k; name joint1..3, position q (rad), velocity q̇ (rad/s), "
-            "effort = motor torque referred to the joint, kt·i (N·m); stamp = k·h (the "
-            "operator role: puma run's monitor, which follows the run's clock here when it "
-            "injects process faults)",
+            "effort = motor torque referred to the joint, kt·i (N·m); stamp = k·h (the upper "
+            "level starts each goal from it; the operator role: puma run's monitor, which "
+            "follows the run's clock here when it injects process faults)",
         ),
         TopicSpec(
             MOTOR_VOLTS, _JOINT_STATE, qos.BUS, ("board",), ("plant", "recorder"),
@@ -180,11 +181,13 @@ def _table() -> dict[str, TopicSpec]:
             "m to lift-off / set-down; time_from_start 0 and T s (T = 0: from the limits)",
         ),
         TopicSpec(
-            STATUS, "diagnostic_msgs/msg/DiagnosticStatus", qos.LATCHED, ("upper",),
+            STATUS, "diagnostic_msgs/msg/DiagnosticStatus", qos.STATUS, ("upper",),
             ("operator", "recorder"),
             "state of the upper level: level OK/WARN/ERROR, name 'upper', message = one "
-            "sentence, values = key/value strings: state=idle|downloaded|running|done|rejected|"
-            "aborted, move, source, start, end (s), progress (0..1)",
+            "sentence, values = key/value strings: state=waiting|ready|downloaded|running|done|"
+            "rejected|preempted|aborted|holding|braked, goal (id of the goal it concerns, 0 = "
+            "none), outcome (accepted|rejected|preempted|done|aborted when this status gives "
+            "that goal's outcome, else empty), move, source, start, end (s), progress (0..1)",
         ),
         TopicSpec(
             DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS,
@@ -223,8 +226,45 @@ def topic_spec(name: str) -> TopicSpec:
         raise KeyError(f"topic {name!r} is not part of the PUMA 560 graph") from None
 
 
+#: The roles of the arm itself: what its nodes expect when started alone, from their entry
+#: points (a recorder joins when it is started; it is not waited for).
+ARM_ROLES: Final = ("plant", "board", *_DSPS, "upper")
 #: Every role of a full graph run (``puma run`` with recording).
-GRAPH_ROLES: Final = ("plant", "board", *_DSPS, "upper", "recorder")
+GRAPH_ROLES: Final = (*ARM_ROLES, "recorder")
+
+HOLD: Final = "/upper/hold"
+BRAKE: Final = "/upper/brake"
+RELEASE: Final = "/upper/release"
+
+
+@dataclass(frozen=True, slots=True)
+class ServiceSpec:
+    """One service of the graph: name, standard type, the role that serves it, what it does."""
+
+    name: str
+    type_name: str  #: full ROS type, e.g. ``std_srvs/srv/Trigger``
+    server: str
+    meaning: str
+
+    def srv_class(self) -> Any:
+        """The Python service class (``std_srvs.srv.Trigger`` …), imported on demand."""
+        package, _, type_ = self.type_name.split("/")
+        return getattr(importlib.import_module(f"{package}.srv"), type_)
+
+
+_TRIGGER: Final = "std_srvs/srv/Trigger"
+#: Every service of the graph: name → :class:`ServiceSpec` (read-only). Each answers
+#: ``success`` and one sentence in ``message``.
+SERVICES: Final[Mapping[str, ServiceSpec]] = MappingProxyType({
+    spec.name: spec for spec in (
+        ServiceSpec(HOLD, _TRIGGER, "upper",
+                    "stop: every joint holds where it is (a running goal is preempted)"),
+        ServiceSpec(BRAKE, _TRIGGER, "upper",
+                    "stop, hold and apply the brakes; goals are refused until a release"),
+        ServiceSpec(RELEASE, _TRIGGER, "upper",
+                    "release the brakes (clearing a tripped watchdog); the arm holds where it is"),
+    )
+})
 
 #: The topics of the lockstep exchange, stamped with their step: a step the plant publishes
 #: again (a reply lost on the best-effort buses) repeats each of their messages byte for byte.
@@ -253,7 +293,9 @@ def expected_publisher_roles(topic: str, roles: Sequence[str]) -> tuple[str, ...
 
 
 __all__ = [
+    "ARM_ROLES",
     "BOARD_BRAKE_RELEASE",
+    "BRAKE",
     "CLOCK",
     "CLOCK_HZ",
     "COMMAND_WORDS",
@@ -261,17 +303,21 @@ __all__ = [
     "GOAL",
     "GOAL_POSE",
     "GRAPH_ROLES",
+    "HOLD",
     "JOINTS",
     "JOINT_NAMES",
     "JOINT_STATES",
     "MOTOR_VOLTS",
     "PAYLOAD",
     "PLANT_BRAKE_RELEASE",
+    "RELEASE",
     "SENSOR_WORDS",
+    "SERVICES",
     "SETPOINTS",
     "STATUS",
     "STEP_TOPICS",
     "TOPICS",
+    "ServiceSpec",
     "TopicSpec",
     "check_joint",
     "command_topic",

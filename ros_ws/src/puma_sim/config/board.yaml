@@ -14,7 +14,7 @@ board:
     # seed of the injected faults (read-only)
     inject_seed: 0
     # reply to each stamped step
-    lockstep: true
+    lockstep: false
     # SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off) (read-only)
     lockstep_priority: 0
     # counter words at power-on
@@ -24,7 +24,7 @@ board:
     # wall s before a DSP reply counts as missed
     reply_timeout_s: 0.5
     # roles taking part in the run
-    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
+    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper"]
     # arm's true start (rad)
     start_q: [0.0, 0.0, 0.0]
     # SCHED_FIFO priority of every thread in wall time (1..99; 0 = off) (read-only)

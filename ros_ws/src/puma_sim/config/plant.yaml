@@ -8,10 +8,10 @@ plant:
     clock_hz: 50.0
     # integration and publishing step (s) (read-only)
     h: 0.005
-    # index of the run's last step
-    last_step: 1200
+    # steps of the run after the first brake release (0 = for as long as the node runs)
+    last_step: 0
     # own /clock and step on replies
-    lockstep: true
+    lockstep: false
     # SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off) (read-only)
     lockstep_priority: 0
     # scheduled payload (kg)
@@ -24,12 +24,15 @@ plant:
     plant_gravity_scale: 1.0
     # inertia factor of the arm's model (read-only)
     plant_inertia_scale: 1.0
+    # lockstep: most simulated s per wall s (1.0 = real time; 0 = as fast as the loop goes)
+    # (read-only)
+    rate: 0.0
     # wall s before a wait for volts is reported
     reply_timeout_s: 2.0
     # wall s without volts before a step repeats (lockstep: a reply lost on the buses)
     retry_period_s: 0.05
     # roles taking part in the run
-    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder"]
+    roles: ["plant", "board", "dsp1", "dsp2", "dsp3", "upper"]
     # wall s before that wait is an ERROR
     stall_timeout_s: 20.0
     # arm at rest here at t = 0 (rad)

@@ -13,8 +13,12 @@ upper:
     start_delay: 0.0
     # s (>= 0) the table holds the final knot after a goal's move (a scenario: its run length).
     hold_time: 2.0
-    # Publish true on /board/brake_release (latched) after the first download.
+    # Publish true on /board/brake_release (latched) once the arm is ready: every DSP listens
+    # (and the recorder is ready, if the run has one); with a scenario, after its download.
     release_brakes: true
+    # Largest distance, rad per joint (>= 0), of a goal's first point from the arm's position
+    # on /joint_states; a goal further off is rejected. 0 = unchecked.
+    start_tolerance: 0.05
     # Per-joint limits, rad/s and rad/s² (three values > 0); [] = no check. Goals that exceed
     # them are rejected; a pose goal with move time 0 is timed from them.
     max_velocity: []

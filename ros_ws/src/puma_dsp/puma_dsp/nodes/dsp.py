@@ -4,19 +4,21 @@ Each sample of ``/board/joint{j}/sensors`` goes through
 :meth:`puma_dsp.controller.JointController.step`, and the DAC word goes out on
 ``/board/joint{j}/command``, stamped with the sample it answers. Two modes (``lockstep``):
 
-* **lockstep** (simulated time, default): the sample's arrival is the tick. Each step's
+* **lockstep** (simulated time): the sample's arrival is the tick. Each step's
   sample, stamped k·h, is answered once, at once, so every step uses its own sample and the
   lockstep graph equals the offline loop; the same sample again (the plant repeating a step
   whose reply was lost) gets the same answer again, byte for byte, with no second law step.
   The node's time is the stamp of its latest sample
   (no ``/clock`` subscription, no timer: the thesis's 5 ms interrupt is the plant's step,
   the way the board answers each stamped state).
-* **timer** (``lockstep: false``): a timer every h (200 Hz) on the node's clock (wall time,
-  or a simulated clock with ``use_sim_time``) controls on the latest sample.
+* **timer** (``lockstep: false``, the default): a timer every h (200 Hz) on the node's
+  clock (wall time, or a simulated clock with ``use_sim_time``) controls on the latest sample.
 
-With ``wait_for_setpoints`` (default) the DSP waits for the move's download before its first
-reply (the board keeps the brakes on until every DSP has replied). In timer mode a download
-is decoded beside the loop (:mod:`puma_dsp.downloads`) and taken whole at a sample's start.
+Until a move is downloaded the DSP holds its joint where it is once the brakes are released.
+With ``wait_for_setpoints`` (a scenario run) it instead waits for the move's download before
+its first reply (the board keeps the brakes on until every DSP has replied). In timer mode a
+download is decoded beside the loop (:mod:`puma_dsp.downloads`) and taken whole at a sample's
+start.
 Loop messages travel as CDR bytes (:mod:`puma_msgs_py.codecs.wire`).
 
 Parameters: ``joint`` (1..3), ``law`` (a registry name; a bad one is refused with the list),
@@ -115,14 +117,15 @@ class DspNode(TimedNode):
             "gravity factor of the law's internal model (mismatch: 0.5)", read_only=True,
         )))
         lockstep = bool(declare(
-            self, "lockstep", True,
+            self, "lockstep", False,
             "answer each stamped sample as it arrives (simulated time); false: a timer every h",
             read_only=True,
         ))
         self._wait_for_setpoints = declare(
-            self, "wait_for_setpoints", True, "first reply only once a move is downloaded"
+            self, "wait_for_setpoints", False,
+            "first reply only once a move is downloaded (false: hold where the joint is)"
         )
-        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        roles = declare(self, "roles", list(topics.ARM_ROLES), "roles taking part in the run")
         gains = self._declare_gains(law)
         self._params = load_parameters()
         board = load_board_spec()

@@ -7,9 +7,10 @@ operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_
 * **lockstep**: step k's volts go out once the three replies stamped k are in; once every DSP
   has answered once, a reply missing ``reply_timeout_s`` (wall) counts as a missed period, so a
   dead DSP stops the arm, not the run. A repeated state is answered with what was sent for it.
-* **wall**: a word is fresh for the sample in hand when it arrives; a joint that has not
-  written by the next sample misses a period. The brakes are released only once every DSP has
-  written (a DSP still loading its move must not leave a joint at 0 V while the plant runs).
+* **wall** (the default): a word is fresh for the sample in hand when it arrives; a joint
+  that has not written by the next sample misses a period. The brakes are released only once
+  every DSP has written (a DSP still loading its move must not leave a joint at 0 V while the
+  plant runs).
 
 The brake release passes on once the board's publishers have matched the run's ``roles``.
 Injected faults (``inject_*`` parameters, off by default): :mod:`puma_sim.board.link`.
@@ -62,11 +63,11 @@ class BoardNode(TimedNode):
         start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm's true start (rad)")
         preset = declare(self, "preset", True, "counters preset (count 0 at q = 0)")
         words = declare(self, "power_on_words", [0, 0, 0], "counter words at power-on")
-        self._lockstep = declare(self, "lockstep", True, "reply to each stamped step")
+        self._lockstep = declare(self, "lockstep", False, "reply to each stamped step")
         self._timeout_ns = seconds_to_ns(
             declare(self, "reply_timeout_s", 0.5, "wall s before a DSP reply counts as missed")
         )
-        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        roles = declare(self, "roles", list(topics.ARM_ROLES), "roles taking part in the run")
         link = LinkFaults(
             tuple(declare(self, "inject_drop_encoder", [0.0, 0.0, 0.0],
                           "P(a joint's sample is lost), joints 1-3", read_only=True)),

@@ -7,13 +7,17 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
   (and ``/clock`` = k·h every n-th step, n = 1/(``clock_hz``·h)), waits for the volts stamped
   k·h, then integrates to k + 1. A step with no reply after ``retry_period_s`` (wall) is
   published again, byte for byte (the card's buses are best effort); a wait longer than
-  ``reply_timeout_s`` is reported at WARN, one longer than ``stall_timeout_s`` at ERROR.
-* **wall**: a timer every h integrates with the latest volts and publishes the state.
+  ``reply_timeout_s`` is reported at WARN, one longer than ``stall_timeout_s`` at ERROR. With
+  ``rate`` (> 0) a step is published no earlier than its wall time, start + k·h/rate: 1.0
+  keeps simulated time at real time for nodes that follow ``/clock``.
+* **wall** (the default): a timer every h integrates with the latest volts and publishes the
+  state.
 
 ``plant_gravity_scale``, ``plant_inertia_scale``, ``plant_friction_scale`` (default 1) select
 a model variant (:class:`~puma_description.dynamics.ModelVariant`). The run starts once the
 expected subscribers have matched (lockstep: and the brakes are released) and ends
-``last_step`` steps after the first brake release.
+``last_step`` steps after the first brake release (0, the default: it runs until the node
+stops).
 """
 
 from __future__ import annotations
@@ -58,8 +62,11 @@ class PlantNode(TimedNode):
         super().__init__("plant", **kwargs)
         start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm at rest here at t = 0 (rad)")
         h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True)
-        self._last_step = declare(self, "last_step", 1200, "index of the run's last step")
-        self._lockstep = declare(self, "lockstep", True, "own /clock and step on replies")
+        self._last_step = declare(
+            self, "last_step", 0,
+            "steps of the run after the first brake release (0 = for as long as the node runs)",
+        )
+        self._lockstep = declare(self, "lockstep", False, "own /clock and step on replies")
         clock_hz = declare(
             self, "clock_hz", topics.CLOCK_HZ,
             "lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole "
@@ -74,9 +81,15 @@ class PlantNode(TimedNode):
         self._retry_ns = seconds_to_ns(
             declare(self, "retry_period_s", 0.05, "wall s without volts before a step repeats")
         )
+        rate = float(declare(
+            self, "rate", 0.0, "lockstep: most simulated s per wall s (1.0 = real time; 0 = as "
+            "fast as the loop goes)", read_only=True,
+        ))
+        if not (math.isfinite(rate) and rate >= 0.0):
+            raise ValueError(f"parameter rate: {rate!r} is not a finite number >= 0")
         self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)")
         payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)")
-        roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run")
+        roles = declare(self, "roles", list(topics.ARM_ROLES), "roles taking part in the run")
         self._h = float(h)
         self._h_ns = seconds_to_ns(self._h)
         # a rate off the step grid refuses to start, naming the parameter
@@ -106,6 +119,9 @@ class PlantNode(TimedNode):
         self._last_rejection = ""
         self._throttle = Throttle()
         self._run_wall_ns = [0, 0]  # steady time of the start and of the finish
+        #: lockstep with a rate: wall ns per step, and whether a step waits for its wall time
+        self._pace_ns = round(self._h_ns / rate) if rate and self._lockstep else 0
+        self._deferred = False
 
         self._state_pub = publisher(self, topics.JOINT_STATES)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
@@ -122,6 +138,8 @@ class PlantNode(TimedNode):
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         if not self._lockstep:
             self.create_timer(self._h, self._on_wall_tick)
+        elif self._pace_ns:
+            self.create_timer(self._pace_ns / 1e9, self._on_pace, clock=steady)
         # Warm rclpy's logger (its first call is slow) before the loop runs.
         self.get_logger().info(
             f"{'lockstep' if self._lockstep else 'wall clock'}, h = {self._h:g} s"
@@ -173,7 +191,7 @@ class PlantNode(TimedNode):
             self._run_wall_ns[0] = steady_ns()
             self._publish_state()
             self._publish_diagnostics()
-        elif self._lockstep and self._state == _RUNNING:
+        elif self._lockstep and self._state == _RUNNING and not self._deferred:
             now = steady_ns()
             if now - self._resent_at > self._retry_ns:
                 self._repeat()
@@ -191,7 +209,11 @@ class PlantNode(TimedNode):
                 self.plant.set_payload(self._payload_mass)
 
     def _advance(self) -> None:
-        if self._first_step is not None and self._step - self._first_step >= self._last_step:
+        if (
+            self._last_step
+            and self._first_step is not None
+            and self._step - self._first_step >= self._last_step
+        ):
             self._state = _FINISHED
             self._run_wall_ns[1] = steady_ns()
             self._publish_diagnostics()
@@ -199,10 +221,22 @@ class PlantNode(TimedNode):
         self._schedule_payload()
         hits = self.plant.step(self._volts, self._h).limit_hits[0].tolist()
         self._step += 1
-        self._publish_state()
+        if self._pace_ns and steady_ns() < self._due_ns():
+            self._deferred = True  # published by _on_pace when its wall time comes
+        else:
+            self._publish_state()
         arrivals = self._stops.update(hits, self._step * self._h_ns, self._step)
         if arrivals:
             publish_faults(self, self._diag_pub, arrivals)
+
+    def _due_ns(self) -> int:
+        """Lockstep with a rate: the steady time at which this step may be published."""
+        return self._run_wall_ns[0] + self._step * self._pace_ns
+
+    def _on_pace(self) -> None:
+        if self._deferred and steady_ns() >= self._due_ns():
+            self._deferred = False
+            self._publish_state()
 
     def _on_wall_tick(self) -> None:
         if self._state == _RUNNING:

@@ -13,6 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from puma_tools.cli import (
+    bringup,
     evaluate,
     identify,
     info,
@@ -25,7 +26,9 @@ from puma_tools.cli import (
 )
 from puma_tools.cli.parser import CliError, Parser
 
-SUBCOMMAND_MODULES = (model, kinematics, plan, run, replay, info, report, evaluate, identify)
+SUBCOMMAND_MODULES = (
+    model, kinematics, plan, run, bringup, replay, info, report, evaluate, identify,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,18 +1,29 @@
 """The upper-level node: goals in, whole setpoint tables out (thesis §3.2 planning, §8.3 download).
 
-A thin adapter around :mod:`puma_upper.goals` (which holds the goal formats): message → arrays →
-library call → message. A valid goal on ``/upper/goal`` or ``/upper/goal_pose`` is planned and
-its table published on ``/upper/setpoints`` (latched; ``header.stamp`` = the start on this
-node's clock); a new goal preempts the move before it, a rejected one publishes nothing. A goal
-is refused, naming the missing nodes, while a DSP (or the recorder) the run expects does not
-listen on ``/upper/setpoints``. With ``scenario`` set, that scenario is downloaded at start-up.
+A thin adapter around :mod:`puma_upper.goals` (which holds the goal formats) and
+:mod:`puma_upper.start_check`: message → arrays → library call → message.
 
-After the first download (``release_brakes``), once the recorder (if the run has one) reports
-``ready``, the node publishes true on ``/board/brake_release``. Its state goes out on
-``/upper/status`` and ``/diagnostics`` (idle | downloaded | running | done | rejected |
-aborted), advanced by a 10 Hz timer on the node's clock. An ERROR from the plant, the board or
-a DSP aborts the move; a serious fault event applies ``abort_action`` (``hold``: an empty
-trajectory, every DSP holds where it is; ``brake``), and one of ``BRAKING_KINDS`` brakes.
+Start-up: the node says ``waiting`` on ``/upper/status`` (naming who is missing) until every
+DSP the run's ``roles`` expect listens on ``/upper/setpoints``, then ``ready``. With
+``release_brakes`` it then publishes true on ``/board/brake_release`` (once the recorder, if
+the run has one, reports ``ready``): the arm holds where it is and waits for goals. With
+``scenario`` set, that scenario is downloaded as soon as the DSPs listen and the brakes are
+released after it.
+
+Goals: every goal on ``/upper/goal`` or ``/upper/goal_pose`` gets an id (1, 2, … in arrival
+order) and exactly one outcome on ``/upper/status``: ``rejected`` (with the sentence saying
+why; nothing is sent), or ``accepted`` (its table is published, latched, ``header.stamp`` =
+its start) and later one of ``preempted`` (a newer goal, or a hold or brake, replaced it),
+``done`` or ``aborted`` (a plant, board or DSP ERROR). A goal is refused while a DSP does not
+listen, while the brakes are applied, while a DSP is homing, and when its first point is more
+than ``start_tolerance`` from the arm's position on ``/joint_states``.
+
+Services (``std_srvs/Trigger``, each answered with one sentence): ``/upper/hold`` (every
+joint holds where it is), ``/upper/brake`` (hold, then apply the brakes), ``/upper/release``
+(release them). A serious fault event of the plant, the board or a DSP applies
+``abort_action`` (``hold``: an empty trajectory, every DSP holds where it is; ``brake``), and
+one of ``BRAKING_KINDS`` brakes; after a brake, goals wait for a release. The state advances
+on a 10 Hz timer on the node's clock.
 """
 
 from __future__ import annotations
@@ -39,7 +50,11 @@ from puma_msgs_py.codecs.diagnostics import (
     diagnostics_to_msg,
     status_to_msg,
 )
-from puma_msgs_py.codecs.messages import trajectory_from_msg, trajectory_to_cdr
+from puma_msgs_py.codecs.messages import (
+    joint_states_from_cdr,
+    trajectory_from_msg,
+    trajectory_to_cdr,
+)
 from puma_msgs_py.codecs.stamps import NS_PER_S
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
@@ -64,6 +79,7 @@ from puma_upper.goals import (
     scenario_move,
 )
 from puma_upper.kinematics import KinematicsError
+from puma_upper.start_check import DEFAULT_START_TOLERANCE, check_start, check_tolerance
 from puma_upper.trajectory import METHODS, SCENARIO_NAMES, TrajectoryError, UnknownScenarioError
 
 NAME: Final = "upper"
@@ -71,6 +87,9 @@ STATUS_PERIOD: Final = 0.1
 """s between status updates on the node's clock (10 Hz)."""
 GOAL_ERRORS: Final = (TrajectoryError, KinematicsError, ContractError)
 """What a bad goal raises; each message is the one sentence the status reports."""
+OUTCOMES: Final = ("accepted", "rejected", "preempted", "done", "aborted")
+"""The outcomes a goal gets on ``/upper/status``: ``accepted`` or ``rejected`` at once, and an
+accepted one later ``preempted``, ``done`` or ``aborted``."""
 _LOWER_LEVEL: Final = re.compile(r"plant|board|dsp\d*")
 
 
@@ -101,7 +120,12 @@ PARAMETERS: Final = {
         read_only=True,
     ),
     "release_brakes": _Parameter(
-        True, "publish true on /board/brake_release (latched) after the first download"
+        True, "publish true on /board/brake_release (latched) once the arm is ready (after the "
+        "scenario's download when one is set)",
+    ),
+    "start_tolerance": _Parameter(
+        DEFAULT_START_TOLERANCE, "largest distance, rad per joint (>= 0), of a goal's first "
+        "point from the arm's position on /joint_states; 0 = unchecked",
     ),
     "max_velocity": _Parameter(
         Parameter.Type.DOUBLE_ARRAY, "per-joint velocity limits, rad/s (> 0, one per joint); "
@@ -116,8 +140,8 @@ PARAMETERS: Final = {
         "(every joint holds where it is) or brake (the brakes are applied)",
     ),
     "roles": _Parameter(
-        list(topics.GRAPH_ROLES), "roles taking part in the run: the brakes are released once "
-        "the setpoints have matched every subscriber they expect", read_only=True,
+        list(topics.ARM_ROLES), "roles taking part in the run: goals wait for every DSP among "
+        "them, and the brakes for the recorder when it is one", read_only=True,
     ),
 }
 
@@ -127,8 +151,9 @@ class _Current:
     """The move last downloaded, and where it is in its life."""
 
     number: int
+    goal: int  # the goal it plans (0: the scenario)
     move: Move
-    state: str  # downloaded | running | done | aborted
+    state: str  # downloaded | running | done | aborted | preempted
     preempted: int | None
 
 
@@ -143,20 +168,25 @@ class UpperNode(Node):
         }
         self._options = options_of(values)  # a bad value refuses to start (ValueError)
         _check_abort_action(values["abort_action"])
+        check_tolerance(float(values["start_tolerance"]))
         self.add_on_set_parameters_callback(self._check_parameters)
+        roles = list(self.get_parameter("roles").value)
         self._current: _Current | None = None
-        self._count = 0
-        self._shown = "idle"
+        self._count = 0  # moves downloaded
+        self._goals = 0  # goals received
+        self._shown = ""
+        self._waiting = ""  # the last "waiting" sentence shown
+        self._ready = False
         self._brakes_released = False
+        self._braked = ""  # why the brakes are applied, once they were released
+        self._position: np.ndarray | None = None  # the arm's, from /joint_states (rad)
+        self._homing: dict[str, bool] = {}  # DSP → homing, from its diagnostics
         #: the brakes wait for the recorder's ``ready`` status when the run records
-        self._recorder_ready = "recorder" not in self.get_parameter("roles").value
+        self._recorder_ready = "recorder" not in roles
 
         self._setpoints_pub = publisher(self, topics.SETPOINTS)
         #: the download has matched every subscriber the run's roles expect (DSPs, recorder)
-        self._setpoints_matched = Matched(
-            self,
-            [(self._setpoints_pub, topics.SETPOINTS)], list(self.get_parameter("roles").value)
-        )
+        self._setpoints_matched = Matched(self, [(self._setpoints_pub, topics.SETPOINTS)], roles)
         self._status_pub = publisher(self, topics.STATUS)
         self._brake_pub = publisher(self, topics.BOARD_BRAKE_RELEASE)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
@@ -166,6 +196,10 @@ class UpperNode(Node):
             GOAL_POSE_SPEC.qos.to_rclpy(),
         )
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
+        subscription(self, topics.JOINT_STATES, self._on_joint_states, raw=True)
+        for name, serve in ((topics.HOLD, self._on_hold), (topics.BRAKE, self._on_brake),
+                            (topics.RELEASE, self._on_release)):
+            self.create_service(topics.SERVICES[name].srv_class(), name, serve)
         self.create_timer(STATUS_PERIOD, self._on_timer)
 
         name = str(values["scenario"])
@@ -175,14 +209,13 @@ class UpperNode(Node):
                 self, self._setpoints_matched,
                 lambda: self._download_scenario(name, length), 0.02,
             )
-        else:
-            self._publish(OK, "idle", f"Waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
+        self._show_waiting()
 
     def _download_scenario(self, name: str, run_length: float | None) -> None:
         """Plan and download the scenario (once the DSPs are listening, so that its start,
         now + start_delay, leaves them the whole lead in wall time)."""
         self._download(
-            lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
+            0, lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
         )
 
     # -- parameters ---------------------------------------------------------------------
@@ -193,12 +226,13 @@ class UpperNode(Node):
         try:
             options = options_of(values)
             _check_abort_action(values["abort_action"])
+            check_tolerance(float(values["start_tolerance"]))
         except TrajectoryError as error:
             return SetParametersResult(successful=False, reason=str(error))
         self._options = options
         return SetParametersResult(successful=True)
 
-    # -- goals --------------------------------------------------------------------------
+    # -- readiness ----------------------------------------------------------------------
     def _missing_listeners(self) -> list[str]:
         """The roles of the run that should, but do not, subscribe to ``/upper/setpoints``."""
         roles = list(self.get_parameter("roles").value)
@@ -207,34 +241,91 @@ class UpperNode(Node):
             topics.SETPOINTS)}
         return [role for role in expected if role not in present]
 
-    def _refuse_partial_arm(self) -> bool:
-        """Reject the goal (True) if a node the move needs is not listening."""
+    def _arm_ready(self) -> bool:
+        """Every DSP (and recorder) of the run listens for setpoints; latched."""
+        self._ready = self._ready or self._setpoints_matched()
+        return self._ready
+
+    def _show_waiting(self) -> None:
+        """``waiting`` (naming who is missing) until the arm is ready, then ``ready`` once."""
+        if self._arm_ready():
+            if self._shown in ("", "waiting") and self._current is None:
+                self._publish(OK, "ready",
+                              f"Ready: waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
+            return
         missing = self._missing_listeners()
-        if not missing:
-            return False
         sentence = (
-            f"goal refused: {', '.join(missing)} not listening on {topics.SETPOINTS}; "
-            "no move starts without every DSP"
+            f"Waiting: {', '.join(missing)} not listening on {topics.SETPOINTS}" if missing
+            else f"Waiting: {self._setpoints_matched.waiting()}"
         )
-        self.get_logger().error(sentence)
-        self._publish(ERROR, "rejected", sentence)
-        return True
+        if sentence != self._waiting:
+            self._waiting = sentence
+            self._publish(OK, "waiting", sentence)
+
+    def _release_when_ready(self) -> None:
+        """Release the brakes once, when the arm is ready and the recorder (if any) too."""
+        if self._brakes_released or not bool(self.get_parameter("release_brakes").value):
+            return
+        self._brakes_released = True
+        once_when(
+            self, lambda: self._arm_ready() and self._recorder_ready,
+            lambda: self._brake_pub.publish(Bool(data=True)), 0.02,
+        )
+
+    # -- goals --------------------------------------------------------------------------
+    def _refusal(self) -> str:
+        """Why no goal can start now ("" if one can)."""
+        missing = self._missing_listeners()
+        if missing:
+            return (
+                f"goal refused: {', '.join(missing)} not listening on {topics.SETPOINTS}; "
+                "no move starts without every DSP"
+            )
+        if self._braked:
+            return f"goal refused: the brakes are applied ({self._braked}); call {topics.RELEASE}"
+        homing = [name for name, busy in sorted(self._homing.items()) if busy]
+        if homing:
+            return f"goal refused: {', '.join(homing)} homing; wait until every joint is homed"
+        if self._position is None and self._options_start_tolerance() > 0.0:
+            return (
+                "goal refused: the arm's position is not known yet (nothing heard on "
+                f"{topics.JOINT_STATES})"
+            )
+        return ""
+
+    def _options_start_tolerance(self) -> float:
+        return float(self.get_parameter("start_tolerance").value)
 
     def _on_goal(self, msg: Any) -> None:
-        if self._refuse_partial_arm():
-            return
-        self._download(
-            lambda now: joint_goal_move(trajectory_from_msg(msg), self._options, now_ns=now)
-        )
+        self._goal(lambda now: joint_goal_move(trajectory_from_msg(msg), self._options, now_ns=now))
 
     def _on_pose_goal(self, msg: Any) -> None:
-        if self._refuse_partial_arm():
-            return
-        self._download(
+        self._goal(
             lambda now: pose_goal_move(pose_goal_from_msg(msg), self._options, now_ns=now)
         )
 
-    def _download(self, build: Callable[[int], Move]) -> None:
+    def _goal(self, build: Callable[[int], Move]) -> None:
+        """A new goal: its id, then its refusal or its download."""
+        self._goals += 1
+        goal = self._goals
+        refusal = self._refusal()
+        if refusal:
+            self._reject(goal, refusal)
+            return
+
+        def checked(now: int) -> Move:
+            move = build(now)
+            if self._position is not None:
+                check_start(move.table.q[0], self._position, self._options_start_tolerance())
+            return move
+
+        self._download(goal, checked)
+
+    def _reject(self, goal: int, sentence: str) -> None:
+        self.get_logger().warning(f"goal {goal} rejected: {sentence}")
+        self._publish(ERROR, "rejected", sentence, goal=goal, outcome="rejected")
+
+    def _download(self, goal: int, build: Callable[[int], Move]) -> None:
         """Plan with ``build(now_ns)``, then publish the table, or reject with the sentence."""
         try:
             move = build(self._now_ns())
@@ -243,29 +334,76 @@ class UpperNode(Node):
                 move.start_ns, topics.JOINT_NAMES, table.t, table.q, table.qd, table.qdd
             )
         except GOAL_ERRORS as error:
-            self.get_logger().warning(f"goal rejected: {error}")
-            self._publish(ERROR, "rejected", str(error))
+            self._reject(goal, str(error))
             return
-        previous = self._current
-        active = previous is not None and previous.state in ("downloaded", "running")
+        previous = self._preempt(f"goal {goal}")
         self._count += 1
-        self._current = _Current(
-            self._count, move, "downloaded", previous.number if previous and active else None
-        )
+        self._current = _Current(self._count, goal, move, "downloaded", previous)
         self._setpoints_pub.publish(data)
         self.get_logger().info(self._move_message())
-        self._publish_move()
-        if not self._brakes_released and bool(self.get_parameter("release_brakes").value):
-            self._brakes_released = True
-            once_when(
-                self, lambda: self._setpoints_matched() and self._recorder_ready,
-                lambda: self._brake_pub.publish(Bool(data=True)), 0.02,
-            )
+        self._publish_move(outcome="accepted" if goal else "")
+        self._release_when_ready()
+
+    def _preempt(self, by: str) -> int | None:
+        """End the active move (if any) as preempted by ``by``; its number, or None."""
+        current = self._current
+        if current is None or current.state not in ("downloaded", "running"):
+            return None
+        current.state = "preempted"
+        self._publish(
+            WARN, "preempted", f"Move {current.number} preempted by {by}",
+            goal=current.goal, outcome="preempted" if current.goal else "",
+        )
+        return current.number
+
+    # -- services -----------------------------------------------------------------------
+    def _stop(self, by: str) -> str:
+        """Every DSP holds where its joint is; the active move (if any) is preempted."""
+        preempted = self._preempt(by)
+        self._setpoints_pub.publish(JointTrajectory(joint_names=list(topics.JOINT_NAMES)))
+        return f"; move {preempted} preempted" if preempted else ""
+
+    def _on_hold(self, _request: Any, response: Any) -> Any:
+        extra = self._stop(topics.HOLD)
+        self._publish(OK, "holding", f"Holding: every joint holds where it is{extra}")
+        response.success, response.message = True, f"Every joint holds where it is{extra}"
+        return response
+
+    def _on_brake(self, _request: Any, response: Any) -> Any:
+        extra = self._stop(topics.BRAKE)
+        self._apply_brakes(f"applied by {topics.BRAKE}")
+        response.success, response.message = True, f"The brakes are applied{extra}"
+        return response
+
+    def _on_release(self, _request: Any, response: Any) -> Any:
+        if not self._arm_ready():
+            response.success = False
+            response.message = f"The arm is not ready: {self._waiting.removeprefix('Waiting: ')}"
+            return response
+        was = self._braked
+        self._braked = ""
+        self._brakes_released = True
+        self._brake_pub.publish(Bool(data=True))
+        self._publish(OK, "holding", "Brakes released: every joint holds where it is")
+        response.success = True
+        response.message = (
+            f"The brakes are released ({was} before); every joint holds where it is" if was
+            else "The brakes are released; every joint holds where it is"
+        )
+        return response
+
+    def _apply_brakes(self, why: str) -> None:
+        self._braked = why
+        self._brake_pub.publish(Bool(data=False))
+        self._publish(WARN, "braked", f"Braked: the brakes are {why}; call {topics.RELEASE}")
 
     # -- the move's life ----------------------------------------------------------------
     def _on_timer(self) -> None:
+        self._show_waiting()
+        if self._arm_ready() and not str(self.get_parameter("scenario").value):
+            self._release_when_ready()
         current = self._current
-        if current is None or current.state in ("done", "aborted"):
+        if current is None or current.state not in ("downloaded", "running"):
             return
         now = self._now_ns()
         if now < current.move.start_ns:
@@ -278,40 +416,51 @@ class UpperNode(Node):
         current.state = state
         # Progress while running; a rejection stays shown until the move's state changes.
         if changed or (state == "running" and self._shown == "running"):
-            self._publish_move()
+            self._publish_move(outcome="done" if state == "done" and current.goal else "")
+
+    def _on_joint_states(self, data: bytes) -> None:
+        try:
+            self._position = joint_states_from_cdr(data).position
+        except ContractError:
+            return  # the plant's own message; the board reports a malformed one
 
     def _on_diagnostics(self, msg: Any) -> None:
         _, statuses = diagnostics_from_msg(msg)
-        if any(s.name == "recorder" and s.values.get("ready") == "True" for s in statuses):
-            self._recorder_ready = True
-        current = self._current
-        if current is None or current.state not in ("downloaded", "running"):
-            return
+        for status in statuses:
+            if status.name == "recorder" and status.values.get("ready") == "True":
+                self._recorder_ready = True
+            if status.name.startswith("dsp") and "homed" in status.values:
+                self._homing[status.name] = status.values["homed"] != "True"
         for status in statuses:
             if status.level == ERROR and is_lower_level(status.name):
-                current.state = "aborted"
-                fault = fault_from_status(status)
-                where = status.name
-                if status.hardware_id:
-                    where += f" ({status.hardware_id})"
-                if fault is not None:
-                    sentence = (
-                        f"Move {current.number} aborted: {where} {fault.kind}: {fault.detail}"
-                    )
-                    self._react(fault.reaction(str(self.get_parameter("abort_action").value)))
-                else:
-                    detail = f": {status.message}" if status.message else ""
-                    sentence = f"Move {current.number} aborted: {where} reports an error{detail}"
-                self._publish(ERROR, "aborted", sentence)
-                self.get_logger().error(sentence)
+                self._fault(status)
                 return
 
-    def _react(self, action: str) -> None:
-        """Apply ``abort_action``: every joint holds where it is, or the brakes go on."""
-        if action == "brake":
-            self._brake_pub.publish(Bool(data=False))
-        else:
-            self._setpoints_pub.publish(JointTrajectory(joint_names=list(topics.JOINT_NAMES)))
+    def _fault(self, status: Status) -> None:
+        """A plant, board or DSP ERROR: a fault event reacts (hold or brake) and aborts the
+        active move; a periodic ERROR aborts the active move."""
+        fault = fault_from_status(status)
+        current = self._current
+        active = current is not None and current.state in ("downloaded", "running")
+        if fault is None and not active:
+            return
+        where = status.name + (f" ({status.hardware_id})" if status.hardware_id else "")
+        what = (f"{fault.kind}: {fault.detail}" if fault is not None
+                else "reports an error" + (f": {status.message}" if status.message else ""))
+        if active and current is not None:
+            current.state = "aborted"
+            sentence = f"Move {current.number} aborted: {where} {what}"
+            self._publish(ERROR, "aborted", sentence, goal=current.goal,
+                          outcome="aborted" if current.goal else "")
+            self.get_logger().error(sentence)
+        if fault is not None:
+            action = fault.reaction(str(self.get_parameter("abort_action").value))
+            if action == "brake":
+                self._apply_brakes(f"applied after {where} {fault.kind}")
+            else:
+                self._setpoints_pub.publish(
+                    JointTrajectory(joint_names=list(topics.JOINT_NAMES))
+                )
 
     # -- status -------------------------------------------------------------------------
     def _move_message(self) -> str:
@@ -328,11 +477,12 @@ class UpperNode(Node):
             return f"Move {n} running, {self._progress():.0%} done"
         return f"Move {n} done at t = {_seconds(move.end_ns)} s"
 
-    def _publish_move(self) -> None:
+    def _publish_move(self, outcome: str = "") -> None:
         current = self._current
         assert current is not None
         level = WARN if current.state == "downloaded" and current.preempted else OK
-        self._publish(level, current.state, self._move_message())
+        self._publish(level, current.state, self._move_message(), goal=current.goal,
+                      outcome=outcome)
 
     def _progress(self) -> float:
         current = self._current
@@ -343,10 +493,14 @@ class UpperNode(Node):
             return 1.0 if self._now_ns() >= start else 0.0
         return float(np.clip((self._now_ns() - start) / (end - start), 0.0, 1.0))
 
-    def _publish(self, level: int, state: str, message: str) -> None:
+    def _publish(
+        self, level: int, state: str, message: str, *, goal: int = 0, outcome: str = ""
+    ) -> None:
         current = self._current
         values = {
             "state": state,
+            "goal": str(goal),
+            "outcome": outcome,
             "move": str(current.number) if current else "0",
             "source": current.move.source if current else "",
             "start": _seconds_exact(current.move.start_ns) if current else "",
