@@ -1,4 +1,5 @@
-"""Joint-interpolated trajectory planning (thesis §3.2): 4-3-4, 3-5-3 and 5-cubic.
+"""Joint-interpolated trajectory planning (thesis §3.2): 4-3-4, 3-5-3, 5-cubic, and the
+(N+1)-cubic spline through N points.
 
 Plain library, no ROS. Typical use::
 
@@ -7,9 +8,14 @@ Plain library, no ROS. Typical use::
     trajectory = plan("5cubic", knots, (1.0, 2.0, 1.0))                # segment times, s
     table = sample(trajectory, 0.005, until=6.0)                       # SetpointTable
 
+or through N timed points (s, rad), every one of them met::
+
+    trajectory = plan_ncubic(Waypoints.of([0.0, 1.0, 2.5, 4.0], q))    # q shape (4, n)
+
 or one named scenario: ``scenario("standard").setpoints()``.
 """
 
+from puma_upper.trajectory.cubic_spline import plan_ncubic
 from puma_upper.trajectory.errors import (
     JointCountError,
     JointNameError,
@@ -26,7 +32,7 @@ from puma_upper.trajectory.errors import (
 )
 from puma_upper.trajectory.five_cubic import plan_5cubic
 from puma_upper.trajectory.four_three_four import plan_434
-from puma_upper.trajectory.knots import KNOT_NAMES, Durations, Knots, Trajectory
+from puma_upper.trajectory.knots import KNOT_NAMES, Durations, Knots, Trajectory, Waypoints
 from puma_upper.trajectory.planning import METHODS, plan
 from puma_upper.trajectory.polynomials import PiecewisePolynomial
 from puma_upper.trajectory.scenarios import (
@@ -75,6 +81,7 @@ __all__ = [
     "Trajectory",
     "TrajectoryError",
     "UnknownScenarioError",
+    "Waypoints",
     "durations_for_limits",
     "pick_and_place_durations",
     "pick_and_place_knots",
@@ -82,6 +89,7 @@ __all__ = [
     "plan_5cubic",
     "plan_353",
     "plan_434",
+    "plan_ncubic",
     "sample",
     "scenario",
     "standard_move",

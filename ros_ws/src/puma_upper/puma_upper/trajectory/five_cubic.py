@@ -17,19 +17,19 @@ free coefficient each, the cubic terms, given in closed form by eq. 3.91–3.97:
 
 with θ_1, v_1, a_1 the lift-off state and θ_4, v_4, a_4 the set-down state. The printed k_2 and
 k_3 (eq. 3.95b–c) lack the divisors 3 and 6; without them the spline misses set-down.
+
+Those 20 conditions are the (N+1)-cubic spline's with N = 4 and the extra knots at the thirds
+(or the given split) of the lift-off → set-down interval, and their solution is unique, so the
+plan is computed by :func:`~puma_upper.trajectory.cubic_spline.spline_path` — one banded solve
+for every number of points; the tests check it against the closed form above.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from puma_upper.trajectory.knots import Durations, Knots, Trajectory, check_durations
-from puma_upper.trajectory.polynomials import (
-    PiecewisePolynomial,
-    cubic_approach,
-    cubic_departure,
-    end_state,
-)
+from puma_upper.trajectory.cubic_spline import spline_path
+from puma_upper.trajectory.knots import Durations, Knots, Trajectory, Waypoints, check_durations
 
 PLANNER = "5-cubic"
 KNOT_NAMES = ("initial", "lift-off", "extra-1", "extra-2", "set-down", "final")
@@ -53,34 +53,11 @@ def plan_5cubic(knots: Knots, durations: Durations, *, start: float = 0.0) -> Tr
     five segment times (t_1, t_2, t_3, t_4, t_n). ``start`` is the time of the initial knot (s).
     Non-positive or non-finite times raise :class:`SegmentTimeError`.
     """
-    t1, t2, t3, t4, tn = five_segment_times(durations)
-    first = cubic_departure(
-        knots.initial, knots.lift_off, knots.initial_velocity, knots.initial_acceleration, t1
+    lengths = five_segment_times(durations)
+    breaks = start + np.concatenate(([0.0], np.cumsum(lengths)))
+    points = Waypoints(
+        breaks[[0, 1, 4, 5]], knots.positions, knots.initial_velocity,
+        knots.initial_acceleration, knots.final_velocity, knots.final_acceleration,
     )
-    last = cubic_approach(
-        knots.set_down, knots.final, knots.final_velocity, knots.final_acceleration, tn
-    )
-    theta1, v1, a1 = end_state(first, t1)
-    theta4, v4, a4 = knots.set_down, last[1] / tn, 2.0 * last[2] / tn**2
-
-    u = t2 + t3 + t4
-    k1 = theta4 - theta1 - v1 * u - 0.5 * a1 * u**2
-    k2 = (v4 - v1 - a1 * u - 0.5 * (a4 - a1) * u) / 3.0
-    k3 = (a4 - a1) / 6.0
-    c = 3.0 * u**2 - 3.0 * u * t2 + t2**2
-    d = 3.0 * t4**2 + 3.0 * t3 * t4 + t3**2
-    denominator = u * (u - t2) * (u - t4)
-    x1 = k1 * (u - t2) + k2 * (t4**2 - d) - k3 * ((u - t4) * d + t4**2 * (t4 - t2))
-    x2 = -k1 * (u + t3) + k2 * (c - t4**2) + k3 * ((u - t4) * c + t4**2 * (u - t2))
-    x3 = k1 * (u - t4) + k2 * (d - c) + k3 * ((t4 - t2) * c - d * (u - t2))
-
-    segments = [first]
-    state = (theta1, v1, a1)
-    for length, cubic in ((t2, t2**2 * x1), (t3, t3**2 * x2), (t4, t4**2 * x3)):
-        q, v, a = state
-        segment = np.stack([q, v * length, 0.5 * a * length**2, cubic / denominator])
-        segments.append(segment)
-        state = end_state(segment, length)
-    segments.append(last)
-    path = PiecewisePolynomial.from_normalised(start, (t1, t2, t3, t4, tn), segments)
+    path, _ = spline_path(points, extra_knots=(float(breaks[2]), float(breaks[3])))
     return Trajectory("5cubic", path, KNOT_NAMES)

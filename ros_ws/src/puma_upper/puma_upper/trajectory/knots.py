@@ -1,9 +1,11 @@
-"""What the planners take (four knots, segment times) and what they return (a Trajectory).
+"""What the planners take (four knots and segment times, or N timed points) and what they return.
 
 Thesis §3.2, after Paul: a joint-interpolated move has four positions per joint — initial,
 lift-off, set-down, final (Fig. 3.2) — with the velocity and acceleration given at the initial
 and final knots (normally zero) and continuity of position, velocity and acceleration required
-at the two intermediate ones.
+at the two intermediate ones. :class:`Knots` holds those four; :class:`Waypoints` holds any
+N ≥ 2 timed points with the same boundary rates, for the spline through all of them
+(:mod:`puma_upper.trajectory.cubic_spline`). Both planners return a :class:`Trajectory`.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from puma_upper.trajectory.polynomials import (
     PiecewisePolynomial,
     all_finite,
     readonly,
+    require_increasing,
 )
 
 KNOT_NAMES = ("initial", "lift-off", "set-down", "final")
@@ -37,8 +40,17 @@ _LABELS = {
     "final": "final knot",
 }
 
+_PLANNER_LABELS = {"434": "4-3-4", "353": "3-5-3", "5cubic": "5-cubic"}
+
 Durations = Sequence[float] | npt.NDArray[np.floating[Any]]
 """Segment times in s: a sequence of floats or a 1-D float array."""
+
+
+def boundary_rates(n: int, *rates: npt.ArrayLike | None) -> tuple[FloatArray, ...]:
+    """``rates`` (v_0, a_0, v_f, a_f) as float arrays, each omitted one as n zeros."""
+    return tuple(
+        np.zeros(n) if rate is None else np.asarray(rate, dtype=np.float64) for rate in rates
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,20 +111,14 @@ class Knots:
         final_acceleration: npt.ArrayLike | None = None,
     ) -> Knots:
         """Knots from array-likes (rad, rad/s, rad/s²); omitted boundary rates are zero."""
-        zeros = np.zeros(np.asarray(initial, dtype=np.float64).size)
-
-        def rate(value: npt.ArrayLike | None) -> FloatArray:
-            return zeros if value is None else np.asarray(value, dtype=np.float64)
-
+        n = np.asarray(initial, dtype=np.float64).size
         return cls(
             np.asarray(initial, dtype=np.float64),
             np.asarray(lift_off, dtype=np.float64),
             np.asarray(set_down, dtype=np.float64),
             np.asarray(final, dtype=np.float64),
-            rate(initial_velocity),
-            rate(initial_acceleration),
-            rate(final_velocity),
-            rate(final_acceleration),
+            *boundary_rates(n, initial_velocity, initial_acceleration, final_velocity,
+                            final_acceleration),
         )
 
     @property
@@ -133,6 +139,89 @@ class Knots:
             for v in (self.initial_velocity, self.initial_acceleration, self.final_velocity,
                       self.final_acceleration)
         )
+
+
+@dataclass(frozen=True, eq=False)
+class Waypoints:
+    """N ≥ 2 timed points of one move, for the spline through every one of them.
+
+    ``times``: shape (N,), s, finite and strictly increasing (point 0 is where the move starts).
+    ``positions``: shape (N, n), rad, one row per point. The boundary rates, shape (n,) each,
+    are those of :class:`Knots`: v_0, a_0 at point 0 and v_f, a_f at point N − 1 (rad/s,
+    rad/s²). Build with :meth:`Waypoints.of`, which defaults them to zero.
+    """
+
+    times: FloatArray
+    positions: FloatArray
+    initial_velocity: FloatArray
+    initial_acceleration: FloatArray
+    final_velocity: FloatArray
+    final_acceleration: FloatArray
+
+    def __post_init__(self) -> None:
+        times = readonly(self.times)
+        positions = readonly(self.positions)
+        if times.ndim != 1 or times.size < 2:
+            raise KnotError(f"A move through points needs at least 2 points, got times of shape "
+                            f"{times.shape}")
+        if positions.ndim != 2 or positions.shape[0] != times.size or positions.shape[1] < 1:
+            raise JointCountError(
+                f"The positions must have shape ({times.size}, n): one row of n >= 1 joint angles "
+                f"per point, got {positions.shape}"
+            )
+        for p, value in enumerate(times):
+            if not math.isfinite(value):
+                raise NonFiniteError(f"Time of point {p} is not finite ({value})")
+        if not all_finite(positions):
+            p, i = (int(v) for v in np.argwhere(~np.isfinite(positions))[0])
+            raise NonFiniteError(
+                f"Point {p} position of joint {i + 1} is not finite ({positions[p, i]})"
+            )
+        require_increasing(times)
+        n = positions.shape[1]
+        for name in ("initial_velocity", "initial_acceleration", "final_velocity",
+                     "final_acceleration"):
+            rate = readonly(np.asarray(getattr(self, name), dtype=np.float64).reshape(-1))
+            label = name.replace("_", " ")
+            if rate.size != n:
+                raise JointCountError(
+                    f"The {label} has {rate.size} values, expected {n} (one per joint)"
+                )
+            if not all_finite(rate):
+                i = int(np.argmax(~np.isfinite(rate)))
+                raise NonFiniteError(f"The {label} of joint {i + 1} is not finite ({rate[i]})")
+            object.__setattr__(self, name, rate)
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "positions", positions)
+
+    @classmethod
+    def of(
+        cls,
+        times: npt.ArrayLike,
+        positions: npt.ArrayLike,
+        *,
+        initial_velocity: npt.ArrayLike | None = None,
+        initial_acceleration: npt.ArrayLike | None = None,
+        final_velocity: npt.ArrayLike | None = None,
+        final_acceleration: npt.ArrayLike | None = None,
+    ) -> Waypoints:
+        """Waypoints from array-likes (s, rad, rad/s, rad/s²); omitted boundary rates are zero."""
+        rows = np.asarray(positions, dtype=np.float64)
+        return cls(
+            np.asarray(times, dtype=np.float64), rows,
+            *boundary_rates(rows.shape[1] if rows.ndim == 2 else 0, initial_velocity,
+                            initial_acceleration, final_velocity, final_acceleration),
+        )
+
+    @property
+    def n_points(self) -> int:
+        """Number of points N."""
+        return int(self.times.size)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints n."""
+        return int(self.positions.shape[1])
 
 
 def check_durations(durations: Durations, count: int, planner: str) -> tuple[float, ...]:
@@ -161,9 +250,9 @@ def check_durations(durations: Durations, count: int, planner: str) -> tuple[flo
 class Trajectory:
     """A planned reference: the piecewise polynomial and what its boundaries are.
 
-    ``method`` is ``"434"``, ``"353"``, ``"5cubic"`` or ``"step"``; ``knot_names`` has one entry
-    per segment boundary (``path.breaks``), e.g. ("initial", "lift-off", "extra-1", "extra-2",
-    "set-down", "final") for the 5-cubic.
+    ``method`` is ``"434"``, ``"353"``, ``"5cubic"``, ``"ncubic"`` (the spline through N points)
+    or ``"step"``; ``knot_names`` has one entry per segment boundary (``path.breaks``), e.g.
+    ("initial", "lift-off", "extra-1", "extra-2", "set-down", "final") for the 5-cubic.
     """
 
     method: str
@@ -180,6 +269,14 @@ class Trajectory:
     def n_joints(self) -> int:
         """Number of joints n."""
         return self.path.n_joints
+
+    @property
+    def label(self) -> str:
+        """The planner as the thesis names it: "4-3-4", "3-5-3", "5-cubic"; the spline through N
+        points is the (N+1)-cubic, e.g. "6-cubic" for 5 points."""
+        if self.method == "ncubic":
+            return f"{self.path.n_segments}-cubic"
+        return _PLANNER_LABELS.get(self.method, self.method)
 
     @property
     def knot_times(self) -> FloatArray:

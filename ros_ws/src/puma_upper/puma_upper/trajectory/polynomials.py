@@ -7,9 +7,10 @@ segment instead in real local time s = τ − τ_{j−1} (seconds), ascending po
 joint: the normalised coefficient a_{jk} becomes c_{jk} = a_{jk} / t_j^k
 (:meth:`PiecewisePolynomial.from_normalised`), and evaluation is one vectorised Horner pass.
 
-The segment formulas used by more than one planner live here too: the cubic leaving the initial
-knot and the cubic arriving at the final knot (eq. 3.86 and 3.87, shared by 3-5-3 and 5-cubic),
-the quintic joining two full states (3-5-3's middle segment) and the state at a segment's end.
+The thesis's segment formulas live here too: the cubic leaving the initial knot and the cubic
+arriving at the final knot (eq. 3.86 and 3.87: the 3-5-3's end segments, and the 5-cubic's, which
+its spline solve meets), the quintic joining two full states (3-5-3's middle segment) and the
+state at a segment's end.
 """
 
 from __future__ import annotations
@@ -37,6 +38,18 @@ _TRIM = 1e-12
 def all_finite(values: FloatArray) -> bool:
     """True when no element is NaN or ±inf."""
     return bool(np.isfinite(values).all())
+
+
+def require_increasing(times: FloatArray) -> None:
+    """``times`` (s, shape (P,)) strictly increasing, or :class:`TimeOrderError` naming the first
+    pair of points that is not (joint_trajectory_controller's sentence)."""
+    steps = np.diff(times)
+    if np.any(steps <= 0.0):
+        p = int(np.argmax(steps <= 0.0))
+        raise TimeOrderError(
+            f"Time between points {p} and {p + 1} is not strictly increasing, it is "
+            f"{times[p]:.6f} s and {times[p + 1]:.6f} s respectively"
+        )
 
 
 def readonly(values: npt.ArrayLike) -> FloatArray:
@@ -89,13 +102,7 @@ class PiecewisePolynomial:
             raise NonFiniteError(f"segment boundaries are not finite: {breaks.tolist()}")
         if not all_finite(coefficients):
             raise NonFiniteError("polynomial coefficients are not finite")
-        steps = np.diff(breaks)
-        if np.any(steps <= 0.0):
-            j = int(np.argmax(steps <= 0.0))
-            raise TimeOrderError(
-                f"Time between points {j} and {j + 1} is not strictly increasing, it is "
-                f"{breaks[j]:.6f} s and {breaks[j + 1]:.6f} s respectively"
-            )
+        require_increasing(breaks)
         object.__setattr__(self, "breaks", breaks)
         object.__setattr__(self, "coefficients", coefficients)
 

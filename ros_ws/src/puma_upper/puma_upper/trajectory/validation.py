@@ -26,11 +26,9 @@ from puma_upper.trajectory.errors import (
     TimeOrderError,
 )
 from puma_upper.trajectory.knots import KNOT_NAMES, Knots, Trajectory
-from puma_upper.trajectory.polynomials import FloatArray
+from puma_upper.trajectory.polynomials import FloatArray, require_increasing
 from puma_upper.trajectory.setpoints import SetpointTable
 from puma_upper.trajectory.timing import positive_per_joint
-
-_METHOD_LABELS = {"434": "4-3-4", "353": "3-5-3", "5cubic": "5-cubic", "step": "step"}
 
 
 def validate_joint_names(names: Sequence[str], expected: Sequence[str]) -> None:
@@ -110,13 +108,7 @@ def validate_points(
             raise NonFiniteError(f"Time of point {p} is not finite ({value})")
     if t[0] < 0.0:
         raise TimeOrderError(f"Time of point 0 is {t[0]:.6f} s, before the trajectory starts")
-    steps = np.diff(t)
-    if np.any(steps <= 0.0):
-        p = int(np.argmax(steps <= 0.0))
-        raise TimeOrderError(
-            f"Time between points {p} and {p + 1} is not strictly increasing, it is "
-            f"{t[p]:.6f} s and {t[p + 1]:.6f} s respectively"
-        )
+    require_increasing(t)
     return t, np.stack(rows)
 
 
@@ -159,7 +151,7 @@ def validate_trajectory(
     and geometric limits" — checked on the polynomials' true extrema, not on samples.
     """
     path = trajectory.path
-    label = _METHOD_LABELS.get(trajectory.method, trajectory.method)
+    label = trajectory.label
     if joint_ranges is not None:
         ranges = joint_ranges_array(joint_ranges, path.n_joints)
         lows, t_lows, highs, t_highs = path.extremes(0)
