@@ -16,6 +16,7 @@ from puma_upper.goals import (
     PoseGoal,
     joint_goal_knots,
     joint_goal_move,
+    joint_goal_points,
     plan_table,
     pose_from_quaternion,
     pose_goal_from_msg,
@@ -47,9 +48,11 @@ from puma_upper.trajectory import (
     TimeOrderError,
     TimingError,
     TrajectoryError,
+    Waypoints,
     durations_for_limits,
     pick_and_place_durations,
     plan,
+    plan_ncubic,
     sample,
     scenario,
 )
@@ -82,6 +85,23 @@ def arrays(
 
 def four_knots(**kwargs: Any) -> TrajectoryArrays:
     return arrays([0.0, 1.0, 3.0, 4.0], [Q0, Q1, Q2, QF], **kwargs)
+
+
+def path_times(count: int) -> list[float]:
+    """0 s, then steps of 0.8, 0.9, 1.0, 0.8 … s (each the double nearest its decimal, as the
+    goal's whole nanoseconds decode)."""
+    tenths = np.cumsum([0, *(8 + p % 3 for p in range(count - 1))])
+    return [int(v) / 10 for v in tenths]
+
+
+def path_positions(count: int) -> list[list[float]]:
+    """A wavy path well inside the joint ranges, rad."""
+    return [[0.6 * math.sin(0.9 * p), -0.5 + 0.4 * math.cos(0.7 * p), 0.1 * p]
+            for p in range(count)]
+
+
+def path_goal(count: int, **kwargs: Any) -> TrajectoryArrays:
+    return arrays(path_times(count), path_positions(count), **kwargs)
 
 
 def down_pose(x: float, y: float, z: float, yaw: float = 0.0) -> npt.NDArray[np.float64]:
@@ -128,6 +148,43 @@ def test_four_point_goal_equals_plan_then_sample(method: str) -> None:
     assert len(move.table) == len(table) == 1101  # 5.5 s / 5 ms + 1
     for name in ("t", "q", "qd", "qdd"):
         np.testing.assert_array_equal(getattr(move.table, name), getattr(table, name))
+
+
+@pytest.mark.parametrize("count", [3, 5, 10])
+def test_goal_of_3_or_5_or_more_points_is_the_spline_through_every_point(count: int) -> None:
+    # the library's own call path: plan_ncubic(points), sample every 5 ms until hold_time after
+    # the last point; the node's method plays no part
+    times, positions = path_times(count), path_positions(count)
+    move = joint_goal_move(path_goal(count), GoalOptions(method="434", hold_time=1.5), now_ns=0)
+    trajectory = plan_ncubic(Waypoints.of(times, positions))
+    table = sample(trajectory, 0.005, until=times[-1] + 1.5)
+    for name in ("t", "q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(move.table, name), getattr(table, name))
+    assert move.trajectory.method == "ncubic"
+    assert move.trajectory.label == f"{count + 1}-cubic"  # N points: N + 1 cubics
+    # every point is met at its time (the times are whole multiples of h = 5 ms)
+    rows = np.rint(np.array(times) / 0.005).astype(int)
+    np.testing.assert_allclose(move.table.q[rows], positions, rtol=0, atol=1e-12)
+
+
+def test_a_point_goal_keeps_its_boundary_rates_and_joint_order() -> None:
+    order = [1, 2, 0]  # message columns: joint2, joint3, joint1
+    qd = [[0.2, -0.1, 0.05], *([[0.0] * 3] * 4)]
+    shuffled = arrays(
+        path_times(5), [[q[i] for i in order] for q in path_positions(5)],
+        names=tuple(NAMES[i] for i in order), qd=[[row[i] for i in order] for row in qd],
+    )
+    points = joint_goal_points(shuffled)
+    np.testing.assert_array_equal(points.positions, path_positions(5))
+    np.testing.assert_array_equal(points.initial_velocity, qd[0])
+    a = joint_goal_move(shuffled, GoalOptions(), now_ns=0).table
+    b = joint_goal_move(path_goal(5, qd=qd), GoalOptions(), now_ns=0).table
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_allclose(a.qd[0], qd[0], rtol=0, atol=1e-12)
+    with pytest.raises(KnotError, match=r"^A joint goal of 5 points is planned through every "
+                       r"point; only 2 \(initial, final\) or 4 \(initial, lift-off, set-down, "
+                       r"final\) make knots$"):
+        joint_goal_knots(shuffled)
 
 
 def test_joint_names_in_any_order_are_put_in_contract_order() -> None:
@@ -218,9 +275,8 @@ OVER = PUMA560_JOINT_RANGES[1, 1] + 0.1  # 0.1 rad past joint 2's upper limit (4
             id="inf-velocity",
         ),
         pytest.param(
-            arrays([0.0, 1.0, 4.0], [Q0, Q1, QF]), KnotError,
-            r"^A joint goal has 2 points \(initial, final\) or 4 \(initial, lift-off, set-down, "
-            r"final\), got 3$", id="three-points",
+            arrays([0.0], [Q0]), KnotError,
+            r"^A joint goal has at least 2 points \(initial, final\), got 1$", id="one-point",
         ),
         pytest.param(
             arrays([0.0, 4.0], [Q0, [1.0, OVER, 1.0]]), JointRangeError,
@@ -229,8 +285,31 @@ OVER = PUMA560_JOINT_RANGES[1, 1] + 0.1  # 0.1 rad past joint 2's upper limit (4
         ),
         pytest.param(
             four_knots(qd=[[0.0] * 3, [0.3, 0.0, 0.0], [0.0] * 3, [0.0] * 3]), KnotError,
-            r"^Point 1 gives a non-zero velocity; the planner sets the rates at the lift-off "
-            r"and set-down knots, so give zeros there$", id="intermediate-velocity",
+            r"^Point 1 gives a non-zero velocity; the planner sets the rates at the "
+            r"intermediate points, so give zeros there$", id="intermediate-velocity",
+        ),
+        pytest.param(
+            path_goal(5, qdd=[[0.0] * 3, [0.0] * 3, [0.0] * 3, [0.0, 0.0, -0.2], [0.0] * 3]),
+            KnotError, r"^Point 3 gives a non-zero acceleration; the planner sets the rates at "
+            r"the intermediate points, so give zeros there$", id="points-intermediate-accel",
+        ),
+        pytest.param(
+            arrays([0.0, 1.0, 2.0, 2.0, 3.0], path_positions(5)), TimeOrderError,
+            r"^Time between points 2 and 3 is not strictly increasing, it is 2\.000000 s and "
+            r"2\.000000 s respectively$", id="points-equal-times",
+        ),
+        pytest.param(
+            arrays([0.0, 1.0, 0.5], path_positions(3)), TimeOrderError,
+            r"^Time between points 1 and 2 is not strictly increasing", id="points-backwards",
+        ),
+        pytest.param(
+            arrays(path_times(6), [*path_positions(5), [0.0, OVER, 0.0]]), JointRangeError,
+            r"^Point 5 puts joint 2 at 0\.885398 rad, outside its range \[-3\.926991, "
+            r"0\.785398\] rad$", id="point-outside-range",
+        ),
+        pytest.param(
+            arrays(path_times(3), [Q0, [0.5, -0.5, math.inf], QF]), NonFiniteError,
+            r"^Point 1 position of joint 3 is not finite \(inf\)$", id="points-inf-position",
         ),
         pytest.param(
             four_knots(qd=[[0.0] * 3, [0.0] * 3, [0.0] * 3, [0.5, 0.0, 0.0]]), SamplingError,
@@ -258,6 +337,28 @@ def test_trajectory_overshooting_a_range_between_knots_is_refused() -> None:
                        r"0\.81363\d rad at t = 2\.\d+ s, outside its range"):
         joint_goal_move(goal, GoalOptions(method="434"), now_ns=0)
     joint_goal_move(goal, GoalOptions(method="5cubic"), now_ns=0)  # no overshoot: accepted
+
+
+def test_spline_overshooting_a_range_between_points_is_refused() -> None:
+    # every point inside the ranges, joint 2 at its 45° limit at points 1 and 2, but the spline
+    # between them bulges over it (exact extremum of the cubic, not a sample)
+    top = float(PUMA560_JOINT_RANGES[1, 1])
+    goal = arrays([0.0, 1.0, 2.0], [[0.0, -0.5, 0.0], [0.0, top, 0.0], [0.0, top, 0.0]])
+    with pytest.raises(JointRangeError, match=r"^The 4-cubic trajectory takes joint 2 to "
+                       r"0\.9\d+ rad at t = 1\.\d+ s, outside its range \[-3\.926991, "
+                       r"0\.785398\] rad$"):
+        joint_goal_move(goal, GoalOptions(), now_ns=0)
+
+
+def test_point_goal_exceeding_a_limit_or_the_table_size_is_refused() -> None:
+    with pytest.raises(LimitError, match=r"^Joint 1 velocity reaches 1\.\d+ rad/s at "
+                       r"t = \d\.\d+ s, above its limit 0\.100000 rad/s$"):
+        joint_goal_move(path_goal(5), GoalOptions(v_max=np.array([0.1, 5.0, 5.0])), now_ns=0)
+    # 5 points over 1000 s + 2 s hold at 5 ms: 200 401 rows > 120 001 (10 min)
+    slow = arrays([0.0, 250.0, 500.0, 750.0, 1000.0], path_positions(5))
+    with pytest.raises(SamplingError, match=r"^The table would last 1002\.000 s, 200401 "
+                       r"setpoints at h = 0\.005 s, more than the 120001 one download may hold$"):
+        joint_goal_move(slow, GoalOptions(), now_ns=0)
 
 
 @pytest.mark.parametrize(

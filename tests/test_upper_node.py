@@ -47,7 +47,15 @@ from puma_upper.goals import (
 )
 from puma_upper.kinematics import pose_xyz_rpy
 from puma_upper.nodes.upper import GOAL_ERRORS, PARAMETERS, UpperNode
-from puma_upper.trajectory import Knots, TrajectoryError, plan, sample, scenario
+from puma_upper.trajectory import (
+    Knots,
+    TrajectoryError,
+    Waypoints,
+    plan,
+    plan_ncubic,
+    sample,
+    scenario,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -237,6 +245,20 @@ def test_valid_joint_goal_downloads_the_library_table(graph: Graph) -> None:
     assert graph.spin_until(lambda: probe.brakes == [True])
 
 
+def test_a_goal_of_five_points_downloads_the_spline_through_them(graph: Graph) -> None:
+    graph.upper()
+    probe = graph.probe()
+    assert graph.connected(probe)
+    times = [0.0, 1.0, 2.0, 3.0, 4.0]
+    points = [[0.0, 0.0, 0.0], [0.3, -0.2, 0.1], [0.5, -0.6, 0.4], [0.8, -0.9, 0.8],
+              [1.0, -1.0, 1.0]]
+    probe.goal_pub.publish(joint_goal(t=times, q=points))
+    assert graph.spin_until(lambda: bool(probe.setpoints) and probe.has("downloaded", "1"))
+    # the library's call path: the 6-cubic spline through the 5 points, then hold 2 s
+    table = sample(plan_ncubic(Waypoints.of(times, points)), 0.005, until=6.0)
+    assert_table_equal(probe.setpoints[0], table.t, table.q, table.qd, table.qdd)
+
+
 def test_valid_pose_goal_downloads_the_library_table(graph: Graph) -> None:
     graph.upper()
     probe = graph.probe()
@@ -276,8 +298,9 @@ NAN_GOAL = raw_goal(KNOT_TIMES, [KNOTS[0], [0.1, math.nan, 0.1], KNOTS[2], KNOTS
         pytest.param("joint", joint_goal(), {"max_acceleration": [1.0, 1.0, 0.2]},
                      r"^Joint 3 acceleration reaches 0\.\d+ rad/s² at t = \d\.\d+ s, above its "
                      r"limit 0\.200000 rad/s²$", id="acceleration-limit"),
-        pytest.param("joint", joint_goal(t=[0.0, 2.0, 4.0], q=KNOTS[:3]), {},
-                     r"^A joint goal has 2 points", id="knot-count"),
+        pytest.param("joint", joint_goal(t=[0.0], q=KNOTS[:1]), {},
+                     r"^A joint goal has at least 2 points \(initial, final\), got 1$",
+                     id="knot-count"),
         pytest.param("pose", pose_goal_to_msg(pose_goal(final=down_pose(0.2, 1.2, 0.05))), {},
                      r"^The set-down pose is out of reach: its wrist centre", id="unreachable"),
         pytest.param("pose", pose_goal_to_msg(pose_goal(config="rdf")), {},

@@ -12,14 +12,22 @@ Joint goal (``/upper/goal``, ``trajectory_msgs/JointTrajectory``, decoded by
 - ``header.stamp``: requested start on the upper node's clock; 0 = now + ``start_delay``.
   A non-zero stamp before now is refused (the table would start in the past).
 - ``joint_names``: ``joint1``, ``joint2``, ``joint3`` in any order, each once.
-- ``points``: the knots, 2 (initial, final) or 4 (initial, lift-off, set-down, final).
-  ``positions`` rad. ``time_from_start`` s: point 0 at 0, strictly increasing. With 4 points
-  the segment times are the differences of the knot times; with 2 points the final time T is
-  the move time and the lift-off / set-down knots are the standard scenario's (10 % and 90 % of
-  each joint's displacement, at T/4 and 3T/4: :func:`pick_and_place_knots`,
-  :func:`pick_and_place_durations`). ``velocities`` / ``accelerations`` (rad/s, rad/s²) are
-  optional (every point or none): the first and last points' values are the boundary rates
-  v0, a0, vf, af; the intermediate points' must be zero (the planner sets them).
+- ``points``: N ≥ 2 points; ``positions`` rad, ``time_from_start`` s: point 0 at 0, strictly
+  increasing. What the count means:
+
+  - 2 points (initial, final): the final time T is the move time and the lift-off / set-down
+    knots are the standard scenario's (10 % and 90 % of each joint's displacement, at T/4 and
+    3T/4: :func:`pick_and_place_knots`, :func:`pick_and_place_durations`), planned with the
+    node's method;
+  - 4 points (initial, lift-off, set-down, final), planned with the node's method, the segment
+    times the differences of the knot times;
+  - 3 or ≥ 5 points: the (N+1)-cubic spline through every point at its time
+    (:func:`~puma_upper.trajectory.plan_ncubic`, the 5-cubic's generalisation; the node's
+    method does not apply).
+
+  ``velocities`` / ``accelerations`` (rad/s, rad/s²) are optional (every point or none): the
+  first and last points' values are the boundary rates v0, a0, vf, af; the intermediate
+  points' must be zero (the planner sets them).
 
 Pose goal (``/upper/goal_pose``, ``trajectory_msgs/MultiDOFJointTrajectory``,
 :func:`pose_goal_from_msg`):
@@ -43,8 +51,9 @@ Pose goal (``/upper/goal_pose``, ``trajectory_msgs/MultiDOFJointTrajectory``,
 
 Either goal is then checked like joint_trajectory_controller would (knots inside the joint
 ranges, the planned polynomials' exact extrema inside the ranges and within the limits), planned
-with ``plan(method, knots, durations)`` and sampled with ``sample(trajectory, h, until=end +
-hold_time)`` — the library's own call path, so a goal gives exactly the library's table.
+with ``plan(method, knots, durations)`` (a joint goal of 3 or ≥ 5 points: ``plan_ncubic(points)``)
+and sampled with ``sample(trajectory, h, until=end + hold_time)`` — the library's own call path,
+so a goal gives exactly the library's table.
 
 Timing from limits is used only where the goal leaves the time open (pose goal, T = 0); a goal
 that gives its times keeps them and is refused if it exceeds a limit.
@@ -85,10 +94,12 @@ from puma_upper.trajectory import (
     TimingError,
     Trajectory,
     TrajectoryError,
+    Waypoints,
     durations_for_limits,
     pick_and_place_durations,
     pick_and_place_knots,
     plan,
+    plan_ncubic,
     sample,
     scenario,
     validate_joint_names,
@@ -231,14 +242,15 @@ def _seconds(ns: int) -> str:
 # --- joint goals -------------------------------------------------------------------------
 
 
-def joint_goal_knots(
+def joint_goal_points(
     goal: TrajectoryArrays, options: GoalOptions | None = None
-) -> tuple[Knots, tuple[float, ...]]:
-    """The knots and segment times (t_1, t_mid, t_n) (s) of a joint goal, checked.
+) -> Waypoints:
+    """The points of a joint goal in joint1..3 order (s, rad; boundary rates rad/s, rad/s²),
+    checked.
 
     Checks, in order: joint names (the controller's joints, each once), points (positions and
-    rates finite with one value per joint, times strictly increasing), 2 or 4 points, point 0 at
-    time 0, zero rates at intermediate knots, every point inside the joint ranges.
+    rates finite with one value per joint, times strictly increasing), at least 2 points, point
+    0 at time 0, zero rates at intermediate points, every point inside the joint ranges.
     """
     opts = options or GoalOptions()
     validate_joint_names(goal.joint_names, JOINT_NAMES)
@@ -252,11 +264,8 @@ def joint_goal_knots(
     )
     qd = None if qd is None or qd.size == 0 else qd
     qdd = None if qdd is None or qdd.size == 0 else qdd
-    if t.size not in (2, 4):
-        raise KnotError(
-            f"A joint goal has 2 points (initial, final) or 4 (initial, lift-off, set-down, "
-            f"final), got {t.size}"
-        )
+    if t.size < 2:
+        raise KnotError(f"A joint goal has at least 2 points (initial, final), got {t.size}")
     if t[0] != 0.0:
         raise TimeOrderError(
             f"Time of point 0 is {t[0]:.6f} s; the initial knot must be at time_from_start 0"
@@ -266,21 +275,47 @@ def joint_goal_knots(
             p = 1 + int(np.argmax(np.any(rates[1:-1] != 0.0, axis=1)))
             raise KnotError(
                 f"Point {p} gives a non-zero {quantity}; the planner sets the rates at the "
-                "lift-off and set-down knots, so give zeros there"
+                "intermediate points, so give zeros there"
             )
     validate_joint_ranges(q, opts.joint_ranges)
-    if t.size == 2:
-        positions = pick_and_place_knots(q[0], q[1]).positions
-        durations = pick_and_place_durations(float(t[1]))
-    else:
-        positions = q
-        durations = (float(t[1] - t[0]), float(t[2] - t[1]), float(t[3] - t[2]))
-    knots = Knots.of(
-        positions[0], positions[1], positions[2], positions[3],
+    return Waypoints.of(
+        t, q,
         initial_velocity=None if qd is None else qd[0],
         initial_acceleration=None if qdd is None else qdd[0],
         final_velocity=None if qd is None else qd[-1],
         final_acceleration=None if qdd is None else qdd[-1],
+    )
+
+
+def joint_goal_knots(
+    goal: TrajectoryArrays, options: GoalOptions | None = None
+) -> tuple[Knots, tuple[float, ...]]:
+    """The knots and segment times (t_1, t_mid, t_n) (s) of a joint goal of 2 or 4 points, checked
+    as :func:`joint_goal_points` does; any other count is planned through its points instead and
+    has no knots here (:class:`KnotError`)."""
+    points = joint_goal_points(goal, options)
+    return _knots_of(points)
+
+
+def _knots_of(points: Waypoints) -> tuple[Knots, tuple[float, ...]]:
+    t, q = points.times, points.positions
+    if points.n_points == 2:
+        positions = pick_and_place_knots(q[0], q[1]).positions
+        durations = pick_and_place_durations(float(t[1]))
+    elif points.n_points == 4:
+        positions = q
+        durations = (float(t[1] - t[0]), float(t[2] - t[1]), float(t[3] - t[2]))
+    else:
+        raise KnotError(
+            f"A joint goal of {points.n_points} points is planned through every point; only 2 "
+            "(initial, final) or 4 (initial, lift-off, set-down, final) make knots"
+        )
+    knots = Knots.of(
+        positions[0], positions[1], positions[2], positions[3],
+        initial_velocity=points.initial_velocity,
+        initial_acceleration=points.initial_acceleration,
+        final_velocity=points.final_velocity,
+        final_acceleration=points.final_acceleration,
     )
     return knots, durations
 
@@ -297,9 +332,18 @@ def _in_contract_order(values: npt.ArrayLike, order: list[int]) -> FloatArray:
 def joint_goal_move(goal: TrajectoryArrays, options: GoalOptions, *, now_ns: int) -> Move:
     """Plan and sample a decoded joint goal; ``now_ns`` is the node clock's now (ns)."""
     start_ns = start_time_ns(goal.start_ns, now_ns, options.start_delay)
-    knots, durations = joint_goal_knots(goal, options)
-    trajectory, table = plan_table(knots, durations, options)
-    return Move(start_ns, table, trajectory, "joint goal")
+    trajectory = plan_points(joint_goal_points(goal, options), options.method)
+    return Move(start_ns, checked_table(trajectory, options), trajectory, "joint goal")
+
+
+def plan_points(points: Waypoints, method: str) -> Trajectory:
+    """Plan a joint goal's points (see the module docstring): 2 or 4 with ``method``'s planner
+    through their knots (:func:`joint_goal_knots`), any other count with the (N+1)-cubic spline
+    through every point (:func:`~puma_upper.trajectory.plan_ncubic`)."""
+    if points.n_points in (2, 4):
+        knots, durations = _knots_of(points)
+        return plan(method, knots, durations)
+    return plan_ncubic(points)
 
 
 # --- pose goals --------------------------------------------------------------------------
@@ -411,13 +455,18 @@ def plan_table(
     """
     validate_knots(knots, options.joint_ranges)
     trajectory = plan(options.method, knots, durations)
+    return trajectory, checked_table(trajectory, options)
+
+
+def checked_table(trajectory: Trajectory, options: GoalOptions) -> SetpointTable:
+    """``sample`` ``trajectory`` until ``hold_time`` after its end, once its exact extrema are
+    inside the joint ranges and within the limits and the table fits one download."""
     validate_trajectory(
         trajectory, joint_ranges=options.joint_ranges, v_max=options.v_max, a_max=options.a_max
     )
     until = trajectory.path.end + options.hold_time
     _check_size(until - trajectory.path.start, options)
-    table = sample(trajectory, options.h, until=until)
-    return trajectory, table
+    return sample(trajectory, options.h, until=until)
 
 
 def _check_size(length: float, options: GoalOptions) -> None:
@@ -563,8 +612,11 @@ __all__ = [
     "GoalOptions",
     "Move",
     "PoseGoal",
+    "checked_table",
     "joint_goal_knots",
     "joint_goal_move",
+    "joint_goal_points",
+    "plan_points",
     "plan_table",
     "pose_from_quaternion",
     "pose_goal_from_msg",
