@@ -11,6 +11,8 @@ from typing import Any
 import pytest
 
 from puma_tools.cli import main
+from puma_upper.trajectory import Knots, Waypoints, plan, plan_ncubic, sample
+from puma_upper.trajectory.scenarios import H
 
 PUMA = Path(sys.executable).with_name("puma")
 
@@ -63,6 +65,39 @@ def test_limits_derive_the_duration_with_the_slowest_joint_at_its_limit(
     assert peaks[0] == pytest.approx(0.25, rel=1e-4)
 
 
+def test_via_points_are_met_at_their_times_by_the_spline(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # from (0,0,0) at 0 s through three points at 1, 2, 3 s to (1,-1,1) at 4 s: 5 points,
+    # the 6-cubic spline; exactly the library's plan_ncubic + sample, every point met
+    via = [[0.3, -0.2, 0.1], [0.6, -0.6, 0.5], [0.8, -0.9, 0.8]]
+    argv = [arg for q, t in zip(via, ("1", "2", "3"), strict=True)
+            for arg in ("--via", *map(str, q), "--at", t)]
+    document = run_json(capsys, argv)
+    positions = [[0.0, 0.0, 0.0], *via, [1.0, -1.0, 1.0]]
+    table = sample(plan_ncubic(Waypoints.of([0.0, 1.0, 2.0, 3.0, 4.0], positions)), H)
+    assert document["method"] == "ncubic"
+    assert document["q"] == table.q.tolist()
+    knots = document["knots"]
+    assert [k["name"] for k in knots] == ["point 0", "extra-1", "point 1", "point 2", "point 3",
+                                          "extra-2", "point 4"]
+    assert [k["t"] for k in knots] == pytest.approx([0.0, 0.5, 1.0, 2.0, 3.0, 3.5, 4.0])
+    for k in (200, 400, 600):  # 1, 2, 3 s at h = 5 ms
+        assert document["q"][k] == pytest.approx(via[k // 200 - 1], abs=1e-12)
+
+
+def test_two_via_points_without_times_are_the_methods_knots(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # 4 points evenly over 3 s (0, 1, 2, 3 s) are initial, lift-off, set-down and final knots,
+    # planned by --method as a 4-point goal is
+    document = run_json(capsys, ["--method", "434", "--via", "0.1", "0", "0", "--via", "0.9",
+                                 "0", "0", "--to", "1", "0", "0", "--duration", "3"])
+    knots = Knots.of([0.0] * 3, [0.1, 0.0, 0.0], [0.9, 0.0, 0.0], [1.0, 0.0, 0.0])
+    assert document["method"] == "434"
+    assert document["q"] == sample(plan("434", knots, (1.0, 1.0, 1.0)), H).q.tolist()
+
+
 def test_text_output_lists_the_knots_and_peaks(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan", "--method", "353"]) == 0
     out = capsys.readouterr().out
@@ -87,6 +122,14 @@ def test_plot_writes_a_png(capsys: pytest.CaptureFixture[str], tmp_path: Path) -
     (["--method", "7"], "error: puma plan: argument --method: invalid choice"),
     (["--duration", "0"], "error: puma plan: argument --duration: must be > 0"),
     (["--from", "0", "nan", "0"], "error: puma plan: argument --from: not a finite number"),
+    (["--via", "0.5", "0", "0", "--via", "0.7", "0", "0", "--at", "1"],
+     "error: plan: 2 --via points need as many --at times, got 1"),
+    (["--via", "0.5", "0", "0", "--at", "5"],
+     "error: Time between points 1 and 2 is not strictly increasing, it is 5.000000 s and "
+     "4.000000 s respectively"),
+    (["--via", "0", "1", "0"], "error: Point 1 puts joint 2 at 1.000000 rad, outside its range"),
+    (["--via", "0.5", "0", "0", "--v-max", "1", "1", "1", "--a-max", "1", "1", "1"],
+     "error: plan: --v-max/--a-max time a move of two points; with --via give the times"),
 ])
 def test_bad_input_prints_one_line_and_exits_2(
     capsys: pytest.CaptureFixture[str], argv: list[str], message: str

@@ -4,6 +4,12 @@ The knots follow the standard scenario's rule: lift-off at 10 % and set-down at 
 joint's displacement, reached at 1/4 and 3/4 of the duration; rest at both ends. The duration is
 given (``--duration``, default 4 s) or derived from per-joint limits (``--v-max`` with
 ``--a-max``: the slowest joint sets it).
+
+With ``--via`` (repeatable) the move goes through those points between ``--from`` and ``--to``,
+each reached at its ``--at`` time (s; without ``--at`` the points are evenly spaced in time
+over the duration), rest at both ends, planned as a joint goal of those points is: 4 points with
+``--method`` through them as initial, lift-off, set-down and final knots, 3 or ≥ 5 points with the
+(N+1)-cubic spline through every point.
 """
 
 from __future__ import annotations
@@ -12,24 +18,28 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from puma_tools.cli.parser import CliError, finite_float, positive_float, print_json
+from puma_upper.goals import plan_points
 from puma_upper.trajectory import (
     METHODS,
     PUMA560_JOINT_RANGES,
     SetpointTable,
     Trajectory,
+    Waypoints,
     durations_for_limits,
     pick_and_place_durations,
     pick_and_place_knots,
     plan,
     sample,
+    validate_joint_ranges,
     validate_knots,
     validate_trajectory,
 )
 from puma_upper.trajectory.scenarios import STANDARD_DURATION, STANDARD_Q0, STANDARD_QF, H
 
 _JOINTS = ("Q1", "Q2", "Q3")
-_LABELS = {"434": "4-3-4", "353": "3-5-3", "5cubic": "5-cubic"}
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -45,6 +55,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         default=list(STANDARD_Q0), help="initial joint angles, rad (default 0 0 0)")
     parser.add_argument("--to", dest="q_to", nargs=3, type=finite_float, metavar=_JOINTS,
                         default=list(STANDARD_QF), help="final joint angles, rad (default 1 -1 1)")
+    parser.add_argument("--via", action="append", nargs=3, type=finite_float, metavar=_JOINTS,
+                        help="a point to pass through, rad (repeat for more, in order)")
+    parser.add_argument("--at", action="append", type=positive_float, metavar="T",
+                        help="time of the matching --via point, s (default: evenly spaced)")
     parser.add_argument("--duration", type=positive_float,
                         help=f"move time, s (default {STANDARD_DURATION:g})")
     parser.add_argument("--v-max", nargs=3, type=positive_float, metavar=("V1", "V2", "V3"),
@@ -62,20 +76,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def run(args: argparse.Namespace) -> int:
     """Plan, sample, then print (text or JSON) and optionally plot; returns the exit code."""
-    knots = pick_and_place_knots(args.q_from, args.q_to)
-    validate_knots(knots, PUMA560_JOINT_RANGES)
     if (args.v_max is None) != (args.a_max is None):
         raise CliError("plan: --v-max and --a-max go together")
-    if args.v_max is not None:
-        if args.duration is not None:
-            raise CliError("plan: give either --duration or --v-max/--a-max, not both")
-        durations = durations_for_limits(
-            args.method, knots, args.v_max, args.a_max, proportions=pick_and_place_durations(1.0)
-        )
-    else:
-        duration = STANDARD_DURATION if args.duration is None else args.duration
-        durations = pick_and_place_durations(duration)
-    trajectory = plan(args.method, knots, durations)
+    if args.v_max is not None and args.duration is not None:
+        raise CliError("plan: give either --duration or --v-max/--a-max, not both")
+    trajectory = through_points(args) if args.via or args.at else pick_and_place(args)
     validate_trajectory(trajectory, joint_ranges=PUMA560_JOINT_RANGES)
     table = sample(trajectory, args.h)
     if args.plot is not None:
@@ -87,6 +92,42 @@ def run(args: argparse.Namespace) -> int:
         if args.plot is not None:
             print(f"wrote {args.plot}")
     return 0
+
+
+def pick_and_place(args: argparse.Namespace) -> Trajectory:
+    """The standard scenario's knots from ``--from`` to ``--to``, timed by the duration or the
+    limits."""
+    knots = pick_and_place_knots(args.q_from, args.q_to)
+    validate_knots(knots, PUMA560_JOINT_RANGES)
+    if args.v_max is not None:
+        durations = durations_for_limits(
+            args.method, knots, args.v_max, args.a_max, proportions=pick_and_place_durations(1.0)
+        )
+    else:
+        duration = STANDARD_DURATION if args.duration is None else args.duration
+        durations = pick_and_place_durations(duration)
+    return plan(args.method, knots, durations)
+
+
+def through_points(args: argparse.Namespace) -> Trajectory:
+    """``--from``, the ``--via`` points, ``--to`` at 0, the ``--at`` times and the duration (s),
+    planned as a joint goal of those points."""
+    via = args.via or []
+    if args.v_max is not None:
+        raise CliError("plan: --v-max/--a-max time a move of two points; with --via give the "
+                       "times (--at, --duration)")
+    if args.at is not None and len(args.at) != len(via):
+        raise CliError(f"plan: {len(via)} --via points need as many --at times, got "
+                       f"{len(args.at)}")
+    duration = STANDARD_DURATION if args.duration is None else args.duration
+    positions = [args.q_from, *via, args.q_to]
+    if args.at is None:
+        times = np.linspace(0.0, duration, len(positions))
+    else:
+        times = np.array([0.0, *args.at, duration])
+    points = Waypoints.of(times, positions)
+    validate_joint_ranges(points.positions, PUMA560_JOINT_RANGES)
+    return plan_points(points, args.method)
 
 
 def document(trajectory: Trajectory, table: SetpointTable) -> dict[str, Any]:
@@ -112,7 +153,7 @@ def summary(trajectory: Trajectory, table: SetpointTable) -> str:
     """Human-readable knots and peaks."""
     n = trajectory.n_joints
     lines = [
-        f"{_LABELS[trajectory.method]} trajectory, {trajectory.duration:.3f} s, "
+        f"{trajectory.label} trajectory, {trajectory.duration:.3f} s, "
         f"{len(table)} setpoints at h = {table.h:g} s",
         f"{'knot':<10} {'t (s)':>8} " + " ".join(f"{f'q{i + 1} (rad)':>11}" for i in range(n)),
     ]
@@ -144,7 +185,7 @@ def plot(trajectory: Trajectory, table: SetpointTable, path: Path) -> None:
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="best")
     axes[-1].set_xlabel("t (s)")
-    figure.suptitle(f"{_LABELS[trajectory.method]} trajectory, h = {table.h:g} s")
+    figure.suptitle(f"{trajectory.label} trajectory, h = {table.h:g} s")
     try:
         figure.savefig(path, dpi=100, format="png")
     except OSError as error:
