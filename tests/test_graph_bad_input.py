@@ -121,7 +121,7 @@ def test_bad_messages_and_parameters_are_refused_and_the_run_equals_the_offline_
         # Goals the upper level refuses, one sentence each (the move in progress goes on).
         upper_statuses = probe.messages[topics.STATUS]
         for msg, named in [(bad_goal(math.nan), "nan"), (bad_goal(9.0), "9.0"),
-                           (bad_goal(0.1, points=3), "3")]:
+                           (bad_goal(0.1, points=1), "got 1")]:
             shown = len(upper_statuses)
             goal.publish(msg)
             assert graph.spin_until(functools.partial(_longer, upper_statuses, shown), 10.0)

@@ -168,8 +168,9 @@ def _table() -> dict[str, TopicSpec]:
         TopicSpec(
             GOAL, "trajectory_msgs/msg/JointTrajectory", qos.COMMAND, ("operator",),
             ("upper", "recorder"),
-            "knots of a joint-space move; header.stamp = requested start (0 = at once); "
-            "positions (rad) at each knot's time_from_start; velocities/accelerations optional",
+            "points of a joint-space move, 2 or 4 knots or any other number >= 2 to pass "
+            "through; header.stamp = requested start (0 = at once); positions (rad) at each "
+            "point's time_from_start; velocities/accelerations optional",
         ),
         TopicSpec(
             GOAL_POSE, "trajectory_msgs/msg/MultiDOFJointTrajectory", qos.COMMAND,
