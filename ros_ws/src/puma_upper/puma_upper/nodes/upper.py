@@ -86,7 +86,10 @@ PARAMETERS: Final = {
         "", f"scenario planned and downloaded at startup ({', '.join(SCENARIO_NAMES)}); "
         "empty = wait for goals", read_only=True,
     ),
-    "method": _Parameter("5cubic", f"planner of goals: {', '.join(METHODS)}"),
+    "method": _Parameter(
+        "5cubic", f"planner of pose goals and 2- or 4-point joint goals: {', '.join(METHODS)} "
+        "(other joint goals: the (N+1)-cubic spline through their points)",
+    ),
     "h": _Parameter(0.005, "sampling step of the setpoint table, s (> 0, a whole number of ns)"),
     "start_delay": _Parameter(
         0.0, "s (>= 0) from the node clock's now to the start of a goal stamped 0 or of the "
