@@ -23,10 +23,10 @@ from puma_upper.trajectory import (
     pick_and_place_knots,
     plan,
     sample,
+    scenario,
     validate_knots,
     validate_trajectory,
 )
-from puma_upper.trajectory.scenarios import STANDARD_DURATION, STANDARD_Q0, STANDARD_QF, H
 
 _JOINTS = ("Q1", "Q2", "Q3")
 _LABELS = {"434": "4-3-4", "353": "3-5-3", "5cubic": "5-cubic"}
@@ -34,6 +34,7 @@ _LABELS = {"434": "4-3-4", "353": "3-5-3", "5cubic": "5-cubic"}
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``plan`` to the ``puma`` parser."""
+    standard = scenario("standard")  # the defaults: the standard move
     parser = subparsers.add_parser(
         "plan",
         help="plan a 4-3-4, 3-5-3 or 5-cubic joint move and print its setpoints",
@@ -42,17 +43,19 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--method", choices=METHODS, default="5cubic",
                         help="trajectory planner (default: 5cubic)")
     parser.add_argument("--from", dest="q_from", nargs=3, type=finite_float, metavar=_JOINTS,
-                        default=list(STANDARD_Q0), help="initial joint angles, rad (default 0 0 0)")
+                        default=standard.q0.tolist(),
+                        help="initial joint angles, rad (default 0 0 0)")
     parser.add_argument("--to", dest="q_to", nargs=3, type=finite_float, metavar=_JOINTS,
-                        default=list(STANDARD_QF), help="final joint angles, rad (default 1 -1 1)")
+                        default=standard.qf.tolist(),
+                        help="final joint angles, rad (default 1 -1 1)")
     parser.add_argument("--duration", type=positive_float,
-                        help=f"move time, s (default {STANDARD_DURATION:g})")
+                        help=f"move time, s (default {standard.duration:g})")
     parser.add_argument("--v-max", nargs=3, type=positive_float, metavar=("V1", "V2", "V3"),
                         help="per-joint velocity limits, rad/s: derive the duration (with --a-max)")
     parser.add_argument("--a-max", nargs=3, type=positive_float, metavar=("A1", "A2", "A3"),
                         help="per-joint acceleration limits, rad/s² (with --v-max)")
-    parser.add_argument("--h", type=positive_float, default=H,
-                        help=f"sampling step, s (default {H:g})")
+    parser.add_argument("--h", type=positive_float, default=standard.h,
+                        help=f"sampling step, s (default {standard.h:g})")
     parser.add_argument("--json", action="store_true",
                         help="print t, q, qd, qdd and the knots as one JSON object")
     parser.add_argument("--plot", type=Path, metavar="FILE.png",
@@ -73,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
             args.method, knots, args.v_max, args.a_max, proportions=pick_and_place_durations(1.0)
         )
     else:
-        duration = STANDARD_DURATION if args.duration is None else args.duration
+        duration = scenario("standard").duration if args.duration is None else args.duration
+        assert duration is not None  # the standard scenario is a move
         durations = pick_and_place_durations(duration)
     trajectory = plan(args.method, knots, durations)
     validate_trajectory(trajectory, joint_ranges=PUMA560_JOINT_RANGES)

@@ -7,7 +7,8 @@ Plain library, no ROS. Typical use::
     trajectory = plan("5cubic", knots, (1.0, 2.0, 1.0))                # segment times, s
     table = sample(trajectory, 0.005, until=6.0)                       # SetpointTable
 
-or one named scenario: ``scenario("standard").setpoints()``.
+or one named scenario: ``scenario("standard").setpoints()``, or a scenario file:
+``load_scenario_file("move.yaml").setpoints()``.
 """
 
 from puma_upper.trajectory.errors import (
@@ -18,6 +19,7 @@ from puma_upper.trajectory.errors import (
     LimitError,
     NonFiniteError,
     SamplingError,
+    ScenarioFileError,
     SegmentTimeError,
     TimeOrderError,
     TimingError,
@@ -29,13 +31,23 @@ from puma_upper.trajectory.four_three_four import plan_434
 from puma_upper.trajectory.knots import KNOT_NAMES, Durations, Knots, Trajectory
 from puma_upper.trajectory.planning import METHODS, plan
 from puma_upper.trajectory.polynomials import PiecewisePolynomial
+from puma_upper.trajectory.scenario_files import (
+    load_scenario_file,
+    scenario_from_document,
+    scenario_text,
+    write_scenario,
+)
 from puma_upper.trajectory.scenarios import (
     PUMA560_JOINT_RANGES,
     SCENARIO_NAMES,
+    KnotRule,
     Payload,
     Scenario,
+    is_scenario_path,
     pick_and_place_durations,
     pick_and_place_knots,
+    point_to_point,
+    resolve_scenario,
     scenario,
     standard_move,
 )
@@ -61,6 +73,7 @@ __all__ = [
     "JointNameError",
     "JointRangeError",
     "KnotError",
+    "KnotRule",
     "Knots",
     "LimitError",
     "NonFiniteError",
@@ -68,6 +81,7 @@ __all__ = [
     "PiecewisePolynomial",
     "SamplingError",
     "Scenario",
+    "ScenarioFileError",
     "SegmentTimeError",
     "SetpointTable",
     "TimeOrderError",
@@ -76,14 +90,20 @@ __all__ = [
     "TrajectoryError",
     "UnknownScenarioError",
     "durations_for_limits",
+    "is_scenario_path",
+    "load_scenario_file",
     "pick_and_place_durations",
     "pick_and_place_knots",
     "plan",
     "plan_5cubic",
     "plan_353",
     "plan_434",
+    "point_to_point",
+    "resolve_scenario",
     "sample",
     "scenario",
+    "scenario_from_document",
+    "scenario_text",
     "standard_move",
     "validate_joint_names",
     "validate_joint_ranges",
@@ -91,4 +111,5 @@ __all__ = [
     "validate_points",
     "validate_table",
     "validate_trajectory",
+    "write_scenario",
 ]

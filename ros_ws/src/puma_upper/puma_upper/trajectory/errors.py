@@ -54,3 +54,8 @@ class SamplingError(TrajectoryError):
 
 class UnknownScenarioError(TrajectoryError):
     """No scenario has the requested name."""
+
+
+class ScenarioFileError(TrajectoryError):
+    """A scenario file cannot be read, or a key of it is unknown, missing, mistyped or out of
+    range (the message names the key and the file)."""
