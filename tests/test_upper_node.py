@@ -47,7 +47,16 @@ from puma_upper.goals import (
 )
 from puma_upper.kinematics import pose_xyz_rpy
 from puma_upper.nodes.upper import GOAL_ERRORS, PARAMETERS, UpperNode
-from puma_upper.trajectory import Knots, TrajectoryError, plan, sample, scenario
+from puma_upper.trajectory import (
+    Knots,
+    ScenarioFileError,
+    TrajectoryError,
+    builtin_scenario_text,
+    load_scenario_file,
+    plan,
+    sample,
+    scenario,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -381,6 +390,30 @@ def test_standard_scenario_is_downloaded_at_startup_and_releases_the_brakes(
     assert probe.brakes == [True]
     assert probe.last().values["state"] == "downloaded"
     assert probe.last().values["source"] == "scenario standard"
+
+
+def test_a_scenario_file_is_read_at_startup_and_its_table_downloaded(
+    graph: Graph, tmp_path: Path
+) -> None:
+    path = tmp_path / "short.yaml"
+    path.write_text(builtin_scenario_text("standard-434").replace("qf: [1.0, -1.0, 1.0]",
+                                                                  "qf: [0.5, -0.25, 0.75]"))
+    graph.upper(scenario=str(path))
+    probe = graph.probe()
+    assert graph.spin_until(lambda: bool(probe.setpoints) and bool(probe.statuses))
+    expected = load_scenario_file(path).setpoints()
+    assert_table_equal(probe.setpoints[0], expected.t, expected.q, expected.qd, expected.qdd)
+    np.testing.assert_allclose(probe.setpoints[0].q[-1], [0.5, -0.25, 0.75], atol=1e-12)
+    assert probe.last().values["source"] == f"scenario {path}"
+
+
+def test_a_bad_scenario_file_refuses_to_start_naming_the_key_and_the_file(
+    graph: Graph, tmp_path: Path
+) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(builtin_scenario_text("standard").replace("duration: 4.0", "duration: -4.0"))
+    with pytest.raises(ScenarioFileError, match=re.escape(f"duration in {path} is -4.0; it must")):
+        UpperNode(context=graph.context, parameter_overrides=sim_time(scenario=str(path)))
 
 
 def test_a_recorded_run_releases_the_brakes_only_once_the_recorder_is_ready(

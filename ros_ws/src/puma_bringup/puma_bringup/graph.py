@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from puma_bringup.options import WALL_LEAD_S, RunOptions, RunPlan
+from puma_bringup.options import WALL_LEAD_S, RunOptions, RunOptionsError, RunPlan
 from puma_msgs_py import topics
 
 
@@ -71,8 +71,18 @@ def _nan_at(options: RunOptions, joint: int) -> float:
 
 
 def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
-    """The nodes of ``plan``'s run, recorder included when ``record_path`` is given."""
+    """The nodes of ``plan``'s run, recorder included when ``record_path`` is given.
+
+    The upper node is given the scenario's :attr:`~puma_upper.trajectory.Scenario.origin` (a
+    built-in name or a file's absolute path) and plans it itself; a scenario built in code has
+    none and is refused (write it to a file first).
+    """
     options = plan.options
+    if not plan.scenario.origin:
+        raise RunOptionsError(
+            f"scenario {plan.scenario.name} was built in code; the upper node loads a "
+            "scenario by name or file, so write it to a file first (write_scenario)"
+        )
     sim = options.clock == "sim"
     roles = [role for role in topics.GRAPH_ROLES if role != "recorder" or record_path]
     if options.injections.processes:  # puma run's monitor follows the clock to inject them:
@@ -122,7 +132,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
             },
         ))
     specs.append(NodeSpec("upper", "puma_upper", "puma_upper", "puma_upper.nodes.upper:UpperNode", {
-        **common, "scenario": plan.scenario.name, "h": h,
+        **common, "scenario": plan.scenario.origin, "h": h,
         "start_delay": options.move_start_s, "release_brakes": True,
         "run_length": options.run_length or 0.0, "abort_action": options.abort_action,
     }))

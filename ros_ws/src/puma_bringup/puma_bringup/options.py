@@ -23,7 +23,13 @@ from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.errors import StampError
 from puma_msgs_py.topics import CLOCK_HZ, JOINT_NAMES
 from puma_runtime.realtime import is_priority
-from puma_upper.trajectory import SCENARIO_NAMES, Scenario, SetpointTable, scenario
+from puma_upper.trajectory import (
+    SCENARIO_NAMES,
+    Scenario,
+    SetpointTable,
+    is_scenario_path,
+    resolve_scenario,
+)
 
 CLOCKS = ("sim", "wall")
 WALL_LEAD_S = 1.0
@@ -60,6 +66,9 @@ def _joint_gains(joint: int, gains: object) -> dict[str, float]:
 class RunOptions:
     """The options of one run (``puma run``'s flags).
 
+    ``scenario``: a built-in scenario's name, the path of a scenario file (loaded by
+    :func:`plan_run`), or a :class:`~puma_upper.trajectory.Scenario` built in code (a graph
+    run needs it written to a file first: :func:`~puma_upper.trajectory.write_scenario`).
     ``start_q``: the arm's true start (rad); ``None`` = the scenario's q0. ``power_on_words``:
     the counters' words at power-on (homing runs only). ``run_length``: s of the measured part
     (``None`` = the scenario's; longer holds the final position longer). ``gains``: ``()`` for
@@ -80,7 +89,7 @@ class RunOptions:
     on the host.
     """
 
-    scenario: str = "standard"
+    scenario: str | Scenario = "standard"
     law: str = "pid"
     clock: str = "sim"
     sensors: str = "hardware"
@@ -110,7 +119,10 @@ class RunOptions:
         )
         if not isinstance(self.plant_model, ModelVariant):
             raise RunOptionsError(f"plant model {self.plant_model!r} is not a ModelVariant")
-        _choice("scenario", self.scenario, SCENARIO_NAMES)
+        if isinstance(self.scenario, str) and not is_scenario_path(self.scenario):
+            _choice("scenario", self.scenario, SCENARIO_NAMES)
+        elif not isinstance(self.scenario, str | Scenario):
+            raise RunOptionsError(f"scenario {self.scenario!r} is not a name, a path or a Scenario")
         _choice("law", self.law, law_names())
         _choice("clock", self.clock, CLOCKS)
         _choice("sensors", self.sensors, SENSORS)
@@ -197,8 +209,9 @@ class RunPlan:
 
 
 def plan_run(options: RunOptions) -> RunPlan:
-    """Resolve ``options`` into a :class:`RunPlan`."""
-    chosen = scenario(options.scenario)
+    """Resolve ``options`` into a :class:`RunPlan` (a scenario file is read here)."""
+    given = options.scenario
+    chosen = given if isinstance(given, Scenario) else resolve_scenario(given)
     table = chosen.setpoints(run_length=options.run_length)
     h_ns = seconds_to_ns(chosen.h)
     start_ns = seconds_to_ns(options.move_start_s)

@@ -2,8 +2,10 @@
 # their defaults. Use: puma_upper --ros-args --params-file config/upper.yaml
 upper:
   ros__parameters:
-    # Scenario planned and downloaded at startup (standard, standard-434, standard-353, payload,
-    # setpoint, mismatch); empty = wait for goals on /upper/goal and /upper/goal_pose.
+    # Scenario planned and downloaded at startup: a built-in name (standard, standard-434,
+    # standard-353, payload, setpoint, mismatch) or the path of a scenario file (*.yaml, read at
+    # startup: a bad file refuses to start); empty = wait for goals on /upper/goal and
+    # /upper/goal_pose.
     scenario: ""
     # Planner of goals: "434", "353" or "5cubic" (a scenario brings its own).
     method: "5cubic"

@@ -80,6 +80,7 @@ from puma_upper.trajectory import (
     Knots,
     NonFiniteError,
     SamplingError,
+    Scenario,
     SetpointTable,
     TimeOrderError,
     TimingError,
@@ -89,8 +90,8 @@ from puma_upper.trajectory import (
     pick_and_place_durations,
     pick_and_place_knots,
     plan,
+    resolve_scenario,
     sample,
-    scenario,
     validate_joint_names,
     validate_joint_ranges,
     validate_knots,
@@ -382,14 +383,17 @@ def _capitalised(text: str) -> str:
 
 
 def scenario_move(
-    name: str, options: GoalOptions, *, now_ns: int, run_length: float | None = None
+    chosen: str | Scenario, options: GoalOptions, *, now_ns: int, run_length: float | None = None
 ) -> Move:
-    """The named scenario's table (its own planner and run length), starting now + start_delay.
+    """The scenario's table (its own planner and run length), starting now + start_delay.
 
-    The limits and ranges in ``options`` apply as to any goal; ``method`` and ``hold_time`` do
-    not (the scenario fixes them). ``run_length`` (s) overrides the scenario's.
+    ``chosen``: a :class:`Scenario`, or a built-in name or a scenario file's path
+    (:func:`~puma_upper.trajectory.resolve_scenario`). The limits and ranges in ``options``
+    apply as to any goal; ``method`` and ``hold_time`` do not (the scenario fixes them).
+    ``run_length`` (s) overrides the scenario's.
     """
-    chosen = scenario(name)
+    if isinstance(chosen, str):
+        chosen = resolve_scenario(chosen)
     validate_trajectory(
         chosen.trajectory, joint_ranges=options.joint_ranges, v_max=options.v_max,
         a_max=options.a_max,
@@ -398,7 +402,7 @@ def scenario_move(
     _check_size(length, options)
     table = chosen.setpoints(options.h, run_length=length)
     return Move(now_ns + seconds_to_ns(options.start_delay), table, chosen.trajectory,
-                f"scenario {name}")
+                f"scenario {chosen.origin or chosen.name}")
 
 
 def plan_table(

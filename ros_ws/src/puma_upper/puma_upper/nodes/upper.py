@@ -5,7 +5,8 @@ library call → message. A valid goal on ``/upper/goal`` or ``/upper/goal_pose`
 its table published on ``/upper/setpoints`` (latched; ``header.stamp`` = the start on this
 node's clock); a new goal preempts the move before it, a rejected one publishes nothing. A goal
 is refused, naming the missing nodes, while a DSP (or the recorder) the run expects does not
-listen on ``/upper/setpoints``. With ``scenario`` set, that scenario is downloaded at start-up.
+listen on ``/upper/setpoints``. With ``scenario`` set (a built-in name or the path of a scenario
+file, read at construction: a bad file refuses to start), that scenario is downloaded at start-up.
 
 After the first download (``release_brakes``), once the recorder (if the run has one) reports
 ``ready``, the node publishes true on ``/board/brake_release``. Its state goes out on
@@ -64,7 +65,13 @@ from puma_upper.goals import (
     scenario_move,
 )
 from puma_upper.kinematics import KinematicsError
-from puma_upper.trajectory import METHODS, SCENARIO_NAMES, TrajectoryError, UnknownScenarioError
+from puma_upper.trajectory import (
+    METHODS,
+    SCENARIO_NAMES,
+    Scenario,
+    TrajectoryError,
+    resolve_scenario,
+)
 
 NAME: Final = "upper"
 STATUS_PERIOD: Final = 0.1
@@ -83,8 +90,9 @@ class _Parameter:
 
 PARAMETERS: Final = {
     "scenario": _Parameter(
-        "", f"scenario planned and downloaded at startup ({', '.join(SCENARIO_NAMES)}); "
-        "empty = wait for goals", read_only=True,
+        "", f"scenario planned and downloaded at startup: a built-in name "
+        f"({', '.join(SCENARIO_NAMES)}) or the path of a scenario file (*.yaml); empty = wait "
+        "for goals", read_only=True,
     ),
     "method": _Parameter("5cubic", f"planner of goals: {', '.join(METHODS)}"),
     "h": _Parameter(0.005, "sampling step of the setpoint table, s (> 0, a whole number of ns)"),
@@ -142,6 +150,8 @@ class UpperNode(Node):
             for name, p in PARAMETERS.items()
         }
         self._options = options_of(values)  # a bad value refuses to start (ValueError)
+        name = str(values["scenario"])
+        chosen = resolve_scenario(name) if name else None  # a bad file refuses to start too
         _check_abort_action(values["abort_action"])
         self.add_on_set_parameters_callback(self._check_parameters)
         self._current: _Current | None = None
@@ -167,21 +177,20 @@ class UpperNode(Node):
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
         self.create_timer(STATUS_PERIOD, self._on_timer)
 
-        name = str(values["scenario"])
-        if name:
+        if chosen is not None:
             length = float(values["run_length"]) or None
             once_when(
                 self, self._setpoints_matched,
-                lambda: self._download_scenario(name, length), 0.02,
+                lambda: self._download_scenario(chosen, length), 0.02,
             )
         else:
             self._publish(OK, "idle", f"Waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
 
-    def _download_scenario(self, name: str, run_length: float | None) -> None:
+    def _download_scenario(self, chosen: Scenario, run_length: float | None) -> None:
         """Plan and download the scenario (once the DSPs are listening, so that its start,
         now + start_delay, leaves them the whole lead in wall time)."""
         self._download(
-            lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
+            lambda now: scenario_move(chosen, self._options, now_ns=now, run_length=run_length)
         )
 
     # -- parameters ---------------------------------------------------------------------
@@ -365,12 +374,9 @@ class UpperNode(Node):
 def options_of(values: dict[str, Any]) -> GoalOptions:
     """The planning options of the node's parameter values; a bad one raises with its sentence.
 
-    ``max_velocity`` / ``max_acceleration`` unset (None) or empty mean no limit check.
+    ``max_velocity`` / ``max_acceleration`` unset (None) or empty mean no limit check. The
+    read-only ``scenario`` is checked once, when the node reads it at construction.
     """
-    if values["scenario"] and values["scenario"] not in SCENARIO_NAMES:
-        raise UnknownScenarioError(
-            f"Unknown scenario {values['scenario']!r}; expected one of {', '.join(SCENARIO_NAMES)}"
-        )
 
     def limits(value: Any) -> Any:
         return None if value is None or len(value) == 0 else np.asarray(value, dtype=np.float64)
