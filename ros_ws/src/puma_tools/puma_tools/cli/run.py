@@ -12,6 +12,10 @@ holds, or brakes with ``--abort-action brake``); ``--inject SPEC`` (repeatable) 
 ``delay:encoder1=2ms``, ``noise:adc=3lsb``, ``nan:law1@2.5``; see puma_bringup.inject). Every
 fault is listed in the JSON's "faults" with time, node, kind and detail.
 
+Your own move: ``--scenario FILE.yaml`` runs a scenario file (docs/running.md, "Your own
+move"); ``--from Q1 Q2 Q3 --to Q1 Q2 Q3 --duration T [--planner 434|353|5cubic]`` (rad, s) a
+point-to-point move by the standard scenario's knot rule, qf held 2 s (or to --run-length).
+
 Exit codes: 0 finished; 1 a node reported an error; 2 bad arguments; 3 a node process exited
 early; 4 timed out; 5 a fault (tolerance, watchdog, sensor timeout, non-finite law output …);
 130 interrupted.
@@ -20,6 +24,7 @@ early; 4 timed out; 5 a fault (tolerance, watchdog, sensor timeout, non-finite l
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import shutil
 import sys
@@ -36,12 +41,25 @@ from puma_msgs_py.topics import CLOCK_HZ
 from puma_runtime import realtime
 from puma_tools.cli.parser import (
     CliError,
+    finite_float,
     non_negative_float,
     positive_float,
     positive_int,
     print_json,
 )
-from puma_upper.trajectory import SCENARIO_NAMES
+from puma_upper.trajectory import (
+    METHODS,
+    SCENARIO_NAMES,
+    Scenario,
+    is_scenario_path,
+    point_to_point,
+    write_scenario,
+)
+
+FLAG_LABELS = {"q0": "--from", "qf": "--to", "duration": "--duration", "planner": "--planner",
+               "run_length": "--run-length"}
+"""The flags of a --from/--to move, by the scenario-file key each one gives."""
+_JOINTS = ("Q1", "Q2", "Q3")
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -50,7 +68,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "run", help="run a scenario through the node graph and print the metrics",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--scenario", choices=SCENARIO_NAMES, default="standard")
+    parser.add_argument("--scenario", metavar="NAME|FILE.yaml",
+                        help=f"a built-in scenario ({', '.join(SCENARIO_NAMES)}; default "
+                             "standard) or a scenario file")
+    move = parser.add_argument_group("a point-to-point move instead of --scenario")
+    move.add_argument("--from", dest="q_from", nargs=3, type=finite_float, metavar=_JOINTS,
+                      help="initial joint angles, rad (the arm starts there, at rest)")
+    move.add_argument("--to", dest="q_to", nargs=3, type=finite_float, metavar=_JOINTS,
+                      help="final joint angles, rad")
+    move.add_argument("--duration", type=positive_float, metavar="S", help="move time, s")
+    move.add_argument("--planner", choices=METHODS,
+                      help="trajectory planner (default 5cubic)")
     parser.add_argument("--law", choices=law_names(), default="pid")
     parser.add_argument("--clock", choices=CLOCKS, default="sim",
                         help="sim: lockstep simulated time (default); wall: real time")
@@ -107,6 +135,28 @@ def _node_list(text: str) -> tuple[str, ...]:
     return names
 
 
+def _scenario(args: argparse.Namespace) -> str | Scenario:
+    """``--scenario`` (a name or a file, read by plan_run), or the ``--from``/``--to`` move."""
+    given = [flag for flag, value in (("--from", args.q_from), ("--to", args.q_to),
+                                      ("--duration", args.duration), ("--planner", args.planner))
+             if value is not None]
+    if not given:
+        name: str = args.scenario or "standard"
+        if not is_scenario_path(name) and name not in SCENARIO_NAMES:
+            raise CliError(f"--scenario {name!r} is neither a built-in scenario "
+                           f"({', '.join(SCENARIO_NAMES)}) nor a scenario file (FILE.yaml)")
+        return name
+    if args.scenario is not None:
+        raise CliError(f"{given[0]} describes a point-to-point move: give it or --scenario, "
+                       "not both")
+    missing = [flag for flag in ("--from", "--to", "--duration") if flag not in given]
+    if missing:
+        raise CliError(f"a point-to-point move needs --from, --to and --duration; missing: "
+                       f"{', '.join(missing)}")
+    return point_to_point(args.q_from, args.q_to, args.duration, args.planner or "5cubic",
+                          args.run_length, labels=FLAG_LABELS)
+
+
 def _options(args: argparse.Namespace) -> RunOptions:
     if args.sensors == "ideal" and not args.offline:
         raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
@@ -117,13 +167,14 @@ def _options(args: argparse.Namespace) -> RunOptions:
             "--lockstep-priority sets each loop process's scheduling: not with --offline or "
             "--composed"
         )
+    chosen = _scenario(args)
     injections = parse_injections(args.inject, args.seed)
     if injections.processes and (args.offline or args.composed):
         raise CliError(
             "--inject kill/stall acts on node processes: run without --offline and --composed"
         )
     return RunOptions(
-        scenario=args.scenario, law=args.law, clock=args.clock, sensors=args.sensors,
+        scenario=chosen, law=args.law, clock=args.clock, sensors=args.sensors,
         homing=args.homing, run_length=args.run_length, injections=injections,
         path_tolerance_rad=args.path_tolerance, abort_action=args.abort_action,
         watchdog_periods=args.watchdog_periods, clock_hz=args.clock_hz,
@@ -131,14 +182,14 @@ def _options(args: argparse.Namespace) -> RunOptions:
     )
 
 
-def _record_path(args: argparse.Namespace) -> Path:
+def _record_path(args: argparse.Namespace, scenario: str) -> Path:
     if args.record is not None:
         path: Path = args.record
         if path.exists():
             raise CliError(f"{path} exists already, not overwriting")
         return path
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / f"{stamp}-{args.scenario}-{args.law}.mcap"
+    return Path("runs") / f"{stamp}-{scenario}-{args.law}.mcap"
 
 
 RunOutcome = tuple[
@@ -165,6 +216,10 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
 
     isolate(keep_domain=True, discovery=args.discovery.upper())
     _warn_if_unprioritised(plan.options.lockstep_priority)
+    workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
+    if not plan.scenario.origin:  # a --from/--to move: the upper node reads it from a file
+        saved = write_scenario(plan.scenario, workdir / "scenario.yaml")
+        plan = dataclasses.replace(plan, scenario=saved)
     specs = describe_graph(plan, path)
     if args.nodes is not None:
         specs = [s for s in specs if s.name in args.nodes]
@@ -173,12 +228,11 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
     if args.composed:
         result = run_composed(specs, timeout, sim)
     else:
-        workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
         result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes)
-        if result.outcome is Outcome.OK:
-            shutil.rmtree(workdir, ignore_errors=True)
-        else:
-            print(f"puma run: the nodes' logs are kept in {workdir}", file=sys.stderr)
+    if result.outcome is Outcome.OK or args.composed:
+        shutil.rmtree(workdir, ignore_errors=True)
+    else:
+        print(f"puma run: the nodes' logs are kept in {workdir}", file=sys.stderr)
     loop = {**result.loop, "peak_rss_mb": result.peak_rss_mb or None}
     try:
         recorded = read_run(path) if path.exists() else None
@@ -237,7 +291,7 @@ def _print_table(summary: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Handler of ``puma run``."""
     plan = plan_run(_options(args))
-    path = None if args.offline else _record_path(args)
+    path = None if args.offline else _record_path(args, plan.scenario.name)
     if path is None:
         code, reason, loop, metrics, faults, missing = _run_offline(plan)
     else:
