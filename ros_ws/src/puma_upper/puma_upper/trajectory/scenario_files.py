@@ -267,8 +267,9 @@ def scenario_from_document(
     try:
         validate_trajectory(scenario.trajectory, joint_ranges=PUMA560_JOINT_RANGES)
     except TrajectoryError as error:
-        raise reader.fault("planner", f"{planner!r} plans a move that leaves the joint ranges "
-                                      f"({error})") from None
+        detail = str(error)
+        raise reader.fault("planner", f"is {planner!r}; its move leaves the joint ranges "
+                                      f"({detail[:1].lower()}{detail[1:]})") from None
     return scenario
 
 
