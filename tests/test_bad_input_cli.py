@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from puma_tools.cli import main
+from puma_upper.trajectory import builtin_scenario_text
 
 GARBAGE = b"not an mcap file at all"
 
@@ -20,13 +21,41 @@ GARBAGE = b"not an mcap file at all"
 def files(tmp_path: Path) -> Path:
     (tmp_path / "garbage.mcap").write_bytes(GARBAGE)
     (tmp_path / "empty.mcap").write_bytes(b"")
+    (tmp_path / "bad.yaml").write_text(
+        builtin_scenario_text("standard").replace("duration: 4.0", "duration: -4.0"))
     return tmp_path
 
 
 CASES = [
     # puma run
     ("run --law nope", "invalid choice: 'nope'"),
-    ("run --scenario moon", "invalid choice: 'moon'"),
+    ("run --scenario moon", "--scenario 'moon' is neither a built-in scenario (standard, "),
+    ("run --scenario {d}/missing.yaml", "missing.yaml cannot be read: No such file or directory"),
+    ("run --scenario {d}/bad.yaml", "duration in {d}/bad.yaml is -4.0; it must be > 0 s"),
+    # puma run --from/--to: a point-to-point move (joint ranges: thesis Fig. 3.1)
+    ("run --from 0 0 0", "a point-to-point move needs --from, --to and --duration; missing: "
+                         "--to, --duration"),
+    ("run --to 1 -1 1 --duration 4", "missing: --from"),
+    ("run --planner 434", "missing: --from, --to, --duration"),
+    ("run --scenario standard --from 0 0 0 --to 1 -1 1 --duration 4",
+     "--from describes a point-to-point move: give it or --scenario, not both"),
+    ("run --scenario payload --duration 4",
+     "--duration describes a point-to-point move: give it or --scenario, not both"),
+    ("run --from 0 0 0 --to 3 0 0 --duration 4",
+     "--to is [3.0, 0.0, 0.0]; it must put joint 1 inside its range -2.7925 … 2.7925 rad"),
+    ("run --from 0 -4 0 --to 0 0 0 --duration 4",
+     "--from is [0.0, -4.0, 0.0]; it must put joint 2 inside its range -3.9270 … 0.7854 rad"),
+    ("run --from 0 0 nan --to 1 -1 1 --duration 4", "argument --from: not a finite number: 'nan'"),
+    ("run --from 0 0 --to 1 -1 1 --duration 4", "argument --from: expected 3 arguments"),
+    ("run --from 0 0 0 --to 1 -1 1 --duration 0", "argument --duration: must be > 0, got '0'"),
+    ("run --from 0 0 0 --to 1 -1 1 --duration inf",
+     "argument --duration: not a finite number: 'inf'"),
+    ("run --from 0 0 0 --to 1 -1 1 --duration 0.01",
+     "--duration is 0.01; it must be at least 10 sampling steps, 0.05 s"),
+    ("run --from 0 0 0 --to 1 -1 1 --duration 4 --run-length 3",
+     "--run-length is 3.0; it must be at least the duration, 4 s"),
+    ("run --from 0 0 0 --to 1 -1 1 --duration 4 --planner quintic",
+     "argument --planner: invalid choice: 'quintic'"),
     ("run --run-length nan", "not a finite number: 'nan'"),
     ("run --run-length -1", "must be > 0, got '-1'"),
     ("run --timeout 0", "must be > 0, got '0'"),
@@ -79,5 +108,5 @@ def test_bad_input_exits_2_with_one_line_naming_it(
     code = main(argv.format(d=files).split())
     err = capsys.readouterr().err
     assert code == 2
-    assert named in err
+    assert named.format(d=files) in err
     assert err.count("\n") == 1  # one line, no usage dump, no traceback

@@ -66,7 +66,7 @@ def test_puma_run_offline_needs_no_ros_and_matches_the_graph_figures(tmp_path: P
     [
         (["--law", "lqr"], "invalid choice: 'lqr'"),
         (["--sensors", "ideal"], "--sensors ideal is the thesis's simulation: offline only"),
-        (["--scenario", "nope"], "invalid choice: 'nope'"),
+        (["--scenario", "nope"], "--scenario 'nope' is neither a built-in scenario"),
     ],
 )
 def test_puma_run_refuses_bad_arguments_with_exit_2(
