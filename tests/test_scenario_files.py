@@ -38,6 +38,7 @@ from puma_upper.trajectory import (
     scenario_text,
     write_scenario,
 )
+from puma_upper.trajectory.scenario_files import KEYS
 
 PUMA = str(Path(sys.executable).with_name("puma"))
 
@@ -98,6 +99,18 @@ def test_a_user_file_is_named_by_its_path_and_a_built_in_by_its_name(tmp_path: P
     path = tmp_path / "mine.yml"
     path.write_text(builtin_scenario_text("payload"))
     assert resolve_scenario(str(path)).origin == str(path)
+
+
+def test_the_example_file_of_the_running_docs_is_a_scenario(tmp_path: Path) -> None:
+    # docs/running.md, "Your own move": its YAML example, every key given.
+    page = (Path(__file__).parents[1] / "docs/running.md").read_text()
+    section = page.split("## Your own move", 1)[1]
+    example = section.split("```yaml\n", 1)[1].split("```", 1)[0]
+    path = tmp_path / "my-move.yaml"
+    path.write_text(example)
+    move = load_scenario_file(path)
+    assert (move.name, move.planner, move.duration, move.run_length) == ("my-move", "434", 3.0, 5.0)
+    assert set(yaml.safe_load(example)) == set(KEYS)
 
 
 def test_an_unquoted_planner_number_is_read_as_the_planner(tmp_path: Path) -> None:
