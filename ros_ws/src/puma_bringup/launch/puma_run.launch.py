@@ -6,6 +6,7 @@ launch_ros are not on PyPI: in the project's venv use ``puma run`` instead.
 
     ros2 launch puma_bringup puma_run.launch.py law:=pid homing:=true clock:=sim record:=run.mcap
 
+``scenario`` is a built-in name or a scenario file's path, as ``puma run --scenario``;
 ``clock_hz`` (Hz) is the lockstep ``/clock`` rate, as ``puma run --clock-hz``;
 ``lockstep_priority`` the loop processes' SCHED_FIFO priority, as ``puma run --lockstep-priority``.
 """
