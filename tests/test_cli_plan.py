@@ -12,7 +12,8 @@ import pytest
 
 from puma_tools.cli import main
 from puma_upper.trajectory import Knots, Waypoints, plan, plan_ncubic, sample
-from puma_upper.trajectory.scenarios import H
+
+H = 0.005  # s: puma plan's default step, the thesis's 5 ms
 
 PUMA = Path(sys.executable).with_name("puma")
 

@@ -7,8 +7,9 @@ Start-up: the node says ``waiting`` on ``/upper/status`` (naming who is missing)
 DSP the run's ``roles`` expect listens on ``/upper/setpoints``, then ``ready``. With
 ``release_brakes`` it then publishes true on ``/board/brake_release`` (once the recorder, if
 the run has one, reports ``ready``): the arm holds where it is and waits for goals. With
-``scenario`` set, that scenario is downloaded as soon as the DSPs listen and the brakes are
-released after it.
+``scenario`` set (a built-in name or the path of a scenario file, read at construction: a bad
+file refuses to start), that scenario is downloaded as soon as the DSPs listen and the brakes
+are released after it.
 
 Goals: every goal on ``/upper/goal`` or ``/upper/goal_pose`` gets an id (1, 2, … in arrival
 order) and exactly one outcome on ``/upper/status``: ``rejected`` (with the sentence saying
@@ -80,7 +81,13 @@ from puma_upper.goals import (
 )
 from puma_upper.kinematics import KinematicsError
 from puma_upper.start_check import DEFAULT_START_TOLERANCE, check_start, check_tolerance
-from puma_upper.trajectory import METHODS, SCENARIO_NAMES, TrajectoryError, UnknownScenarioError
+from puma_upper.trajectory import (
+    METHODS,
+    SCENARIO_NAMES,
+    Scenario,
+    TrajectoryError,
+    resolve_scenario,
+)
 
 NAME: Final = "upper"
 STATUS_PERIOD: Final = 0.1
@@ -102,8 +109,9 @@ class _Parameter:
 
 PARAMETERS: Final = {
     "scenario": _Parameter(
-        "", f"scenario planned and downloaded at startup ({', '.join(SCENARIO_NAMES)}); "
-        "empty = wait for goals", read_only=True,
+        "", f"scenario planned and downloaded at startup: a built-in name "
+        f"({', '.join(SCENARIO_NAMES)}) or the path of a scenario file (*.yaml); empty = wait "
+        "for goals", read_only=True,
     ),
     "method": _Parameter(
         "5cubic", f"planner of pose goals and 2- or 4-point joint goals: {', '.join(METHODS)} "
@@ -170,6 +178,8 @@ class UpperNode(Node):
             for name, p in PARAMETERS.items()
         }
         self._options = options_of(values)  # a bad value refuses to start (ValueError)
+        name = str(values["scenario"])
+        chosen = resolve_scenario(name) if name else None  # a bad file refuses to start too
         _check_abort_action(values["abort_action"])
         check_tolerance(float(values["start_tolerance"]))
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -205,20 +215,19 @@ class UpperNode(Node):
             self.create_service(topics.SERVICES[name].srv_class(), name, serve)
         self.create_timer(STATUS_PERIOD, self._on_timer)
 
-        name = str(values["scenario"])
-        if name:
+        if chosen is not None:
             length = float(values["run_length"]) or None
             once_when(
                 self, self._setpoints_matched,
-                lambda: self._download_scenario(name, length), 0.02,
+                lambda: self._download_scenario(chosen, length), 0.02,
             )
         self._show_waiting()
 
-    def _download_scenario(self, name: str, run_length: float | None) -> None:
+    def _download_scenario(self, chosen: Scenario, run_length: float | None) -> None:
         """Plan and download the scenario (once the DSPs are listening, so that its start,
         now + start_delay, leaves them the whole lead in wall time)."""
         self._download(
-            0, lambda now: scenario_move(name, self._options, now_ns=now, run_length=run_length)
+            0, lambda now: scenario_move(chosen, self._options, now_ns=now, run_length=run_length)
         )
 
     # -- parameters ---------------------------------------------------------------------
@@ -523,12 +532,9 @@ class UpperNode(Node):
 def options_of(values: dict[str, Any]) -> GoalOptions:
     """The planning options of the node's parameter values; a bad one raises with its sentence.
 
-    ``max_velocity`` / ``max_acceleration`` unset (None) or empty mean no limit check.
+    ``max_velocity`` / ``max_acceleration`` unset (None) or empty mean no limit check. The
+    read-only ``scenario`` is checked once, when the node reads it at construction.
     """
-    if values["scenario"] and values["scenario"] not in SCENARIO_NAMES:
-        raise UnknownScenarioError(
-            f"Unknown scenario {values['scenario']!r}; expected one of {', '.join(SCENARIO_NAMES)}"
-        )
 
     def limits(value: Any) -> Any:
         return None if value is None or len(value) == 0 else np.asarray(value, dtype=np.float64)

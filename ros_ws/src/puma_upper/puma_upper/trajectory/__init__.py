@@ -12,7 +12,8 @@ or through N timed points (s, rad), every one of them met::
 
     trajectory = plan_ncubic(Waypoints.of([0.0, 1.0, 2.5, 4.0], q))    # q shape (4, n)
 
-or one named scenario: ``scenario("standard").setpoints()``.
+or one named scenario: ``scenario("standard").setpoints()``, or a scenario file:
+``load_scenario_file("move.yaml").setpoints()``.
 """
 
 from puma_upper.trajectory.cubic_spline import plan_ncubic
@@ -24,6 +25,7 @@ from puma_upper.trajectory.errors import (
     LimitError,
     NonFiniteError,
     SamplingError,
+    ScenarioFileError,
     SegmentTimeError,
     TimeOrderError,
     TimingError,
@@ -35,13 +37,24 @@ from puma_upper.trajectory.four_three_four import plan_434
 from puma_upper.trajectory.knots import KNOT_NAMES, Durations, Knots, Trajectory, Waypoints
 from puma_upper.trajectory.planning import METHODS, plan
 from puma_upper.trajectory.polynomials import PiecewisePolynomial
+from puma_upper.trajectory.scenario_files import (
+    load_scenario_file,
+    scenario_from_document,
+    scenario_text,
+    write_scenario,
+)
 from puma_upper.trajectory.scenarios import (
     PUMA560_JOINT_RANGES,
     SCENARIO_NAMES,
+    KnotRule,
     Payload,
     Scenario,
+    builtin_scenario_text,
+    is_scenario_path,
     pick_and_place_durations,
     pick_and_place_knots,
+    point_to_point,
+    resolve_scenario,
     scenario,
     standard_move,
 )
@@ -67,6 +80,7 @@ __all__ = [
     "JointNameError",
     "JointRangeError",
     "KnotError",
+    "KnotRule",
     "Knots",
     "LimitError",
     "NonFiniteError",
@@ -74,6 +88,7 @@ __all__ = [
     "PiecewisePolynomial",
     "SamplingError",
     "Scenario",
+    "ScenarioFileError",
     "SegmentTimeError",
     "SetpointTable",
     "TimeOrderError",
@@ -82,7 +97,10 @@ __all__ = [
     "TrajectoryError",
     "UnknownScenarioError",
     "Waypoints",
+    "builtin_scenario_text",
     "durations_for_limits",
+    "is_scenario_path",
+    "load_scenario_file",
     "pick_and_place_durations",
     "pick_and_place_knots",
     "plan",
@@ -90,8 +108,12 @@ __all__ = [
     "plan_353",
     "plan_434",
     "plan_ncubic",
+    "point_to_point",
+    "resolve_scenario",
     "sample",
     "scenario",
+    "scenario_from_document",
+    "scenario_text",
     "standard_move",
     "validate_joint_names",
     "validate_joint_ranges",
@@ -99,4 +121,5 @@ __all__ = [
     "validate_points",
     "validate_table",
     "validate_trajectory",
+    "write_scenario",
 ]
