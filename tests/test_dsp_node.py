@@ -88,17 +88,17 @@ def test_in_timer_mode_a_download_being_decoded_never_holds_the_loop(
     h_ns = 5_000_000
     with node_set() as graph:
         dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1", "board"], lockstep=False,
-                        use_sim_time=True, thread_priority=0)
-        card = graph.stand_in("board")
+                        use_sim_time=True, thread_priority=0, wait_for_setpoints=True)
+        operator = graph.operator()
         board: Node = graph.add(Node, "board")
         answers: list[int] = []
         subscription(board, topics.command_topic(1), lambda msg: answers.append(
             msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec))
-        sensors = publisher(card, topics.sensors_topic(1))
-        clock = publisher(card, topics.CLOCK)
+        sensors = publisher(board, topics.sensors_topic(1))  # the card's words
+        clock = publisher(operator, topics.CLOCK)
         graph.link(sensors, dsp)
         graph.link(clock, dsp)
-        setpoints = publisher(card, topics.SETPOINTS)
+        setpoints = publisher(operator, topics.SETPOINTS)
         t = np.arange(201) * 0.005
         setpoints.publish(trajectory_to_msg(0, topics.JOINT_NAMES, t, np.zeros((201, 3))))
 

@@ -12,7 +12,6 @@ from typing import Any
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-from std_msgs.msg import Bool
 
 from graph_harness import composed_graph
 from puma_bringup.graph import describe_graph
@@ -68,14 +67,14 @@ def rehome_and_move(graph: Any, restarted: DspNode, states: list[Any]) -> None:
     board = graph.nodes["board"].board
     controller = restarted.controller
     assert not controller.homed
-    # The operator's reset: brake release off and on again clears the tripped watchdog
-    # (the card's rule) once every DSP answers again.
+    # The upper level braked after the trip (its line is off); the operator's release turns
+    # it on again, which clears the tripped watchdog (the card's rule) once every DSP answers.
     operator = graph.probe
-    brake = publisher(operator, topics.BOARD_BRAKE_RELEASE)
-    assert graph.spin_until(lambda: board.missed[1] == 0, 60.0)
-    brake.publish(Bool(data=False))
-    assert graph.spin_until(lambda: not board.brake_enable, 10.0)
-    brake.publish(Bool(data=True))
+    assert graph.spin_until(lambda: board.missed[1] == 0 and not board.brake_enable, 60.0)
+    release = operator.create_client(topics.SERVICES[topics.RELEASE].srv_class(), topics.RELEASE)
+    assert graph.spin_until(release.service_is_ready, 10.0)
+    answer = release.call_async(release.srv_type.Request())
+    assert graph.spin_until(answer.done, 10.0) and answer.result().success
     assert graph.spin_until(lambda: board.brake_release, 10.0)
     assert graph.spin_until(lambda: controller.homed, 60.0)
 

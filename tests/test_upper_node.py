@@ -28,6 +28,7 @@ from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg, status_from_msg
 from puma_msgs_py.codecs.messages import (
     TrajectoryArrays,
+    joint_states_to_cdr,
     make_time,
     trajectory_from_msg,
     trajectory_to_msg,
@@ -128,6 +129,11 @@ class Probe(Node):
         )
         self.clock_pub = publisher(self, topics.CLOCK)
         self.diag_pub = publisher(self, topics.DIAGNOSTICS)
+        self.state_pub = publisher(self, topics.JOINT_STATES)
+        self.triggers = {
+            name: self.create_client(spec.srv_class(), name)
+            for name, spec in topics.SERVICES.items()
+        }
         self.setpoints: list[TrajectoryArrays] = []
         self.stamps: list[int] = []
         self.statuses: list[Status] = []
@@ -139,9 +145,11 @@ class Probe(Node):
             topics.topic_spec(topics.SETPOINTS).msg_class(), topics.SETPOINTS,
             self._on_setpoints, deep,
         )
+        every_outcome = QosSpec(reliability="reliable", durability="transient_local",
+                                depth=1000).to_rclpy()
         self.create_subscription(
             topics.topic_spec(topics.STATUS).msg_class(), topics.STATUS,
-            lambda msg: self.statuses.append(status_from_msg(msg)), deep,
+            lambda msg: self.statuses.append(status_from_msg(msg)), every_outcome,
         )
         subscription(self, topics.BOARD_BRAKE_RELEASE, lambda msg: self.brakes.append(msg.data))
 
@@ -153,6 +161,15 @@ class Probe(Node):
 
     def last(self) -> Status:
         return self.statuses[-1]
+
+    def outcomes(self, goal: int) -> list[str]:
+        """The outcomes goal ``goal`` got, in order."""
+        return [s.values["outcome"] for s in self.statuses
+                if s.values["goal"] == str(goal) and s.values["outcome"]]
+
+    def at(self, q: list[float]) -> None:
+        """Publish the arm's position (as the plant would on /joint_states)."""
+        self.state_pub.publish(joint_states_to_cdr(0, q, [0.0] * 3, [0.0] * 3))
 
     def has(self, state: str, move: str | None = None) -> bool:
         return any(s.values["state"] == state and (move is None or s.values["move"] == move)
@@ -192,6 +209,14 @@ class Graph:
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=0.05)
+
+    def call(self, probe: Probe, name: str) -> Any:
+        """Call the Trigger service ``name`` and return its response (None on a timeout)."""
+        client = probe.triggers[name]
+        if not self.spin_until(client.service_is_ready):
+            return None
+        future = client.call_async(client.srv_type.Request())  # type: ignore[attr-defined]
+        return future.result() if self.spin_until(future.done) else None  # type: ignore[no-untyped-call]
 
     def connected(self, probe: Probe) -> bool:
         """Wait until the probe's goal publishers have matched the upper node."""
@@ -421,7 +446,7 @@ def test_a_scenario_file_is_read_at_startup_and_its_table_downloaded(
                                                                   "qf: [0.5, -0.25, 0.75]"))
     graph.upper(scenario=str(path))
     probe = graph.probe()
-    assert graph.spin_until(lambda: bool(probe.setpoints) and bool(probe.statuses))
+    assert graph.spin_until(lambda: bool(probe.setpoints) and probe.has("downloaded"))
     expected = load_scenario_file(path).setpoints()
     assert_table_equal(probe.setpoints[0], expected.t, expected.q, expected.qd, expected.qdd)
     np.testing.assert_allclose(probe.setpoints[0].q[-1], [0.5, -0.25, 0.75], atol=1e-12)
@@ -582,6 +607,136 @@ def test_a_goal_is_refused_while_a_dsp_of_the_run_is_not_listening(graph: Graph)
         "goal refused: dsp3 not listening on /upper/setpoints; no move starts without every DSP"
     )
     assert probe.setpoints == []
+
+
+# --- goals only where the arm can follow them -----------------------------------------------
+
+GOAL_FROM_ZERO = joint_goal(t=[0.0, 2.0], q=[[0.0, 0.0, 0.0], [0.5, -0.5, 0.5]])
+
+
+def heard(graph: Graph, probe: Probe, upper: UpperNode, q: list[float]) -> bool:
+    """Publish the arm's position until the upper node has it."""
+
+    def known() -> bool:
+        probe.at(q)
+        return upper._position is not None and list(upper._position) == q
+
+    return graph.spin_until(known)
+
+
+def test_a_goal_off_the_arms_position_is_rejected_naming_the_joint_and_the_distance(
+    graph: Graph,
+) -> None:
+    upper = graph.upper(start_tolerance=0.05)
+    probe = graph.probe()
+    assert graph.connected(probe)
+    probe.goal_pub.publish(GOAL_FROM_ZERO)  # the arm's position is not known yet
+    assert graph.spin_until(lambda: probe.outcomes(1) == ["rejected"])
+    assert probe.last().message == (
+        "goal refused: the arm's position is not known yet (nothing heard on /joint_states)"
+    )
+    assert heard(graph, probe, upper, [0.0, 0.0, 0.3])  # 0.3 rad from the goal's start
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(2) == ["rejected"])
+    assert probe.last().message == (
+        "Point 0 puts joint 3 at 0.000000 rad, 0.300000 rad from the arm's position 0.300000 "
+        "rad (start tolerance 0.05 rad); start the goal where the arm is"
+    )
+    assert probe.setpoints == []
+    assert heard(graph, probe, upper, [0.0, 0.0, 0.04])  # within the tolerance: accepted
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(3) == ["accepted"])
+    assert len(probe.setpoints) == 1
+
+
+def test_brake_refuses_goals_until_release_and_hold_preempts_the_move(graph: Graph) -> None:
+    graph.upper()
+    probe = graph.probe()
+    assert graph.connected(probe)
+    assert graph.spin_until(lambda: probe.brakes == [True])  # released once ready
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(1) == ["accepted"])
+
+    held = graph.call(probe, topics.HOLD)
+    assert (held.success, held.message) == (True, "Every joint holds where it is; move 1 "
+                                            "preempted")
+    assert graph.spin_until(lambda: probe.outcomes(1) == ["accepted", "preempted"])
+    assert graph.spin_until(lambda: probe.stops == 1)
+    assert probe.brakes == [True]
+
+    braked = graph.call(probe, topics.BRAKE)
+    assert (braked.success, braked.message) == (True, "The brakes are applied")
+    assert graph.spin_until(lambda: probe.brakes == [True, False] and probe.stops == 2)
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(2) == ["rejected"])
+    assert probe.last().message == (
+        "goal refused: the brakes are applied (applied by /upper/brake); call /upper/release"
+    )
+
+    released = graph.call(probe, topics.RELEASE)
+    assert (released.success, released.message) == (
+        True, "The brakes are released (applied by /upper/brake before); every joint holds "
+        "where it is",
+    )
+    assert graph.spin_until(lambda: probe.brakes == [True, False, True])
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(3) == ["accepted"])
+    assert len(probe.setpoints) == 2  # goals 1 and 3; the refused one sent nothing
+
+
+def test_a_braking_fault_refuses_goals_until_release(graph: Graph) -> None:
+    graph.upper()
+    probe = graph.probe()
+    assert graph.connected(probe)
+    assert graph.spin_until(lambda: probe.brakes == [True])
+    trip = Fault(0, FaultKind.WATCHDOG, "joint 1 missed 3 consecutive command periods", "board")
+    probe.diag_pub.publish(diagnostics_to_msg(0, [fault_status(trip)]))
+    assert graph.spin_until(lambda: probe.brakes == [True, False])  # no move: still braked
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(1) == ["rejected"])
+    assert probe.last().message == (
+        "goal refused: the brakes are applied (applied after board watchdog); call "
+        "/upper/release"
+    )
+    assert graph.call(probe, topics.RELEASE).success
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(2) == ["accepted"])
+
+
+def test_a_goal_is_refused_while_a_dsp_homes(graph: Graph) -> None:
+    graph.upper()
+    probe = graph.probe()
+    assert graph.connected(probe)
+
+    def dsp2(homed: bool) -> None:
+        status = Status("dsp2", OK, "running pid", {"homed": str(homed)})
+        probe.diag_pub.publish(diagnostics_to_msg(0, [status]))
+
+    dsp2(homed=False)
+    graph.spin_for(0.2)
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(1) == ["rejected"])
+    assert probe.last().message == "goal refused: dsp2 homing; wait until every joint is homed"
+    dsp2(homed=True)
+    graph.spin_for(0.2)
+    probe.goal_pub.publish(GOAL_FROM_ZERO)
+    assert graph.spin_until(lambda: probe.outcomes(2) == ["accepted"])
+
+
+def test_a_hundred_goals_in_a_second_each_get_one_outcome(graph: Graph) -> None:
+    # Goals 1..100 in one burst: each is accepted and preempted by the next, and the last one
+    # runs to its end. Every goal has exactly one final outcome; none is lost.
+    graph.upper()
+    probe = graph.probe()
+    assert graph.connected(probe)
+    for n in range(1, 101):
+        probe.goal_pub.publish(joint_goal(t=[0.0, 1.0], q=[[0.0] * 3, [n / 200.0] * 3]))
+    assert graph.spin_until(lambda: probe.outcomes(100) == ["accepted"], timeout=60.0)
+    assert clock_until(graph, probe, 3.0 + 0.05, "done")  # 1 s move, 2 s hold
+    for n in range(1, 100):
+        assert probe.outcomes(n) == ["accepted", "preempted"], n
+    assert probe.outcomes(100) == ["accepted", "done"]
+    assert probe.setpoints[-1].q[-1] == pytest.approx([0.5] * 3)
 
 
 # --- parameters -----------------------------------------------------------------------------

@@ -45,6 +45,7 @@ from typing import Any
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from puma_description.board import load_board_spec
@@ -387,9 +388,19 @@ class DspNode(TimedNode):
         super().destroy_node()
 
 
+def named_for_its_joint() -> DspNode:
+    """A DspNode named ``dsp<joint>`` after its ``-p joint:=N`` (``dsp`` when the value is not
+    a joint, which the node then refuses); a ``__node:=`` remap names it instead."""
+    probe = Node("dsp", automatically_declare_parameters_from_overrides=True)
+    joint = probe.get_parameter("joint").value if probe.has_parameter("joint") else 1
+    probe.destroy_node()
+    valid = isinstance(joint, int) and not isinstance(joint, bool) and joint in topics.JOINTS
+    return DspNode(f"dsp{joint}" if valid else "dsp")
+
+
 def main() -> int:
-    """Console script ``puma_dsp`` (one process per joint: ``-p joint:=2``)."""
-    return run_node(DspNode)
+    """Console script ``puma_dsp`` (one process per joint: ``-p joint:=2`` names it dsp2)."""
+    return run_node(named_for_its_joint)
 
 
 __all__ = ["DspNode", "main"]

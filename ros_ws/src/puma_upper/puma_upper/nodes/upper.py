@@ -36,6 +36,8 @@ from typing import Any, Final
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
@@ -214,13 +216,19 @@ class UpperNode(Node):
                             (topics.RELEASE, self._on_release)):
             self.create_service(topics.SERVICES[name].srv_class(), name, serve)
         self.create_timer(STATUS_PERIOD, self._on_timer)
+        # Readiness on steady time: in simulated time the clock starts only with the arm.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(STATUS_PERIOD, self._show_waiting, clock=steady)
 
+        self._scenario = chosen is not None
         if chosen is not None:
             length = float(values["run_length"]) or None
             once_when(
                 self, self._setpoints_matched,
                 lambda: self._download_scenario(chosen, length), 0.02,
             )
+        else:
+            self._release_when_ready()
         self._show_waiting()
 
     def _download_scenario(self, chosen: Scenario, run_length: float | None) -> None:
@@ -261,7 +269,7 @@ class UpperNode(Node):
     def _show_waiting(self) -> None:
         """``waiting`` (naming who is missing) until the arm is ready, then ``ready`` once."""
         if self._arm_ready():
-            if self._shown in ("", "waiting") and self._current is None:
+            if self._shown in ("", "waiting") and self._current is None and not self._scenario:
                 self._publish(OK, "ready",
                               f"Ready: waiting for a goal on {topics.GOAL} or {GOAL_POSE}")
             return
@@ -411,9 +419,6 @@ class UpperNode(Node):
 
     # -- the move's life ----------------------------------------------------------------
     def _on_timer(self) -> None:
-        self._show_waiting()
-        if self._arm_ready() and not str(self.get_parameter("scenario").value):
-            self._release_when_ready()
         current = self._current
         if current is None or current.state not in ("downloaded", "running"):
             return
