@@ -27,10 +27,10 @@ demo: venv
 	$(BIN)/puma run --scenario standard --law pid --homing
 
 test: venv lint
-	$(BIN)/python -m pytest tests
+	$(BIN)/python -m pytest tests examples
 
 lint: venv
-	$(BIN)/ruff check ros_ws/src tests
+	$(BIN)/ruff check ros_ws/src tests examples
 	$(BIN)/mypy
 
 # The benchmarks of tests/bench (all but the soak; their figures to .bench/results.json), then

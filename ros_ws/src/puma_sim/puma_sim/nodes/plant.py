@@ -147,6 +147,16 @@ class PlantNode(TimedNode):
         prioritise_lockstep(self, self._lockstep)
         prioritise_wall_time(self, self._lockstep, HARDWARE_PRIORITY)
 
+    @property
+    def step(self) -> int:
+        """Index of the latest step (its state published, or due; k·h on the run's clock)."""
+        return self._step
+
+    @property
+    def brakes_released(self) -> bool:
+        """The brake line the plant last received: true = brakes off."""
+        return self._released
+
     # -- inputs -------------------------------------------------------------------------
     def _on_brakes(self, msg: Any) -> None:
         if msg.data and self._first_step is None:  # the run's steps count from here (in

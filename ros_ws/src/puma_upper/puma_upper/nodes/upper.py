@@ -192,7 +192,8 @@ class UpperNode(Node):
         self._shown = ""
         self._waiting = ""  # the last "waiting" sentence shown
         self._ready = False
-        self._brakes_released = False
+        self._brakes_released = False  # the first release is scheduled (or done)
+        self._line: bool | None = None  # what this node last published on the brake line
         self._braked = ""  # why the brakes are applied, once they were released
         self._position: np.ndarray | None = None  # the arm's, from /joint_states (rad)
         self._homing: dict[str, bool] = {}  # DSP → homing, from its diagnostics
@@ -289,7 +290,7 @@ class UpperNode(Node):
         self._brakes_released = True
         once_when(
             self, lambda: self._arm_ready() and self._recorder_ready,
-            lambda: self._brake_pub.publish(Bool(data=True)), 0.02,
+            lambda: self._set_line(True), 0.02,
         )
 
     # -- goals --------------------------------------------------------------------------
@@ -403,7 +404,7 @@ class UpperNode(Node):
         was = self._braked
         self._braked = ""
         self._brakes_released = True
-        self._brake_pub.publish(Bool(data=True))
+        self._set_line(True)
         self._publish(OK, "holding", "Brakes released: every joint holds where it is")
         response.success = True
         response.message = (
@@ -412,9 +413,13 @@ class UpperNode(Node):
         )
         return response
 
+    def _set_line(self, released: bool) -> None:
+        self._line = released
+        self._brake_pub.publish(Bool(data=released))
+
     def _apply_brakes(self, why: str) -> None:
         self._braked = why
-        self._brake_pub.publish(Bool(data=False))
+        self._set_line(False)
         self._publish(WARN, "braked", f"Braked: the brakes are {why}; call {topics.RELEASE}")
 
     # -- the move's life ----------------------------------------------------------------
@@ -472,7 +477,11 @@ class UpperNode(Node):
             self.get_logger().error(sentence)
         if fault is not None:
             action = fault.reaction(str(self.get_parameter("abort_action").value))
-            if action == "brake":
+            if action == "brake" and self._line is None:
+                # Before the first release the brakes are on anyway, and the release's edge
+                # clears a watchdog that tripped while the nodes were starting.
+                self.get_logger().warning(f"before the brakes' release: {where} {what}")
+            elif action == "brake":
                 self._apply_brakes(f"applied after {where} {fault.kind}")
             else:
                 self._setpoints_pub.publish(

@@ -1,0 +1,191 @@
+"""The arm as an open robot: nodes from their entry points, ``puma bringup``, the harness.
+
+The entry-point test starts the six console scripts as a user would, each in its own process
+with its default parameters (wall time), and commands the arm from this process's own node.
+The bringup test runs ``puma bringup`` and stops it with Ctrl-C. The harness test is the
+example integration test's pattern with the harness's guarantees pinned.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+from puma_bag import BagReader
+from puma_bringup.arm import ArmOptions
+from puma_bringup.harness import running_arm
+from puma_bringup.options import RunOptionsError
+from puma_msgs_py import topics
+from puma_msgs_py.codecs.diagnostics import status_from_msg
+from puma_msgs_py.codecs.messages import joint_state_from_msg, trajectory_to_msg
+from puma_msgs_py.qos import QosSpec
+from puma_runtime.node import publisher, subscription
+from puma_runtime.shm import zombie_segments
+
+pytestmark = pytest.mark.ros
+
+BIN = Path(sys.executable).parent
+ENTRY_POINTS = [
+    ["puma_plant"], ["puma_board"], ["puma_upper"],
+    *(["puma_dsp", "--ros-args", "-p", f"joint:={j}"] for j in topics.JOINTS),
+]
+TARGET = [0.3, -0.4, 0.5]  # rad
+
+
+class User(Node):
+    """A user's node: the arm's position, the upper level's statuses, goals."""
+
+    def __init__(self, context: Context) -> None:
+        super().__init__("user", context=context)
+        self.position: list[float] = []
+        self.statuses: list[dict[str, str]] = []
+        self.goals = publisher(self, topics.GOAL)
+        subscription(self, topics.JOINT_STATES, self._on_state)
+        every = QosSpec(reliability="reliable", durability="transient_local", depth=100)
+        self.create_subscription(
+            topics.topic_spec(topics.STATUS).msg_class(), topics.STATUS,
+            lambda msg: self.statuses.append(status_from_msg(msg).values), every.to_rclpy(),
+        )
+
+    def _on_state(self, msg: Any) -> None:
+        self.position = joint_state_from_msg(msg, topics.JOINT_NAMES).position.tolist()
+
+    def outcomes(self) -> list[str]:
+        return [s["outcome"] for s in self.statuses if s["outcome"]]
+
+
+@pytest.fixture
+def user() -> Iterator[tuple[User, SingleThreadedExecutor]]:
+    context = Context()
+    rclpy.init(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    node = User(context)
+    executor.add_node(node)
+    try:
+        yield node, executor
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()  # type: ignore[no-untyped-call]
+        executor.shutdown()
+        rclpy.shutdown(context=context)
+
+
+def spin_until(executor: SingleThreadedExecutor, done: Any, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return bool(done())
+
+
+def stop(processes: list[subprocess.Popen[bytes]]) -> list[int | None]:
+    """SIGINT every process, then SIGKILL what is left after 10 s; the exit codes."""
+    for process in processes:
+        process.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + 10.0
+    for process in processes:
+        try:
+            process.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=5.0)
+    return [process.returncode for process in processes]
+
+
+def test_the_six_entry_points_with_their_defaults_are_an_arm_that_takes_a_goal(
+    user: tuple[User, SingleThreadedExecutor], tmp_path: Path,
+) -> None:
+    node, executor = user  # up first: its discovery is over before the arm's loop runs
+    logs = [(tmp_path / f"{i}.log").open("wb") for i in range(len(ENTRY_POINTS))]
+    processes = [
+        subprocess.Popen([str(BIN / command[0]), *command[1:]], stdout=log,
+                         stderr=subprocess.STDOUT, env=os.environ.copy())
+        for command, log in zip(ENTRY_POINTS, logs, strict=True)
+    ]
+    try:
+        # ready: every DSP listens, the brakes are off, the arm holds (and publishes its state)
+        assert spin_until(executor, lambda: any(s["state"] == "ready" for s in node.statuses)
+                          and len(node.position) == 3, 60.0)
+        start = list(node.position)
+        np.testing.assert_allclose(start, [0.0, 0.0, 0.0], atol=0.02)  # gravity's sag at release
+        node.goals.publish(trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 2.0], [start, TARGET]))
+        assert spin_until(executor, lambda: "accepted" in node.outcomes(), 10.0), node.statuses
+        assert spin_until(executor, lambda: "done" in node.outcomes(), 20.0), node.statuses
+        assert node.outcomes() == ["accepted", "done"]
+        np.testing.assert_allclose(node.position, TARGET, atol=0.01)
+    finally:
+        codes = stop(processes)
+        for log in logs:
+            log.close()
+    assert codes == [0] * len(processes), [p.read_text() for p in tmp_path.glob("*.log")]
+    for log_file in tmp_path.glob("*.log"):
+        assert "Traceback" not in log_file.read_text(), log_file.read_text()
+
+
+def test_ctrl_c_of_puma_bringup_finishes_the_recording_and_leaves_nothing(
+    tmp_path: Path,
+) -> None:
+    started_s = time.time()
+    temp = Path(tempfile.gettempdir())
+    before = set(temp.glob("puma-bringup-*"))
+    record = tmp_path / "arm.mcap"
+    process = subprocess.Popen(
+        [str(BIN / "puma"), "bringup", "--clock", "sim", "--record", str(record)],
+        stderr=subprocess.PIPE, text=True, env=os.environ.copy(),
+    )
+    lines: list[str] = []
+    assert process.stderr is not None
+    for line in process.stderr:  # ends when the process does: bounded by pytest's timeout
+        lines.append(line)
+        if "the arm is ready" in line:
+            break
+    assert any("the arm is ready" in line for line in lines), lines
+    time.sleep(1.0)  # a second of holding in simulated time
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=60)
+    assert process.returncode == 0, rest
+    assert rest.strip().endswith(f"stopped; recording: {record}")
+    assert "Traceback" not in "".join(lines) + rest
+    with BagReader(record) as reader:
+        assert not reader.truncated
+        assert reader.message_count > 0
+    assert set(temp.glob("puma-bringup-*")) == before
+    assert zombie_segments(since_s=started_s) == []
+    found = subprocess.run(["pgrep", "-f", "puma_(plant|board|dsp|upper|recorder) --ros-args"],
+                           capture_output=True, text=True, check=False)
+    assert found.stdout.strip() == ""
+
+
+def test_the_harness_brings_the_arm_up_holding_in_simulated_time() -> None:
+    with running_arm(start_q=(0.2, -0.1, 0.3)) as arm:
+        start = arm.time_s
+        arm.advance(0.5)
+        assert arm.time_s >= start + 0.5
+        # holding, after the sag under gravity as the brakes release (joint 2: a few mrad)
+        np.testing.assert_allclose(arm.position, [0.2, -0.1, 0.3], atol=0.01)
+
+
+@pytest.mark.parametrize(("options", "sentence"), [
+    ({"clock": "lunar"}, "unknown clock 'lunar'; valid: sim, wall"),
+    ({"rate": -1.0}, "rate -1.0 must be a finite number >= 0"),
+    ({"start_tolerance": float("nan")}, "start tolerance nan must be a finite number >= 0"),
+    ({"start_q": (0.0, 1.0, 0.0)}, "start position of joint 2 is 1.0 rad, outside its range"),
+    ({"law": "magic"}, "unknown law 'magic'"),
+    ({"watchdog_periods": 0}, "watchdog periods 0 must be >= 1"),
+])
+def test_bad_arm_options_are_refused_naming_them(options: dict[str, Any], sentence: str) -> None:
+    with pytest.raises(RunOptionsError, match=sentence.replace("(", r"\(").replace(")", r"\)")):
+        ArmOptions(**options)
