@@ -46,6 +46,11 @@ ENTRY_POINTS = [
 TARGET = [0.3, -0.4, 0.5]  # rad
 
 
+def _values(msg: Any) -> dict[str, str]:
+    status = status_from_msg(msg)
+    return {**status.values, "message": status.message}
+
+
 class User(Node):
     """A user's node: the arm's position, the upper level's statuses, goals."""
 
@@ -58,7 +63,7 @@ class User(Node):
         every = QosSpec(reliability="reliable", durability="transient_local", depth=100)
         self.create_subscription(
             topics.topic_spec(topics.STATUS).msg_class(), topics.STATUS,
-            lambda msg: self.statuses.append(status_from_msg(msg).values), every.to_rclpy(),
+            lambda msg: self.statuses.append(_values(msg)), every.to_rclpy(),
         )
 
     def _on_state(self, msg: Any) -> None:
@@ -122,8 +127,12 @@ def test_the_six_entry_points_with_their_defaults_are_an_arm_that_takes_a_goal(
         start = list(node.position)
         np.testing.assert_allclose(start, [0.0, 0.0, 0.0], atol=0.02)  # gravity's sag at release
         node.goals.publish(trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 2.0], [start, TARGET]))
-        assert spin_until(executor, lambda: "accepted" in node.outcomes(), 10.0), node.statuses
-        assert spin_until(executor, lambda: "done" in node.outcomes(), 20.0), node.statuses
+
+        def said() -> list[str]:
+            return [s["message"] for s in node.statuses]
+
+        assert spin_until(executor, lambda: "accepted" in node.outcomes(), 10.0), said()
+        assert spin_until(executor, lambda: "done" in node.outcomes(), 20.0), said()
         assert node.outcomes() == ["accepted", "done"]
         np.testing.assert_allclose(node.position, TARGET, atol=0.01)
     finally:

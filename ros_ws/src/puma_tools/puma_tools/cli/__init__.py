@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from puma_tools.cli import (
     bringup,
+    env,
     evaluate,
     identify,
     info,
@@ -27,7 +28,7 @@ from puma_tools.cli import (
 from puma_tools.cli.parser import CliError, Parser
 
 SUBCOMMAND_MODULES = (
-    model, kinematics, plan, run, bringup, replay, info, report, evaluate, identify,
+    model, kinematics, plan, run, bringup, env, replay, info, report, evaluate, identify,
 )
 
 

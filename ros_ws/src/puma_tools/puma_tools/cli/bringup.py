@@ -12,6 +12,10 @@ the plant publishes ``/clock`` and keeps stepping while the arm holds, at most `
 simulated s per wall s (default 1: real time, for your nodes on ``use_sim_time``; 0: as fast
 as the loop goes).
 
+The arm runs on your ``ROS_DOMAIN_ID`` (0 unless set), this host only; start your own nodes
+from a shell that ran ``eval "$(puma env)"`` (same domain and Fast DDS profile: see
+``puma env --help``).
+
 Ctrl-C or SIGTERM stops every node cleanly, the recorder last (its file is finished), and
 exits 0. Exit codes: 0 stopped; 2 bad arguments; 3 a node process ended by itself.
 """
@@ -66,7 +70,7 @@ def bringup(args: argparse.Namespace) -> int:
     """Bring the arm up until a signal; 0 after a clean stop."""
     from puma_bringup.arm import ArmOptions, describe_arm  # noqa: PLC0415 - imports rclpy
     from puma_bringup.launcher import Outcome, bring_up  # noqa: PLC0415
-    from puma_runtime.isolation import isolate  # noqa: PLC0415 - before rclpy loads
+    from puma_tools.cli.env import arm_environment  # noqa: PLC0415 - before rclpy loads
 
     options = ArmOptions(
         clock=args.clock, rate=args.rate, law=args.law, homing=args.homing,
@@ -77,14 +81,15 @@ def bringup(args: argparse.Namespace) -> int:
     )
     if args.record is not None and args.record.exists():
         raise ValueError(f"--record {args.record}: the file exists; give a new path")
-    isolate(keep_domain=True)
+    domain = arm_environment()["ROS_DOMAIN_ID"]  # the user's (0 unless set), not a fresh one
     specs = describe_arm(options, args.record)
     workdir = Path(tempfile.mkdtemp(prefix="puma-bringup-"))
 
     def announce(sentence: str) -> None:
         print(f"puma bringup: {sentence}", file=sys.stderr, flush=True)
 
-    announce(f"starting {', '.join(s.name for s in specs)} ({args.clock} time); Ctrl-C stops")
+    announce(f"starting {', '.join(s.name for s in specs)} ({args.clock} time, ROS_DOMAIN_ID "
+             f"{domain}); Ctrl-C stops")
     result = bring_up(specs, composed=args.composed, workdir=workdir, announce=announce)
     if result.outcome is Outcome.INTERRUPTED:
         shutil.rmtree(workdir, ignore_errors=True)

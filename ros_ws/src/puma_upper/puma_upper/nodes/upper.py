@@ -29,6 +29,7 @@ on a 10 Hz timer on the node's clock.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -58,7 +59,7 @@ from puma_msgs_py.codecs.messages import (
     trajectory_from_msg,
     trajectory_to_cdr,
 )
-from puma_msgs_py.codecs.stamps import NS_PER_S
+from puma_msgs_py.codecs.stamps import NS_PER_S, stamp_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
 from puma_msgs_py.topics import topic_spec
@@ -87,6 +88,7 @@ from puma_upper.trajectory import (
     METHODS,
     SCENARIO_NAMES,
     Scenario,
+    TimeOrderError,
     TrajectoryError,
     resolve_scenario,
 )
@@ -318,14 +320,18 @@ class UpperNode(Node):
         return float(self.get_parameter("start_tolerance").value)
 
     def _on_goal(self, msg: Any) -> None:
-        self._goal(lambda now: joint_goal_move(trajectory_from_msg(msg), self._options, now_ns=now))
+        self._goal(
+            lambda now: joint_goal_move(trajectory_from_msg(msg), self._options, now_ns=now),
+            stamped=stamp_to_ns(msg.header.stamp) != 0,
+        )
 
     def _on_pose_goal(self, msg: Any) -> None:
         self._goal(
-            lambda now: pose_goal_move(pose_goal_from_msg(msg), self._options, now_ns=now)
+            lambda now: pose_goal_move(pose_goal_from_msg(msg), self._options, now_ns=now),
+            stamped=stamp_to_ns(msg.header.stamp) != 0,
         )
 
-    def _goal(self, build: Callable[[int], Move]) -> None:
+    def _goal(self, build: Callable[[int], Move], *, stamped: bool) -> None:
         """A new goal: its id, then its refusal or its download."""
         self._goals += 1
         goal = self._goals
@@ -340,16 +346,31 @@ class UpperNode(Node):
                 check_start(move.table.q[0], self._position, self._options_start_tolerance())
             return move
 
-        self._download(goal, checked)
+        self._download(goal, checked, stamped=stamped)
 
     def _reject(self, goal: int, sentence: str) -> None:
         self.get_logger().warning(f"goal {goal} rejected: {sentence}")
         self._publish(ERROR, "rejected", sentence, goal=goal, outcome="rejected")
 
-    def _download(self, goal: int, build: Callable[[int], Move]) -> None:
-        """Plan with ``build(now_ns)``, then publish the table, or reject with the sentence."""
+    def _download(
+        self, goal: int, build: Callable[[int], Move], *, stamped: bool = False
+    ) -> None:
+        """Plan with ``build(now_ns)``, then publish the table, or reject with the sentence.
+
+        Planning takes time on the node's clock (a long table, a first import): a move meant
+        to start at once starts when its plan is ready, not in the past (where the DSPs would
+        join it part way); a ``stamped`` one whose start has passed meanwhile is refused.
+        """
         try:
             move = build(self._now_ns())
+            now = self._now_ns()
+            if move.start_ns < now:
+                if stamped:
+                    raise TimeOrderError(
+                        f"The goal's start time {move.start_ns / NS_PER_S:.6f} s passed while "
+                        f"it was planned (now {now / NS_PER_S:.6f} s)"
+                    )
+                move = dataclasses.replace(move, start_ns=now)
             table = move.table
             data = trajectory_to_cdr(
                 move.start_ns, topics.JOINT_NAMES, table.t, table.q, table.qd, table.qdd
