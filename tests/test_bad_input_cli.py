@@ -27,6 +27,12 @@ def files(tmp_path: Path) -> Path:
 
 
 CASES = [
+    # puma bringup
+    ("bringup --clock moon", "argument --clock: invalid choice: 'moon'"),
+    ("bringup --rate -1", "argument --rate: must be >= 0, got '-1'"),
+    ("bringup --start-q 0 1 0", "start position of joint 2 is 1.0 rad, outside its range"),
+    ("bringup --start-tolerance nan", "argument --start-tolerance: not a finite number: 'nan'"),
+    ("bringup --record {d}/garbage.mcap", "--record {d}/garbage.mcap: the file exists"),
     # puma run
     ("run --law nope", "invalid choice: 'nope'"),
     ("run --scenario moon", "--scenario 'moon' is neither a built-in scenario (standard, "),
