@@ -33,6 +33,7 @@ CASES = [
     ("bringup --start-q 0 1 0", "start position of joint 2 is 1.0 rad, outside its range"),
     ("bringup --start-tolerance nan", "argument --start-tolerance: not a finite number: 'nan'"),
     ("bringup --record {d}/garbage.mcap", "--record {d}/garbage.mcap: the file exists"),
+    ("bringup --namespace 9arm", "namespace '9arm' is not a ROS namespace"),
     # puma run
     ("run --law nope", "invalid choice: 'nope'"),
     ("run --scenario moon", "--scenario 'moon' is neither a built-in scenario (standard, "),

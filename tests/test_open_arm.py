@@ -136,7 +136,9 @@ def test_the_six_entry_points_with_their_defaults_are_an_arm_that_takes_a_goal(
         np.testing.assert_allclose(node.position, [0.0, 0.0, 0.0], atol=0.02)  # gravity's sag
 
         def said() -> list[str]:
-            return [s["message"] for s in node.statuses]
+            logs = [line for path in sorted(tmp_path.glob("*.log"))
+                    for line in path.read_text().splitlines() if "[INFO]" not in line]
+            return [s["message"] for s in node.statuses] + logs
 
         # A transport stall of the host can trip the card's 15 ms watchdog in wall time (see
         # docs/performance.md); the operator's answer is /upper/release and the goal again.
@@ -149,7 +151,8 @@ def test_the_six_entry_points_with_their_defaults_are_an_arm_that_takes_a_goal(
                 assert spin_until(executor, lambda n=seen: len(node.outcomes()) > n + 1, 20.0)
                 if node.outcomes()[seen + 1] == "done":
                     break
-            assert "brakes are applied" in said()[-1] or "aborted" in said()[-1], said()
+            last = node.statuses[-1]["message"]
+            assert "brakes are applied" in last or "aborted" in last, said()
             assert node.release(executor), said()
         assert node.outcomes()[-2:] == ["accepted", "done"], said()
         np.testing.assert_allclose(node.position, TARGET, atol=0.01)
@@ -216,3 +219,35 @@ def test_the_harness_brings_the_arm_up_holding_in_simulated_time() -> None:
 def test_bad_arm_options_are_refused_naming_them(options: dict[str, Any], sentence: str) -> None:
     with pytest.raises(RunOptionsError, match=sentence.replace("(", r"\(").replace(")", r"\)")):
         ArmOptions(**options)
+
+
+def _goal_of(arm: Any, node: Node, namespace: str, target: list[float]) -> list[str]:
+    """Publish a 1-s goal to the arm of ``namespace`` from ``node``; its outcomes, live."""
+    outcomes: list[str] = []
+    every = QosSpec(reliability="reliable", durability="transient_local", depth=100)
+    node.create_subscription(
+        topics.topic_spec(topics.STATUS).msg_class(), f"/{namespace}{topics.STATUS}",
+        lambda msg: outcomes.extend([o] if (o := status_from_msg(msg).values["outcome"]) else []),
+        every.to_rclpy(),
+    )
+    goals = node.create_publisher(topics.topic_spec(topics.GOAL).msg_class(),
+                                  f"/{namespace}{topics.GOAL}", 10)
+    assert arm.spin_until(lambda: goals.get_subscription_count() > 0)
+    goals.publish(trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 1.0],
+                                    [arm.position.tolist(), target]))
+    assert arm.spin_until(lambda: "accepted" in outcomes), outcomes
+    return outcomes
+
+
+def test_two_namespaced_arms_on_one_domain_each_take_their_own_goal() -> None:
+    with running_arm(namespace="arm1") as arm1, running_arm(namespace="arm2") as arm2:
+        got1 = _goal_of(arm1, arm1.node("user1"), "arm1", [0.2, -0.2, 0.2])
+        got2 = _goal_of(arm2, arm2.node("user2"), "arm2", [-0.3, -0.5, 0.4])
+        arm1.advance(3.5)
+        arm2.advance(3.5)
+        assert (got1, got2) == (["accepted", "done"], ["accepted", "done"])
+        np.testing.assert_allclose(arm1.position, [0.2, -0.2, 0.2], atol=0.005)
+        np.testing.assert_allclose(arm2.position, [-0.3, -0.5, 0.4], atol=0.005)
+        names = arm1.nodes["upper"].get_topic_names_and_types()
+        assert ("/arm2/upper/goal", ["trajectory_msgs/msg/JointTrajectory"]) in names
+        assert not any(name == "/upper/goal" for name, _ in names)

@@ -50,6 +50,9 @@ class _FakeGraph:
     def get_publishers_info_by_topic(self, topic: str) -> list[_Info]:
         return [_Info(name) for name in self.publishers.get(topic, [])]
 
+    def resolve_topic_name(self, topic: str) -> str:
+        return topic if topic.startswith("/") else f"/{topic}"  # the root namespace
+
 
 class _FakePublisher:
     def __init__(self) -> None:

@@ -9,7 +9,9 @@ at most ``rate`` simulated seconds per wall second.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +25,7 @@ from puma_upper.trajectory import PUMA560_JOINT_RANGES
 
 H = 0.005
 """s: the DSPs' sample period and the plant's step (200 Hz, thesis §2.3)."""
+_NAMESPACE = re.compile(r"/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*/?")
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,8 +77,12 @@ class ArmOptions:
             check_homing(self.law)
 
 
-def describe_arm(options: ArmOptions, record_path: Path | None) -> list[NodeSpec]:
-    """The nodes of the open arm, the recorder included when ``record_path`` is given."""
+def describe_arm(
+    options: ArmOptions, record_path: Path | None, namespace: str = ""
+) -> list[NodeSpec]:
+    """The nodes of the open arm, the recorder included when ``record_path`` is given, in
+    ``namespace`` (``""``: the root; ``"arm2"``: every topic and service under ``/arm2``)."""
+    check_namespace(namespace)
     sim = options.clock == "sim"
     roles = [*topics.ARM_ROLES, *(["recorder"] if record_path is not None else [])]
     start = [float(q) for q in options.start_q]
@@ -108,7 +115,18 @@ def describe_arm(options: ArmOptions, record_path: Path | None) -> list[NodeSpec
             "puma_bringup.nodes.recorder:RecorderNode",
             {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles},
         ))
-    return specs
+    return [dataclasses.replace(spec, namespace=namespace) for spec in specs]
 
 
-__all__ = ["ArmOptions", "H", "describe_arm"]
+def check_namespace(namespace: str) -> str:
+    """``namespace`` if it is a valid ROS namespace (``""``, ``arm2``, ``/lab/arm2``); else
+    :class:`RunOptionsError` naming it."""
+    if namespace and not _NAMESPACE.fullmatch(namespace):
+        raise RunOptionsError(
+            f"namespace {namespace!r} is not a ROS namespace: names of letters, digits and _ "
+            "(not starting with a digit) joined by /"
+        )
+    return namespace
+
+
+__all__ = ["ArmOptions", "H", "check_namespace", "describe_arm"]

@@ -24,7 +24,9 @@ class NodeSpec:
 
     ``name``: the node's name (also its role); ``package`` / ``executable``: its ament package
     and console script; ``factory``: ``module:Class`` of the node for composition;
-    ``parameters``: ROS parameter values (SI units, as each node documents them).
+    ``parameters``: ROS parameter values (SI units, as each node documents them);
+    ``namespace``: the node's namespace (``""``: the root), its topics resolved in it, and
+    ``/clock`` remapped to ``<namespace>/clock`` so that each arm has a clock of its own.
     """
 
     name: str
@@ -32,20 +34,34 @@ class NodeSpec:
     executable: str
     factory: str
     parameters: dict[str, Any] = field(default_factory=dict)
+    namespace: str = ""
 
     def node_class(self) -> Any:
         """Import and return the node class."""
         module, _, cls = self.factory.partition(":")
         return getattr(importlib.import_module(module), cls)
 
+    def remaps(self) -> list[str]:
+        """The ``--ros-args`` remapping arguments: the node's name, and its namespace."""
+        arguments = ["-r", f"__node:={self.name}"]
+        if self.namespace:
+            ns = "/" + self.namespace.strip("/")
+            arguments += ["-r", f"__ns:={ns}", "-r", f"{topics.CLOCK}:={ns}{topics.CLOCK}"]
+        return arguments
+
     def arguments(self, params_file: Path) -> list[str]:
         """Command-line arguments of the console script, parameters from ``params_file``."""
-        return ["--ros-args", "--params-file", str(params_file), "-r", f"__node:={self.name}"]
+        return ["--ros-args", "--params-file", str(params_file), *self.remaps()]
 
 
 def params_document(specs: list[NodeSpec]) -> dict[str, Any]:
-    """A ROS 2 parameters file (``name: {ros__parameters: …}``) for every node of ``specs``."""
-    return {spec.name: {"ros__parameters": dict(spec.parameters)} for spec in specs}
+    """A ROS 2 parameters file (``name: {ros__parameters: …}``, the node's fully qualified name
+    under a namespace) for every node of ``specs``."""
+    return {
+        (f"/{spec.namespace.strip('/')}/{spec.name}" if spec.namespace else spec.name):
+        {"ros__parameters": dict(spec.parameters)}
+        for spec in specs
+    }
 
 
 def _overrides(options: RunOptions, joint: int) -> list[tuple[str, float]]:

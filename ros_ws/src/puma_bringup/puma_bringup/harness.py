@@ -102,16 +102,18 @@ class Arm:
 
 
 @contextmanager
-def running_arm(rate: float = 0.0, **options: Any) -> Iterator[Arm]:
+def running_arm(rate: float = 0.0, namespace: str = "", **options: Any) -> Iterator[Arm]:
     """The arm composed in this process, in lockstep simulated time, ready and holding.
 
-    ``rate``: most simulated s per wall s (0: as fast as the host allows). ``options``: the
+    ``rate``: most simulated s per wall s (0: as fast as the host allows). ``namespace``: the
+    arm's (``"arm2"``: its goals on ``/arm2/upper/goal``, its clock on ``/arm2/clock``; two
+    arms in one test each need one). ``options``: the
     other fields of :class:`~puma_bringup.arm.ArmOptions` (``law``, ``start_q``, ``homing``,
     ``start_tolerance``, ``path_tolerance``, ``abort_action``); a bad one raises
     :class:`~puma_bringup.options.RunOptionsError` naming it. Waits up to
     :data:`READY_TIMEOUT_S` for the brakes' release (:class:`ArmTimeoutError`).
     """
-    specs = describe_arm(ArmOptions(clock="sim", rate=rate, **options), None)
+    specs = describe_arm(ArmOptions(clock="sim", rate=rate, **options), None, namespace)
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)

@@ -169,7 +169,7 @@ def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[
         node = spec.node_class()(
             context=context,
             parameter_overrides=_overrides({**spec.parameters, "thread_priority": 0}),
-            cli_args=["--ros-args", "-r", f"__node:={spec.name}"],
+            cli_args=["--ros-args", *spec.remaps()],
         )
         nodes.append(node)
         executor.add_node(node)

@@ -219,6 +219,19 @@ def _table() -> dict[str, TopicSpec]:
 TOPICS: Final[Mapping[str, TopicSpec]] = MappingProxyType(_table())
 
 
+GLOBAL_NAMES: Final = frozenset({CLOCK})
+"""Names that stay absolute under a namespace: ``/clock`` (rclpy's time source reads it there;
+remap it, ``-r /clock:=/arm2/clock``, to give an arm in simulated time a clock of its own)."""
+
+
+def endpoint_name(name: str) -> str:
+    """The name a node creates its endpoint with: the contract's name made relative, so that
+    it resolves in the node's namespace (``/upper/goal`` → ``upper/goal``, which a node in
+    ``/arm2`` resolves to ``/arm2/upper/goal``); :data:`GLOBAL_NAMES` stay as they are. In the
+    root namespace every name resolves to the contract's."""
+    return name if name in GLOBAL_NAMES else name.lstrip("/")
+
+
 def topic_spec(name: str) -> TopicSpec:
     """The :class:`TopicSpec` of ``name``; ``KeyError`` naming it if it is not in the graph."""
     try:
@@ -301,6 +314,7 @@ __all__ = [
     "CLOCK_HZ",
     "COMMAND_WORDS",
     "DIAGNOSTICS",
+    "GLOBAL_NAMES",
     "GOAL",
     "GOAL_POSE",
     "GRAPH_ROLES",
@@ -323,6 +337,7 @@ __all__ = [
     "check_joint",
     "command_topic",
     "command_word_names",
+    "endpoint_name",
     "expected_publisher_roles",
     "expected_subscriber_roles",
     "joint_index",

@@ -32,7 +32,12 @@ from rclpy.utilities import ok, try_shutdown
 
 from puma_msgs_py.codecs.diagnostics import diagnostics_to_msg
 from puma_msgs_py.faults import Fault, fault_status
-from puma_msgs_py.topics import expected_publisher_roles, expected_subscriber_roles, topic_spec
+from puma_msgs_py.topics import (
+    endpoint_name,
+    expected_publisher_roles,
+    expected_subscriber_roles,
+    topic_spec,
+)
 from puma_runtime.callback_times import CallbackTimes
 from puma_runtime.gc_pauses import process_pauses, untimed_collect
 from puma_runtime.realtime import check_priority, realtime_priority
@@ -76,9 +81,10 @@ def _callback_name(callback: Callable[..., Any]) -> str:
 
 
 def publisher(node: Node, topic: str) -> Any:
-    """A publisher on ``topic`` with the contract's type and QoS."""
+    """A publisher on ``topic`` with the contract's type and QoS, in the node's namespace
+    (:func:`~puma_msgs_py.topics.endpoint_name`)."""
     spec = topic_spec(topic)
-    return node.create_publisher(spec.msg_class(), topic, spec.qos.to_rclpy())
+    return node.create_publisher(spec.msg_class(), endpoint_name(topic), spec.qos.to_rclpy())
 
 
 def subscription(
@@ -89,14 +95,17 @@ def subscription(
     raw: bool = False,
     min_depth: int = 1,
 ) -> Any:
-    """A subscription to ``topic`` with the contract's type and QoS (``raw``: CDR bytes).
+    """A subscription to ``topic`` with the contract's type and QoS (``raw``: CDR bytes), in
+    the node's namespace (:func:`~puma_msgs_py.topics.endpoint_name`).
 
     ``min_depth``: keep at least this many samples queued (a reader's depth need not match
     the writer's; a deep queue rides out a busy callback thread without losing messages).
     """
     spec = topic_spec(topic)
     qos = dataclasses.replace(spec.qos, depth=max(spec.qos.depth, min_depth))
-    return node.create_subscription(spec.msg_class(), topic, callback, qos.to_rclpy(), raw=raw)
+    return node.create_subscription(
+        spec.msg_class(), endpoint_name(topic), callback, qos.to_rclpy(), raw=raw
+    )
 
 
 def declare(
@@ -162,19 +171,22 @@ class Matched:
             clause
             for endpoint, topic, roles in self._expected
             if (clause := self._missing(
-                topic, roles, self._graph.get_subscriptions_info_by_topic(topic),
+                topic, roles, self._graph.get_subscriptions_info_by_topic(self._resolved(topic)),
                 endpoint.get_subscription_count(), "subscribers",
             ))
         ] + [
             clause
             for endpoint, topic, roles in self._heard
             if (clause := self._missing(
-                topic, roles, self._graph.get_publishers_info_by_topic(topic),
+                topic, roles, self._graph.get_publishers_info_by_topic(self._resolved(topic)),
                 endpoint.get_publisher_count(), "publishers",
             ))
         ]
         self._done = not clauses
         return f"waiting for discovery: {', '.join(clauses)}" if clauses else ""
+
+    def _resolved(self, topic: str) -> str:
+        return str(self._graph.resolve_topic_name(endpoint_name(topic)))
 
     @staticmethod
     def _missing(

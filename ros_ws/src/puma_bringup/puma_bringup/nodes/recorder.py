@@ -85,9 +85,15 @@ class RecorderNode(TimedNode):
         self._previous: dict[str, bytes] = {}  # lockstep: each step topic's latest message
         self.repeats = 0  #: lockstep: repeated step messages not written again
         self._throttle = Throttle()
+        #: each topic's name in the file: resolved in this node's namespace (rosbag2's names)
+        self._bag_names = {
+            name: str(self.resolve_topic_name(topics.endpoint_name(name))) for name in names
+        }
         for name in names:
             spec = topics.topic_spec(name)
-            self._bag.add_topic(name, spec.type_name, offered_qos_profiles_yaml(spec.qos))
+            self._bag.add_topic(
+                self._bag_names[name], spec.type_name, offered_qos_profiles_yaml(spec.qos)
+            )
         if self._lockstep and topics.CLOCK not in names:
             subscription(self, topics.CLOCK, self._on_clock, raw=True, min_depth=QUEUE_DEPTH)
         readers = []
@@ -180,7 +186,7 @@ class RecorderNode(TimedNode):
         """Write ``data`` at ``log_ns`` (default: now on the clock in use)."""
         now = self._now_ns() if log_ns is None else log_ns
         self.last_message_ns = time.monotonic_ns()
-        self._to_writer(self._bag.write, topic, data, now, now)
+        self._to_writer(self._bag.write, self._bag_names[topic], data, now, now)
 
     @property
     def message_count(self) -> int:

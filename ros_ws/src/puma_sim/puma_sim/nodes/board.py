@@ -236,8 +236,9 @@ class BoardNode(TimedNode):
             trip = Fault(out.stamp_ns, FaultKind.WATCHDOG, out.fault)
             publish_faults(self, self._diag_pub, [trip])
         self._tripped = out.tripped
-        if out.fault:
-            self._fault = out.fault
+        # ERROR while the watchdog is tripped; a release's edge clears it, and the status
+        # (the trip stays in the fault events)
+        self._fault = out.fault if out.tripped else ""
 
     def _publish_line(self) -> None:
         line = self.board.brake_release

@@ -62,6 +62,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="missed periods before the watchdogs act (default: the card's 3)")
     parser.add_argument("--record", type=Path, metavar="FILE.mcap",
                         help="record every topic to this file (default: no recording)")
+    parser.add_argument("--namespace", default="", metavar="NS",
+                        help="the arm's namespace: its topics and services under /NS, its "
+                             "clock on /NS/clock (default: the root, /upper/goal …)")
     parser.add_argument("--composed", action="store_true", help="all nodes in this process")
     parser.set_defaults(func=bringup)
 
@@ -82,7 +85,7 @@ def bringup(args: argparse.Namespace) -> int:
     if args.record is not None and args.record.exists():
         raise ValueError(f"--record {args.record}: the file exists; give a new path")
     domain = arm_environment()["ROS_DOMAIN_ID"]  # the user's (0 unless set), not a fresh one
-    specs = describe_arm(options, args.record)
+    specs = describe_arm(options, args.record, args.namespace)
     workdir = Path(tempfile.mkdtemp(prefix="puma-bringup-"))
 
     def announce(sentence: str) -> None:

@@ -74,7 +74,6 @@ from puma_runtime.node import (
 from puma_upper.goals import (
     DEFAULT_HOLD_TIME,
     GOAL_POSE,
-    GOAL_POSE_SPEC,
     GoalOptions,
     Move,
     joint_goal_move,
@@ -209,15 +208,13 @@ class UpperNode(Node):
         self._brake_pub = publisher(self, topics.BOARD_BRAKE_RELEASE)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
         subscription(self, topics.GOAL, self._on_goal)
-        self.create_subscription(
-            GOAL_POSE_SPEC.msg_class(), GOAL_POSE, self._on_pose_goal,
-            GOAL_POSE_SPEC.qos.to_rclpy(),
-        )
+        subscription(self, GOAL_POSE, self._on_pose_goal)
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
         subscription(self, topics.JOINT_STATES, self._on_joint_states, raw=True)
         for name, serve in ((topics.HOLD, self._on_hold), (topics.BRAKE, self._on_brake),
                             (topics.RELEASE, self._on_release)):
-            self.create_service(topics.SERVICES[name].srv_class(), name, serve)
+            self.create_service(topics.SERVICES[name].srv_class(), topics.endpoint_name(name),
+                                serve)
         self.create_timer(STATUS_PERIOD, self._on_timer)
         # Readiness on steady time: in simulated time the clock starts only with the arm.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -261,7 +258,7 @@ class UpperNode(Node):
         roles = list(self.get_parameter("roles").value)
         expected = [r for r in topic_spec(topics.SETPOINTS).subscribers if r in roles]
         present = {info.node_name for info in self.get_subscriptions_info_by_topic(
-            topics.SETPOINTS)}
+            self.resolve_topic_name(topics.endpoint_name(topics.SETPOINTS)))}
         return [role for role in expected if role not in present]
 
     def _arm_ready(self) -> bool:

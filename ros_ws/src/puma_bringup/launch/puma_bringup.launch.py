@@ -1,0 +1,66 @@
+"""ROS 2 launch file of the open arm, for full ROS Jazzy installs (``ros2 launch``).
+
+The same graph as ``puma bringup`` (:func:`puma_bringup.arm.describe_arm`): the arm comes up,
+holds where it is and waits for goals until Ctrl-C. Each node reads its installed
+``config/*.yaml`` first (``share/<package>/config``), then the bringup's own values. launch and
+launch_ros are not on PyPI: in the project's venv use ``puma bringup`` instead.
+
+    ros2 launch puma_bringup puma_bringup.launch.py clock:=wall namespace:=arm2 record:=arm.mcap
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchContext, LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from puma_bringup.arm import ArmOptions, describe_arm
+
+ARGUMENTS = {
+    "clock": "wall",
+    "rate": "1.0",
+    "law": "pid",
+    "homing": "false",
+    "namespace": "",
+    "record": "",
+}
+CONFIG = {"puma_plant": "plant", "puma_board": "board", "puma_dsp": "dsp", "puma_upper": "upper"}
+
+
+def _installed_config(package: str, executable: str) -> list[str]:
+    """The node's installed parameters file, if it has one."""
+    name = CONFIG.get(executable)
+    if name is None:
+        return []
+    path = Path(get_package_share_directory(package)) / "config" / f"{name}.yaml"
+    return [str(path)] if path.exists() else []
+
+
+def _nodes(context: LaunchContext) -> list[Any]:
+    value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    options = ArmOptions(
+        clock=value["clock"], rate=float(value["rate"]), law=value["law"],
+        homing=value["homing"].lower() == "true",
+    )
+    record = Path(value["record"]) if value["record"] else None
+    return [
+        Node(package=spec.package, executable=spec.executable, name=spec.name,
+             namespace=spec.namespace, remappings=[("/clock", f"/{spec.namespace}/clock")]
+             if spec.namespace else [],
+             parameters=[*_installed_config(spec.package, spec.executable), spec.parameters],
+             output="screen")
+        for spec in describe_arm(options, record, value["namespace"])
+    ]
+
+
+def generate_launch_description() -> LaunchDescription:
+    """The launch description: the arguments above, then the arm's nodes."""
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=value) for name, value in ARGUMENTS.items()),
+        OpaqueFunction(function=_nodes),
+    ])
