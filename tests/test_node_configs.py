@@ -18,6 +18,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 
 from puma_dsp.nodes.dsp import DspNode
+from puma_runtime.node import prioritise_wall_time
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
 
@@ -31,6 +32,18 @@ CASES = [
     (PlantNode, SRC / "puma_sim/config/plant.yaml"),
     (BoardNode, SRC / "puma_sim/config/board.yaml"),
 ]
+
+
+@pytest.fixture(autouse=True)
+def _this_process_keeps_ordinary_scheduling(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The nodes' defaults are wall time with ``thread_priority`` 60/50: built here, they would
+    put every thread of the test process under SCHED_FIFO. The parameter is still declared and
+    compared; only its effect is left out."""
+    def declared_only(node: Node, lockstep: bool, default: int) -> None:
+        prioritise_wall_time(node, True, default)  # declared and checked, never applied
+
+    for module in ("puma_dsp.nodes.dsp", "puma_sim.nodes.board", "puma_sim.nodes.plant"):
+        monkeypatch.setattr(f"{module}.prioritise_wall_time", declared_only)
 
 
 @pytest.fixture

@@ -36,6 +36,8 @@ FIGURES: Final[dict[str, Figure]] = {
     "finished_runs": Figure("runs that finished with no fault", "runs"),
     "longest_callback_ms": Figure("longest callback of the slowest node", "ms"),
     "worst_late_ms": Figure("the latest message's delay", "ms"),
+    "ready_s": Figure("from the command's start to the arm ready (median)", "s"),
+    "overhead_s": Figure("the command's wall time less its loop's (median)", "s"),
 }
 
 Op = Literal["<=", ">="]
