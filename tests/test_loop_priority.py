@@ -167,15 +167,15 @@ def test_without_the_priority_or_in_wall_time_the_loop_keeps_ordinary_scheduling
 def test_a_priority_outside_0_to_99_refuses_to_start_naming_the_parameter(
     factory: Any, tmp_path: Path,
 ) -> None:
-    refused = r"^parameter lockstep_priority: 100 is not a SCHED_FIFO priority 1\.\.99"
+    refused = r"^parameter lockstep_priority: 100 is outside its range 0\.\.99$"
     extra = {"path": str(tmp_path / "run.mcap")} if factory is RecorderNode else {}
     with node_set() as graph, pytest.raises(ValueError, match=refused):
         graph.add(factory, lockstep_priority=100, **extra)
 
 
 @pytest.mark.parametrize(("bad", "refused"), [
-    (100, r"^parameter thread_priority: 100 is not a SCHED_FIFO priority 1\.\.99"),
-    (-1, r"^parameter thread_priority: -1 is not a SCHED_FIFO priority 1\.\.99"),
+    (100, r"^parameter thread_priority: 100 is outside its range 0\.\.99$"),
+    (-1, r"^parameter thread_priority: -1 is outside its range 0\.\.99$"),
     ("high", r"^parameter thread_priority: 'high' is not of type int, as its default (50|60)$"),
     (2.5, r"^parameter thread_priority: 2\.5 is not of type int, as its default (50|60)$"),
 ])
@@ -184,7 +184,7 @@ def test_a_thread_priority_outside_0_to_99_refuses_to_start_in_either_clock_mode
     factory: Any, bad: object, refused: str,
 ) -> None:
     with node_set() as graph, pytest.raises(ValueError, match=refused):
-        graph.add(factory, thread_priority=bad)  # lockstep by default: not applied, still checked
+        graph.add(factory, thread_priority=bad)  # refused before anything is applied
 
 
 def test_composed_nodes_refuse_a_lockstep_priority() -> None:

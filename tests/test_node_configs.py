@@ -16,11 +16,13 @@ import rclpy
 import yaml
 from rclpy.context import Context
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from puma_dsp.nodes.dsp import DspNode
 from puma_runtime.node import prioritise_wall_time
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
+from puma_upper.nodes.upper import UpperNode
 
 pytestmark = pytest.mark.ros
 
@@ -75,3 +77,45 @@ def test_the_config_file_holds_every_parameter_at_its_default(
     )
     assert declared(started) == expected
     started.destroy_node()  # type: ignore[no-untyped-call]
+
+
+def _numbers(node: Node) -> dict[str, Any]:
+    """The node's own parameters that are a single number (not bool), with their descriptors."""
+    values = {name: node.get_parameter_or(name).value
+              for name in sorted(set(node._parameters) - BUILT_IN)}
+    return {
+        name: node.describe_parameter(name) for name, value in values.items()
+        if isinstance(value, int | float) and not isinstance(value, bool)
+        and not name.startswith("gains.")  # each law checks its own, with the unit
+    }
+
+
+@pytest.mark.parametrize("factory", [PlantNode, BoardNode, DspNode, UpperNode],
+                         ids=lambda f: f.__name__)
+def test_every_number_parameter_has_a_range_in_its_descriptor(
+    context: Context, factory: type[Node]
+) -> None:
+    node = factory(context=context)  # type: ignore[call-arg]
+    try:
+        missing = [name for name, d in _numbers(node).items()
+                   if not (d.floating_point_range or d.integer_range)]
+    finally:
+        node.destroy_node()  # type: ignore[no-untyped-call]
+    assert missing == []
+
+
+@pytest.mark.parametrize(("factory", "name", "value", "sentence"), [
+    (PlantNode, "h", 0.5, "parameter h: 0.5 is outside its range 0.0001..0.1"),
+    (PlantNode, "payload_mass", -1.0, "parameter payload_mass: -1.0 is outside its range 0..100"),
+    (BoardNode, "watchdog_periods", 0,
+     "parameter watchdog_periods: 0 is outside its range 1..1000"),
+    (DspNode, "joint", 4, "parameter joint: 4 is outside its range 1..3"),
+    (DspNode, "path_tolerance", -0.1, "parameter path_tolerance: -0.1 is outside its range 0..6.3"),
+])
+def test_a_number_outside_its_range_refuses_to_start_naming_it(
+    context: Context, factory: type[Node], name: str, value: Any, sentence: str
+) -> None:
+    with pytest.raises(ValueError) as refused:
+        factory(context=context, parameter_overrides=[  # type: ignore[call-arg]
+            Parameter(name, value=value)])  # type: ignore[no-untyped-call]
+    assert str(refused.value) == sentence

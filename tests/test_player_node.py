@@ -445,11 +445,12 @@ def test_pause_rate_and_seek_through_the_parameter_services(synthetic: Path) -> 
 @pytest.mark.parametrize(
     ("name", "value", "reason"),
     [
-        ("rate", 0.0, r"rate 0\.0 must be > 0"),
-        ("rate", -1.0, r"rate -1\.0 must be > 0"),
-        ("rate", float("nan"), r"rate nan is not a finite number"),
+        ("rate", 0.0, r"^Parameter rate out of range Min: 1e-06, Max: 1000000\.0, value: 0\.0$"),
+        ("rate", -1.0, r"^Parameter rate out of range .* value: -1\.0$"),
+        ("rate", float("inf"), r"^Parameter rate out of range .* value: inf$"),
+        ("rate", float("nan"), r"^Parameter rate out of range .* value: nan$"),
         ("seek_s", 2.5, r"seek position 2\.5 s is outside .*\[0\.000, 1\.995\] s"),
-        ("seek_s", -0.5, r"seek position -0\.5 s is outside"),
+        ("seek_s", -0.5, r"^Parameter seek_s out of range Min: 0\.0, Max: inf, value: -0\.5$"),
     ],
 )
 def test_bad_runtime_values_are_refused_with_the_reason(
@@ -474,7 +475,9 @@ def test_start_up_parameters_cannot_change_while_playing(synthetic: Path) -> Non
 
 
 def test_a_bad_start_up_parameter_refuses_to_start(synthetic: Path) -> None:
-    with nodes() as s, pytest.raises(ValueError, match=r"rate -1\.0 must be > 0"):
+    with nodes() as s, pytest.raises(
+        ValueError, match=r"^parameter rate: -1\.0 is outside its range 1e-06\.\.1e\+06$"
+    ):
         s.player(synthetic, rate=-1.0)
 
 

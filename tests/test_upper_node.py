@@ -745,11 +745,12 @@ def test_a_hundred_goals_in_a_second_each_get_one_outcome(graph: Graph) -> None:
 @pytest.mark.parametrize(
     ("name", "value", "reason"),
     [
-        ("h", -0.005, r"^The sampling step h is -0\.005 s; it must be positive$"),
+        ("h", -0.005, r"^Parameter h out of range Min: 0\.0001, Max: 0\.1, value: -0\.005$"),
         ("method", "quintic", r"^Unknown trajectory method 'quintic'; expected one of 434, 353, "
                               r"5cubic$"),
-        ("start_delay", -1.0, r"^The start delay is -1\.0 s; it must be >= 0$"),
-        ("hold_time", math.nan, r"^The hold time is nan s; it must be >= 0$"),
+        ("start_delay", -1.0, r"^Parameter start_delay out of range .* value: -1\.0$"),
+        ("hold_time", math.nan, r"^Parameter hold_time out of range .* value: nan$"),
+        ("start_tolerance", -0.1, r"^Parameter start_tolerance out of range .* value: -0\.1$"),
         ("max_velocity", [1.0, 2.0],
          r"^The velocity limit has 2 values, expected 3 \(one per joint\)$"),
         ("max_acceleration", [1.0, -2.0, 1.0],

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import gc
+import math
 import signal
 import sys
 import time
@@ -19,10 +20,10 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
@@ -109,22 +110,66 @@ def subscription(
 
 
 def declare(
-    node: Node, name: str, default: Any, description: str, *, read_only: bool = False
+    node: Node,
+    name: str,
+    default: Any,
+    description: str,
+    *,
+    read_only: bool = False,
+    low: float | None = None,
+    high: float | None = None,
 ) -> Any:
     """Declare parameter ``name`` with a description (units stated) and return its value.
 
-    A value of another type than ``default``'s (``-p joint:=one``) is a ``ValueError`` naming
-    the parameter, the value and the type it must have (the node then refuses to start)."""
+    ``low``/``high``: the range of a number (``ros2 param describe`` shows it, and rclpy
+    refuses a value outside it when set): ``FloatingPointRange`` for a float default,
+    ``IntegerRange`` for an int, both ends included (a missing end: the type's limit).
+    A value of another type than ``default``'s (``-p joint:=one``), or outside the range, is a
+    ``ValueError`` naming the parameter, the value and what it must be (the node then refuses
+    to start)."""
     descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    if low is not None or high is not None:
+        _set_range(descriptor, default, low, high)
     try:
         return node.declare_parameter(name, default, descriptor).value
     except InvalidParameterTypeException:
-        given = node._parameter_overrides.get(name)  # what the override gave
-        value = given.value if given is not None else None
         kind = type(default).__name__
         raise ValueError(
-            f"parameter {name}: {value!r} is not of type {kind}, as its default {default!r}"
+            f"parameter {name}: {_given(node, name)!r} is not of type {kind}, as its default "
+            f"{default!r}"
         ) from None
+    except InvalidParameterValueException:
+        raise ValueError(
+            f"parameter {name}: {_given(node, name)!r} is outside its range "
+            f"{_bound(low, '-inf')}..{_bound(high, 'inf')}"
+        ) from None
+
+
+def _given(node: Node, name: str) -> Any:
+    """What the override of parameter ``name`` gave (None: none)."""
+    given = node._parameter_overrides.get(name)
+    return given.value if given is not None else None
+
+
+def _bound(value: float | None, missing: str) -> str:
+    return missing if value is None else f"{value:g}"
+
+
+def _set_range(
+    descriptor: ParameterDescriptor, default: Any, low: float | None, high: float | None
+) -> None:
+    if isinstance(default, bool) or not isinstance(default, int | float):
+        raise TypeError(f"a range needs a number as default, not {default!r}")
+    if isinstance(default, int):
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(-(2**63) if low is None else low),
+            to_value=int(2**63 - 1 if high is None else high), step=1,
+        )]
+    else:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=-math.inf if low is None else float(low),
+            to_value=math.inf if high is None else float(high), step=0.0,
+        )]
 
 
 class Matched:
@@ -304,6 +349,7 @@ def prioritise_wall_time(node: Node, lockstep: bool, default: int) -> None:
     priority = check_priority("thread_priority", declare(
         node, "thread_priority", default,
         "SCHED_FIFO priority of every thread in wall time (1..99; 0 = off)", read_only=True,
+        low=0, high=99,
     ))
     if not lockstep:
         prioritise(node, "thread_priority", priority, every_thread=True)
@@ -320,6 +366,7 @@ def prioritise_lockstep(node: Node, lockstep: bool) -> None:
     priority = check_priority("lockstep_priority", declare(
         node, "lockstep_priority", 0,
         "SCHED_FIFO priority of every thread in a lockstep run (1..99; 0 = off)", read_only=True,
+        low=0, high=99,
     ))
     if lockstep:
         prioritise(node, "lockstep_priority", priority, every_thread=True)

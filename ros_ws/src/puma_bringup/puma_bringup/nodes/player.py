@@ -65,28 +65,33 @@ class _Parameter:
     default: Any
     description: str
     read_only: bool = True
+    low: float | None = None  #: the range of a number (its descriptor's)
+    high: float | None = None
 
 
 PARAMETERS: Final = {
     "path": _Parameter("", "the recording to play (.mcap)"),
-    "rate": _Parameter(1.0, "playback speed, > 0 (1.0 = as recorded; runtime)", False),
+    "rate": _Parameter(1.0, "playback speed, > 0 (1.0 = as recorded; runtime)", False,
+                       low=1e-6, high=1e6),
     "loop": _Parameter(False, "start again at the window's start after its end (runtime)", False),
     "topics": _Parameter(
         Parameter.Type.STRING_ARRAY, "topic names or regexes to replay (unset: all)"
     ),
     "exclude": _Parameter(Parameter.Type.STRING_ARRAY, "topic names or regexes not to replay"),
-    "start_offset": _Parameter(0.0, "s of log time after the first message to start at (>= 0)"),
-    "duration": _Parameter(0.0, "s of log time to play (> 0); 0 = to the end"),
-    "delay": _Parameter(0.0, "wall s before the first message is published (>= 0)"),
+    "start_offset": _Parameter(
+        0.0, "s of log time after the first message to start at (>= 0)", low=0.0
+    ),
+    "duration": _Parameter(0.0, "s of log time to play (> 0); 0 = to the end", low=0.0),
+    "delay": _Parameter(0.0, "wall s before the first message is published (>= 0)", low=0.0),
     "start_paused": _Parameter(False, "start paused (then set paused false)"),
     "paused": _Parameter(False, "pause (true) / resume (false) (runtime)", False),
     "seek_s": _Parameter(
         0.0, "setting it jumps to this many s after the recording's first message (runtime; "
-        "its start-up value is ignored)", False,
+        "its start-up value is ignored)", False, low=0.0,
     ),
     "remap": _Parameter(Parameter.Type.STRING_ARRAY, "old:=new topic remappings"),
     "clock": _Parameter(True, "publish /clock from the log time (and drop the recorded /clock)"),
-    "clock_hz": _Parameter(100.0, "/clock messages per wall s (> 0)"),
+    "clock_hz": _Parameter(100.0, "/clock messages per wall s (> 0)", low=1e-3, high=1e4),
     "progress": _Parameter(True, "print a progress line on stderr (runtime)", False),
 }
 
@@ -129,7 +134,8 @@ class PlayerNode(Node):
     ) -> None:
         super().__init__(node_name, **kwargs)
         values = {
-            name: declare(self, name, p.default, p.description, read_only=p.read_only)
+            name: declare(self, name, p.default, p.description, read_only=p.read_only,
+                          low=p.low, high=p.high)
             for name, p in PARAMETERS.items()
         }
         options = options_of(values)

@@ -228,8 +228,10 @@ def main() -> int:
         print(f"error: {error}", file=sys.stderr)
         try_shutdown()
         return 2
-    quiet = declare(recorder, "drain_quiet_s", 0.3, "stop once quiet this long (wall s)")
-    longest = declare(recorder, "drain_max_s", 5.0, "drain at most this long (wall s)")
+    quiet = declare(recorder, "drain_quiet_s", 0.3, "stop once quiet this long (wall s)",
+                    low=0.0, high=60.0)
+    longest = declare(recorder, "drain_max_s", 5.0, "drain at most this long (wall s)",
+                      low=0.0, high=600.0)
     executor = make_executor()
     executor.add_node(recorder)
     freeze_startup_objects()

@@ -96,26 +96,34 @@ class DspNode(TimedNode):
 
     def __init__(self, node_name: str = "dsp", **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.joint = topics.check_joint(declare(self, "joint", 1, "joint 1..3", read_only=True))
+        self.joint = topics.check_joint(declare(self, "joint", 1, "joint 1..3", read_only=True,
+                                                       low=1, high=3))
         law = declare(self, "law", "pid", f"control law: {', '.join(law_names())}")
-        self._h = float(declare(self, "h", 0.005, "sample period (s)", read_only=True))
+        self._h = float(declare(self, "h", 0.005, "sample period (s)", read_only=True,
+                                  low=1e-4, high=0.1))
         homing = declare(self, "homing", False, "home at startup (else counters preset)")
-        speed = declare(self, "homing_speed_rev_s", 1.0, "search speed (motor rev/s)")
-        budget = declare(self, "homing_budget_s", 2.0, "s allowed for homing")
-        approach = declare(self, "homing_approach_s", 2.0, "s of the approach to the start")
+        speed = declare(self, "homing_speed_rev_s", 1.0, "search speed (motor rev/s)",
+                        low=1e-3, high=100.0)
+        budget = declare(self, "homing_budget_s", 2.0, "s allowed for homing", low=0.0,
+                         high=3600.0)
+        approach = declare(self, "homing_approach_s", 2.0, "s of the approach to the start",
+                           low=0.0, high=3600.0)
         tolerance = declare(
-            self, "path_tolerance", 0.0, "largest |error| in a move (rad), 0 off", read_only=True
+            self, "path_tolerance", 0.0, "largest |error| in a move (rad), 0 off", read_only=True,
+            low=0.0, high=6.3,
         )
         saturation = declare(
-            self, "saturation_s", 0.5, "s on the rail before it is reported", read_only=True
+            self, "saturation_s", 0.5, "s on the rail before it is reported", read_only=True,
+            low=0.0, high=3600.0,
         )
         self._sensor_timeout = int(declare(
             self, "sensor_timeout_periods", 3, "periods without counts before 0 V (wall time)",
-            read_only=True,
+            read_only=True, low=1, high=1000,
         ))
         self._model = ModelVariant(gravity=float(declare(
             self, "model_gravity_scale", 1.0,
             "gravity factor of the law's internal model (mismatch: 0.5)", read_only=True,
+            low=0.0, high=10.0,
         )))
         lockstep = bool(declare(
             self, "lockstep", False,
@@ -136,7 +144,7 @@ class DspNode(TimedNode):
             SafetySettings(tolerance, saturation),
         )
         nan_at = float(declare(self, "inject_nan_at", -1.0, "law output NaN from (s); <0 off",
-                               read_only=True))
+                               read_only=True, low=-1.0))
         self._nan_from_ns = seconds_to_ns(nan_at) if nan_at >= 0.0 else None
         if self._nan_from_ns is not None:
             inject_nan(self.controller, self._nan_from_ns)

@@ -65,7 +65,8 @@ class BoardNode(TimedNode):
         words = declare(self, "power_on_words", [0, 0, 0], "counter words at power-on")
         self._lockstep = declare(self, "lockstep", False, "reply to each stamped step")
         self._timeout_ns = seconds_to_ns(
-            declare(self, "reply_timeout_s", 0.5, "wall s before a DSP reply counts as missed")
+            declare(self, "reply_timeout_s", 0.5, "wall s before a DSP reply counts as missed",
+                    low=1e-3, high=3600.0)
         )
         roles = declare(self, "roles", list(topics.ARM_ROLES), "roles taking part in the run")
         link = LinkFaults(
@@ -73,8 +74,10 @@ class BoardNode(TimedNode):
                           "P(a joint's sample is lost), joints 1-3", read_only=True)),
             tuple(declare(self, "inject_drop_dac", [0.0, 0.0, 0.0],
                           "P(a DSP's reply is lost), joints 1-3", read_only=True)),
-            int(declare(self, "inject_adc_noise_lsb", 0, "pot noise, ±LSB", read_only=True)),
-            int(declare(self, "inject_seed", 0, "seed of the injected faults", read_only=True)),
+            int(declare(self, "inject_adc_noise_lsb", 0, "pot noise, ±LSB", read_only=True,
+                        low=0, high=4095)),
+            int(declare(self, "inject_seed", 0, "seed of the injected faults", read_only=True,
+                        low=0)),
         )
         self._delay_ns = [seconds_to_ns(d) for d in declare(
             self, "inject_encoder_delay_s", [0.0, 0.0, 0.0], "sample delay (s), joints 1-3",
@@ -84,7 +87,7 @@ class BoardNode(TimedNode):
         periods = int(declare(
             self, "watchdog_periods", spec.watchdog_periods,
             "missed periods before 0 V and the brakes (the card's 3; more on a host that is "
-            "not real-time)", read_only=True,
+            "not real-time)", read_only=True, low=1, high=1000,
         ))
         self.board = Board(
             dataclasses.replace(spec, watchdog_periods=periods), list(start_q),

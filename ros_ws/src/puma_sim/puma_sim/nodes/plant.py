@@ -61,34 +61,41 @@ class PlantNode(TimedNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)
         start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm at rest here at t = 0 (rad)")
-        h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True)
+        h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True,
+                    low=1e-4, high=0.1)
         self._last_step = declare(
             self, "last_step", 0,
             "steps of the run after the first brake release (0 = for as long as the node runs)",
+            low=0,
         )
         self._lockstep = declare(self, "lockstep", False, "own /clock and step on replies")
         clock_hz = declare(
             self, "clock_hz", topics.CLOCK_HZ,
             "lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole "
-            "number)", read_only=True,
+            "number)", read_only=True, low=0.1, high=1000.0,
         )
         self._timeout_ns = seconds_to_ns(
-            declare(self, "reply_timeout_s", 2.0, "wall s before a wait for volts is reported")
+            declare(self, "reply_timeout_s", 2.0, "wall s before a wait for volts is reported",
+                    low=1e-3, high=3600.0)
         )
         self._stall_ns = seconds_to_ns(
-            declare(self, "stall_timeout_s", 20.0, "wall s before that wait is an ERROR")
+            declare(self, "stall_timeout_s", 20.0, "wall s before that wait is an ERROR",
+                    low=1e-3, high=3600.0)
         )
         self._retry_ns = seconds_to_ns(
-            declare(self, "retry_period_s", 0.05, "wall s without volts before a step repeats")
+            declare(self, "retry_period_s", 0.05, "wall s without volts before a step repeats",
+                    low=1e-3, high=60.0)
         )
         rate = float(declare(
             self, "rate", 0.0, "lockstep: most simulated s per wall s (1.0 = real time; 0 = as "
-            "fast as the loop goes)", read_only=True,
+            "fast as the loop goes)", read_only=True, low=0.0, high=1000.0,
         ))
         if not (math.isfinite(rate) and rate >= 0.0):
             raise ValueError(f"parameter rate: {rate!r} is not a finite number >= 0")
-        self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)")
-        payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)")
+        self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)",
+                                     low=0.0, high=100.0)
+        payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)",
+                               low=-1.0)
         roles = declare(self, "roles", list(topics.ARM_ROLES), "roles taking part in the run")
         self._h = float(h)
         self._h_ns = seconds_to_ns(self._h)
@@ -97,7 +104,7 @@ class PlantNode(TimedNode):
         self._payload_time_ns = seconds_to_ns(payload_time) if payload_time >= 0.0 else -1
         variant = ModelVariant(*(
             float(declare(self, f"plant_{name}_scale", 1.0, f"{name} factor of the arm's model",
-                          read_only=True))
+                          read_only=True, low=0.0, high=10.0))
             for name in ("gravity", "inertia", "friction")
         ))
         self.plant = Plant(variant=variant)

@@ -108,6 +108,8 @@ class _Parameter:
     default: Any
     description: str
     read_only: bool = False
+    low: float | None = None  #: the range of a number (its descriptor's)
+    high: float | None = None
 
 
 PARAMETERS: Final = {
@@ -120,18 +122,21 @@ PARAMETERS: Final = {
         "5cubic", f"planner of pose goals and 2- or 4-point joint goals: {', '.join(METHODS)} "
         "(other joint goals: the (N+1)-cubic spline through their points)",
     ),
-    "h": _Parameter(0.005, "sampling step of the setpoint table, s (> 0, a whole number of ns)"),
+    "h": _Parameter(
+        0.005, "sampling step of the setpoint table, s (> 0, a whole number of ns)",
+        low=1e-4, high=0.1,
+    ),
     "start_delay": _Parameter(
         0.0, "s (>= 0) from the node clock's now to the start of a goal stamped 0 or of the "
-        "scenario",
+        "scenario", low=0.0, high=3600.0,
     ),
     "hold_time": _Parameter(
         DEFAULT_HOLD_TIME, "s (>= 0) the table holds the final knot after a goal's move "
-        "(a scenario uses its run length)",
+        "(a scenario uses its run length)", low=0.0, high=3600.0,
     ),
     "run_length": _Parameter(
         0.0, "s of the scenario's table (>= the move's end); 0 = the scenario's own run length",
-        read_only=True,
+        read_only=True, low=0.0, high=3600.0,
     ),
     "release_brakes": _Parameter(
         True, "publish true on /board/brake_release (latched) once the arm is ready (after the "
@@ -139,7 +144,7 @@ PARAMETERS: Final = {
     ),
     "start_tolerance": _Parameter(
         DEFAULT_START_TOLERANCE, "largest distance, rad per joint (>= 0), of a goal's first "
-        "point from the arm's position on /joint_states; 0 = unchecked",
+        "point from the arm's position on /joint_states; 0 = unchecked", low=0.0, high=3.2,
     ),
     "max_velocity": _Parameter(
         Parameter.Type.DOUBLE_ARRAY, "per-joint velocity limits, rad/s (> 0, one per joint); "
@@ -177,7 +182,8 @@ class UpperNode(Node):
     def __init__(self, node_name: str = NAME, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         values = {
-            name: declare(self, name, p.default, p.description, read_only=p.read_only)
+            name: declare(self, name, p.default, p.description, read_only=p.read_only,
+                          low=p.low, high=p.high)
             for name, p in PARAMETERS.items()
         }
         self._options = options_of(values)  # a bad value refuses to start (ValueError)
