@@ -84,7 +84,7 @@ class PlantNode(TimedNode):
         )
         self._retry_ns = seconds_to_ns(
             declare(self, "retry_period_s", 0.05, "wall s without volts before a step repeats",
-                    low=1e-3, high=60.0)
+                    low=1e-6, high=60.0)
         )
         rate = float(declare(
             self, "rate", 0.0, "lockstep: most simulated s per wall s (1.0 = real time; 0 = as "
