@@ -394,11 +394,6 @@ def run_processes(
     return GraphResult(outcome, reason, loop, errors, faults, codes, peaks)
 
 
-def _arm_state(monitor: RunMonitor) -> str:
-    upper = monitor.latest.get("upper")
-    return upper.values.get("state", "") if upper is not None else ""
-
-
 def bring_up(
     specs: Sequence[NodeSpec], *, composed: bool, workdir: Path,
     announce: Callable[[str], None],
@@ -430,7 +425,7 @@ def bring_up(
             told: set[str] = set()
             while not interrupt.requested:
                 executor.spin_until_future_complete(Future(), timeout_sec=0.05)
-                if not ready and _arm_state(monitor) in ("ready", "holding"):
+                if not ready and monitor.upper_state in ("ready", "holding"):
                     ready = True
                     announce(f"the arm is ready after {time.monotonic() - started:.1f} s")
                 for name, message in monitor.errors.items():

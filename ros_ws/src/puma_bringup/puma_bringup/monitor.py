@@ -15,7 +15,7 @@ from rclpy.task import Future
 
 from puma_analysis.loop import dsp_report_totals
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg
+from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg, status_from_msg
 from puma_msgs_py.faults import Fault, fault_from_status
 from puma_runtime.node import subscription
 
@@ -37,6 +37,10 @@ class RunMonitor(Node):
         self.finished = False
         self.settled = Future()  #: done once the plant has finished or a node reported ERROR
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
+        #: the upper level's latest state on ``/upper/status`` (latched: a late monitor still
+        #: has it), ``""`` before any
+        self.upper_state = ""
+        subscription(self, topics.STATUS, self._on_status)
         #: s on the run's clock since its first step (``follow_clock`` only), from the stamps
         #: of ``/joint_states``, which the plant publishes every step: in simulated time the
         #: stamp itself (step k is k·h); in wall time the stamp less the first one seen here
@@ -45,6 +49,9 @@ class RunMonitor(Node):
         self._first_stamp_ns: int | None = 0 if sim else None
         if follow_clock:
             subscription(self, topics.JOINT_STATES, self._on_state)
+
+    def _on_status(self, msg: Any) -> None:
+        self.upper_state = status_from_msg(msg).values.get("state", "")
 
     def _on_state(self, msg: Any) -> None:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
