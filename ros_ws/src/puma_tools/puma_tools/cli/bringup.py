@@ -30,7 +30,7 @@ from pathlib import Path
 
 from puma_bringup.options import ABORT_ACTIONS, CLOCKS
 from puma_dsp.laws import law_names
-from puma_tools.cli.parser import finite_float, non_negative_float, positive_int
+from puma_tools.cli.parser import add_safety_arguments, finite_float, non_negative_float
 from puma_upper.start_check import DEFAULT_START_TOLERANCE
 
 
@@ -54,12 +54,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         default=DEFAULT_START_TOLERANCE, metavar="RAD",
                         help="largest distance of a goal's first point from the arm, rad "
                              f"(default {DEFAULT_START_TOLERANCE:g}; 0 = unchecked)")
-    parser.add_argument("--path-tolerance", type=non_negative_float, default=0.0, metavar="RAD",
-                        help="largest |error| of a joint during a move (default 0: unchecked)")
-    parser.add_argument("--abort-action", choices=ABORT_ACTIONS, default="hold",
-                        help="after a serious fault: every joint holds (default) or brakes")
-    parser.add_argument("--watchdog-periods", type=positive_int, default=3, metavar="N",
-                        help="missed periods before the watchdogs act (default: the card's 3)")
+    add_safety_arguments(parser, ABORT_ACTIONS)
     parser.add_argument("--record", type=Path, metavar="FILE.mcap",
                         help="record every topic to this file (default: no recording)")
     parser.add_argument("--namespace", default="", metavar="NS",

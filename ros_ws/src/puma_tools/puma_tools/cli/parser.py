@@ -61,6 +61,18 @@ def positive_float(text: str) -> float:
     return value
 
 
+def add_safety_arguments(parser: argparse.ArgumentParser, abort_actions: tuple[str, ...]) -> None:
+    """``--path-tolerance``, ``--abort-action`` and ``--watchdog-periods``: what stops a move,
+    what a serious fault does to the arm, and the watchdogs' patience (``puma run`` and
+    ``puma bringup``)."""
+    parser.add_argument("--path-tolerance", type=non_negative_float, default=0.0, metavar="RAD",
+                        help="largest |error| of a joint during a move (default 0: unchecked)")
+    parser.add_argument("--abort-action", choices=abort_actions, default="hold",
+                        help="after a serious fault: every joint holds (default) or brakes")
+    parser.add_argument("--watchdog-periods", type=positive_int, default=3, metavar="N",
+                        help="missed periods before the watchdogs act (default: the card's 3)")
+
+
 def print_json(document: Any) -> None:
     """Write ``document`` as one JSON object on stdout (NaN is not valid JSON: refused)."""
     json.dump(document, sys.stdout, allow_nan=False)

@@ -41,10 +41,9 @@ from puma_msgs_py.topics import CLOCK_HZ
 from puma_runtime import realtime
 from puma_tools.cli.parser import (
     CliError,
+    add_safety_arguments,
     finite_float,
-    non_negative_float,
     positive_float,
-    positive_int,
     print_json,
 )
 from puma_upper.trajectory import (
@@ -101,14 +100,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="s of the measured run (default: the scenario's; longer holds qf)")
     parser.add_argument("--timeout", type=positive_float, metavar="S",
                         help="wall seconds before the run is abandoned (default: 60 + 10×run)")
-    parser.add_argument("--path-tolerance", type=non_negative_float, default=0.0, metavar="RAD",
-                        help="largest |error| of a joint during the move (default 0: unchecked)")
-    parser.add_argument("--abort-action", choices=ABORT_ACTIONS, default="hold",
-                        help="after a serious fault: every joint holds (default) or brakes")
+    add_safety_arguments(parser, ABORT_ACTIONS)
     parser.add_argument("--inject", action="append", default=[], metavar="SPEC",
                         help=f"inject a fault ({', '.join(FORMS)}); repeatable")
-    parser.add_argument("--watchdog-periods", type=positive_int, default=3, metavar="N",
-                        help="missed periods before the watchdogs act (default: the card's 3)")
     parser.add_argument("--seed", type=int, default=0,
                         help="seed of the injected link faults (default 0)")
     parser.add_argument("--nodes", type=_node_list, metavar="NAME,NAME",
