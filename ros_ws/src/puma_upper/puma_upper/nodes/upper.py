@@ -312,14 +312,15 @@ class UpperNode(Node):
         homing = [name for name, busy in sorted(self._homing.items()) if busy]
         if homing:
             return f"goal refused: {', '.join(homing)} homing; wait until every joint is homed"
-        if self._position is None and self._options_start_tolerance() > 0.0:
+        if self._position is None and self._start_tolerance() > 0.0:
             return (
                 "goal refused: the arm's position is not known yet (nothing heard on "
                 f"{topics.JOINT_STATES})"
             )
         return ""
 
-    def _options_start_tolerance(self) -> float:
+    def _start_tolerance(self) -> float:
+        """rad; 0 = unchecked."""
         return float(self.get_parameter("start_tolerance").value)
 
     def _on_goal(self, msg: Any) -> None:
@@ -346,7 +347,7 @@ class UpperNode(Node):
         def checked(now: int) -> Move:
             move = build(now)
             if self._position is not None:
-                check_start(move.table.q[0], self._position, self._options_start_tolerance())
+                check_start(move.table.q[0], self._position, self._start_tolerance())
             return move
 
         self._download(goal, checked, stamped=stamped)
