@@ -240,3 +240,13 @@ def test_describe_rejects_an_unknown_figure_and_a_count_below_one() -> None:
 def test_a_benchmark_without_a_time_row_has_only_its_figures() -> None:
     bench = made_up_soak()["benchmarks"][0]
     assert [r.unit for r in rows_of(bench)] == ["ms", "ms", "%", "MB", "%"]
+
+
+def test_a_start_up_figure_is_the_median_of_its_rounds_against_its_goal() -> None:
+    info = {**_declare("`puma bringup`: ready", {"ready_s": at_most(2.0)}, "command"),
+            "ready_s": 6.0, "ready_s_per_round": [6.0, 5.5, 6.5]}
+    rows = rows_of(_bench("test_bench_startup.py", "test_bench_bringup_ready_processes", info,
+                          7.0, 6.5, 7.5, 3))
+    ready = next(r for r in rows if r.what.endswith("to the arm ready (median)"))
+    assert (ready.value, ready.low, ready.high, ready.runs, ready.unit) == (6.0, 5.5, 6.5, 3, "s")
+    assert ready.goal == "≤ 2 (**not met**)"

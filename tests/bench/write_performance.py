@@ -209,6 +209,10 @@ def rows_of(bench: dict[str, Any]) -> list[Row]:
             _spread([float(v["ms"]) for v in callbacks.values()]), runs,
             f" (`{slowest}`, `{callbacks[slowest].get('callback')}`; min–max over the "
             f"{len(callbacks)} nodes)")
+    for key in ("ready_s", "overhead_s"):  # a start-up figure per round, and their median
+        if isinstance(info.get(key), int | float):
+            per_round = [float(v) for v in info.get(f"{key}_per_round") or []]
+            add(key, float(info[key]), _spread(per_round), len(per_round) or 1)
     if isinstance(info.get("late_pct"), int | float):
         per_round = [float(v) for v in info.get("late_pct_per_round") or []]
         add("late_pct", float(info["late_pct"]), _spread(per_round), len(per_round) or 1)
