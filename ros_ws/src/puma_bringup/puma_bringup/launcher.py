@@ -32,7 +32,6 @@ import yaml
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 from rclpy.utilities import try_shutdown
 
 from puma_bringup.graph import NodeSpec, params_document
@@ -40,7 +39,7 @@ from puma_bringup.inject import ProcessFault
 from puma_bringup.monitor import RunMonitor
 from puma_bringup.nodes.recorder import RecorderNode, drain
 from puma_msgs_py.faults import Fault, FaultKind
-from puma_runtime.node import StopRequest, make_executor
+from puma_runtime.node import StopRequest, make_executor, spin_for
 from puma_runtime.shm import remove_zombie_segments
 
 _PR_SET_PDEATHSIG = 1
@@ -424,7 +423,7 @@ def bring_up(
             ready = False
             told: set[str] = set()
             while not interrupt.requested:
-                executor.spin_until_future_complete(Future(), timeout_sec=0.05)
+                spin_for(executor, 0.05)
                 if not ready and monitor.upper_state in ("ready", "holding"):
                     ready = True
                     announce(f"the arm is ready after {time.monotonic() - started:.1f} s")

@@ -90,8 +90,6 @@ class PlantNode(TimedNode):
             self, "rate", 0.0, "lockstep: most simulated s per wall s (1.0 = real time; 0 = as "
             "fast as the loop goes)", read_only=True, low=0.0, high=1000.0,
         ))
-        if not (math.isfinite(rate) and rate >= 0.0):
-            raise ValueError(f"parameter rate: {rate!r} is not a finite number >= 0")
         self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)",
                                      low=0.0, high=100.0)
         payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)",

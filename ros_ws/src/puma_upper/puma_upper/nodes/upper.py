@@ -82,7 +82,7 @@ from puma_upper.goals import (
     scenario_move,
 )
 from puma_upper.kinematics import KinematicsError
-from puma_upper.start_check import DEFAULT_START_TOLERANCE, check_start, check_tolerance
+from puma_upper.start_check import DEFAULT_START_TOLERANCE, check_start
 from puma_upper.trajectory import (
     METHODS,
     SCENARIO_NAMES,
@@ -190,7 +190,6 @@ class UpperNode(Node):
         name = str(values["scenario"])
         chosen = resolve_scenario(name) if name else None  # a bad file refuses to start too
         _check_abort_action(values["abort_action"])
-        check_tolerance(float(values["start_tolerance"]))
         self.add_on_set_parameters_callback(self._check_parameters)
         roles = list(self.get_parameter("roles").value)
         self._current: _Current | None = None
@@ -198,7 +197,6 @@ class UpperNode(Node):
         self._goals = 0  # goals received
         self._shown = ""
         self._waiting = ""  # the last "waiting" sentence shown
-        self._ready = False
         self._brakes_released = False  # the first release is scheduled (or done)
         self._line: bool | None = None  # what this node last published on the brake line
         self._braked = ""  # why the brakes are applied, once they were released
@@ -252,7 +250,6 @@ class UpperNode(Node):
         try:
             options = options_of(values)
             _check_abort_action(values["abort_action"])
-            check_tolerance(float(values["start_tolerance"]))
         except TrajectoryError as error:
             return SetParametersResult(successful=False, reason=str(error))
         self._options = options
@@ -268,9 +265,8 @@ class UpperNode(Node):
         return [role for role in expected if role not in present]
 
     def _arm_ready(self) -> bool:
-        """Every DSP (and recorder) of the run listens for setpoints; latched."""
-        self._ready = self._ready or self._setpoints_matched()
-        return self._ready
+        """Every DSP (and recorder) of the run listens for setpoints (latched by Matched)."""
+        return self._setpoints_matched()
 
     def _show_waiting(self) -> None:
         """``waiting`` (naming who is missing) until the arm is ready, then ``ready`` once."""
