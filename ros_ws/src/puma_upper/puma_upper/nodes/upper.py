@@ -29,6 +29,7 @@ on a 10 Hz timer on the node's clock.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import re
 from collections.abc import Callable
@@ -200,7 +201,8 @@ class UpperNode(Node):
         self._brakes_released = False  # the first release is scheduled (or done)
         self._line: bool | None = None  # what this node last published on the brake line
         self._braked = ""  # why the brakes are applied, once they were released
-        self._position: np.ndarray | None = None  # the arm's, from /joint_states (rad)
+        self._state_cdr = b""  # the latest /joint_states, not yet decoded
+        self._decoded: np.ndarray | None = None  # the arm's position from it (rad)
         self._homing: dict[str, bool] = {}  # DSP → homing, from its diagnostics
         #: the brakes wait for the recorder's ``ready`` status when the run records
         self._recorder_ready = "recorder" not in roles
@@ -462,10 +464,16 @@ class UpperNode(Node):
             self._publish_move(outcome="done" if state == "done" and current.goal else "")
 
     def _on_joint_states(self, data: bytes) -> None:
-        try:
-            self._position = joint_states_from_cdr(data).position
-        except ContractError:
-            return  # the plant's own message; the board reports a malformed one
+        self._state_cdr = data  # every step: kept as it came, decoded when a goal needs it
+
+    @property
+    def _position(self) -> np.ndarray | None:
+        """The arm's position (rad) on the latest ``/joint_states``; None before any."""
+        if self._state_cdr:
+            with contextlib.suppress(ContractError):  # the board reports a malformed one
+                self._decoded = joint_states_from_cdr(self._state_cdr).position
+            self._state_cdr = b""
+        return self._decoded
 
     def _on_diagnostics(self, msg: Any) -> None:
         _, statuses = diagnostics_from_msg(msg)
