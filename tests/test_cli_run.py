@@ -103,6 +103,13 @@ def _children(pid: int) -> list[int]:
     return found
 
 
+def _node_processes(launcher: int) -> list[int]:
+    """The node processes of the run ``launcher`` started: the children of its fork server."""
+    return [node for server in _children(launcher)
+            if "puma_bringup.forkserver" in Path(f"/proc/{server}/cmdline").read_text()
+            for node in _children(server)]
+
+
 def _start_run(tmp_path: Path) -> tuple[subprocess.Popen[str], list[int]]:
     """Start a long wall-clock ``puma run``; return it once its seven nodes are running."""
     process = subprocess.Popen(
@@ -112,8 +119,8 @@ def _start_run(tmp_path: Path) -> tuple[subprocess.Popen[str], list[int]]:
     deadline = time.monotonic() + 60.0
     children: list[int] = []
     while len(children) < 7 and time.monotonic() < deadline:
-        children = _children(process.pid)
-        time.sleep(0.1)  # polling /proc for the launcher's children, bounded by the deadline
+        children = _node_processes(process.pid)
+        time.sleep(0.1)  # polling /proc for the node processes, bounded by the deadline
     assert len(children) == 7, f"only {len(children)} node processes started"
     return process, children
 
@@ -136,7 +143,7 @@ def test_ctrl_c_stops_every_node_process_and_exits_130(tmp_path: Path) -> None:
 @pytest.mark.ros
 def test_a_node_process_that_dies_stops_the_run_with_exit_3_naming_it(tmp_path: Path) -> None:
     process, children = _start_run(tmp_path)
-    dsp = next(pid for pid in children if "puma_dsp" in Path(f"/proc/{pid}/cmdline").read_text())
+    dsp = next(pid for pid in children if Path(f"/proc/{pid}/comm").read_text() == "puma_dsp\n")
     os.kill(dsp, signal.SIGKILL)
     out, err = process.communicate(timeout=60)
     assert process.returncode == 3, err

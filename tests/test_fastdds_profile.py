@@ -1,4 +1,5 @@
-"""The Fast DDS profile that bounds the shared-memory port health check's wait.
+"""The Fast DDS profile that bounds the shared-memory port health check's wait and announces
+each participant for the whole start-up of a graph.
 
 Fast DDS 2.14 sleeps a third of the port creator's ``healthy_check_timeout_ms`` when a first
 send finds an idle port's listener not yet re-verified, inside the sender's send lock (the
@@ -69,6 +70,17 @@ def test_the_default_participant_profile_gives_its_ports_a_150_ms_health_check()
         and d.findtext("p:type", namespaces=_NS) == "SHM"
     ]
     assert shm.findtext("p:healthy_check_timeout_ms", namespaces=_NS) == "150"
+
+
+def test_the_default_participant_profile_announces_it_30_times_at_start_up() -> None:
+    # Fast DDS's 5 announcements 100 ms apart: node processes starting together on two cores
+    # miss each other's and meet only at the next 3-s announcement.
+    root = ET.parse(FASTDDS_PROFILE).getroot()
+    initial = root.find("p:participant[@is_default_profile='true']/p:rtps/p:builtin/"
+                        "p:discovery_config/p:initialAnnouncements", _NS)
+    assert initial is not None
+    assert initial.findtext("p:count", namespaces=_NS) == "30"
+    assert initial.findtext("p:period/p:nanosec", namespaces=_NS) == "100000000"
 
 
 # A node idles; its shared-memory listener threads (``dds.shm.<port>``) wake on their own only

@@ -2,7 +2,8 @@
 it up until Ctrl-C (``puma bringup``, :func:`bring_up`).
 
 Two ways, from the same :func:`~puma_bringup.graph.describe_graph` list: **processes**
-(default), one per node from its console script with a ROS params file, each dying with the
+(default), one per node running its console script's ``main()`` with a ROS params file, forked
+from one pre-imported interpreter (:mod:`puma_bringup.forkserver`), each dying with the
 launcher (``PR_SET_PDEATHSIG``) and stopped on Ctrl-C, an early exit or the timeout (SIGINT,
 then SIGTERM, then SIGKILL), the shared-memory segments of killed ones removed afterwards
 (:mod:`puma_runtime.shm`); or **composed**, every node in this process on one executor.
@@ -15,12 +16,10 @@ nodes, and lets the recorder drain and close its file last.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import enum
 import os
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -34,6 +33,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
+from puma_bringup.forkserver import ForkedProcess, ForkRequest, fork_nodes
 from puma_bringup.graph import NodeSpec, params_document
 from puma_bringup.inject import ProcessFault
 from puma_bringup.monitor import RunMonitor
@@ -42,7 +42,6 @@ from puma_msgs_py.faults import Fault, FaultKind
 from puma_runtime.node import StopRequest, make_executor, spin_for
 from puma_runtime.shm import remove_zombie_segments
 
-_PR_SET_PDEATHSIG = 1
 _STOP_GRACE_S = 5.0
 _FINAL_REPORTS_S = 3.0
 _FAULT_GRACE_S = 3.0
@@ -72,7 +71,6 @@ class GraphResult:
     loop: dict[str, Any] = field(default_factory=dict)
     errors: dict[str, str] = field(default_factory=dict)
     faults: list[Fault] = field(default_factory=list)  #: every fault event, in order
-    exit_codes: dict[str, int] = field(default_factory=dict)
     peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process (and children)
 
 
@@ -81,12 +79,6 @@ class _NoAliasDumper(yaml.SafeDumper):
 
     def ignore_aliases(self, data: Any) -> bool:
         return True
-
-
-def _die_with_parent() -> None:
-    """In the child before exec: receive SIGTERM when the launcher dies."""
-    libc = ctypes.CDLL(None, use_errno=True)
-    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def _overrides(parameters: dict[str, Any]) -> list[Parameter]:
@@ -226,9 +218,7 @@ def _child_pids(pid: int) -> list[int]:
     return children
 
 
-def _peak_rss_by_process(
-    processes: Mapping[str, subprocess.Popen[bytes]],
-) -> dict[str, float | None]:
+def _peak_rss_by_process(processes: Mapping[str, ForkedProcess]) -> dict[str, float | None]:
     """Each node process's peak RSS (MB), and as ``"NAME:children"`` the sum of its children's
     (the recorder's writer process), where it has any."""
     rss: dict[str, float | None] = {}
@@ -240,40 +230,31 @@ def _peak_rss_by_process(
     return rss
 
 
-def _script(spec: NodeSpec) -> str:
-    path = Path(sys.executable).with_name(spec.executable)
-    return str(path) if path.exists() else spec.executable
-
-
-def _start_processes(
-    specs: Sequence[NodeSpec], workdir: Path
-) -> dict[str, subprocess.Popen[bytes]]:
-    """One process per node of ``specs`` from its console script, parameters from one params
-    file in ``workdir``, output to ``workdir/<name>.log``; each dies with this process."""
+def _start_processes(specs: Sequence[NodeSpec], workdir: Path) -> dict[str, ForkedProcess]:
+    """One process per node of ``specs`` running its console script, parameters from one
+    params file in ``workdir``, output to ``workdir/<name>.log`` (the fork server's own to
+    ``workdir/forkserver.log``); each dies with this process."""
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = workdir / "params.yaml"
     params_file.write_text(
         yaml.dump(params_document(list(specs)), Dumper=_NoAliasDumper, sort_keys=False)
     )
-    processes = {}
-    for spec in specs:
-        with (workdir / f"{spec.name}.log").open("wb") as log:
-            processes[spec.name] = subprocess.Popen(
-                [_script(spec), *spec.arguments(params_file)],
-                stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy(),
-                preexec_fn=_die_with_parent,  # noqa: PLW1509 - no threads yet
-            )
-    return processes
+    requests = [
+        ForkRequest(spec.name, spec.executable, spec.arguments(params_file),
+                    str(workdir / f"{spec.name}.log"))
+        for spec in specs
+    ]
+    return fork_nodes(requests, workdir / "forkserver.log", os.environ.copy())
 
 
-def _stop_recorder_last(processes: dict[str, subprocess.Popen[bytes]]) -> None:
+def _stop_recorder_last(processes: dict[str, ForkedProcess]) -> None:
     """Stop every node, the recorder last (so that it records the others' last words and
     closes its file)."""
     _stop(processes, [name for name in processes if name != "recorder"])
     _stop(processes, [name for name in processes if name == "recorder"])
 
 
-def _stop(processes: dict[str, subprocess.Popen[bytes]], names: Sequence[str]) -> None:
+def _stop(processes: dict[str, ForkedProcess], names: Sequence[str]) -> None:
     """SIGINT, then SIGTERM, then SIGKILL, each after a grace period."""
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         alive = [n for n in names if processes[n].poll() is None]
@@ -296,7 +277,7 @@ class _ProcessFaults:
     """
 
     def __init__(
-        self, faults: Sequence[ProcessFault], processes: dict[str, subprocess.Popen[bytes]],
+        self, faults: Sequence[ProcessFault], processes: dict[str, ForkedProcess],
         monitor: RunMonitor,
     ) -> None:
         self._pending = sorted(faults, key=lambda f: f.at_s)
@@ -348,7 +329,7 @@ def run_processes(
 
     ``process_faults``: injected kills and stalls (:class:`~puma_bringup.inject.ProcessFault`).
     """
-    processes: dict[str, subprocess.Popen[bytes]] = {}
+    processes: dict[str, ForkedProcess] = {}
     started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
     faults: list[Fault] = []
@@ -388,9 +369,8 @@ def run_processes(
         executor.shutdown()
         try_shutdown(context=context)
         remove_zombie_segments(since_s=started_s)  # of the processes killed (SIGKILL)
-    codes = {name: p.returncode for name, p in processes.items()}
     peaks = {name: mb for name, mb in rss.items() if mb is not None}
-    return GraphResult(outcome, reason, loop, errors, faults, codes, peaks)
+    return GraphResult(outcome, reason, loop, errors, faults, peaks)
 
 
 def bring_up(
@@ -409,7 +389,7 @@ def bring_up(
     executor = make_executor(context)
     monitor = RunMonitor(context=context)
     executor.add_node(monitor)
-    processes: dict[str, subprocess.Popen[bytes]] = {}
+    processes: dict[str, ForkedProcess] = {}
     nodes: list[Any] = []
     started_s = time.time()
     started = time.monotonic()
@@ -449,8 +429,7 @@ def bring_up(
         executor.shutdown()
         try_shutdown(context=context)
         remove_zombie_segments(since_s=started_s)
-    codes = {name: p.returncode for name, p in processes.items()}
-    return GraphResult(outcome, reason, {}, dict(monitor.errors), list(monitor.faults), codes)
+    return GraphResult(outcome, reason, {}, dict(monitor.errors), list(monitor.faults))
 
 
 __all__ = ["GraphResult", "Outcome", "bring_up", "compose", "run_composed", "run_processes"]

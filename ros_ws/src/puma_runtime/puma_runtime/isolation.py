@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import IO
 
 DOMAIN_IDS = range(1, 101)
-FASTDDS_PROFILE = Path(__file__).parent / "data" / "fastdds_shm.xml"
+FASTDDS_PROFILE = Path(__file__).parent / "data" / "fastdds.xml"
 _PROFILES_FILE = "FASTRTPS_DEFAULT_PROFILES_FILE"  # Fast DDS 2.x reads its default profile here
 _held_locks: list[IO[str]] = []  # kept open (and locked) until the process exits
 

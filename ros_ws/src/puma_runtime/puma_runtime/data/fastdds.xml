@@ -14,6 +14,13 @@
   replaced, which leaves its owner deaf; 150 ms stays above the longest host stall of a wall-clock
   soak on a loaded host (docs/performance.md).
 
+  Discovery: a participant announces itself (SPDP) 5 times 100 ms apart when it starts, then every
+  3 s (Fast DDS's defaults). When six node processes start together on two cores, a pair that misses
+  each other's first announcements meets only at the next 3-s one: the arm was ready after 4.8-5.5 s
+  instead of 2.2-2.9 s (`puma bringup --clock sim`, one process per node). 30 announcements 100 ms
+  apart cover the whole start-up; afterwards the 3-s period is unchanged, so an idle graph sends no
+  more than with the defaults.
+
   rmw_fastrtps (LOCALHOST) adds its own shared-memory and UDP transports after these; the first
   shared-memory transport opens the process's ports, so this one sets their timeout.
 -->
@@ -27,6 +34,14 @@
   </transport_descriptors>
   <participant profile_name="puma560_ros" is_default_profile="true">
     <rtps>
+      <builtin>
+        <discovery_config>
+          <initialAnnouncements>
+            <count>30</count>
+            <period><sec>0</sec><nanosec>100000000</nanosec></period>
+          </initialAnnouncements>
+        </discovery_config>
+      </builtin>
       <userTransports>
         <transport_id>puma_shm</transport_id>
       </userTransports>
