@@ -15,11 +15,11 @@
   soak on a loaded host (docs/performance.md).
 
   Discovery: a participant announces itself (SPDP) 5 times 100 ms apart when it starts, then every
-  3 s (Fast DDS's defaults). When six node processes start together on two cores, a pair that misses
-  each other's first announcements meets only at the next 3-s one: the arm was ready after 4.8-5.5 s
-  instead of 2.2-2.9 s (`puma bringup --clock sim`, one process per node). 30 announcements 100 ms
-  apart cover the whole start-up; afterwards the 3-s period is unchanged, so an idle graph sends no
-  more than with the defaults.
+  3 s (Fast DDS's defaults). When the node processes of a graph start together on two cores, a pair
+  that misses each other's first announcements meets only at the next 3-s one: with the defaults, 3
+  of 6 start-ups of the arm (puma bringup in simulated time) were ready after 3.7-4.5 s instead of
+  1.4-1.8 s. 30 announcements 100 ms apart cover the whole start-up (none of 6 waited); afterwards
+  the 3-s period is unchanged, so an idle graph sends no more than with the defaults.
 
   rmw_fastrtps (LOCALHOST) adds its own shared-memory and UDP transports after these; the first
   shared-memory transport opens the process's ports, so this one sets their timeout.
