@@ -10,9 +10,15 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 export MPLBACKEND := Agg
 
-.PHONY: venv demo test lint bench soak clean
+.PHONY: venv bytecode demo test lint bench soak clean
 
 venv: $(STAMP)
+
+# The workspace's bytecode, as pip writes it for installed wheels: every node process and
+# command imports it instead of compiling the sources again (PYTHONDONTWRITEBYTECODE, set on
+# some hosts, stops Python from caching it on its own). Only changed sources are compiled.
+bytecode: venv
+	$(BIN)/python -m compileall -q ros_ws/src
 
 $(STAMP): requirements.txt requirements-dev.txt constraints.txt $(foreach p,$(PKGS),ros_ws/src/$(p)/setup.py)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,10 +29,10 @@ $(STAMP): requirements.txt requirements-dev.txt constraints.txt $(foreach p,$(PK
 
 # The standard scenario through the whole node graph (one process per node, simulated time):
 # startup homing, PID law, recorded to runs/*.mcap, metrics printed.
-demo: venv
+demo: bytecode
 	$(BIN)/puma run --scenario standard --law pid --homing
 
-test: venv lint
+test: bytecode lint
 	$(BIN)/python -m pytest tests examples
 
 lint: venv
@@ -39,12 +45,12 @@ lint: venv
 BENCH_RUN := $(BIN)/python -m pytest -p no:cacheprovider --benchmark-enable --benchmark-only --benchmark-columns=median,mean,min,max,rounds
 BENCH_PAGE := $(BIN)/python tests/bench/write_performance.py --results .bench/results.json --soak .bench/soak.json --out docs/performance.md
 
-bench: venv
+bench: bytecode
 	mkdir -p .bench && rm -f .bench/results.json
 	$(BENCH_RUN) tests/bench --ignore=tests/bench/test_bench_soak.py --benchmark-json=.bench/results.json; \
 	  status=$$?; $(BENCH_PAGE) && exit $$status
 
-soak: venv
+soak: bytecode
 	mkdir -p .bench && rm -f .bench/soak.json
 	$(BENCH_RUN) tests/bench/test_bench_soak.py --benchmark-json=.bench/soak.json; \
 	  status=$$?; $(BENCH_PAGE) && exit $$status

@@ -1,49 +1,47 @@
 """The ``puma`` command line: one parser, one module per group of subcommands.
 
 Every subcommand module exposes ``register(subparsers)``, which adds its parsers and sets
-``func`` to a handler ``(args) -> exit code``. Bad arguments and bad inputs (any ``ValueError``
-from the libraries, which name the bad value) print one line on stderr and exit with 2.
+``func`` to a handler ``(args) -> exit code``. Only the module of the subcommand given is
+imported (each imports the libraries it runs: all of them take ≈ 0.3 s before any command
+starts); ``puma --help`` and an unknown subcommand register them all. Bad arguments and bad
+inputs (any ``ValueError`` from the libraries, which name the bad value) print one line on
+stderr and exit with 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 from collections.abc import Sequence
 
-from puma_tools.cli import (
-    bringup,
-    env,
-    evaluate,
-    identify,
-    info,
-    kinematics,
-    model,
-    plan,
-    replay,
-    report,
-    run,
-)
 from puma_tools.cli.parser import CliError, Parser
 
-SUBCOMMAND_MODULES = (
-    model, kinematics, plan, run, bringup, env, replay, info, report, evaluate, identify,
-)
+COMMANDS = {
+    "model": "model", "openloop": "model", "fk": "kinematics", "ik": "kinematics",
+    "plan": "plan", "run": "run", "bringup": "bringup", "env": "env", "replay": "replay",
+    "info": "info", "report": "report", "evaluate": "evaluate", "identify": "identify",
+}
+"""Each subcommand, in ``puma --help``'s order, and the module of this package that registers it."""
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full ``puma`` parser with every subcommand registered."""
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The ``puma`` parser for the command line ``argv``: only the subcommand it names
+    registered, or every one when it names none that exists."""
     parser = Parser(prog="puma", description="PUMA 560 controller emulation (Gibbs 1991).")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for module in SUBCOMMAND_MODULES:
-        module.register(subparsers)
+    command = next((word for word in argv if not word.startswith("-")), "")
+    modules = [COMMANDS[command]] if command in COMMANDS else dict.fromkeys(COMMANDS.values())
+    for module in modules:
+        importlib.import_module(f"puma_tools.cli.{module}").register(subparsers)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``puma``; returns the process exit code."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser(argv)
     try:
         args = parser.parse_args(argv)
         code: int = args.func(args)
