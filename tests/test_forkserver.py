@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-import os
 import signal
 import time
 from pathlib import Path
 
 import pytest
 
-from puma_bringup.forkserver import ForkedProcess, ForkRequest, ForkServerError, fork_nodes
+from puma_bringup.forkserver import ForkedProcess, ForkRequest, ForkServer, ForkServerError
 
 
 def _fork(tmp_path: Path, *requests: tuple[str, str, list[str]]) -> dict[str, ForkedProcess]:
-    return fork_nodes(
-        [ForkRequest(name, executable, argv, str(tmp_path / f"{name}.log"))
-         for name, executable, argv in requests],
-        tmp_path / "forkserver.log", os.environ.copy(),
-    )
+    with ForkServer(["puma"]) as server:
+        return server.fork([ForkRequest(name, executable, argv, str(tmp_path / f"{name}.log"))
+                            for name, executable, argv in requests])
 
 
 def _log(tmp_path: Path, name: str) -> str:
@@ -37,6 +34,15 @@ def test_a_forked_script_gets_its_arguments_and_its_exit_code_is_reported(
 def test_an_executable_that_is_not_installed_is_refused_with_its_name(tmp_path: Path) -> None:
     with pytest.raises(ForkServerError, match="no console script named 'puma_nothing'"):
         _fork(tmp_path, ("x", "puma_nothing", []))
+    with pytest.raises(ForkServerError, match="no console script named 'puma_nothing'"), \
+            ForkServer(["puma_nothing"]) as server:  # refused while it loads, before any request
+        server.fork([ForkRequest("x", "puma", ["env"], str(tmp_path / "x.log"))])
+
+
+def test_a_server_never_asked_to_fork_ends_when_closed() -> None:
+    server = ForkServer()
+    server.close()
+    assert server._server.poll() is not None
 
 
 def _wait_for(path: Path, text: str, timeout_s: float = 60.0) -> None:

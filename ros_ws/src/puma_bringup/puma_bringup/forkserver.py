@@ -7,9 +7,10 @@ node processes spend most of their start-up importing the same modules (numpy, r
 project's packages: ≈ 0.4 s of CPU each, contending for the host's cores); forked, they share
 that work and each only builds its node.
 
-The server (``python -m puma_bringup.forkserver``) reads one JSON request on stdin, a list of
-``{"name", "executable", "argv", "log"}``, imports each executable's console-script entry
-point, forks one child per entry and reports on stdout ``started NAME PID`` for each, then
+The server (``python -m puma_bringup.forkserver EXECUTABLE…``) imports each executable's
+console-script entry point at once, so that it does while its launcher prepares the run; then
+it reads one JSON request on stdin, a list of ``{"name", "executable", "argv", "log"}``, forks
+one child per entry and reports on stdout ``started NAME PID`` for each, then
 ``exited NAME CODE`` as each ends (the code as :attr:`subprocess.Popen.returncode` gives it:
 negative for a signal), and exits when the last one has. A child takes its log as stdout and
 stderr, its executable as its process name (``ps``, ``top``), and dies with the server
@@ -31,11 +32,11 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import IO, Any
 
 _PR_SET_PDEATHSIG = 1
@@ -177,62 +178,110 @@ class ForkedProcess:
                 os.kill(self.pid, signum)
 
 
-def fork_nodes(
-    requests: Sequence[ForkRequest], server_log: Path, env: dict[str, str],
-) -> dict[str, ForkedProcess]:
-    """Start the fork server (its stderr to ``server_log``) and through it one process per
-    request; return their handles by name once every one has started.
+NODE_EXECUTABLES = ("puma_plant", "puma_board", "puma_dsp", "puma_upper", "puma_recorder")
+"""The console scripts of the graph's nodes: what a server imports before it is asked."""
 
-    :class:`ForkServerError` if the server refuses the request (an executable that is not
-    installed) or ends before all have started, or after 60 s."""
-    with server_log.open("wb") as log:
-        server = subprocess.Popen(
-            [sys.executable, "-m", "puma_bringup.forkserver"], stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE, stderr=log, env=env, text=True,
+
+class ForkServer:
+    """A fork server, started at construction: it imports the modules of ``executables``
+    while its caller prepares the run, and forks the node processes when :meth:`fork` sends
+    their requests. ``env``: the server's environment, which the nodes inherit (default: this
+    process's now). Closing a server never asked to fork (a run refused) ends it."""
+
+    def __init__(self, executables: Sequence[str] = NODE_EXECUTABLES,
+                 env: dict[str, str] | None = None) -> None:
+        # the server's own stderr, read on a failure; closed by close()
+        self._errors = tempfile.TemporaryFile()  # noqa: SIM115
+        self._server = subprocess.Popen(
+            [sys.executable, "-m", "puma_bringup.forkserver", *executables],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._errors,
+            env=os.environ.copy() if env is None else env, text=True,
             preexec_fn=die_with_parent,  # noqa: PLW1509 - the server starts no thread first
         )
-    assert server.stdin is not None and server.stdout is not None
-    server.stdin.write(json.dumps([asdict(r) for r in requests]) + "\n")
-    server.stdin.close()
-    handles: dict[str, ForkedProcess] = {}
-    started = threading.Event()
-    refusal: list[str] = []
+        self._asked = False
 
-    def read(lines: IO[str]) -> None:
-        for line in lines:
-            kind, _, rest = line.strip().partition(" ")
-            if kind == "refused":
-                refusal.append(rest)
-                break
-            name, _, value = rest.rpartition(" ")
-            if kind == "started":
-                handles[name] = ForkedProcess(name, int(value))
-                if len(handles) == len(requests):
-                    started.set()
-            elif kind == "exited" and name in handles:
-                handles[name]._exited(int(value))
-        started.set()  # the server ended: every child has, too
-        server.wait()
+    def fork(self, requests: Sequence[ForkRequest]) -> dict[str, ForkedProcess]:
+        """One process per request; their handles by name once every one has started.
 
-    threading.Thread(target=read, args=(server.stdout,), name="forkserver", daemon=True).start()
-    if not started.wait(_START_TIMEOUT_S) or len(handles) < len(requests):
-        reason = refusal[0] if refusal else (
-            f"it ended after starting {len(handles)} of {len(requests)} (log: {server_log})"
-        )
-        server.kill()
-        raise ForkServerError(f"the node processes did not start: {reason}")
-    return handles
+        :class:`ForkServerError` if the server refuses the request (an executable that is
+        not installed) or ends before all have started, or after 60 s."""
+        server = self._server
+        assert server.stdin is not None and server.stdout is not None and not self._asked
+        self._asked = True
+        server.stdin.write(json.dumps([asdict(r) for r in requests]) + "\n")
+        server.stdin.close()
+        handles: dict[str, ForkedProcess] = {}
+        started = threading.Event()
+        refusal: list[str] = []
+
+        def read(lines: IO[str]) -> None:
+            for line in lines:
+                kind, _, rest = line.strip().partition(" ")
+                if kind == "refused":
+                    refusal.append(rest)
+                    break
+                name, _, value = rest.rpartition(" ")
+                if kind == "started":
+                    handles[name] = ForkedProcess(name, int(value))
+                    if len(handles) == len(requests):
+                        started.set()
+                elif kind == "exited" and name in handles:
+                    handles[name]._exited(int(value))
+            started.set()  # the server ended: every child has, too
+            server.wait()
+
+        threading.Thread(target=read, args=(server.stdout,), name="forkserver",
+                         daemon=True).start()
+        if not started.wait(_START_TIMEOUT_S) or len(handles) < len(requests):
+            server.kill()
+            server.wait()
+            reason = refusal[0] if refusal else self._failure(len(handles), len(requests))
+            raise ForkServerError(f"the node processes did not start: {reason}")
+        return handles
+
+    def _failure(self, started: int, asked: int) -> str:
+        self._errors.seek(0)
+        lines = self._errors.read().decode(errors="replace").strip().splitlines()
+        return (f"the fork server ended after starting {started} of {asked}"
+                + (f": {lines[-1]}" if lines else ""))
+
+    def close(self) -> None:
+        """End a server that was never asked to fork (it has no child yet: killed at once);
+        one that was ends with its nodes."""
+        if not self._asked:
+            self._asked = True
+            self._server.kill()
+            self._server.wait()
+            assert self._server.stdin is not None and self._server.stdout is not None
+            self._server.stdin.close()
+            self._server.stdout.close()
+        self._errors.close()
+
+    def __enter__(self) -> ForkServer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
-def main() -> int:
-    """The server: a JSON list of requests on stdin, events on stdout."""
-    requests = [ForkRequest(**r) for r in json.loads(sys.stdin.readline())]
-    return serve(requests, sys.stdout)
+def main(executables: Sequence[str]) -> int:
+    """The server: imports the modules of ``executables``, then forks for the JSON list of
+    requests on stdin (none, at end of file: it exits), reporting on stdout."""
+    try:
+        for name in executables:
+            _entry_point(name)
+    except ForkServerError as error:
+        print(f"refused {error}", file=sys.stdout, flush=True)
+        return 2
+    line = sys.stdin.readline()
+    if not line:
+        return 0
+    return serve([ForkRequest(**r) for r in json.loads(line)], sys.stdout)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))
 
 
-__all__ = ["ForkRequest", "ForkServerError", "ForkedProcess", "die_with_parent", "fork_nodes",
-           "serve"]
+__all__ = ["NODE_EXECUTABLES", "ForkRequest", "ForkServer", "ForkServerError", "ForkedProcess",
+           "die_with_parent", "serve"]

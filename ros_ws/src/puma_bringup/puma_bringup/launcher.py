@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import contextlib
 import enum
-import os
 import signal
 import subprocess
 import time
@@ -33,7 +32,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
-from puma_bringup.forkserver import ForkedProcess, ForkRequest, fork_nodes
+from puma_bringup.forkserver import ForkedProcess, ForkRequest, ForkServer
 from puma_bringup.graph import NodeSpec, params_document
 from puma_bringup.inject import ProcessFault
 from puma_bringup.monitor import RunMonitor
@@ -230,10 +229,12 @@ def _peak_rss_by_process(processes: Mapping[str, ForkedProcess]) -> dict[str, fl
     return rss
 
 
-def _start_processes(specs: Sequence[NodeSpec], workdir: Path) -> dict[str, ForkedProcess]:
-    """One process per node of ``specs`` running its console script, parameters from one
-    params file in ``workdir``, output to ``workdir/<name>.log`` (the fork server's own to
-    ``workdir/forkserver.log``); each dies with this process."""
+def _start_processes(
+    specs: Sequence[NodeSpec], workdir: Path, server: ForkServer
+) -> dict[str, ForkedProcess]:
+    """One process per node of ``specs`` running its console script, forked by ``server``,
+    parameters from one params file in ``workdir``, output to ``workdir/<name>.log``; each
+    dies with this process."""
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = workdir / "params.yaml"
     params_file.write_text(
@@ -244,7 +245,7 @@ def _start_processes(specs: Sequence[NodeSpec], workdir: Path) -> dict[str, Fork
                     str(workdir / f"{spec.name}.log"))
         for spec in specs
     ]
-    return fork_nodes(requests, workdir / "forkserver.log", os.environ.copy())
+    return server.fork(requests)
 
 
 def _stop_recorder_last(processes: dict[str, ForkedProcess]) -> None:
@@ -323,12 +324,15 @@ class _ProcessFaults:
 
 def run_processes(
     specs: Sequence[NodeSpec], timeout_s: float, sim: bool, workdir: Path,
-    process_faults: Sequence[ProcessFault] = (),
+    process_faults: Sequence[ProcessFault] = (), server: ForkServer | None = None,
 ) -> GraphResult:
     """One process per node of ``specs`` (``sim``: lockstep); logs and params in ``workdir``.
 
-    ``process_faults``: injected kills and stalls (:class:`~puma_bringup.inject.ProcessFault`).
+    ``process_faults``: injected kills and stalls (:class:`~puma_bringup.inject.ProcessFault`);
+    ``server``: the fork server of the nodes, if the caller started one early (else one is
+    started here); it is closed at the end.
     """
+    server = server or ForkServer()
     processes: dict[str, ForkedProcess] = {}
     started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
@@ -352,7 +356,7 @@ def run_processes(
 
     try:
         with StopRequest() as interrupt:
-            processes.update(_start_processes(specs, workdir))
+            processes.update(_start_processes(specs, workdir, server))
             outcome, reason = _wait_finished(
                 executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
                 interrupt, exited, injected,
@@ -364,6 +368,7 @@ def run_processes(
             _stop_recorder_last(processes)
     finally:
         _stop(processes, list(processes))
+        server.close()
         executor.remove_node(monitor)
         monitor.destroy_node()
         executor.shutdown()
@@ -375,15 +380,18 @@ def run_processes(
 
 def bring_up(
     specs: Sequence[NodeSpec], *, composed: bool, workdir: Path,
-    announce: Callable[[str], None],
+    announce: Callable[[str], None], server: ForkServer | None = None,
 ) -> GraphResult:
     """Start the graph of ``specs`` and keep it up until Ctrl-C or SIGTERM (``puma bringup``).
 
     ``announce`` gets one sentence when the arm is ready (its ``ready`` status after the
     brakes' release) and one for each ERROR a node reports. The run ends ``INTERRUPTED`` on a
     signal (its normal end: every node is stopped cleanly, the recorder last, which finishes
-    its file) or ``NODE_EXITED`` when a node process ends by itself.
+    its file) or ``NODE_EXITED`` when a node process ends by itself. ``server``: as
+    :func:`run_processes`'s (not composed).
     """
+    if not composed:
+        server = server or ForkServer()
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -399,7 +407,8 @@ def bring_up(
             if composed:
                 nodes = compose(specs, context, executor)
             else:
-                processes.update(_start_processes(specs, workdir))
+                assert server is not None
+                processes.update(_start_processes(specs, workdir, server))
             ready = False
             told: set[str] = set()
             while not interrupt.requested:
@@ -423,6 +432,8 @@ def bring_up(
         _stop_recorder_last(processes)
     finally:
         _stop(processes, list(processes))
+        if server is not None:
+            server.close()
         for node in [*nodes, monitor]:
             executor.remove_node(node)
             node.destroy_node()

@@ -27,11 +27,15 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from puma_bringup.options import ABORT_ACTIONS, CLOCKS
 from puma_dsp.laws import law_names
 from puma_tools.cli.parser import add_safety_arguments, finite_float, non_negative_float
 from puma_upper.start_check import DEFAULT_START_TOLERANCE
+
+if TYPE_CHECKING:
+    from puma_bringup.forkserver import ForkServer
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -66,9 +70,24 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def bringup(args: argparse.Namespace) -> int:
     """Bring the arm up until a signal; 0 after a clean stop."""
+    from puma_bringup.forkserver import ForkServer  # noqa: PLC0415
+    from puma_tools.cli.env import arm_environment  # noqa: PLC0415 - before rclpy loads
+
+    if args.record is not None and args.record.exists():
+        raise ValueError(f"--record {args.record}: the file exists; give a new path")
+    domain = arm_environment()["ROS_DOMAIN_ID"]  # the user's (0 unless set), not a fresh one
+    # The node processes' modules load in the server while this process loads its own.
+    server = None if args.composed else ForkServer()
+    try:
+        return _bring_up(args, domain, server)
+    finally:
+        if server is not None:
+            server.close()
+
+
+def _bring_up(args: argparse.Namespace, domain: str, server: ForkServer | None) -> int:
     from puma_bringup.arm import ArmOptions, describe_arm  # noqa: PLC0415 - imports rclpy
     from puma_bringup.launcher import Outcome, bring_up  # noqa: PLC0415
-    from puma_tools.cli.env import arm_environment  # noqa: PLC0415 - before rclpy loads
 
     options = ArmOptions(
         clock=args.clock, rate=args.rate, law=args.law, homing=args.homing,
@@ -77,9 +96,6 @@ def bringup(args: argparse.Namespace) -> int:
         path_tolerance=args.path_tolerance, abort_action=args.abort_action,
         watchdog_periods=args.watchdog_periods,
     )
-    if args.record is not None and args.record.exists():
-        raise ValueError(f"--record {args.record}: the file exists; give a new path")
-    domain = arm_environment()["ROS_DOMAIN_ID"]  # the user's (0 unless set), not a fresh one
     specs = describe_arm(options, args.record, args.namespace)
     workdir = Path(tempfile.mkdtemp(prefix="puma-bringup-"))
 
@@ -88,7 +104,8 @@ def bringup(args: argparse.Namespace) -> int:
 
     announce(f"starting {', '.join(s.name for s in specs)} ({args.clock} time, ROS_DOMAIN_ID "
              f"{domain}); Ctrl-C stops")
-    result = bring_up(specs, composed=args.composed, workdir=workdir, announce=announce)
+    result = bring_up(specs, composed=args.composed, workdir=workdir, announce=announce,
+                      server=server)
     if result.outcome is Outcome.INTERRUPTED:
         shutil.rmtree(workdir, ignore_errors=True)
         announce("stopped" + (f"; recording: {args.record}" if args.record else ""))

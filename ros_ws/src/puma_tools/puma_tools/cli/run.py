@@ -33,12 +33,14 @@ from pathlib import Path
 from typing import Any
 
 from puma_analysis.metrics import JointMetrics
+from puma_bringup.forkserver import ForkServer
 from puma_bringup.inject import FORMS, parse_injections
 from puma_bringup.options import ABORT_ACTIONS, CLOCKS, SENSORS, RunOptions, RunPlan, plan_run
 from puma_dsp.laws import law_names
 from puma_msgs_py.faults import Fault
 from puma_msgs_py.topics import CLOCK_HZ
 from puma_runtime import realtime
+from puma_runtime.isolation import isolate
 from puma_tools.cli.parser import (
     CliError,
     add_safety_arguments,
@@ -201,14 +203,15 @@ def _warn_if_unprioritised(priority: int) -> None:
         print(f"warning: --lockstep-priority {priority}: {refused}", file=sys.stderr)
 
 
-def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcome:
-    """Run the graph; the loop figures include each node process's peak RSS (MB)."""
+def _run_graph(
+    args: argparse.Namespace, plan: RunPlan, path: Path, server: ForkServer | None
+) -> RunOutcome:
+    """Run the graph (its node processes forked by ``server``; None: composed); the loop
+    figures include each node process's peak RSS (MB)."""
     from puma_analysis.recording import RecordingError, read_run  # noqa: PLC0415
     from puma_bringup.graph import describe_graph  # noqa: PLC0415 - imports rclpy
     from puma_bringup.launcher import Outcome, run_composed, run_processes  # noqa: PLC0415
-    from puma_runtime.isolation import isolate  # noqa: PLC0415 - before rclpy loads
 
-    isolate(keep_domain=True, discovery=args.discovery.upper())
     _warn_if_unprioritised(plan.options.lockstep_priority)
     workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
     if not plan.scenario.origin:  # a --from/--to move: the upper node reads it from a file
@@ -222,7 +225,8 @@ def _run_graph(args: argparse.Namespace, plan: RunPlan, path: Path) -> RunOutcom
     if args.composed:
         result = run_composed(specs, timeout, sim)
     else:
-        result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes)
+        result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes,
+                               server)
     if result.outcome is Outcome.OK or args.composed:
         shutil.rmtree(workdir, ignore_errors=True)
     else:
@@ -284,12 +288,25 @@ def _print_table(summary: dict[str, Any]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``puma run``."""
+    server = None
+    if not args.offline:
+        isolate(keep_domain=True, discovery=args.discovery.upper())  # before rclpy loads
+        # The node processes' modules load in the server while this process plans the run.
+        server = None if args.composed else ForkServer()
+    try:
+        return _run(args, server)
+    finally:
+        if server is not None:
+            server.close()
+
+
+def _run(args: argparse.Namespace, server: ForkServer | None) -> int:
     plan = plan_run(_options(args))
     path = None if args.offline else _record_path(args, plan.scenario.name)
     if path is None:
         code, reason, loop, metrics, faults, missing = _run_offline(plan)
     else:
-        code, reason, loop, metrics, faults, missing = _run_graph(args, plan, path)
+        code, reason, loop, metrics, faults, missing = _run_graph(args, plan, path, server)
     summary = {
         "scenario": plan.scenario.name, "law": args.law, "clock": args.clock,
         "sensors": args.sensors, "homing": args.homing,
