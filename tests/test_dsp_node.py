@@ -130,3 +130,16 @@ def test_in_timer_mode_a_download_being_decoded_never_holds_the_loop(
         table = dsp.controller.table
         assert table is not first and table is not None and table.q[0] == 0.05
         assert answers == [i * h_ns for i in range(start, k)]  # every sample answered, once
+
+
+def test_a_lockstep_dsp_reports_once_each_time_its_loop_goes_quiet() -> None:
+    # The plant stepping ends a run: the DSP's final figures go out after QUIET_S without a
+    # tick, not at the next 1-s report; never while it ticks, never twice for one quiet spell.
+    with node_set() as graph:
+        dsp = graph.add(DspNode, "dsp1", joint=1, roles=["dsp1"], lockstep=True)
+        reported: list[int] = []
+        dsp._publish_diagnostics = lambda: reported.append(dsp._stats.ticks)
+        for ticks in (0, 0, 3, 5, 5, 5, 5, 8, 8, 8):  # the tick count at successive checks
+            dsp._stats.ticks = ticks
+            dsp._report_when_quiet()
+        assert reported == [5, 8]

@@ -165,15 +165,16 @@ def test_the_six_entry_points_with_their_defaults_are_an_arm_that_takes_a_goal(
         assert "Traceback" not in log_file.read_text(), log_file.read_text()
 
 
+@pytest.mark.parametrize("mode", [[], ["--composed"]], ids=["processes", "composed"])
 def test_ctrl_c_of_puma_bringup_finishes_the_recording_and_leaves_nothing(
-    tmp_path: Path,
+    tmp_path: Path, mode: list[str],
 ) -> None:
     started_s = time.time()
     temp = Path(tempfile.gettempdir())
     before = set(temp.glob("puma-bringup-*"))
     record = tmp_path / "arm.mcap"
     process = subprocess.Popen(
-        [str(BIN / "puma"), "bringup", "--clock", "sim", "--record", str(record)],
+        [str(BIN / "puma"), "bringup", "--clock", "sim", "--record", str(record), *mode],
         stderr=subprocess.PIPE, text=True, env=os.environ.copy(),
     )
     lines: list[str] = []
@@ -194,7 +195,7 @@ def test_ctrl_c_of_puma_bringup_finishes_the_recording_and_leaves_nothing(
         assert reader.message_count > 0
     assert set(temp.glob("puma-bringup-*")) == before
     assert zombie_segments(since_s=started_s) == []
-    found = subprocess.run(["pgrep", "-f", "puma_(plant|board|dsp|upper|recorder) --ros-args"],
+    found = subprocess.run(["pgrep", "-f", "puma_bringup.forkserver"],  # its nodes' command line
                            capture_output=True, text=True, check=False)
     assert found.stdout.strip() == ""
 

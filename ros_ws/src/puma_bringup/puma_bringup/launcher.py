@@ -182,18 +182,34 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
                 executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
                 interrupt, lambda: "",
             )
-        for node in nodes:
-            if isinstance(node, RecorderNode):
-                drain(executor, node, quiet_s=0.3, max_s=5.0)
-        return GraphResult(
+        result = GraphResult(
             outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults)
         )
+        _stop_composed(executor, nodes)
+        return result
     finally:
         for node in nodes:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
         try_shutdown(context=context)
+
+
+_COMPOSED_QUIET_S = 0.05
+"""Wall s without a message after which a composed recorder has everything: its publishers
+are gone, and they were in this process, whose messages it takes in the same spin."""
+
+
+def _stop_composed(executor: Any, nodes: list[Any]) -> None:
+    """Destroy the composed ``nodes`` (emptying the list), the recorder last, once it has
+    taken the others' last messages."""
+    recorders = [node for node in nodes if isinstance(node, RecorderNode)]
+    for node in [n for n in nodes if n not in recorders] + recorders:
+        if node in recorders:
+            drain(executor, node, quiet_s=_COMPOSED_QUIET_S, max_s=5.0)
+        executor.remove_node(node)
+        node.destroy_node()
+    nodes.clear()
 
 
 def _peak_rss_mb(pid: int) -> float | None:
@@ -426,9 +442,7 @@ def bring_up(
                     outcome = Outcome.NODE_EXITED
                     reason = f"node {name} exited with code {code} (log: {workdir / name}.log)"
                     break
-        for node in nodes:
-            if isinstance(node, RecorderNode):
-                drain(executor, node, quiet_s=0.3, max_s=5.0)
+        _stop_composed(executor, nodes)
         _stop_recorder_last(processes)
     finally:
         _stop(processes, list(processes))

@@ -29,7 +29,8 @@ injected fault; < 0 off), ``lockstep``, ``thread_priority`` (timer mode: every t
 process under SCHED_FIFO at this priority, ros2_control's default for its loop; 0 off;
 refused without CAP_SYS_NICE, with a warning). Diagnostics every wall second: ticks, missed
 periods, period jitter, compute time, faults; every fault (:mod:`puma_msgs_py.faults`) also
-at once.
+at once; in lockstep also as soon as the loop has gone quiet (:data:`QUIET_S`), so a run's
+final figures come when it ends.
 
 Safety: an error outside the path tolerance aborts the move and holds the joint; an empty
 ``/upper/setpoints`` trajectory means "stop and hold" (as joint_trajectory_controller reads
@@ -89,6 +90,9 @@ from puma_runtime.node import (
     steady_ns,
     subscription,
 )
+
+QUIET_S = 0.1
+"""Wall s without a tick after which a lockstep DSP reports its figures (the run ended)."""
 
 
 class DspNode(TimedNode):
@@ -178,6 +182,9 @@ class DspNode(TimedNode):
         once_when(self, self._matched, self._join, 0.01)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        if lockstep:
+            self._reported_ticks = self._quiet_ticks = 0
+            self.create_timer(QUIET_S, self._report_when_quiet, clock=steady)
         # The first rclpy log call builds inspect's module cache, which takes several periods:
         # pay for it now, not at the first overrun inside the 5 ms loop (that would trip the
         # watchdog).
@@ -389,6 +396,16 @@ class DspNode(TimedNode):
         self._diag_pub.publish(
             diagnostics_to_msg(self._now_ns(), [self._status()])
         )
+
+    def _report_when_quiet(self) -> None:
+        """Lockstep: publish the diagnostics once the loop has ticked but then not for a whole
+        :data:`QUIET_S` (the plant stopped stepping: a run's end, or a stall), so that its
+        final figures come at once rather than at the next 1-s report."""
+        ticks = self._stats.ticks
+        if ticks == self._quiet_ticks and ticks != self._reported_ticks:
+            self._reported_ticks = ticks
+            self._publish_diagnostics()
+        self._quiet_ticks = ticks
 
 
     def destroy_node(self) -> None:
