@@ -1,8 +1,12 @@
 """The plant node on its own: in wall time its run's steps count from the first brake release;
-in lockstep ``/clock`` comes every n-th step at ``clock_hz``."""
+in lockstep ``/clock`` comes every n-th step at ``clock_hz``; with ``exit_when_finished`` its
+process ends after the run."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from collections.abc import Iterator
 from typing import Any
 
@@ -99,3 +103,42 @@ def test_a_clock_rate_off_the_step_grid_refuses_to_start() -> None:
     refused = r"^parameter clock_hz: rate 30\.0 Hz"
     with node_set() as graph, pytest.raises(StampError, match=refused):
         graph.add(PlantNode, clock_hz=30.0)
+
+
+@pytest.mark.parametrize("exit_when_finished", [True, False])
+def test_a_plant_told_to_exit_when_finished_ends_its_process_a_second_after_the_run(
+    exit_when_finished: bool,
+) -> None:
+    with node_set() as graph:
+        plant = graph.add(PlantNode, lockstep=False, last_step=LAST_STEP, roles=["plant"],
+                          exit_when_finished=exit_when_finished)
+        operator = graph.operator()
+        release = publisher(operator, topics.PLANT_BRAKE_RELEASE)
+        graph.link(release, plant)
+        release.publish(Bool(data=True))
+        assert graph.spin(5.0, lambda: plant._state == "finished")
+        assert not plant.exit_requested  # the others' final reports still to come
+        assert graph.spin(3.0, lambda: plant.exit_requested) is exit_when_finished
+
+
+_EXITING_NODE = """
+import sys
+from puma_runtime.node import TimedNode, run_node
+
+class Done(TimedNode):
+    def __init__(self):
+        super().__init__("done")
+        self.create_timer(0.2, self._finish)
+
+    def _finish(self):
+        self.exit_requested = True
+
+sys.exit(run_node(Done, []))
+"""
+
+
+def test_a_node_that_requests_exit_ends_its_process_with_code_0() -> None:
+    out = subprocess.run([sys.executable, "-c", _EXITING_NODE], capture_output=True,
+                         text=True, timeout=60, env=os.environ.copy(), check=False)
+    assert out.returncode == 0, out.stderr
+    assert "Traceback" not in out.stderr

@@ -13,13 +13,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ament_index_python.packages import get_package_share_directory
 from launch import LaunchContext, LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from puma_bringup.arm import ArmOptions, describe_arm
+from puma_bringup.graph import installed_parameter_files
 
 ARGUMENTS = {
     "clock": "wall",
@@ -29,16 +29,6 @@ ARGUMENTS = {
     "namespace": "",
     "record": "",
 }
-CONFIG = {"puma_plant": "plant", "puma_board": "board", "puma_dsp": "dsp", "puma_upper": "upper"}
-
-
-def _installed_config(package: str, executable: str) -> list[str]:
-    """The node's installed parameters file, if it has one."""
-    name = CONFIG.get(executable)
-    if name is None:
-        return []
-    path = Path(get_package_share_directory(package)) / "config" / f"{name}.yaml"
-    return [str(path)] if path.exists() else []
 
 
 def _nodes(context: LaunchContext) -> list[Any]:
@@ -52,7 +42,7 @@ def _nodes(context: LaunchContext) -> list[Any]:
         Node(package=spec.package, executable=spec.executable, name=spec.name,
              namespace=spec.namespace, remappings=[("/clock", f"/{spec.namespace}/clock")]
              if spec.namespace else [],
-             parameters=[*_installed_config(spec.package, spec.executable), spec.parameters],
+             parameters=[*installed_parameter_files(spec), spec.parameters],
              output="screen")
         for spec in describe_arm(options, record, value["namespace"])
     ]

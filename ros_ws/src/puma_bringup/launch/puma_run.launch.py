@@ -1,7 +1,10 @@
 """ROS 2 launch file of the standard run, for full ROS Jazzy installs (``ros2 launch``).
 
 Builds one ``launch_ros`` Node per entry of the same graph description ``puma run`` uses
-(:func:`puma_bringup.graph.describe_graph`), so the two start identical graphs. launch and
+(:func:`puma_bringup.graph.describe_graph`), so the two start identical graphs; each node reads
+its installed ``config/*.yaml`` first (``share/<package>/config``), then the run's values. The
+plant ends its process 1 s after the run has finished (``exit_when_finished``), and the launch
+ends with it: every other node is stopped (SIGINT), the recorder closing its file. launch and
 launch_ros are not on PyPI: in the project's venv use ``puma run`` instead.
 
     ros2 launch puma_bringup puma_run.launch.py law:=pid homing:=true clock:=sim record:=run.mcap
@@ -17,11 +20,13 @@ from pathlib import Path
 from typing import Any
 
 from launch import LaunchContext, LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from puma_bringup.graph import describe_graph
+from puma_bringup.graph import describe_graph, installed_parameter_files
 from puma_bringup.options import RunOptions, plan_run
 from puma_msgs_py.topics import CLOCK_HZ
 
@@ -44,11 +49,20 @@ def _nodes(context: LaunchContext) -> list[Any]:
         lockstep_priority=int(value["lockstep_priority"]),
     )
     record = Path(value["record"]) if value["record"] else None
-    return [
-        Node(package=spec.package, executable=spec.executable, name=spec.name,
-             parameters=[spec.parameters], output="screen")
+    nodes = {
+        spec.name: Node(
+            package=spec.package, executable=spec.executable, name=spec.name,
+            parameters=[*installed_parameter_files(spec), spec.parameters,
+                        *([{"exit_when_finished": True}] if spec.name == "plant" else [])],
+            output="screen",
+        )
         for spec in describe_graph(plan_run(options), record)
-    ]
+    }
+    end = RegisterEventHandler(OnProcessExit(
+        target_action=nodes["plant"],
+        on_exit=[EmitEvent(event=Shutdown(reason="the run finished"))],
+    ))
+    return [*nodes.values(), end]
 
 
 def generate_launch_description() -> LaunchDescription:

@@ -54,6 +54,23 @@ class NodeSpec:
         return ["--ros-args", "--params-file", str(params_file), *self.remaps()]
 
 
+CONFIG_FILES = {"puma_plant": "plant", "puma_board": "board", "puma_dsp": "dsp",
+                "puma_upper": "upper"}
+"""The console scripts whose package installs a parameters file, ``config/<name>.yaml``."""
+
+
+def installed_parameter_files(spec: NodeSpec) -> list[str]:
+    """The installed parameters file of ``spec``'s node (``share/<package>/config``), if it
+    has one: a launch file gives it first, then the spec's own values."""
+    from ament_index_python.packages import get_package_share_directory  # noqa: PLC0415
+
+    name = CONFIG_FILES.get(spec.executable)
+    if name is None:
+        return []
+    path = Path(get_package_share_directory(spec.package)) / "config" / f"{name}.yaml"
+    return [str(path)] if path.exists() else []
+
+
 def params_document(specs: list[NodeSpec]) -> dict[str, Any]:
     """A ROS 2 parameters file (``name: {ros__parameters: …}``, the node's fully qualified name
     under a namespace) for every node of ``specs``."""
@@ -163,4 +180,5 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     return specs
 
 
-__all__ = ["NodeSpec", "describe_graph", "params_document"]
+__all__ = ["CONFIG_FILES", "NodeSpec", "describe_graph", "installed_parameter_files",
+           "params_document"]

@@ -53,6 +53,9 @@ class TimedNode(Node):
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         self.callback_times = CallbackTimes()
         self.gc_pauses = process_pauses()
+        #: set by the node when its work is done: :func:`run_node` then ends its process
+        #: cleanly, exit 0 (the plant's ``exit_when_finished``)
+        self.exit_requested = False
         super().__init__(node_name, **kwargs)
 
     def timing_values(self) -> dict[str, str]:
@@ -431,7 +434,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 
     A signal is a :class:`StopRequest`: the spin ends after the callback in hand (within
     0.1 s), then the node, the executor and the context are shut down in that order, so the
-    log holds no traceback. Returns the process exit code: 0 on a clean stop, 2 when the node
+    log holds no traceback. A node that sets ``exit_requested`` (:class:`TimedNode`) ends the
+    same way. Returns the process exit code: 0 on a clean stop, 2 when the node
     refuses its parameters (a ``ValueError`` from its constructor, printed as one line).
     """
     with StopRequest() as stop:
@@ -447,7 +451,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         executor.add_node(node)
         freeze_startup_objects()
         try:
-            while ok() and not stop.requested:
+            while ok() and not stop.requested and not getattr(node, "exit_requested", False):
                 spin_for(executor, 0.1)
         except ExternalShutdownException:
             pass

@@ -6,6 +6,8 @@ plant:
     # lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole number)
     # (read-only)
     clock_hz: 50.0
+    # end the process 1 s (wall) after the run has finished (read-only)
+    exit_when_finished: false
     # integration and publishing step (s) (read-only)
     h: 0.005
     # steps of the run after the first brake release (0 = for as long as the node runs)

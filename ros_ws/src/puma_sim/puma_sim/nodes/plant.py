@@ -17,7 +17,8 @@ and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload
 a model variant (:class:`~puma_description.dynamics.ModelVariant`). The run starts once the
 expected subscribers have matched (lockstep: and the brakes are released) and ends
 ``last_step`` steps after the first brake release (0, the default: it runs until the node
-stops).
+stops). With ``exit_when_finished`` the process ends :data:`EXIT_AFTER_S` after the run has,
+once the other nodes' final reports are out (a launch file ends with it).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from puma_runtime.node import (
     Throttle,
     TimedNode,
     declare,
+    once_when,
     prioritise_lockstep,
     prioritise_wall_time,
     publish_faults,
@@ -53,6 +55,9 @@ from puma_sim.plant import Plant
 from puma_sim.stops import StopArrivals
 
 _WAITING, _RUNNING, _FINISHED = "waiting", "running", "finished"
+EXIT_AFTER_S = 1.0
+"""Wall s between the run's end and the process's, with ``exit_when_finished``: the DSPs
+report their final figures within 0.1 s of the last step."""
 
 
 class PlantNode(TimedNode):
@@ -69,6 +74,11 @@ class PlantNode(TimedNode):
             low=0,
         )
         self._lockstep = declare(self, "lockstep", False, "own /clock and step on replies")
+        self._exit_when_finished = declare(
+            self, "exit_when_finished", False,
+            f"end the process {EXIT_AFTER_S:g} s (wall) after the run has finished",
+            read_only=True,
+        )
         clock_hz = declare(
             self, "clock_hz", topics.CLOCK_HZ,
             "lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole "
@@ -163,6 +173,9 @@ class PlantNode(TimedNode):
         return self._released
 
     # -- inputs -------------------------------------------------------------------------
+    def _request_exit(self) -> None:
+        self.exit_requested = True
+
     def _on_brakes(self, msg: Any) -> None:
         if msg.data and self._first_step is None:  # the run's steps count from here (in
             self._first_step = self._step  # lockstep the plant has not stepped before it)
@@ -229,6 +242,8 @@ class PlantNode(TimedNode):
             and self._first_step is not None
             and self._step - self._first_step >= self._last_step
         ):
+            if self._state != _FINISHED and self._exit_when_finished:
+                once_when(self, lambda: True, self._request_exit, EXIT_AFTER_S)
             self._state = _FINISHED
             self._run_wall_ns[1] = steady_ns()
             self._publish_diagnostics()
