@@ -143,7 +143,7 @@ def test_ctrl_c_stops_every_node_process_and_exits_130(tmp_path: Path) -> None:
 @pytest.mark.ros
 def test_a_node_process_that_dies_stops_the_run_with_exit_3_naming_it(tmp_path: Path) -> None:
     process, children = _start_run(tmp_path)
-    dsp = next(pid for pid in children if Path(f"/proc/{pid}/comm").read_text() == "puma_dsp\n")
+    dsp = next(pid for pid in children if Path(f"/proc/{pid}/comm").read_text() == "dsp2\n")
     os.kill(dsp, signal.SIGKILL)
     out, err = process.communicate(timeout=60)
     assert process.returncode == 3, err

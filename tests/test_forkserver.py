@@ -53,14 +53,14 @@ def _wait_for(path: Path, text: str, timeout_s: float = 60.0) -> None:
 
 
 @pytest.mark.ros
-def test_a_forked_node_carries_its_name_stops_cleanly_on_sigint_and_reports_a_kill(
+def test_a_forked_node_carries_its_node_name_stops_cleanly_on_sigint_and_reports_a_kill(
     tmp_path: Path,
 ) -> None:
     lockstep = ["--ros-args", "-p", "lockstep:=true"]  # idle until its graph is up
     handles = _fork(tmp_path, ("plant", "puma_plant", lockstep),
                     ("killed", "puma_plant", [*lockstep, "-r", "__node:=killed"]))
     plant, killed = handles["plant"], handles["killed"]
-    assert Path(f"/proc/{plant.pid}/comm").read_text().strip() == "puma_plant"
+    assert Path(f"/proc/{plant.pid}/comm").read_text().strip() == "plant"  # its node's name
     _wait_for(tmp_path / "plant.log", "lockstep, h = 0.005 s")
     assert plant.poll() is None
     plant.send_signal(signal.SIGINT)

@@ -71,10 +71,11 @@ def puma_run(*args: str, cwd: Path) -> tuple[int, dict[str, Any]]:
 
 
 def no_orphans() -> bool:
-    """No node process of a run is left (their console scripts), nor a recorder's writer
-    process (it finishes the file when its recorder ends, killed or not: a moment later)."""
+    """No node process of a run is left (they run the fork server's command line), nor a
+    recorder's writer process (it finishes the file when its recorder ends, killed or not: a
+    moment later)."""
     found = subprocess.run(
-        ["pgrep", "-f", f"puma_(plant|board|dsp|upper|recorder) --ros-args|-m {WRITER}"],
+        ["pgrep", "-f", f"-m puma_bringup.forkserver|-m {WRITER}"],
         capture_output=True, text=True, check=False,
     )
     return found.stdout.strip() == ""

@@ -55,7 +55,7 @@ def memory_mb(field: str) -> dict[str, float]:
     its resident memory now, ``VmHWM`` the peak of it so far."""
     out: dict[str, float] = {}
     for name in NODES:
-        found = subprocess.run(["pgrep", "-f", f"__node:={name}$"], capture_output=True,
+        found = subprocess.run(["pgrep", "-x", name], capture_output=True,  # its process name
                                text=True, check=False).stdout.split()
         for pid in found:
             try:
