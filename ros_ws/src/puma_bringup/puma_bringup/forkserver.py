@@ -13,7 +13,8 @@ it reads one JSON request on stdin, a list of ``{"name", "executable", "argv", "
 one child per entry and reports on stdout ``started NAME PID`` for each, then
 ``exited NAME CODE`` as each ends (the code as :attr:`subprocess.Popen.returncode` gives it:
 negative for a signal), and exits when the last one has. A child takes its log as stdout and
-stderr, its executable as its process name (``ps``, ``top``), and dies with the server
+stderr, its node's name as its process name (``ps -e``, ``top``, ``pgrep -x dsp2``), and dies
+with the server
 (``PR_SET_PDEATHSIG``), as the server dies with its launcher. Ctrl-C in the terminal reaches
 every child, which stops cleanly; the server ignores it and reports their exits.
 
@@ -102,7 +103,7 @@ def _run_child(request: ForkRequest, main: Callable[[], Any], server: int) -> No
         null = os.open(os.devnull, os.O_RDONLY)
         os.dup2(null, 0)
         os.close(null)
-        _prctl(_PR_SET_NAME, request.executable.encode()[:15])
+        _prctl(_PR_SET_NAME, request.name.encode()[:15])
         sys.argv = [request.executable, *request.argv]
         try:
             code = _exit_code(main())
