@@ -18,7 +18,7 @@ from typing import Any
 
 import yaml
 
-from puma_msgs_py.yamlfmt import dump
+from puma_msgs_py.yamlfmt import dump, safe_load
 
 from .qos import parse_offered_qos
 
@@ -106,7 +106,7 @@ def serialize_bag_metadata(metadata: Mapping[str, Any]) -> str:
 def parse_bag_metadata(text: str) -> dict[str, Any] | None:
     """Parse a ``serialized_metadata`` text; ``None`` if it is not a YAML map with ``version``."""
     try:
-        value = yaml.safe_load(text)
+        value = safe_load(text)
     except yaml.YAMLError:
         return None
     if not isinstance(value, dict) or "version" not in value:

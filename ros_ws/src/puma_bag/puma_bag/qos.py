@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from puma_msgs_py.yamlfmt import dump
+from puma_msgs_py.yamlfmt import dump, safe_load
 
 from .errors import InvalidQosError
 
@@ -99,7 +99,7 @@ def parse_offered_qos(text: str) -> list[dict[str, Any]]:
     if text.strip() == "":
         return []
     try:
-        value = yaml.safe_load(text)
+        value = safe_load(text)
     except yaml.YAMLError as exc:
         raise InvalidQosError(f"offered_qos_profiles is not YAML ({exc}): {text!r}.") from None
     if not isinstance(value, list):

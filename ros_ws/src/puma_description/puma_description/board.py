@@ -29,6 +29,7 @@ from puma_description.parameters import PlantParameters, load_parameters
 from puma_msgs_py.codecs.dac_adc import AdcSpec, DacSpec
 from puma_msgs_py.codecs.encoder import EncoderSpec
 from puma_msgs_py.errors import SpecError
+from puma_msgs_py.yamlfmt import safe_load
 
 
 class BoardSpecError(ValueError):
@@ -283,7 +284,7 @@ def parse_board_spec(text: str, parameters: PlantParameters | None = None) -> Bo
     Raises :class:`BoardSpecError` naming the key and the value.
     """
     try:
-        document = yaml.safe_load(text)
+        document = safe_load(text)
     except yaml.YAMLError as error:
         raise BoardSpecError(f"board file is not valid YAML: {error}") from None
     return _parse(document, load_parameters() if parameters is None else parameters)

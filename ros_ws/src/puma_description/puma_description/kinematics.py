@@ -18,6 +18,8 @@ from pathlib import Path
 
 import yaml
 
+from puma_msgs_py.yamlfmt import safe_load
+
 
 class KinematicsDataError(ValueError):
     """The kinematic data file is malformed: unknown or missing key, non-finite value, …"""
@@ -217,7 +219,7 @@ def load_model(path: str | os.PathLike[str] | None = None) -> KinematicModel:
         text = Path(path).read_text("utf-8")
         name = Path(path).name
     try:
-        document = yaml.safe_load(text)
+        document = safe_load(text)
     except yaml.YAMLError as error:
         raise KinematicsDataError(f"{name}: not valid YAML: {error}") from None
     return parse_model(document, name)

@@ -15,6 +15,8 @@ from typing import Any
 
 import yaml
 
+from puma_msgs_py.yamlfmt import safe_load
+
 JOINTS = 3
 
 
@@ -178,7 +180,7 @@ def _parse(document: Any) -> PlantParameters:
 def parse_parameters(text: str) -> PlantParameters:
     """Parse and validate a parameter document given as YAML text."""
     try:
-        document = yaml.safe_load(text)
+        document = safe_load(text)
     except yaml.YAMLError as error:
         raise ParameterError(f"parameter file is not valid YAML: {error}") from None
     return _parse(document)

@@ -1,4 +1,9 @@
-"""A small block-style YAML emitter that lays text out the way yaml-cpp's ``YAML::Dump`` does.
+"""YAML in and out: :func:`safe_load`, and a small block-style emitter that lays text out the way
+yaml-cpp's ``YAML::Dump`` does.
+
+:func:`safe_load` is ``yaml.safe_load`` through libyaml's C parser when PyYAML has it (the PyPI
+wheels do): the same documents, types and ``yaml.YAMLError``, about ten times faster, which
+every node pays at start-up for its data files (a DSP's gain presets alone took 0.09 s).
 
 rosbag2 writes its metadata and ``offered_qos_profiles`` with yaml-cpp. Readers only parse the
 YAML, so the layout is cosmetic, but emitting the same layout keeps our files diff-able against
@@ -11,10 +16,17 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import yaml
 
 _SPECIAL_FIRST = set("-?:,[]{}#&*!|>'\"%@` \t")
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def safe_load(text: str) -> Any:
+    """The document of ``text``, as ``yaml.safe_load`` reads it (see the module docstring)."""
+    return yaml.load(text, Loader=_LOADER)
 
 
 def _scalar(value: object) -> str:
@@ -38,7 +50,7 @@ def _scalar(value: object) -> str:
     )
     if plain:
         try:
-            plain = yaml.safe_load(value) == value
+            plain = safe_load(value) == value
         except yaml.YAMLError:
             plain = False
     return value if plain else json.dumps(value)
@@ -94,4 +106,4 @@ def dump(value: Mapping[str, object] | Sequence[object]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["dump"]
+__all__ = ["dump", "safe_load"]

@@ -54,6 +54,7 @@ from puma_dsp.laws.self_tuning import (
     ImplicitStrGains,
     ImplicitStrLaw,
 )
+from puma_msgs_py.yamlfmt import safe_load
 
 JOINTS = (1, 2, 3)
 """The primary joints a law can be built for."""
@@ -137,7 +138,7 @@ def parse_presets(text: str) -> dict[str, tuple[Gains, ...]]:
         or a value outside the gain's range; the message names it (and the joint).
     """
     try:
-        document = yaml.safe_load(text)
+        document = safe_load(text)
     except yaml.YAMLError as error:
         raise GainError(f"gain presets are not valid YAML: {error}") from None
     if not isinstance(document, dict):

@@ -13,9 +13,8 @@ from importlib import resources
 from math import isfinite
 from typing import NamedTuple
 
-import yaml
-
 from puma_dsp.gains import GainError
+from puma_msgs_py.yamlfmt import safe_load
 
 
 class ScheduleRow(NamedTuple):
@@ -75,7 +74,7 @@ def check_schedule(law: str, rows: object) -> tuple[ScheduleRow, ...]:
 def table_5_2() -> tuple[ScheduleRow, ...]:
     """Table 5.2 (§5.5.2.1), from ``puma_dsp/data/monoreg_schedule.yaml``."""
     text = resources.files("puma_dsp").joinpath("data/monoreg_schedule.yaml").read_text("utf-8")
-    document = yaml.safe_load(text)
+    document = safe_load(text)
     return check_schedule("gain_scheduled", document.get("rows") if document else None)
 
 

@@ -15,8 +15,7 @@ from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
-import yaml
-
+from puma_msgs_py.yamlfmt import safe_load
 from puma_tools.evaluation.grading import Grades, GradingError, order_of_merit
 
 DATA_FILE = "data/thesis_table_7_2.yaml"
@@ -59,7 +58,7 @@ def _triple(value: Any, what: str) -> tuple[float, float, float] | None:
 
 def parse_table(text: str) -> tuple[dict[str, ThesisRow], dict[str, DesignGrade]]:
     """The rows and the extra laws' design grades of a data file's ``text``."""
-    document = yaml.safe_load(text)
+    document = safe_load(text)
     rows: dict[str, ThesisRow] = {}
     for law, entry in document["rows"].items():
         rows[law] = ThesisRow(

@@ -36,6 +36,7 @@ from typing import Any, Final
 import yaml
 
 from puma_description.parameters import load_parameters
+from puma_msgs_py.yamlfmt import safe_load
 from puma_upper.trajectory.errors import ScenarioFileError, TrajectoryError
 from puma_upper.trajectory.planning import METHODS
 from puma_upper.trajectory.scenario_data import (
@@ -276,7 +277,7 @@ def scenario_from_document(
 def read_scenario(text: str, where: str, *, origin: str = "") -> Scenario:
     """The scenario of a file's ``text``; ``where`` (``" in …"``) names it in messages."""
     try:
-        document = yaml.safe_load(text)
+        document = safe_load(text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         line = f" at line {mark.line + 1}" if mark is not None else ""
