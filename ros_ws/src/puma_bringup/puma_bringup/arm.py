@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from puma_bringup.graph import NodeSpec
+from puma_bringup.graph import RECORDER_QUIET_S, NodeSpec
 from puma_bringup.options import ABORT_ACTIONS, CLOCKS, RunOptionsError
 from puma_dsp.build import check_homing
 from puma_dsp.laws import law_names
@@ -113,7 +113,8 @@ def describe_arm(
         specs.append(NodeSpec(
             "recorder", "puma_bringup", "puma_recorder",
             "puma_bringup.nodes.recorder:RecorderNode",
-            {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles},
+            {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles,
+             "drain_quiet_s": RECORDER_QUIET_S},
         ))
     return [dataclasses.replace(spec, namespace=namespace) for spec in specs]
 

@@ -54,6 +54,11 @@ class NodeSpec:
         return ["--ros-args", "--params-file", str(params_file), *self.remaps()]
 
 
+RECORDER_QUIET_S = 0.1
+"""Wall s of quiet after which a graph's recorder has everything: it is stopped after every
+other node process has ended (:mod:`puma_bringup.launcher`), so nothing more is on its way
+(its own default, 0.3 s, is for a recorder stopped while others still publish)."""
+
 CONFIG_FILES = {"puma_plant": "plant", "puma_board": "board", "puma_dsp": "dsp",
                 "puma_upper": "upper"}
 """The console scripts whose package installs a parameters file, ``config/<name>.yaml``."""
@@ -175,10 +180,10 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
             "recorder", "puma_bringup", "puma_recorder", "puma_bringup.nodes.recorder:RecorderNode",
             # lockstep: log time from the recorded /clock (no second /clock subscription)
             {"use_sim_time": False, "lockstep": sim, "path": str(record_path), "roles": roles,
-             "lockstep_priority": recorder_priority},
+             "lockstep_priority": recorder_priority, "drain_quiet_s": RECORDER_QUIET_S},
         ))
     return specs
 
 
-__all__ = ["CONFIG_FILES", "NodeSpec", "describe_graph", "installed_parameter_files",
-           "params_document"]
+__all__ = ["CONFIG_FILES", "RECORDER_QUIET_S", "NodeSpec", "describe_graph",
+           "installed_parameter_files", "params_document"]
