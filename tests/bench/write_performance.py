@@ -66,8 +66,14 @@ BOUNDS = (
     "microbenchmarks, which pytest-benchmark repeats many times. Times of whole runs (the node "
     "graph, replay, the campaign) include their start-up — spawning processes, DDS discovery, "
     "planning — which the real-time factors leave out. Wall-clock jitter and missed periods "
-    "are bounded by the host's scheduler stalls, not by the nodes' work. No benchmark asserts "
-    "a time: a goal not met is reported here, not failed."
+    "are bounded by the host's scheduler stalls, not by the nodes' work. The start-up figures "
+    "are bounded by CPU on two cores: importing numpy, rclpy and the project (about 0.5 s per "
+    "interpreter, paid once by the fork server and once by `puma run` itself), building each "
+    "node (0.05-0.15 s), DDS discovery among the processes (about 0.3 s), and at a run's end "
+    "the DSPs' final figures, the nodes' stop and reading the metrics back from the recording "
+    "(together about 0.5 s); `puma run --composed` pays every import and node in one process "
+    "(docs/running.md, where the start-up and the end of a run go). No benchmark asserts a "
+    "time: a goal not met is reported here, not failed."
 )
 
 
