@@ -76,6 +76,9 @@ def plan_of(options: ReplayOptions, topics: dict[str, TopicInfo] | None = None) 
         ({"start_offset": -1.0}, r"start_offset -1\.0 s must be >= 0"),
         ({"duration": 0.0}, r"duration 0\.0 s must be > 0"),
         ({"delay": float("inf")}, r"delay inf is not a finite number"),
+        ({"delay": 1e300}, r"delay 1e\+300 s is beyond 86400 s"),  # was an OverflowError
+        ({"start_offset": 1e20}, r"start_offset 1e\+20 s is beyond 86400 s"),
+        ({"duration": 1e20}, r"duration 1e\+20 s is beyond 86400 s"),
         ({"clock_hz": 0.0}, r"clock_hz 0\.0 s must be > 0"),
         ({"topics": ("/a[",)}, r"topics pattern '/a\[' is not a regular expression"),
         ({"exclude": ("",)}, r"exclude pattern '' is not a topic name or a regex"),

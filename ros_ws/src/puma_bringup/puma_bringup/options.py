@@ -21,6 +21,7 @@ from puma_dsp.laws import law_names
 from puma_msgs_py.codecs.messages import trajectory_to_cdr
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.errors import StampError
+from puma_msgs_py.limits import CLOCK_HZ_RANGE, check_range
 from puma_msgs_py.topics import CLOCK_HZ, JOINT_NAMES
 from puma_runtime.realtime import is_priority
 from puma_upper.trajectory import (
@@ -219,6 +220,7 @@ def plan_run(options: RunOptions) -> RunPlan:
         raise RunOptionsError(
             f"the move would start at {options.move_start_s!r} s, not on the {chosen.h!r} s grid"
         )
+    check_range("the /clock rate", options.clock_hz, *CLOCK_HZ_RANGE, "Hz")
     try:
         steps_between(options.clock_hz, h_ns, "/clock rate")
     except StampError as error:  # a bad option: this module's error

@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from puma_description.linear import holding_voltages
 from puma_description.parameters import JOINTS, PlantParameters
+from puma_msgs_py.limits import PAYLOAD_RANGE_KG, check_range, check_samples
 from puma_sim.plant import Plant, PlantInputError
 
 
@@ -38,23 +39,29 @@ def open_loop(
 
     ``volts=None`` applies the holding voltages of ``start`` (test 2b) and starts the armature
     currents at their steady holding value, so the arm is in equilibrium from t = 0; otherwise
-    the currents start at zero, as for a drive switched on at t = 0.
+    the currents start at zero, as for a drive switched on at t = 0. The run's ``volts`` are
+    what the motors get: clipped to the amplifier's ±``voltage_limit``.
+    ``duration`` and ``h`` within :func:`~puma_msgs_py.limits.check_samples`'s limits,
+    ``payload_kg`` within :data:`~puma_msgs_py.limits.PAYLOAD_RANGE_KG`; else
+    :class:`~puma_msgs_py.limits.LimitError`.
     """
-    if not (np.isfinite(duration) and duration > 0.0):
-        raise PlantInputError(f"duration must be finite and > 0 s, got {duration!r}")
+    check_samples("the open-loop test", duration, h)
+    check_range("the payload", payload_kg, *PAYLOAD_RANGE_KG, "kg")
     plant = Plant(params)
     if payload_kg:
         plant.set_payload(payload_kg)
     plant.set_positions(start)
     if volts is None:
         applied = holding_voltages(params, start, plant.payload)
-        state = plant.state
-        state[0, 6:9] = applied / np.asarray(params.motors.resistance)
-        plant.set_state(state)
     else:
         applied = np.asarray(volts, dtype=np.float64)
         if applied.shape != (JOINTS,):
             raise PlantInputError(f"volts must be 3 values, got shape {applied.shape}")
+    applied = np.clip(applied, -params.voltage_limit, params.voltage_limit)
+    if volts is None:
+        state = plant.state
+        state[0, 6:9] = applied / np.asarray(params.motors.resistance)
+        plant.set_state(state)
     steps = round(duration / h)
     states = np.empty((steps + 1, 9))
     states[0] = plant.state[0]

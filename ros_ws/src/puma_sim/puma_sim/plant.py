@@ -41,6 +41,11 @@ from puma_description.parameters import JOINTS, PlantParameters, load_parameters
 
 STATE_FIELDS = ("q1", "q2", "q3", "qd1", "qd2", "qd3", "i1", "i2", "i3")
 STATES = len(STATE_FIELDS)
+MAX_RK4_STEP_S = 0.005
+"""s: the longest RK4 step the plant takes; a longer ``h`` is integrated in equal substeps.
+RK4 is stable while h·R/L < 2.785 (its stability boundary on the real axis): 8.4 ms for the
+armature's electrical pole, L/R = 3.0 ms (``puma560.yaml``: 4.8 mH, 1.6 Ω); longer single
+steps blow up to NaN. 5 ms, the DSPs' period, keeps a margin and leaves their runs as they are."""
 
 
 class PlantInputError(ValueError):
@@ -229,14 +234,17 @@ class Plant:
         return torque
 
     # -- stepping ----------------------------------------------------------------------
-    def step(self, volts: ArrayLike, h: float, substeps: int = 1) -> StepReport:
+    def step(self, volts: ArrayLike, h: float, substeps: int | None = None) -> StepReport:
         """Advance every arm by ``h`` seconds with motor ``volts`` held constant.
 
         ``volts``: (3,) for all arms alike or (N, 3), finite; clipped to ±voltage_limit.
-        ``substeps``: RK4 steps of h/substeps each.
+        ``substeps``: RK4 steps of h/substeps each (default: as few as keep each step within
+        :data:`MAX_RK4_STEP_S`, one for the DSPs' 5 ms).
         """
         if not (isinstance(h, int | float) and math.isfinite(h) and h > 0.0):
             raise PlantInputError(f"step h must be a finite number > 0 s, got {h!r}")
+        if substeps is None:
+            substeps = max(1, math.ceil(h / MAX_RK4_STEP_S - 1e-9))
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise PlantInputError(f"substeps must be an integer >= 1, got {substeps!r}")
         if self.arms == 1:

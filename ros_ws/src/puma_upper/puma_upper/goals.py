@@ -70,6 +70,7 @@ import numpy as np
 import numpy.typing as npt
 
 from puma_msgs_py.codecs.stamps import NS_PER_S, seconds_to_ns, stamp_to_ns
+from puma_msgs_py.limits import MAX_SETPOINTS
 from puma_msgs_py.topics import GOAL_POSE, JOINT_NAMES, topic_spec
 from puma_upper.kinematics import (
     ConfigurationError,
@@ -121,8 +122,6 @@ GOAL_POSE_SPEC: Final = topic_spec(GOAL_POSE)
 POSE_FRAMES: Final = ("hand", "retreat")
 DEFAULT_CONFIG: Final = "lun"
 DEFAULT_HOLD_TIME: Final = 2.0
-MAX_SETPOINTS: Final = 120_001
-"""Most rows one download may hold: 10 min at 5 ms (the download is one message)."""
 _UNIT_TOLERANCE = 1e-6  # |quaternion| - 1
 _RETREAT_TOLERANCE = 1e-9  # m off the approach axis, and quaternion components off identity
 
@@ -611,7 +610,6 @@ __all__ = [
     "DEFAULT_HOLD_TIME",
     "GOAL_POSE",
     "GOAL_POSE_SPEC",
-    "MAX_SETPOINTS",
     "POSE_FRAMES",
     "GoalOptions",
     "Move",

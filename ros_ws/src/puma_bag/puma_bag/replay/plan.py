@@ -42,6 +42,11 @@ class ReplayError(ValueError):
     """A replay option, or the recording, does not allow the replay; the message says why."""
 
 
+MAX_REPLAY_S = 86_400.0
+"""s: the longest offset, duration or start-up delay of a replay (a day; a recording's times
+are uint64 ns, and a wait longer than this is a typo, not a plan)."""
+
+
 def check_rate(rate: float) -> float:
     """Return ``rate`` (playback speed, 1 = as recorded) if finite and > 0; else ReplayError."""
     if isinstance(rate, bool) or not isinstance(rate, int | float) or not math.isfinite(rate):
@@ -51,13 +56,17 @@ def check_rate(rate: float) -> float:
     return float(rate)
 
 
-def _seconds(name: str, value: float | None, *, positive: bool = False) -> None:
+def _seconds(
+    name: str, value: float | None, *, positive: bool = False, high: float = math.inf
+) -> None:
     if value is None:
         return
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise ReplayError(f"{name} {value!r} is not a finite number of seconds")
     if value < 0.0 or (positive and value == 0.0):
         raise ReplayError(f"{name} {value!r} s must be {'> 0' if positive else '>= 0'}")
+    if value > high:
+        raise ReplayError(f"{name} {value!r} s is beyond {high:g} s")
 
 
 def parse_remap(text: str) -> tuple[str, str]:
@@ -108,9 +117,9 @@ class ReplayOptions:
 
     def __post_init__(self) -> None:
         check_rate(self.rate)
-        _seconds("start_offset", self.start_offset)
-        _seconds("duration", self.duration, positive=True)
-        _seconds("delay", self.delay)
+        _seconds("start_offset", self.start_offset, high=MAX_REPLAY_S)
+        _seconds("duration", self.duration, positive=True, high=MAX_REPLAY_S)
+        _seconds("delay", self.delay, high=MAX_REPLAY_S)
         _seconds("clock_hz", self.clock_hz, positive=True)
         object.__setattr__(self, "include", compile_patterns("topics", self.topics))
         object.__setattr__(self, "excluded", compile_patterns("exclude", self.exclude))

@@ -75,6 +75,7 @@ from puma_msgs_py.codecs.stamps import seconds_to_ns
 from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import Fault, FaultKind
+from puma_msgs_py.limits import H_RANGE
 from puma_runtime.node import (
     CONTROLLER_PRIORITY,
     Matched,
@@ -104,7 +105,7 @@ class DspNode(TimedNode):
                                                        low=1, high=3))
         law = declare(self, "law", "pid", f"control law: {', '.join(law_names())}")
         self._h = float(declare(self, "h", 0.005, "sample period (s)", read_only=True,
-                                  low=1e-4, high=0.1))
+                                  low=H_RANGE[0], high=H_RANGE[1]))
         homing = declare(self, "homing", False, "home at startup (else counters preset)")
         speed = declare(self, "homing_speed_rev_s", 1.0, "search speed (motor rev/s)",
                         low=1e-3, high=100.0)

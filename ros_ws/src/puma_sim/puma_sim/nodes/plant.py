@@ -36,6 +36,7 @@ from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_c
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
+from puma_msgs_py.limits import H_RANGE
 from puma_runtime.node import (
     HARDWARE_PRIORITY,
     Matched,
@@ -67,7 +68,7 @@ class PlantNode(TimedNode):
         super().__init__("plant", **kwargs)
         start_q = declare(self, "start_q", [0.0, 0.0, 0.0], "arm at rest here at t = 0 (rad)")
         h = declare(self, "h", 0.005, "integration and publishing step (s)", read_only=True,
-                    low=1e-4, high=0.1)
+                    low=H_RANGE[0], high=H_RANGE[1])
         self._last_step = declare(
             self, "last_step", 0,
             "steps of the run after the first brake release (0 = for as long as the node runs)",

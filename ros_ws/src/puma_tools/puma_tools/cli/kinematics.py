@@ -11,7 +11,8 @@ import sys
 
 import numpy as np
 
-from puma_tools.cli.parser import CliError, finite_float, print_json
+from puma_description.kinematics import load_model
+from puma_tools.cli.parser import CliError, check_joint_angles, finite_float, print_json
 from puma_upper.kinematics import (
     CONFIG_HELP,
     IkSolution,
@@ -88,7 +89,9 @@ def _matrix_lines(T: np.ndarray) -> list[str]:
 
 
 def _run_fk(args: argparse.Namespace) -> int:
-    T = forward(args.q)
+    model = load_model()
+    check_joint_angles("--q", args.q, [(r.lower, r.upper) for r in model.ranges])
+    T = forward(args.q, model)
     p = T[:3, 3].tolist()
     if args.json:
         print_json({"T": T.tolist(), "p": p})

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from puma_analysis.plotting import plot_joint_series
 from puma_description.linear import holding_voltages, linear_models
 from puma_description.parameters import load_parameters
+from puma_msgs_py.limits import H_RANGE, check_range
 from puma_sim.openloop import open_loop
-from puma_tools.cli.parser import finite_float, positive_float, print_json
+from puma_tools.cli.parser import check_joint_angles, finite_float, positive_float, print_json
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -47,6 +49,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _linear(args: argparse.Namespace) -> int:
+    check_range("--h", args.h, *H_RANGE, "s")
     models = [(model, model.zoh(args.h)) for model in linear_models(load_parameters())]
     if args.json:
         print_json({"h": args.h, "joints": [
@@ -68,7 +71,9 @@ def _roots(values: tuple[float, ...]) -> str:
 
 
 def _hold(args: argparse.Namespace) -> int:
-    volts = holding_voltages(load_parameters(), args.q).tolist()
+    params = load_parameters()
+    check_joint_angles("--q", args.q, params.joint_limits)
+    volts = holding_voltages(params, args.q).tolist()
     if args.json:
         print_json({"q": args.q, "volts": volts})
     else:
@@ -77,9 +82,11 @@ def _hold(args: argparse.Namespace) -> int:
 
 
 def _openloop(args: argparse.Namespace) -> int:
-    run = open_loop(
-        load_parameters(), None if args.hold else args.volts, args.duration, args.h, args.payload
-    )
+    params = load_parameters()
+    run = open_loop(params, None if args.hold else args.volts, args.duration, args.h, args.payload)
+    if not args.hold and run.volts.tolist() != list(args.volts):
+        print(f"warning: --volts beyond the amplifier's ±{params.voltage_limit:g} V rail: the "
+              "motors get " + ", ".join(f"{v:+g}" for v in run.volts) + " V", file=sys.stderr)
     if args.plot:
         label = "holding volts" if args.hold else f"{args.volts} V"
         plot_joint_series(

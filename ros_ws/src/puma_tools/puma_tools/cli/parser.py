@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 Handler = Callable[[argparse.Namespace], int]
@@ -59,6 +59,15 @@ def positive_float(text: str) -> float:
     if value <= 0.0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
     return value
+
+
+def check_joint_angles(flag: str, q: Sequence[float], ranges: Sequence[Sequence[float]]) -> None:
+    """:class:`CliError` naming ``flag`` if an angle of ``q`` (rad) is outside its joint's
+    range (``ranges``: (lower, upper) per joint, rad): the arm cannot be there."""
+    for joint, (angle, (low, high)) in enumerate(zip(q, ranges, strict=True), start=1):
+        if not low <= angle <= high:
+            raise CliError(f"{flag}: joint {joint} at {angle:g} rad is outside its range "
+                           f"{low:.4f} … {high:.4f} rad")
 
 
 def add_safety_arguments(parser: argparse.ArgumentParser, abort_actions: tuple[str, ...]) -> None:

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from puma_msgs_py.limits import MIN_MOVE_STEPS, check_samples
 from puma_tools.cli.parser import CliError, finite_float, positive_float, print_json
 from puma_upper.goals import plan_points
 from puma_upper.trajectory import (
@@ -108,7 +109,13 @@ def pick_and_place(args: argparse.Namespace) -> Trajectory:
         )
     else:
         durations = pick_and_place_durations(_duration(args))
+    _check_move(float(np.sum(durations)), args.h)
     return plan(args.method, knots, durations)
+
+
+def _check_move(duration: float, h: float) -> None:
+    """Refuse, before planning, a move the table cannot hold (limits: puma_msgs_py.limits)."""
+    check_samples("the move", duration, h, MIN_MOVE_STEPS)
 
 
 def _duration(args: argparse.Namespace) -> float:
@@ -129,6 +136,7 @@ def through_points(args: argparse.Namespace) -> Trajectory:
         raise CliError(f"plan: {len(via)} --via points need as many --at times, got "
                        f"{len(args.at)}")
     duration = _duration(args)
+    _check_move(duration, args.h)
     positions = [args.q_from, *via, args.q_to]
     if args.at is None:
         times = np.linspace(0.0, duration, len(positions))

@@ -63,6 +63,7 @@ from puma_msgs_py.codecs.messages import (
 from puma_msgs_py.codecs.stamps import NS_PER_S, stamp_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
+from puma_msgs_py.limits import H_RANGE
 from puma_msgs_py.topics import topic_spec
 from puma_runtime.node import (
     Matched,
@@ -125,7 +126,7 @@ PARAMETERS: Final = {
     ),
     "h": _Parameter(
         0.005, "sampling step of the setpoint table, s (> 0, a whole number of ns)",
-        low=1e-4, high=0.1,
+        low=H_RANGE[0], high=H_RANGE[1],
     ),
     "start_delay": _Parameter(
         0.0, "s (>= 0) from the node clock's now to the start of a goal stamped 0 or of the "

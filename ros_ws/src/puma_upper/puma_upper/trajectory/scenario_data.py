@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from puma_description.parameters import load_parameters
+from puma_msgs_py.limits import check_samples
 from puma_upper.trajectory.errors import SamplingError
 from puma_upper.trajectory.knots import Knots, Trajectory
 from puma_upper.trajectory.planning import plan
@@ -134,9 +135,11 @@ class Scenario:
         """The reference sampled every ``h`` s (default :attr:`h`) over the whole run.
 
         ``run_length`` (s, default :attr:`run_length`) may lengthen the final hold; one that
-        would cut the move short raises :class:`SamplingError`.
+        would cut the move short raises :class:`SamplingError`, one beyond the limits of
+        :func:`~puma_msgs_py.limits.check_samples` :class:`~puma_msgs_py.limits.LimitError`.
         """
         length = self.run_length if run_length is None else run_length
+        check_samples("the run", length, self.h if h is None else h)
         if length < self.trajectory.path.end:
             raise SamplingError(
                 f"A run length of {length:g} s would cut the {self.name} move, which ends at "

@@ -36,6 +36,7 @@ from typing import Any, Final
 import yaml
 
 from puma_description.parameters import load_parameters
+from puma_msgs_py.limits import H_RANGE, MAX_RUN_S, MIN_MOVE_STEPS
 from puma_msgs_py.yamlfmt import safe_load
 from puma_upper.trajectory.errors import ScenarioFileError, TrajectoryError
 from puma_upper.trajectory.planning import METHODS
@@ -52,12 +53,6 @@ PLANNERS: Final = (*METHODS, STEP)
 TRACKING_METRICS: Final = ("peak", "static", "rms", "total")
 STEP_METRICS: Final = ("static", "overshoot", "settling_2pct")
 METRICS: Final = (*TRACKING_METRICS, "overshoot", "settling_2pct", "added_total")
-H_RANGE: Final = (1e-4, 0.1)
-"""Sampling steps a file may ask for, s (the DSPs' 200 Hz is 0.005)."""
-MAX_RUN_LENGTH: Final = 3600.0
-"""The longest run a file may ask for, s (its table is sampled whole before the run)."""
-MIN_MOVE_STEPS: Final = 10
-"""The shortest move, in sampling steps."""
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 _NS = 1e9
 
@@ -229,8 +224,8 @@ def scenario_from_document(
     reader.rule("h", H_RANGE[0] <= h <= H_RANGE[1] and abs(h * _NS - round(h * _NS)) < 1e-6,
                 f"lie in {H_RANGE[0]:g} … {H_RANGE[1]:g} s and be a whole number of ns")
     run_length = reader.get("run_length", _positive("s"))
-    reader.rule("run_length", h <= run_length <= MAX_RUN_LENGTH,
-                f"lie in h … {MAX_RUN_LENGTH:g} s, {h:g} … {MAX_RUN_LENGTH:g} s")
+    reader.rule("run_length", h <= run_length <= MAX_RUN_S,
+                f"lie in h … {MAX_RUN_S:g} s, {h:g} … {MAX_RUN_S:g} s")
     duration, rule = None, None
     if planner != STEP:
         duration = reader.get("duration", _positive("s"))
