@@ -153,9 +153,9 @@ def test_an_unwritable_plot_path_is_a_one_line_error(
 
 def test_the_installed_command_prints_json() -> None:
     result = subprocess.run(
-        [str(PUMA), "plan", "--method", "434", "--h", "0.5", "--json"],
+        [str(PUMA), "plan", "--method", "434", "--h", "0.1", "--json"],
         capture_output=True, text=True, timeout=60, check=True,
     )
     document = json.loads(result.stdout)
-    assert document["t"] == pytest.approx([0.5 * k for k in range(9)])
+    assert document["t"] == pytest.approx([0.1 * k for k in range(41)])
     assert document["q"][-1] == pytest.approx([1.0, -1.0, 1.0])
