@@ -107,6 +107,8 @@ def test_bad_messages_and_parameters_are_refused_and_the_run_equals_the_offline_
             ("plant", lambda: volts.publish(nan_volts()), "refused motor volts", "nan"),
             ("plant", lambda: payload.publish(Float64(data=-2.5)),
              "refused payload -2.5 kg", "-2.5"),
+            ("plant", lambda: payload.publish(Float64(data=1e300)),  # once a silent NaN arm
+             "refused payload 1e+300 kg: not a finite mass in 0 … 100 kg", "1e+300"),
             ("board", lambda: command2.publish(word_out_of_range()),
              "refused joint 2 command", "5000"),
             ("dsp1", lambda: sensors1.publish(encoder_out_of_range()),

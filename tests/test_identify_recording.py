@@ -15,6 +15,7 @@ import pytest
 from puma_bringup.options import RunOptions
 from puma_description.board import load_board_spec
 from puma_msgs_py import topics
+from puma_tools.cli import main
 from puma_tools.identify import IdentifyError, estimate, recording_samples, run_samples
 from puma_tools.identify.from_recording import read_words
 from run_recordings import OfflineRecording, record_offline
@@ -89,3 +90,18 @@ def test_missing_files_and_topics_are_refused(tmp_path: Path) -> None:
 def test_a_run_with_ideal_sensors_has_no_words() -> None:
     with pytest.raises(IdentifyError, match="sensors 'ideal'"):
         run_samples(RunOptions(sensors="ideal"))
+
+
+def test_a_recording_cut_short_is_identified_from_what_it_kept_and_says_so(
+    standard: OfflineRecording, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+) -> None:
+    cut = tmp_path / "cut.mcap"
+    data = standard.path.read_bytes()
+    cut.write_bytes(data[: len(data) * 3 // 4])
+    assert read_words(standard.path).truncation == ""
+    words = read_words(cut)
+    assert words.truncation.startswith(f"{cut} is truncated")
+    assert main(["identify", str(cut), "--out", str(tmp_path / "out")]) == 0
+    assert capsys.readouterr().err == f"warning: {words.truncation}\n"
+    assert f"The recording is cut short: {words.truncation}" in (
+        tmp_path / "out" / "summary.md").read_text()

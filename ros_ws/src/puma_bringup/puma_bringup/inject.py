@@ -94,12 +94,18 @@ def parse_injections(specs: Iterable[str], seed: int = 0) -> Injections:
     delay = [0.0, 0.0, 0.0]
     nan: list[float | None] = [None, None, None]
     noise = 0
+    given: dict[tuple[str, ...], str] = {}  # what a link fault sets -> the spec that set it
     for spec in specs:
         kind = spec.split(":", 1)[0]
         match = _PATTERNS[kind].match(spec) if kind in _PATTERNS else None
         if match is None:
             raise _refuse(spec, "not a fault this run can inject")
         groups = match.groups()
+        if kind not in ("kill", "stall"):  # one value per link: a second would silently win
+            target = (kind, *groups[:{"drop": 2, "noise": 0}.get(kind, 1)])
+            if target in given:
+                raise _refuse(spec, f"{given[target]!r} sets the same fault; give one")
+            given[target] = spec
         if kind in ("kill", "stall"):
             node = groups[0]
             if node not in NODES:

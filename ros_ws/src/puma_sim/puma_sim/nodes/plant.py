@@ -36,7 +36,7 @@ from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_c
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.limits import H_RANGE
+from puma_msgs_py.limits import H_RANGE, PAYLOAD_RANGE_KG
 from puma_runtime.node import (
     HARDWARE_PRIORITY,
     Matched,
@@ -102,7 +102,7 @@ class PlantNode(TimedNode):
             "fast as the loop goes)", read_only=True, low=0.0, high=1000.0,
         ))
         self._payload_mass = declare(self, "payload_mass", 0.0, "scheduled payload (kg)",
-                                     low=0.0, high=100.0)
+                                     low=PAYLOAD_RANGE_KG[0], high=PAYLOAD_RANGE_KG[1])
         payload_time = declare(self, "payload_time", -1.0, "when it is added (s; <0 never)",
                                low=-1.0)
         roles = declare(self, "roles", list(topics.ARM_ROLES), "roles taking part in the run")
@@ -194,8 +194,9 @@ class PlantNode(TimedNode):
 
     def _on_payload(self, msg: Any) -> None:
         mass = float(msg.data)
-        if not (math.isfinite(mass) and mass >= 0.0):
-            self._reject(f"refused payload {mass!r} kg: not a finite mass >= 0")
+        low, high = PAYLOAD_RANGE_KG
+        if not (math.isfinite(mass) and low <= mass <= high):
+            self._reject(f"refused payload {mass!r} kg: not a finite mass in {low:g} … {high:g} kg")
             return
         self.plant.set_payload(mass)
 

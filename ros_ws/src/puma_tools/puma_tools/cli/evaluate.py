@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 
 from puma_bringup.options import SENSORS
-from puma_tools.cli.parser import positive_int, print_json
+from puma_tools.cli.parser import check_output_directory, positive_int, print_json
 from puma_tools.evaluation.campaign import Campaign, run_campaign
 from puma_tools.evaluation.cases import MODELS, Settings
 from puma_tools.evaluation.report import campaign_json, write_report
@@ -106,6 +106,7 @@ def _print_summary(campaign: Campaign, report: Path) -> None:
 
 def evaluate(args: argparse.Namespace) -> int:
     """Handler of ``puma evaluate``."""
+    check_output_directory("--out", args.out)
     sensors = args.sensors or ("hardware" if args.graph else "ideal")
     settings = Settings(sensors, args.graph, args.model, args.factors)
     jobs = args.jobs or (1 if args.graph else os.cpu_count() or 1)

@@ -17,11 +17,12 @@ the reference poles and the position bins.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from puma_tools.cli.parser import CliError, print_json
+from puma_tools.cli.parser import CliError, check_output_directory, print_json
 from puma_tools.identify.errors import IdentifyError
 from puma_tools.identify.estimate import EstimateSettings, JointEstimate, estimate
 from puma_tools.identify.experiment import (
@@ -32,7 +33,7 @@ from puma_tools.identify.experiment import (
     parse_joints,
     run_experiment,
 )
-from puma_tools.identify.from_recording import recording_samples
+from puma_tools.identify.from_recording import read_words, samples_of
 from puma_tools.identify.report import as_dict, markdown, write_figures
 
 DEFAULT_ROOT = Path("runs") / "identify"
@@ -76,8 +77,12 @@ def _data(args: argparse.Namespace) -> tuple[dict[int, JointSamples], dict[str, 
                     f"{flag} {value} applies to the plant experiment, not to a recording "
                     f"({args.file})"
                 )
-        samples = recording_samples(args.file, args.joints)
-        context = {"source": str(args.file), "motion": None, "sensors": "hardware"}
+        words = read_words(args.file)
+        if words.truncation:
+            print(f"warning: {words.truncation}", file=sys.stderr)
+        samples = samples_of(words, args.joints)
+        context = {"source": str(args.file), "motion": None, "sensors": "hardware",
+                   "truncated": words.truncation or None}
         return samples, context, args.file.stem, {}
     plan = experiment(args.motion or "small", args.sensors or "hardware")
     samples = run_experiment(plan, args.joints)
@@ -89,6 +94,7 @@ def _data(args: argparse.Namespace) -> tuple[dict[int, JointSamples], dict[str, 
 
 def identify(args: argparse.Namespace) -> int:
     """Handler of ``puma identify``."""
+    check_output_directory("--out", args.out)
     started = time.perf_counter()
     samples, context, name, bins = _data(args)
     estimates = estimate(samples, EstimateSettings(forcing=not args.no_forcing), bins)

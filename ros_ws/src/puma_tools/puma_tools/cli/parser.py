@@ -7,6 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
 Handler = Callable[[argparse.Namespace], int]
@@ -68,6 +69,13 @@ def check_joint_angles(flag: str, q: Sequence[float], ranges: Sequence[Sequence[
         if not low <= angle <= high:
             raise CliError(f"{flag}: joint {joint} at {angle:g} rad is outside its range "
                            f"{low:.4f} … {high:.4f} rad")
+
+
+def check_output_directory(flag: str, path: Path | None) -> None:
+    """:class:`CliError` naming ``flag`` if ``path`` exists and is not a directory (an output
+    directory is created if missing); checked before any work starts."""
+    if path is not None and path.exists() and not path.is_dir():
+        raise CliError(f"{flag} {path} is a file; give a directory (created if missing)")
 
 
 def add_safety_arguments(parser: argparse.ArgumentParser, abort_actions: tuple[str, ...]) -> None:

@@ -21,7 +21,7 @@ from puma_analysis.baginfo import open_recording
 from puma_analysis.figures import write_figures
 from puma_analysis.report import build_report, format_report
 from puma_description.board import load_board_spec
-from puma_tools.cli.parser import print_json
+from puma_tools.cli.parser import check_output_directory, print_json
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -39,6 +39,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def report(args: argparse.Namespace) -> int:
     """Handler of ``puma report``."""
+    check_output_directory("--plot", args.plot)
     dac = load_board_spec().dac
     with open_recording(args.file) as bag:
         result = build_report(bag, dac, motor_volts=args.plot is not None)

@@ -45,7 +45,9 @@ GAP = 1.5
 
 @dataclass(frozen=True)
 class RecordedWords:
-    """A run's words per step (n, 3): counter, pot, ARMED STATUS, DAC; stamps (n,) ns."""
+    """A run's words per step (n, 3): counter, pot, ARMED STATUS, DAC; stamps (n,) ns;
+    ``truncation``: the reader's sentence when the file is cut short (only what it recovered
+    is here), else ``""``."""
 
     name: str
     h: float
@@ -55,6 +57,7 @@ class RecordedWords:
     armed: npt.NDArray[np.bool_]
     dac: IntArray
     held: int = 0
+    truncation: str = ""
 
 
 def read_words(path: str | Path) -> RecordedWords:
@@ -64,6 +67,7 @@ def read_words(path: str | Path) -> RecordedWords:
     by_topic = {topics.sensors_topic(j): j for j in JOINTS}
     by_topic.update({topics.command_topic(j): -j for j in JOINTS})
     with open_recording(path) as bag:
+        truncation = bag.status if bag.truncated else ""
         for message in bag.messages(tuple(by_topic)):
             j = by_topic[message.topic]
             msg = deserialize(message.data, message.type)
@@ -106,7 +110,7 @@ def read_words(path: str | Path) -> RecordedWords:
             else:
                 held += 1
             dac[k, j] = word
-    return RecordedWords(name, h_ns / 1e9, stamps, encoder, pot, armed, dac, held)
+    return RecordedWords(name, h_ns / 1e9, stamps, encoder, pot, armed, dac, held, truncation)
 
 
 def samples_of(

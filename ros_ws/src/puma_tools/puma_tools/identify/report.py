@@ -204,6 +204,8 @@ def markdown(
         "# Identification (`puma identify`)", "",
         f"Source: {context.get('source', first.samples.source)}; h = {first.samples.h:g} s, "
         f"{len(first.t)} samples ({first.t[-1]:.2f} s).",
+        *([f"The recording is cut short: {context['truncated']}"]
+          if context.get("truncated") else []),
         f"RLS, 2nd order (b1 z + b2)/(z² + a1 z + a2){' + forcing c' if s.forcing else ''}; "
         f"P0 = {s.p0:g}; μ from {s.mu_initial:g} towards {s.mu_final:g} over the test.", "",
         "## Final estimates", "",
