@@ -14,6 +14,7 @@ import pytest
 
 from puma_dsp.laws import law_names
 from puma_runtime import realtime
+from puma_runtime.shm import SHM_DIR
 from puma_tools.cli import run as run_cli
 
 PUMA = str(Path(sys.executable).with_name("puma"))
@@ -173,3 +174,23 @@ def test_puma_run_says_when_the_host_refuses_the_lockstep_priority(
     err = capsys.readouterr().err
     assert (err == f"warning: --lockstep-priority 50: {refusal}\n") if warned else err == ""
     assert asked == ([priority] if priority else [])
+
+
+@pytest.mark.ros
+def test_a_run_removes_the_shared_memory_an_earlier_killed_run_left(tmp_path: Path) -> None:
+    # A SIGKILLed run cannot remove its Fast DDS segments; the next run does, before it starts.
+    # An unlocked segment an hour old is such a zombie (puma_runtime.shm).
+    segment = SHM_DIR / "fastrtps_zombie0123456789"
+    lock = segment.with_name(segment.name + "_el")
+    for path in (segment, lock):
+        path.write_bytes(b"")
+        os.utime(path, (time.time() - 3600.0,) * 2)
+    try:
+        out = subprocess.run([PUMA, "run", "--composed", "--json", "--run-length", "4"],
+                             cwd=tmp_path, capture_output=True, text=True, timeout=100,
+                             env=os.environ.copy(), check=False)
+        assert out.returncode == 0, out.stderr
+        assert not segment.exists() and not lock.exists()
+    finally:
+        segment.unlink(missing_ok=True)
+        lock.unlink(missing_ok=True)

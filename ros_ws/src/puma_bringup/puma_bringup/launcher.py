@@ -6,7 +6,8 @@ Two ways, from the same :func:`~puma_bringup.graph.describe_graph` list: **proce
 from one pre-imported interpreter (:mod:`puma_bringup.forkserver`), each dying with the
 launcher (``PR_SET_PDEATHSIG``) and stopped on Ctrl-C, an early exit or the timeout (SIGINT,
 then SIGTERM, then SIGKILL), the shared-memory segments of killed ones removed afterwards
-(:mod:`puma_runtime.shm`); or **composed**, every node in this process on one executor.
+and those of any earlier run that was killed before it (:mod:`puma_runtime.shm`); or
+**composed**, every node in this process on one executor.
 
 Nodes gate their own start on matched endpoints (no fixed sleeps). The launcher waits, with a
 deadline, for the plant's ``finished`` status, then for the DSPs' last loop figures, stops the
@@ -168,6 +169,7 @@ def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[
 
 def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> GraphResult:
     """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock)."""
+    remove_zombie_segments()  # of earlier runs that were killed
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -349,6 +351,7 @@ def run_processes(
     started here); it is closed at the end.
     """
     server = server or ForkServer()
+    remove_zombie_segments()  # of earlier runs that were killed
     processes: dict[str, ForkedProcess] = {}
     started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
@@ -408,6 +411,7 @@ def bring_up(
     """
     if not composed:
         server = server or ForkServer()
+    remove_zombie_segments()  # of earlier runs that were killed
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
