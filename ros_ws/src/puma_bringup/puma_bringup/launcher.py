@@ -98,8 +98,9 @@ def _wait_finished(
 
     After a serious fault the graph runs on until ``_FAULT_GRACE_S`` after the latest one (or to
     the finish) so the recording shows what the safety chain did (the hold, the brakes, the
-    watchdog), then the run ends. A run that times out names the nodes of ``names`` still
-    waiting to start, and why (:meth:`RunMonitor.waiting`).
+    watchdog), then the run ends. A second node of the same name on the domain (another graph)
+    ends the run at once, named (:meth:`RunMonitor.twins`). A run that times out names the
+    nodes of ``names`` still waiting to start, and why (:meth:`RunMonitor.waiting`).
     """
     fault_deadline: float | None = None
     seen = 0
@@ -124,6 +125,9 @@ def _wait_finished(
         gone = exited()
         if gone:
             return Outcome.NODE_EXITED, gone
+        twins = monitor.twins(names)
+        if twins:
+            return Outcome.NODE_ERROR, twins
         if fault_deadline is None:
             # Runs the callbacks in C++ until settled, back every 0.1 s.
             executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
@@ -406,7 +410,9 @@ def bring_up(
     ``announce`` gets one sentence when the arm is ready (its ``ready`` status after the
     brakes' release) and one for each ERROR a node reports. The run ends ``INTERRUPTED`` on a
     signal (its normal end: every node is stopped cleanly, the recorder last, which finishes
-    its file) or ``NODE_EXITED`` when a node process ends by itself. ``server``: as
+    its file), ``NODE_EXITED`` when a node process ends by itself, or ``NODE_ERROR`` when
+    another graph on the domain has a node of the same name (:meth:`RunMonitor.twins`).
+    ``server``: as
     :func:`run_processes`'s (not composed).
     """
     if not composed:
@@ -440,6 +446,10 @@ def bring_up(
                     if name not in told:
                         told.add(name)
                         announce(f"{name} reports an error: {message}")
+                twins = monitor.twins([spec.name for spec in specs])
+                if twins:
+                    outcome, reason = Outcome.NODE_ERROR, twins
+                    break
                 gone = [(n, p.returncode) for n, p in processes.items() if p.poll() is not None]
                 if gone:
                     name, code = gone[0]

@@ -7,6 +7,8 @@ node's ERROR for the run's summary.
 
 from __future__ import annotations
 
+import os
+from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
@@ -88,6 +90,21 @@ class RunMonitor(Node):
     def dsp_reports_in(self) -> bool:
         """True once every DSP has reported after the plant finished (final loop figures)."""
         return all(self.after_finish.get(name, 0) > 0 for name in DSP_NAMES)
+
+    def twins(self, names: Sequence[str]) -> str:
+        """``""``, or the sentence naming a node of ``names`` that two nodes on the domain
+        share (name and namespace): another graph runs on this ``ROS_DOMAIN_ID``, and the two
+        would answer each other's messages."""
+        counts = Counter(self.get_node_names_and_namespaces())
+        for (name, namespace), count in sorted(counts.items()):
+            if name in names and count > 1:
+                domain = os.environ.get("ROS_DOMAIN_ID", "0")
+                return (
+                    f"{count} nodes named {namespace.rstrip('/')}/{name} on ROS_DOMAIN_ID "
+                    f"{domain}: another graph runs on this domain; give each its own "
+                    "(unset ROS_DOMAIN_ID and puma run claims a free one) or a namespace"
+                )
+        return ""
 
     def waiting(self, names: Sequence[str]) -> str:
         """Why a run has not started, from the latest statuses: each of ``names`` (the graph's
