@@ -72,3 +72,17 @@ def test_rosbags_reads_every_topic_of_the_graph_with_the_contract_types(recordin
             reader.deserialize(raw, connection.msgtype)
             decoded += 1
     assert decoded == sum(c.msgcount for c in connections.values())
+
+
+def test_every_nodes_diagnostics_are_stamped_in_the_runs_simulated_time(recording: Path) -> None:
+    # Lockstep: the plant owns simulated time (k·h), the board answers its states, the
+    # recorder follows /clock; none stamps wall time (1.8e9 s) beside the others' 0 … 6 s.
+    stamps: dict[str, list[float]] = {}
+    for item in read_ros2_messages(str(recording), topics=[topics.DIAGNOSTICS]):
+        stamp = item.ros_msg.header.stamp.sec + item.ros_msg.header.stamp.nanosec * 1e-9
+        for status in item.ros_msg.status:
+            stamps.setdefault(status.name, []).append(stamp)
+    # (the board reports on a 1-s wall timer: a 6-s lockstep run may end before it fires)
+    assert {"plant", "recorder", "upper", "dsp1", "dsp2", "dsp3"} <= set(stamps)
+    assert {name: all(0.0 <= s <= 6.0 for s in found) for name, found in stamps.items()} == {
+        name: True for name in stamps}

@@ -128,7 +128,7 @@ class RecorderNode(TimedNode):
                   **self.timing_values()}
         level = ERROR if self._failure else OK
         self._diag_pub.publish(diagnostics_to_msg(
-            self.get_clock().now().nanoseconds,
+            self._now_ns(),  # lockstep: simulated time, as every node's in the recording
             [Status("recorder", level, message, values, hardware_id=str(self.path))],
         ))
 

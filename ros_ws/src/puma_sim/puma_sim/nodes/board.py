@@ -271,9 +271,10 @@ class BoardNode(TimedNode):
         }
         level = ERROR if self._fault else WARN if self._last_rejection else OK
         message = self._fault or self._last_rejection or self._matched.waiting() or "ready"
-        self._diag_pub.publish(diagnostics_to_msg(
-            self.get_clock().now().nanoseconds, [Status("board", level, message, values)]
-        ))
+        # Lockstep: stamped with the latest state's time (simulated; 0 before the first), as
+        # every node's; else the node's clock.
+        stamp = (self.board.stamp_ns or 0) if self._lockstep else self.get_clock().now().nanoseconds
+        self._diag_pub.publish(diagnostics_to_msg(stamp, [Status("board", level, message, values)]))
 
 
 def main() -> int:

@@ -174,6 +174,13 @@ class PlantNode(TimedNode):
         return self._released
 
     # -- inputs -------------------------------------------------------------------------
+    def _now_ns(self) -> int:
+        """The plant's time (ns): lockstep, its step's k·h (simulated time, which it owns);
+        else the node's clock."""
+        if self._lockstep:
+            return self._step * self._h_ns
+        return int(self.get_clock().now().nanoseconds)
+
     def _request_exit(self) -> None:
         self.exit_requested = True
 
@@ -259,7 +266,7 @@ class PlantNode(TimedNode):
             self._publish_state()
         arrivals = self._stops.update(hits, self._step * self._h_ns, self._step)
         if arrivals:
-            publish_faults(self, self._diag_pub, arrivals)
+            publish_faults(self, self._diag_pub, arrivals, stamp_ns=self._now_ns())
 
     def _due_ns(self) -> int:
         """Lockstep with a rate: the steady time at which this step may be published."""
@@ -275,7 +282,7 @@ class PlantNode(TimedNode):
             self._advance()
 
     def _publish_state(self) -> None:
-        stamp_ns = self._step * self._h_ns if self._lockstep else self.get_clock().now().nanoseconds
+        stamp_ns = self._now_ns()
         x = self.plant.state[0].tolist()
         state = joint_states_to_cdr(stamp_ns, x[0:3], x[3:6], self.plant.torques()[0].tolist())
         if self._clock_pub is not None and self._step % self._clock_every == 0:
@@ -319,7 +326,7 @@ class PlantNode(TimedNode):
 
     def _publish_diagnostics(self) -> None:
         self._diag_pub.publish(
-            diagnostics_to_msg(self.get_clock().now().nanoseconds, [self._status()])
+            diagnostics_to_msg(self._now_ns(), [self._status()])
         )
 
 
