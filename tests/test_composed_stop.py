@@ -1,4 +1,5 @@
-"""A composed graph stops its nodes first and its recorder last, once it has their last words."""
+"""A composed graph stops its nodes first and its recorder last, once it has their last words;
+it destroys them only after that drain (a queued timer event may still run)."""
 
 from __future__ import annotations
 
@@ -30,14 +31,14 @@ class _Executor:
         self.removed.append(node.name)
 
 
-def test_the_recorder_drains_after_every_other_node_is_destroyed(
+def test_the_recorder_drains_once_the_others_are_off_the_executor_and_all_are_destroyed_after(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     destroyed: list[str] = []
-    drained_after: list[list[str]] = []
+    drained: list[tuple[list[str], list[str]]] = []  # (off the executor, destroyed) by then
 
     def drain(executor: Any, recorder: Any, quiet_s: float, max_s: float) -> None:
-        drained_after.append(list(destroyed))
+        drained.append((list(executor.removed), list(destroyed)))
 
     monkeypatch.setattr(launcher, "RecorderNode", _Recorder)
     monkeypatch.setattr(launcher, "drain", drain)
@@ -45,6 +46,7 @@ def test_the_recorder_drains_after_every_other_node_is_destroyed(
                         _Node("dsp1", destroyed)]
     executor = _Executor()
     launcher._stop_composed(executor, nodes)
-    assert drained_after == [["plant", "dsp1"]]  # while they ran it would never be quiet
+    # off the executor (while they ran it would never be quiet), not yet destroyed
+    assert drained == [(["plant", "dsp1"], [])]
     assert destroyed == executor.removed == ["plant", "dsp1", "recorder"]
     assert nodes == []

@@ -207,13 +207,20 @@ are gone, and they were in this process, whose messages it takes in the same spi
 
 
 def _stop_composed(executor: Any, nodes: list[Any]) -> None:
-    """Destroy the composed ``nodes`` (emptying the list), the recorder last, once it has
-    taken the others' last messages."""
+    """Stop the composed ``nodes`` (emptying the list): take every one but the recorder off
+    the executor, let the recorder take their last messages, then destroy them all.
+
+    The nodes are destroyed only after the drain: the EventsExecutor may still hold an event
+    of a node it no longer runs (a timer's expiry), which the drain's spin then runs; on a
+    destroyed node it would publish through a dead handle."""
     recorders = [node for node in nodes if isinstance(node, RecorderNode)]
+    for node in nodes:
+        if node not in recorders:
+            executor.remove_node(node)
+    for recorder in recorders:
+        drain(executor, recorder, quiet_s=_COMPOSED_QUIET_S, max_s=5.0)
+        executor.remove_node(recorder)
     for node in [n for n in nodes if n not in recorders] + recorders:
-        if node in recorders:
-            drain(executor, node, quiet_s=_COMPOSED_QUIET_S, max_s=5.0)
-        executor.remove_node(node)
         node.destroy_node()
     nodes.clear()
 
