@@ -30,8 +30,8 @@ _TOP_KEYS = frozenset({"source", "units", "links"})
 _UNITS = {"length": "mm", "angle": "deg"}
 _LINK_KEYS = frozenset({"joint", "theta_drawn", "alpha", "a", "d", "range"})
 _MM = 1e-3
-# The geometric inverse of §3.1.2 assumes the PUMA structure: these entries must be zero and
-# the twists must be (-90, 0, 90, -90, 90, 0) degrees (Lee / Fu-Gonzalez-Lee frames).
+# The geometric inverse of §3.1.2 and the URDF assume the PUMA structure: these entries must be
+# zero and the twists must be (-90, 0, 90, -90, 90, 0) degrees (Lee / Fu-Gonzalez-Lee frames).
 _PUMA_ALPHA_DEG = (-90.0, 0.0, 90.0, -90.0, 90.0, 0.0)
 _PUMA_ZEROS = (("a", 0), ("d", 0), ("d", 2), ("a", 3), ("a", 4), ("d", 4), ("a", 5))
 
@@ -75,7 +75,7 @@ class JointRange:
 
 @dataclass(frozen=True, slots=True)
 class PumaGeometry:
-    """The lengths the geometric inverse uses (metres, radians), derived from the DH table.
+    """The lengths the geometric inverse and the URDF use (metres, radians), from the DH table.
 
     ``a2, a3, d2, d4, d6`` as in Fig. 3.1; ``forearm = sqrt(a3² + d4²)`` is the distance from
     the elbow axis to the wrist centre and ``gamma = atan2(d4, a3)`` the value of θ3 that puts
@@ -108,18 +108,17 @@ class KinematicModel:
 
     @cached_property
     def geometry(self) -> PumaGeometry:
-        """The PUMA lengths for the geometric inverse; refuses a table of another structure."""
+        """The PUMA lengths (geometric inverse, URDF); refuses a table of another structure."""
         for key, index in _PUMA_ZEROS:
             value = getattr(self.links[index], key)
             if value != 0.0:
                 raise KinematicsDataError(
-                    f"the geometric inverse needs links[{index}].{key} = 0 (PUMA structure), "
-                    f"got {value} m"
+                    f"the PUMA structure needs links[{index}].{key} = 0, got {value} m"
                 )
         for index, (link, expected) in enumerate(zip(self.links, _PUMA_ALPHA_DEG, strict=True)):
             if not math.isclose(link.alpha, math.radians(expected), abs_tol=1e-12):
                 raise KinematicsDataError(
-                    f"the geometric inverse needs links[{index}].alpha = {expected}° "
+                    f"the PUMA structure needs links[{index}].alpha = {expected}° "
                     f"(Lee frames), got {math.degrees(link.alpha)}°"
                 )
         a2, a3 = self.links[1].a, self.links[2].a
