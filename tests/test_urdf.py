@@ -1,12 +1,15 @@
 """The robot description: puma_description.urdf read back by yourdfpy (a test oracle only)
-against the data files, the forward kinematics and the plant's dynamics."""
+against the data files, the forward kinematics and the plant's dynamics; ``puma urdf``."""
 
 from __future__ import annotations
 
 import dataclasses
 import io
 import math
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,6 +22,7 @@ from puma_description.kinematics import KinematicModel, KinematicsDataError, def
 from puma_description.linear import linear_models
 from puma_description.parameters import ParameterError, PlantParameters, load_parameters
 from puma_description.urdf import puma560_urdf
+from puma_tools.cli import main
 from puma_upper.kinematics import forward, link_frames
 
 MODEL = default_model()
@@ -27,6 +31,7 @@ LOWER = np.array([r.lower for r in MODEL.ranges])
 UPPER = np.array([r.upper for r in MODEL.ranges])
 JOINT_NAMES = [f"joint{i}" for i in range(1, 7)]
 LINK_NAMES = ["base_link", *(f"link{i}" for i in range(1, 7))]
+PUMA = str(Path(sys.executable).with_name("puma"))
 
 
 @pytest.fixture(scope="module")
@@ -211,3 +216,27 @@ def test_data_the_urdf_cannot_hold_is_refused_naming_the_value(
     with pytest.raises(error) as refused:
         puma560_urdf(model=model, params=params)
     assert str(refused.value) == sentence
+
+
+# --- puma urdf ------------------------------------------------------------------------------
+
+
+def test_puma_urdf_prints_the_description(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["urdf"]) == 0
+    assert capsys.readouterr().out == puma560_urdf()
+
+
+def test_puma_urdf_out_writes_a_new_file(tmp_path: Path) -> None:
+    path = tmp_path / "puma560.urdf"
+    assert main(["urdf", "--out", str(path)]) == 0
+    assert path.read_text("utf-8") == puma560_urdf()
+
+
+def test_puma_urdf_out_refuses_an_existing_file_with_one_line_and_exit_2(tmp_path: Path) -> None:
+    path = tmp_path / "mine.urdf"
+    path.write_text("my own")
+    done = subprocess.run([PUMA, "urdf", "--out", str(path)], capture_output=True, text=True,
+                          timeout=60, check=False)
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr == f"error: {path} exists already, not overwriting\n"  # no traceback
+    assert path.read_text() == "my own"

@@ -20,8 +20,9 @@ from puma_tools.cli.parser import CliError, Parser
 
 COMMANDS = {
     "model": "model", "openloop": "model", "fk": "kinematics", "ik": "kinematics",
-    "plan": "plan", "run": "run", "bringup": "bringup", "env": "env", "replay": "replay",
-    "info": "info", "report": "report", "evaluate": "evaluate", "identify": "identify",
+    "urdf": "urdf", "plan": "plan", "run": "run", "bringup": "bringup", "env": "env",
+    "replay": "replay", "info": "info", "report": "report", "evaluate": "evaluate",
+    "identify": "identify",
 }
 """Each subcommand, in ``puma --help``'s order, and the module of this package that registers it."""
 
