@@ -90,7 +90,7 @@ def test_a_recording_without_clock_messages_is_on_wall_time(tmp_path: Path) -> N
 def test_the_text_shows_the_metrics_table_and_the_loop(standard: OfflineRecording) -> None:
     with BagReader(standard.path) as bag:
         lines = format_report(build_report(bag, DAC)).splitlines()
-    assert lines[0].endswith("10812 messages on 17 topics over 6.000 s.")
+    assert lines[0].endswith("10812 messages on 18 topics over 6.000 s.")
     assert lines[2].split() == ["joint", "peak", "|e|", "rad", "static", "|e|", "rad", "RMS", "e",
                                 "rad", "e_total", "rad·s"]
     assert lines[6].startswith("loop: 3603 ticks (1201 1201 1201; 0 while the plant was idle)")

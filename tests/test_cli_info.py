@@ -47,7 +47,7 @@ def test_puma_info_prints_the_summary_of_a_recording(standard: OfflineRecording)
     assert "Messages:          10812" in lines
     assert ("                   Topic: /board/joint2/command | Type: sensor_msgs/msg/JointState "
             "| Count: 1201 | Rate: 200.0 Hz | Serialization Format: cdr") in lines
-    assert lines[-1] == f"Status:            {standard.path}: 10812 messages on 17 topics over " \
+    assert lines[-1] == f"Status:            {standard.path}: 10812 messages on 18 topics over " \
                         "6.000 s."
 
 

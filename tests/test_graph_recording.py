@@ -18,7 +18,7 @@ pytestmark = pytest.mark.ros
 
 # The standard run: 6 s at h = 5 ms, steps 0 … 1200 → 1201 messages on each loop topic
 # (≈ 200 per second) and /clock on every 4th step (50 Hz: steps 0, 4, …, 1200 → 301), one
-# latched setpoint table, one brake release request. (The board's line,
+# latched setpoint table, one brake release request, the plant's URDF. (The board's line,
 # /plant/brake_release, reads "applied" first if the board is ready before the request
 # arrives: one or two messages, the last one "released".)
 LOOP_COUNTS = {
@@ -29,6 +29,7 @@ LOOP_COUNTS = {
     **{topics.command_topic(j): 1201 for j in topics.JOINTS},
     topics.SETPOINTS: 1,
     topics.BOARD_BRAKE_RELEASE: 1,
+    topics.ROBOT_DESCRIPTION: 1,
 }
 
 

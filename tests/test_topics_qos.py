@@ -70,7 +70,7 @@ def test_table_lists_every_topic_of_the_graph() -> None:
     expected = {
         "/clock", "/joint_states", "/plant/motor_volts", "/plant/payload", "/plant/brake_release",
         "/board/brake_release", "/upper/setpoints", "/upper/goal", "/upper/goal_pose",
-        "/upper/status",
+        "/upper/status", "/robot_description",
         "/diagnostics", *LOOP_TOPICS,
     }
     assert set(TOPICS) == expected
@@ -108,6 +108,17 @@ def test_setpoints_are_reliable_transient_local_depth_1() -> None:
         "reliable", "transient_local", 1,
     )
     assert set(spec.subscribers) >= {"dsp1", "dsp2", "dsp3"}
+
+
+def test_the_robot_description_is_latched_as_robot_state_publisher_offers_it() -> None:
+    # robot_state_publisher: std_msgs/String, reliable, transient-local, depth 1.
+    spec = TOPICS["/robot_description"]
+    assert spec.type_name == "std_msgs/msg/String"
+    assert (spec.qos.reliability, spec.qos.durability, spec.qos.depth) == (
+        "reliable", "transient_local", 1,
+    )
+    assert spec.publishers == ("plant",)
+    assert topics.endpoint_name(spec.name) == "robot_description"
 
 
 def test_each_joint_has_its_own_dsp_on_its_own_topics() -> None:

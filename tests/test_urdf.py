@@ -1,5 +1,6 @@
 """The robot description: puma_description.urdf read back by yourdfpy (a test oracle only)
-against the data files, the forward kinematics and the plant's dynamics; ``puma urdf``."""
+against the data files, the forward kinematics and the plant's dynamics; ``puma urdf``; the
+latched /robot_description of a composed arm."""
 
 from __future__ import annotations
 
@@ -16,7 +17,11 @@ import numpy as np
 import pytest
 import yourdfpy
 from numpy.testing import assert_allclose
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from rclpy.qos import QoSProfile as _QoSProfile
+from std_msgs.msg import String
 
+from puma_bringup.harness import running_arm
 from puma_description.dynamics import Dynamics
 from puma_description.kinematics import KinematicModel, KinematicsDataError, default_model
 from puma_description.linear import linear_models
@@ -31,6 +36,7 @@ LOWER = np.array([r.lower for r in MODEL.ranges])
 UPPER = np.array([r.upper for r in MODEL.ranges])
 JOINT_NAMES = [f"joint{i}" for i in range(1, 7)]
 LINK_NAMES = ["base_link", *(f"link{i}" for i in range(1, 7))]
+QoSProfile: Any = _QoSProfile  # rclpy is untyped
 PUMA = str(Path(sys.executable).with_name("puma"))
 
 
@@ -240,3 +246,25 @@ def test_puma_urdf_out_refuses_an_existing_file_with_one_line_and_exit_2(tmp_pat
     assert (done.returncode, done.stdout) == (2, "")
     assert done.stderr == f"error: {path} exists already, not overwriting\n"  # no traceback
     assert path.read_text() == "my own"
+
+
+# --- on the graph ---------------------------------------------------------------------------
+
+
+@pytest.mark.ros
+def test_a_composed_arm_latches_robot_description_for_a_node_that_subscribes_later() -> None:
+    received: list[str] = []
+
+    def on_description(msg: String) -> None:
+        received.append(msg.data)
+
+    with running_arm() as arm:
+        arm.advance(0.1)  # the plant published it at start-up, before this node exists
+        node = arm.node("late_listener")
+        node.create_subscription(
+            String, "/robot_description", on_description,
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL),
+        )
+        assert arm.spin_until(lambda: bool(received), timeout_s=30.0)
+    assert received == [puma560_urdf()]

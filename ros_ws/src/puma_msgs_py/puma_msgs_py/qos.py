@@ -149,7 +149,8 @@ LOOP: Final = QosSpec(reliability="reliable", durability="volatile", depth=10)
 #: every step. Lockstep repairs a loss itself: the plant repeats a step that got no reply
 #: (see ``puma_sim.nodes.plant``), and each node answers a repeat again.
 BUS: Final = QosSpec(reliability="best_effort", durability="volatile", depth=10)
-#: Latest-value topics: the setpoint download (a late DSP still gets it), status, brake, payload.
+#: Latest-value topics: the setpoint download (a late DSP still gets it), brake, payload, the
+#: robot description (robot_state_publisher's profile for it).
 LATCHED: Final = QosSpec(reliability="reliable", durability="transient_local", depth=1)
 #: The setpoint table (thesis §8.3 download): reliable + transient-local, depth 1.
 SETPOINTS: Final = LATCHED

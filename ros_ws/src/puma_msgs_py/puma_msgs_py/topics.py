@@ -46,6 +46,7 @@ GOAL: Final = "/upper/goal"
 GOAL_POSE: Final = "/upper/goal_pose"
 STATUS: Final = "/upper/status"
 DIAGNOSTICS: Final = "/diagnostics"
+ROBOT_DESCRIPTION: Final = "/robot_description"
 
 #: Word names, in message order, of the board → DSP sensor message (suffixes after ``joint{j}/``).
 SENSOR_WORDS: Final = ("encoder_count", "pot_adc", "index", "armed", "brake_release")
@@ -191,6 +192,13 @@ def _table() -> dict[str, TopicSpec]:
             "that goal's outcome, else empty), move, source, start, end (s), progress (0..1)",
         ),
         TopicSpec(
+            ROBOT_DESCRIPTION, "std_msgs/msg/String", qos.LATCHED, ("plant",),
+            ("operator", "recorder"),
+            "data = the arm's URDF (puma_description.urdf: links base_link, link1..6, joints "
+            "joint1..6; m, rad, kg), published once at start-up and latched, as "
+            "robot_state_publisher does; the operator role: robot_state_publisher, RViz",
+        ),
+        TopicSpec(
             DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS,
             ("plant", "board", *_DSPS, "upper", "recorder"), ("operator", "upper", "recorder"),
             "per-node status: overruns, jitter, faults, saturation counts; the recorder's "
@@ -326,6 +334,7 @@ __all__ = [
     "PAYLOAD",
     "PLANT_BRAKE_RELEASE",
     "RELEASE",
+    "ROBOT_DESCRIPTION",
     "SENSOR_WORDS",
     "SERVICES",
     "SETPOINTS",

@@ -1,7 +1,9 @@
 """The plant node: the PUMA 560 model (:mod:`puma_sim.plant`) on the graph.
 
 Publishes the ground truth ``/joint_states`` of every step (effort = motor torque kt·i, N·m)
-and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload.
+and takes the amplifier's ``/plant/motor_volts``, the brake line and the payload. At start-up
+it publishes the arm's URDF (:func:`~puma_description.urdf.puma560_urdf`, the nominal arm: the
+``plant_*_scale`` variants are not in it) on ``robot_description``, latched.
 
 * **lockstep** (``lockstep: true``, simulated time): step k publishes the state stamped k·h
   (and ``/clock`` = k·h every n-th step, n = 1/(``clock_hz``·h)), waits for the volts stamped
@@ -28,8 +30,10 @@ from typing import Any
 
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
+from std_msgs.msg import String
 
 from puma_description.dynamics import ModelVariant
+from puma_description.urdf import puma560_urdf
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, WARN, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_cdr
@@ -141,6 +145,8 @@ class PlantNode(TimedNode):
         self._state_pub = publisher(self, topics.JOINT_STATES)
         self._diag_pub = publisher(self, topics.DIAGNOSTICS)
         self._clock_pub = publisher(self, topics.CLOCK) if self._lockstep else None
+        self._description_pub = publisher(self, topics.ROBOT_DESCRIPTION)  # latched: sent once
+        self._description_pub.publish(String(data=puma560_urdf()))
         watched = [(self._state_pub, topics.JOINT_STATES)]
         if self._clock_pub is not None:
             watched.append((self._clock_pub, topics.CLOCK))
