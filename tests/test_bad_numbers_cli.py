@@ -55,7 +55,7 @@ def test_a_number_flag_refuses_a_value_that_is_no_finite_number(
     path: tuple[str, ...], flag: str, nargs: int, value: str,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    code = main([*path, flag.split("/")[-1], *[value] * nargs])
+    code = main([*path, flag.rsplit("/", maxsplit=1)[-1], *[value] * nargs])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("error: ") and f"argument {flag}" in err, err
