@@ -20,14 +20,18 @@ from launch_ros.actions import Node
 
 from puma_bringup.arm import ArmOptions, describe_arm
 from puma_bringup.graph import installed_parameter_files
+from puma_bringup.options import CLOCKS
+from puma_dsp.laws import law_names
 
-ARGUMENTS = {
-    "clock": "wall",
-    "rate": "1.0",
-    "law": "pid",
-    "homing": "false",
-    "namespace": "",
-    "record": "",
+#: name -> (default, description, choices or None), as ``ros2 launch … --show-args`` lists them
+ARGUMENTS: dict[str, tuple[str, str, list[str] | None]] = {
+    "clock": ("wall", "wall: real time; sim: lockstep simulated time", list(CLOCKS)),
+    "rate": ("1.0", "sim: most simulated s per wall s (0 = as fast as the loop goes)", None),
+    "law": ("pid", "the DSPs' control law", list(law_names())),
+    "homing": ("false", "home every joint at start-up (else counters preset)",
+               ["true", "false"]),
+    "namespace": ("", "the arm's namespace (empty: the root)", None),
+    "record": ("", "record every topic to this MCAP file (empty: no recording)", None),
 }
 
 
@@ -51,6 +55,7 @@ def _nodes(context: LaunchContext) -> list[Any]:
 def generate_launch_description() -> LaunchDescription:
     """The launch description: the arguments above, then the arm's nodes."""
     return LaunchDescription([
-        *(DeclareLaunchArgument(name, default_value=value) for name, value in ARGUMENTS.items()),
+        *(DeclareLaunchArgument(name, default_value=default, description=text, choices=choices)
+          for name, (default, text, choices) in ARGUMENTS.items()),
         OpaqueFunction(function=_nodes),
     ])

@@ -27,17 +27,20 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from puma_bringup.graph import describe_graph, installed_parameter_files
-from puma_bringup.options import RunOptions, plan_run
+from puma_bringup.options import CLOCKS, RunOptions, plan_run
+from puma_dsp.laws import law_names
 from puma_msgs_py.topics import CLOCK_HZ
 
-ARGUMENTS = {
-    "scenario": "standard",
-    "law": "pid",
-    "clock": "sim",
-    "clock_hz": f"{CLOCK_HZ:g}",
-    "homing": "false",
-    "lockstep_priority": "0",
-    "record": "",
+#: name -> (default, description, choices or None), as ``ros2 launch … --show-args`` lists them
+ARGUMENTS: dict[str, tuple[str, str, list[str] | None]] = {
+    "scenario": ("standard", "a built-in scenario or a scenario file's path", None),
+    "law": ("pid", "the DSPs' control law", list(law_names())),
+    "clock": ("sim", "sim: lockstep simulated time; wall: real time", list(CLOCKS)),
+    "clock_hz": (f"{CLOCK_HZ:g}", "sim: /clock messages per simulated s (200/n)", None),
+    "homing": ("false", "home every joint at start-up (else counters preset)",
+               ["true", "false"]),
+    "lockstep_priority": ("0", "sim: SCHED_FIFO priority of the loop processes (0 = off)", None),
+    "record": ("", "record every topic to this MCAP file (empty: no recording)", None),
 }
 
 
@@ -68,6 +71,7 @@ def _nodes(context: LaunchContext) -> list[Any]:
 def generate_launch_description() -> LaunchDescription:
     """The launch description: the arguments above, then the graph's nodes."""
     return LaunchDescription([
-        *(DeclareLaunchArgument(name, default_value=value) for name, value in ARGUMENTS.items()),
+        *(DeclareLaunchArgument(name, default_value=default, description=text, choices=choices)
+          for name, (default, text, choices) in ARGUMENTS.items()),
         OpaqueFunction(function=_nodes),
     ])
