@@ -194,30 +194,3 @@ def test_a_run_removes_the_shared_memory_an_earlier_killed_run_left(tmp_path: Pa
     finally:
         segment.unlink(missing_ok=True)
         lock.unlink(missing_ok=True)
-
-
-@pytest.mark.ros
-def test_a_second_graph_on_the_same_domain_is_stopped_naming_the_clash(tmp_path: Path) -> None:
-    # Both runs keep the exported ROS_DOMAIN_ID (this test process's): their nodes would
-    # answer each other's messages. The run that sees a second node of one of its names stops.
-    first = subprocess.Popen(
-        [PUMA, "run", "--composed", "--run-length", "60", "--json"], cwd=tmp_path,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=os.environ.copy(),
-    )
-    try:
-        assert first.stderr is not None
-        for line in first.stderr:  # bounded by pytest's timeout
-            if "downloaded" in line:
-                break
-        second = subprocess.run(
-            [PUMA, "run", "--composed", "--json"], cwd=tmp_path, capture_output=True,
-            text=True, timeout=100, env=os.environ.copy(), check=False,
-        )
-        assert second.returncode == 1, second.stderr
-        domain = os.environ["ROS_DOMAIN_ID"]
-        assert json.loads(second.stdout)["outcome"].startswith("2 nodes named /")
-        assert f"on ROS_DOMAIN_ID {domain}: another graph runs on this domain" in (
-            json.loads(second.stdout)["outcome"])
-    finally:
-        first.send_signal(signal.SIGINT)
-        first.communicate(timeout=60)

@@ -275,7 +275,9 @@ def assert_replayed(
 def test_a_window_of_a_lockstep_run_replays_at_rate_1_as_recorded(
     lockstep: Path, tmp_path: Path
 ) -> None:
-    record = [t for t in topics.TOPICS if t != topics.CLOCK]
+    # (not /robot_description: latched and published once at start-up, before the window, so
+    # a re-recorder on this test process's domain could get it from any plant still up)
+    record = [t for t in topics.TOPICS if t not in (topics.CLOCK, topics.ROBOT_DESCRIPTION)]
     player = rerecord(lockstep, tmp_path / "again.mcap", record, start_offset=2.0, duration=1.0)
     plan = player.playback.plan
     assert plan.start_ns - plan.bag_start_ns == 2 * S

@@ -94,13 +94,33 @@ def _wait_finished(
     exited: Callable[[], str],
     tick: Callable[[], None] = lambda: None,
 ) -> tuple[Outcome, str]:
+    """:func:`_wait`, its reason completed, for a run that did not finish, by the likely cause
+    if the domain has two nodes of one of ``names``: another graph on the same domain
+    (:meth:`RunMonitor.twins`; not a reason to stop by itself: a node that ended moments ago
+    can still be listed)."""
+    outcome, reason = _wait(executor, monitor, names, deadline, interrupt, exited, tick)
+    if outcome not in (Outcome.OK, Outcome.INTERRUPTED):
+        twins = monitor.twins(names)
+        if twins:
+            reason = f"{reason}; {twins}"
+    return outcome, reason
+
+
+def _wait(
+    executor: Any,
+    monitor: RunMonitor,
+    names: Sequence[str],
+    deadline: float,
+    interrupt: StopRequest,
+    exited: Callable[[], str],
+    tick: Callable[[], None] = lambda: None,
+) -> tuple[Outcome, str]:
     """Spin until the plant finished; the outcome and reason otherwise.
 
     After a serious fault the graph runs on until ``_FAULT_GRACE_S`` after the latest one (or to
     the finish) so the recording shows what the safety chain did (the hold, the brakes, the
-    watchdog), then the run ends. A second node of the same name on the domain (another graph)
-    ends the run at once, named (:meth:`RunMonitor.twins`). A run that times out names the
-    nodes of ``names`` still waiting to start, and why (:meth:`RunMonitor.waiting`).
+    watchdog), then the run ends. A run that times out names the nodes of ``names`` still
+    waiting to start, and why (:meth:`RunMonitor.waiting`).
     """
     fault_deadline: float | None = None
     seen = 0
@@ -125,9 +145,6 @@ def _wait_finished(
         gone = exited()
         if gone:
             return Outcome.NODE_EXITED, gone
-        twins = monitor.twins(names)
-        if twins:
-            return Outcome.NODE_ERROR, twins
         if fault_deadline is None:
             # Runs the callbacks in C++ until settled, back every 0.1 s.
             executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
@@ -417,9 +434,7 @@ def bring_up(
     ``announce`` gets one sentence when the arm is ready (its ``ready`` status after the
     brakes' release) and one for each ERROR a node reports. The run ends ``INTERRUPTED`` on a
     signal (its normal end: every node is stopped cleanly, the recorder last, which finishes
-    its file), ``NODE_EXITED`` when a node process ends by itself, or ``NODE_ERROR`` when
-    another graph on the domain has a node of the same name (:meth:`RunMonitor.twins`).
-    ``server``: as
+    its file) or ``NODE_EXITED`` when a node process ends by itself. ``server``: as
     :func:`run_processes`'s (not composed).
     """
     if not composed:
@@ -453,10 +468,6 @@ def bring_up(
                     if name not in told:
                         told.add(name)
                         announce(f"{name} reports an error: {message}")
-                twins = monitor.twins([spec.name for spec in specs])
-                if twins:
-                    outcome, reason = Outcome.NODE_ERROR, twins
-                    break
                 gone = [(n, p.returncode) for n, p in processes.items() if p.poll() is not None]
                 if gone:
                     name, code = gone[0]

@@ -93,15 +93,15 @@ class RunMonitor(Node):
 
     def twins(self, names: Sequence[str]) -> str:
         """``""``, or the sentence naming a node of ``names`` that two nodes on the domain
-        share (name and namespace): another graph runs on this ``ROS_DOMAIN_ID``, and the two
-        would answer each other's messages."""
+        share (name and namespace): another graph probably runs on this ``ROS_DOMAIN_ID``, and
+        the two answer each other's messages."""
         counts = Counter(self.get_node_names_and_namespaces())
         for (name, namespace), count in sorted(counts.items()):
             if name in names and count > 1:
                 domain = os.environ.get("ROS_DOMAIN_ID", "0")
                 return (
                     f"{count} nodes named {namespace.rstrip('/')}/{name} on ROS_DOMAIN_ID "
-                    f"{domain}: another graph runs on this domain; give each its own "
+                    f"{domain}: another graph may run on this domain; give each its own "
                     "(unset ROS_DOMAIN_ID and puma run claims a free one) or a namespace"
                 )
         return ""

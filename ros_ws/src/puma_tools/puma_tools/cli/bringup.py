@@ -17,8 +17,7 @@ from a shell that ran ``eval "$(puma env)"`` (same domain and Fast DDS profile: 
 ``puma env --help``).
 
 Ctrl-C or SIGTERM stops every node cleanly, the recorder last (its file is finished), and
-exits 0. Exit codes: 0 stopped; 1 another graph on this domain has a node of the same
-name (named); 2 bad arguments; 3 a node process ended by itself.
+exits 0. Exit codes: 0 stopped; 2 bad arguments; 3 a node process ended by itself.
 """
 
 from __future__ import annotations
