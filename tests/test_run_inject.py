@@ -30,7 +30,7 @@ def test_no_spec_injects_nothing() -> None:
 
 def test_a_second_spec_for_the_same_link_is_refused_naming_both() -> None:
     # Before, the later one silently replaced the earlier; now neither is guessed at.
-    with pytest.raises(InjectionError, match="'drop:encoder2=0.1' sets the same fault"):
+    with pytest.raises(InjectionError, match=r"'drop:encoder2=0\.1' sets the same fault"):
         parse_injections(["drop:encoder2=0.1", "drop:encoder2=0.3"])
     assert parse_injections(["drop:encoder2=0.1", "drop:encoder3=0.3"]).link.drop_encoder == (
         0.0, 0.1, 0.3
