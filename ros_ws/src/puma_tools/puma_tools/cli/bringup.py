@@ -70,14 +70,16 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def bringup(args: argparse.Namespace) -> int:
     """Bring the arm up until a signal; 0 after a clean stop."""
-    from puma_bringup.forkserver import ForkServer  # noqa: PLC0415
+    from puma_bringup.forkserver import NODE_EXECUTABLES, ForkServer  # noqa: PLC0415
     from puma_tools.cli.env import arm_environment  # noqa: PLC0415 - before rclpy loads
 
     if args.record is not None and args.record.exists():
         raise ValueError(f"--record {args.record}: the file exists; give a new path")
     domain = arm_environment()["ROS_DOMAIN_ID"]  # the user's (0 unless set), not a fresh one
-    # The node processes' modules load in the server while this process loads its own.
-    server = None if args.composed else ForkServer()
+    # The node processes' modules load in the server while this process loads its own (the
+    # recorder's only when it records).
+    needed = [e for e in NODE_EXECUTABLES if args.record is not None or e != "puma_recorder"]
+    server = None if args.composed else ForkServer(needed)
     try:
         return _bring_up(args, domain, server)
     finally:
