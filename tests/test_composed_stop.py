@@ -82,10 +82,9 @@ def test_twins_name_a_node_of_the_run_that_two_nodes_on_the_domain_share(
     (launcher.Outcome.OK, "board: watchdog"),  # a run that finished needs no cause
 ])
 def test_a_run_that_did_not_finish_names_twins_as_its_likely_cause(
-    monkeypatch: pytest.MonkeyPatch, outcome: launcher.Outcome, reason: str,
+    outcome: launcher.Outcome, reason: str,
 ) -> None:
-    monkeypatch.setattr(launcher, "_wait", lambda *args: (outcome, "board: watchdog"))
     monitor: Any = _Monitor([("board", "/"), ("board", "/")])
     monitor.twins = lambda names: RunMonitor.twins(monitor, names)
-    _, said = launcher._wait_finished(None, monitor, ["board"], 0.0, None, lambda: "")  # type: ignore[arg-type]
+    said = launcher._with_likely_cause(outcome, "board: watchdog", monitor, ["board"])
     assert said.startswith(reason)

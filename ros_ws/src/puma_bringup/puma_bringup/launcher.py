@@ -85,28 +85,20 @@ def _overrides(parameters: dict[str, Any]) -> list[Parameter]:
     return [Parameter(name, value=value) for name, value in parameters.items()]
 
 
-def _wait_finished(
-    executor: Any,
-    monitor: RunMonitor,
-    names: Sequence[str],
-    deadline: float,
-    interrupt: StopRequest,
-    exited: Callable[[], str],
-    tick: Callable[[], None] = lambda: None,
-) -> tuple[Outcome, str]:
-    """:func:`_wait`, its reason completed, for a run that did not finish, by the likely cause
-    if the domain has two nodes of one of ``names``: another graph on the same domain
+def _with_likely_cause(
+    outcome: Outcome, reason: str, monitor: RunMonitor, names: Sequence[str]
+) -> str:
+    """``reason``, for a run that did not finish completed by the likely cause if the domain
+    has two nodes of one of ``names``: another graph on the same domain
     (:meth:`RunMonitor.twins`; not a reason to stop by itself: a node that ended moments ago
     can still be listed)."""
-    outcome, reason = _wait(executor, monitor, names, deadline, interrupt, exited, tick)
-    if outcome not in (Outcome.OK, Outcome.INTERRUPTED):
-        twins = monitor.twins(names)
-        if twins:
-            reason = f"{reason}; {twins}"
-    return outcome, reason
+    if outcome in (Outcome.OK, Outcome.INTERRUPTED):
+        return reason
+    twins = monitor.twins(names)
+    return f"{reason}; {twins}" if twins else reason
 
 
-def _wait(
+def _wait_finished(
     executor: Any,
     monitor: RunMonitor,
     names: Sequence[str],
@@ -205,6 +197,7 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
                 executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
                 interrupt, lambda: "",
             )
+        reason = _with_likely_cause(outcome, reason, monitor, [s.name for s in specs])
         result = GraphResult(
             outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults)
         )
@@ -408,6 +401,7 @@ def run_processes(
                 executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
                 interrupt, exited, injected,
             )
+            reason = _with_likely_cause(outcome, reason, monitor, [s.name for s in specs])
             injected.release()
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
             faults = list(monitor.faults)
