@@ -141,8 +141,9 @@ def test_the_six_entry_points_with_their_defaults_are_an_arm_that_takes_a_goal(
             return [s["message"] for s in node.statuses] + logs
 
         # A transport stall of the host can trip the card's 15 ms watchdog in wall time (see
-        # docs/performance.md); the operator's answer is /upper/release and the goal again.
-        for _attempt in range(2):
+        # docs/performance.md); the operator's answer is /upper/release and the goal again
+        # (a loaded shared host has tripped it twice in a row).
+        for _attempt in range(3):
             seen = len(node.outcomes())
             node.goals.publish(trajectory_to_msg(
                 0, topics.JOINT_NAMES, [0.0, 2.0], [list(node.position), TARGET]))
