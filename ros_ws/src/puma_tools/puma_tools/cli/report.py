@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from puma_analysis.arm_view import arm_view
 from puma_analysis.baginfo import open_recording
 from puma_analysis.figures import write_figures
 from puma_analysis.report import build_report, format_report
@@ -41,8 +42,8 @@ def report(args: argparse.Namespace) -> int:
     """Handler of ``puma report``."""
     check_output_directory("--plot", args.plot)
     dac = load_board_spec().dac
-    with open_recording(args.file) as bag:
-        result = build_report(bag, dac, motor_volts=args.plot is not None)
+    with open_recording(args.file) as bag:  # a namespaced arm's under the root's names
+        result = build_report(arm_view(bag), dac, motor_volts=args.plot is not None)
     figures = write_figures(result, args.plot, dac) if args.plot is not None else []
     if args.json:
         print_json({**result.as_dict(), "figures": [str(path) for path in figures]})

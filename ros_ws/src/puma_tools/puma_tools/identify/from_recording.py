@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from puma_analysis.arm_view import arm_view
 from puma_analysis.baginfo import open_recording
 from puma_bag import deserialize
 from puma_bringup.offline import StepTrace, run_offline
@@ -66,7 +67,8 @@ def read_words(path: str | Path) -> RecordedWords:
     commands: list[dict[int, int]] = [{} for _ in JOINTS]
     by_topic = {topics.sensors_topic(j): j for j in JOINTS}
     by_topic.update({topics.command_topic(j): -j for j in JOINTS})
-    with open_recording(path) as bag:
+    with open_recording(path) as recorded:
+        bag = arm_view(recorded)  # a namespaced arm's under the root's names
         truncation = bag.status if bag.truncated else ""
         for message in bag.messages(tuple(by_topic)):
             j = by_topic[message.topic]
