@@ -183,6 +183,7 @@ def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[
 def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> GraphResult:
     """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock)."""
     remove_zombie_segments()  # of earlier runs that were killed
+    names = [spec.name for spec in specs]
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
@@ -194,10 +195,9 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
         executor.add_node(monitor)
         with StopRequest() as interrupt:
             outcome, reason = _wait_finished(
-                executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
-                interrupt, lambda: "",
+                executor, monitor, names, time.monotonic() + timeout_s, interrupt, lambda: "",
             )
-        reason = _with_likely_cause(outcome, reason, monitor, [s.name for s in specs])
+        reason = _with_likely_cause(outcome, reason, monitor, names)
         result = GraphResult(
             outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults)
         )
@@ -373,6 +373,7 @@ def run_processes(
     """
     server = server or ForkServer()
     remove_zombie_segments()  # of earlier runs that were killed
+    names = [spec.name for spec in specs]
     processes: dict[str, ForkedProcess] = {}
     started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
@@ -398,10 +399,9 @@ def run_processes(
         with StopRequest() as interrupt:
             processes.update(_start_processes(specs, workdir, server))
             outcome, reason = _wait_finished(
-                executor, monitor, [s.name for s in specs], time.monotonic() + timeout_s,
-                interrupt, exited, injected,
+                executor, monitor, names, time.monotonic() + timeout_s, interrupt, exited, injected,
             )
-            reason = _with_likely_cause(outcome, reason, monitor, [s.name for s in specs])
+            reason = _with_likely_cause(outcome, reason, monitor, names)
             injected.release()
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
             faults = list(monitor.faults)

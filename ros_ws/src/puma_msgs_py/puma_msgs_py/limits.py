@@ -11,9 +11,10 @@ import math
 from typing import Final
 
 H_RANGE: Final = (1e-4, 0.1)
-"""s: a sampling or integration step. The DSPs sample at 5 ms (thesis §2.3); the plant's RK4
-stays stable and accurate to 0.1 s for the arm's slowest joint dynamics, and 0.1 ms is the
-finest step any experiment of the thesis asks for, 50 times finer than the DSPs'."""
+"""s: a sampling or integration step. The DSPs sample at 5 ms (thesis §2.3); the plant takes a
+longer step in RK4 substeps of at most 5 ms (``puma_sim.plant.MAX_RK4_STEP_S``: one RK4 step is
+stable only below 8.4 ms on the armature's pole), so any step up to 0.1 s integrates; 0.1 ms is
+50 times finer than the DSPs'."""
 
 MAX_RUN_S: Final = 3600.0
 """s of simulated time: the longest run, move or open-loop test (its table is sampled, or its

@@ -40,7 +40,7 @@ from puma_msgs_py.codecs.messages import joint_states_to_cdr, motor_volts_from_c
 from puma_msgs_py.codecs.stamps import seconds_to_ns, steps_between
 from puma_msgs_py.codecs.wire import clock_to_cdr
 from puma_msgs_py.errors import ContractError
-from puma_msgs_py.limits import H_RANGE, PAYLOAD_RANGE_KG
+from puma_msgs_py.limits import CLOCK_HZ_RANGE, H_RANGE, PAYLOAD_RANGE_KG
 from puma_runtime.node import (
     HARDWARE_PRIORITY,
     Matched,
@@ -87,7 +87,7 @@ class PlantNode(TimedNode):
         clock_hz = declare(
             self, "clock_hz", topics.CLOCK_HZ,
             "lockstep: /clock messages per simulated s (the step rate 1/h divided by a whole "
-            "number)", read_only=True, low=0.1, high=1000.0,
+            "number)", read_only=True, low=CLOCK_HZ_RANGE[0], high=CLOCK_HZ_RANGE[1],
         )
         self._timeout_ns = seconds_to_ns(
             declare(self, "reply_timeout_s", 2.0, "wall s before a wait for volts is reported",
