@@ -60,11 +60,16 @@ def test_a_forked_node_carries_its_node_name_stops_cleanly_on_sigint_and_reports
     handles = _fork(tmp_path, ("plant", "puma_plant", lockstep),
                     ("killed", "puma_plant", [*lockstep, "-r", "__node:=killed"]))
     plant, killed = handles["plant"], handles["killed"]
-    assert Path(f"/proc/{plant.pid}/comm").read_text().strip() == "plant"  # its node's name
-    _wait_for(tmp_path / "plant.log", "lockstep, h = 0.005 s")
-    assert plant.poll() is None
-    plant.send_signal(signal.SIGINT)
-    killed.send_signal(signal.SIGKILL)
-    assert plant.wait(timeout=30) == 0
-    assert killed.wait(timeout=30) == -signal.SIGKILL
-    assert "Traceback" not in _log(tmp_path, "plant")
+    try:
+        _wait_for(tmp_path / "plant.log", "lockstep, h = 0.005 s")  # its node is built
+        # (the child names itself right after the fork: read it once the node is up)
+        assert Path(f"/proc/{plant.pid}/comm").read_text().strip() == "plant"  # its node's name
+        assert plant.poll() is None
+        plant.send_signal(signal.SIGINT)
+        killed.send_signal(signal.SIGKILL)
+        assert plant.wait(timeout=30) == 0
+        assert killed.wait(timeout=30) == -signal.SIGKILL
+        assert "Traceback" not in _log(tmp_path, "plant")
+    finally:  # never leave a plant on this test process's domain for the graph tests after
+        for handle in handles.values():
+            handle.send_signal(signal.SIGKILL)
