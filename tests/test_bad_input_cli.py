@@ -32,7 +32,9 @@ CASES = [
     ("bringup --rate -1", "argument --rate: must be >= 0, got '-1'"),
     ("bringup --start-q 0 1 0", "start position of joint 2 is 1.0 rad, outside its range"),
     ("bringup --start-tolerance nan", "argument --start-tolerance: not a finite number: 'nan'"),
-    ("bringup --record {d}/garbage.mcap", "--record {d}/garbage.mcap: the file exists"),
+    ("bringup --record {d}/garbage.mcap", "--record {d}/garbage.mcap exists already, not"),
+    ("bringup --record /proc/puma/arm.mcap", "--record /proc/puma/arm.mcap: cannot write in "
+                                             "/proc/puma (No such file or directory)"),
     ("bringup --namespace 9arm", "namespace '9arm' is not a ROS namespace"),
     # puma run
     ("run --law nope", "invalid choice: 'nope'"),
@@ -72,6 +74,7 @@ CASES = [
     ("run --offline --homing --law computed_torque",
      "computed_torque is feedforward only and cannot follow the homing search"),
     ("run --record {d}/empty.mcap", "empty.mcap exists already, not overwriting"),
+    ("run --record {d}/garbage.mcap/run.mcap", "cannot write in {d}/garbage.mcap (not a directory)"),
     ("run --inject gremlins", "--inject 'gremlins': not a fault this run can inject"),
     ("run --inject drop:dac2=1.5", "probability 1.5 is above 1"),
     ("run --inject drop:encoder1=0.1 --inject drop:encoder1=0.2",

@@ -22,6 +22,7 @@ from .errors import (
     InvalidTimestampError,
     NotMcapError,
     OutputExistsError,
+    OutputUnwritableError,
     TopicConflictError,
     TypeNameError,
     UnknownTopicError,
@@ -31,7 +32,7 @@ from .qos import offered_qos_yaml, parse_offered_qos, qos_profile_dict
 from .reader import BagMessage, BagReader, TopicInfo
 from .schema import MessageDefinition, message_definition, schema_text, type_hash
 from .serialization import DecodeError, deserialize, header_stamp_ns
-from .writer import BagWriter
+from .writer import BagWriter, check_output
 
 __all__ = [
     "BackgroundBagWriter",
@@ -48,11 +49,13 @@ __all__ = [
     "MessageDefinition",
     "NotMcapError",
     "OutputExistsError",
+    "OutputUnwritableError",
     "TopicConflictError",
     "TopicInfo",
     "TypeNameError",
     "UnknownTopicError",
     "WriterProcessError",
+    "check_output",
     "deserialize",
     "header_stamp_ns",
     "message_definition",

@@ -52,6 +52,10 @@ class OutputExistsError(BagError, FileExistsError):
     """The output path exists and overwriting was not requested."""
 
 
+class OutputUnwritableError(BagError, PermissionError):
+    """The output's directory cannot be created or written in."""
+
+
 class WriterProcessError(BagError, RuntimeError):
     """The process of a :class:`~.background.BackgroundBagWriter` failed, exited or did not
     answer in time."""
@@ -66,6 +70,7 @@ __all__ = [
     "InvalidTimestampError",
     "NotMcapError",
     "OutputExistsError",
+    "OutputUnwritableError",
     "TopicConflictError",
     "TypeNameError",
     "UnknownTopicError",

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import operator
 import os
+import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
@@ -30,6 +31,7 @@ from .errors import (
     BagClosedError,
     InvalidTimestampError,
     OutputExistsError,
+    OutputUnwritableError,
     TopicConflictError,
     UnknownTopicError,
 )
@@ -99,6 +101,28 @@ def message_times(topic: str, log_time_ns: object, publish_time_ns: object) -> t
     else:
         pub = nanoseconds("publish_time_ns", publish_time_ns, topic)
     return log, pub
+
+
+def check_output(path: Path) -> None:
+    """Refuse ``path`` as a new recording before anything starts to record into it.
+
+    ``OutputExistsError`` if it exists; ``OutputUnwritableError`` if its directory cannot be
+    created or a file made in it (read-only, on ``/proc``, no permission: what opening the file
+    would meet only once every node runs). The directory is created when missing.
+    """
+    if path.exists():
+        raise OutputExistsError(f"{path} exists already, not overwriting.")
+    directory = path.parent
+    if directory.exists() and not directory.is_dir():
+        raise OutputUnwritableError(f"{path}: cannot write in {directory} (not a directory)")
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=directory).close()
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise OutputUnwritableError(
+            f"{path}: cannot write in {directory} ({reason})"
+        ) from None
 
 
 @dataclass
@@ -370,6 +394,7 @@ __all__ = [
     "LIBRARY",
     "BagWriter",
     "Compression",
+    "check_output",
     "message_times",
     "nanoseconds",
 ]

@@ -5,7 +5,8 @@ Every subcommand module exposes ``register(subparsers)``, which adds its parsers
 imported (each imports the libraries it runs: all of them take ≈ 0.3 s before any command
 starts); ``puma --help`` and an unknown subcommand register them all. Bad arguments and bad
 inputs (any ``ValueError`` from the libraries, which name the bad value) print one line on
-stderr and exit with 2.
+stderr and exit with 2; a file the system will not let it read or write (no permission, a
+directory where a file belongs) prints one line and exits with 1.
 """
 
 from __future__ import annotations
@@ -52,6 +53,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (``puma info … | head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as error:  # a file that cannot be read or written: no permission, …
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"error: {where}{error.strerror or error}", file=sys.stderr)
+        return 1
     return code
 
 

@@ -73,8 +73,13 @@ def bringup(args: argparse.Namespace) -> int:
     from puma_bringup.forkserver import NODE_EXECUTABLES, ForkServer  # noqa: PLC0415
     from puma_tools.cli.env import arm_environment  # noqa: PLC0415 - before rclpy loads
 
-    if args.record is not None and args.record.exists():
-        raise ValueError(f"--record {args.record}: the file exists; give a new path")
+    if args.record is not None:
+        from puma_bag import BagError, check_output  # noqa: PLC0415
+
+        try:
+            check_output(args.record)
+        except BagError as error:
+            raise ValueError(f"--record {error}") from None
     domain = arm_environment()["ROS_DOMAIN_ID"]  # the user's (0 unless set), not a fresh one
     # The node processes' modules load in the server while this process loads its own (the
     # recorder's only when it records).

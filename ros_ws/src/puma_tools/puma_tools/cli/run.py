@@ -179,13 +179,18 @@ def _options(args: argparse.Namespace) -> RunOptions:
 
 
 def _record_path(args: argparse.Namespace, scenario: str) -> Path:
-    if args.record is not None:
-        path: Path = args.record
-        if path.exists():
-            raise CliError(f"{path} exists already, not overwriting")
-        return path
-    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / f"{stamp}-{scenario}-{args.law}.mcap"
+    """The recording's path, refused (exit 2) if it exists or cannot be written."""
+    from puma_bag import BagError, check_output  # noqa: PLC0415
+
+    path: Path = args.record
+    if path is None:
+        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        path = Path("runs") / f"{stamp}-{scenario}-{args.law}.mcap"
+    try:
+        check_output(path)
+    except BagError as error:
+        raise CliError(f"--record {error}") from None
+    return path
 
 
 RunOutcome = tuple[
