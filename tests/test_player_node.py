@@ -32,7 +32,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 from rosgraph_msgs.msg import Clock
@@ -392,6 +392,34 @@ def test_a_remapped_topic_is_published_under_its_new_name_only(synthetic: Path) 
             padded(m.data) for m in reader.messages(topics.JOINT_STATES)
         ]
     assert received[topics.JOINT_STATES] == []
+
+
+def test_a_message_whose_cdr_does_not_decode_is_counted_and_not_republished(
+    synthetic: Path, tmp_path: Path
+) -> None:
+    damaged = tmp_path / "damaged.mcap"
+    with BagReader(synthetic) as reader, BagWriter(damaged) as bag:
+        for info in reader.topics.values():
+            bag.add_topic(info.name, info.type, info.offered_qos_profiles)
+        for k, m in enumerate(reader.messages(topics.JOINT_STATES)):
+            data = b"\x00\x01\x00\x00" + b"\xff" * 12 if k % 10 == 3 else m.data
+            bag.write(m.topic, data, m.log_time, m.publish_time)
+    received: list[bytes] = []
+    with nodes() as s:
+        probe = s.add(Node("probe", context=s.context))
+        qos = topics.topic_spec(topics.JOINT_STATES).qos.to_rclpy()
+        probe.create_subscription(JointState, topics.JOINT_STATES, received.append, qos, raw=True)
+        player = s.player(damaged, start_paused=True, rate=5.0, topics=[topics.JOINT_STATES])
+        s.matched(player, [topics.JOINT_STATES])
+        s.play_to_end(player, 10.0)
+        assert s.spin_until(lambda: len(received) >= 360, 5.0)
+        s.executor.spin_once(timeout_sec=0.1)  # a 361st would come now
+    assert len(received) == 360  # 400 recorded, 40 garbage
+    assert all(deserialize_message(d, JointState).position for d in received)
+    assert player.playback.stats.refused == {topics.JOINT_STATES: 40}
+    assert player.playback.summary().endswith(
+        "; 40 on /joint_states not published (their CDR does not decode)"
+    )
 
 
 def test_a_topic_with_a_live_publisher_is_reported_unless_remapped(synthetic: Path) -> None:

@@ -51,8 +51,9 @@ READ_AHEAD_MAX: Final = 50_000
 
 Clock = Callable[[], int]
 """A monotonic wall clock in ns (``time.monotonic_ns``)."""
-Emit = Callable[[str, bytes], None]
-"""Publishes CDR bytes on a recorded topic (the caller maps it to the output name)."""
+Emit = Callable[[str, bytes], "bool | None"]
+"""Publishes CDR bytes on a recorded topic (the caller maps it to the output name); returns
+False when it refused the message instead (its bytes do not decode as the topic's type)."""
 Source = Callable[[int], Iterable[BagMessage]]
 """Messages of the plan's topics from a log time (ns) to the end of the window, in order."""
 
@@ -144,6 +145,8 @@ class ReplayStats:
     worst_late_ns: int = 0  #: largest (publish − due) seen, ns (0 if never late at all)
     loops: int = 0  #: times the window was started again (loop)
     per_topic: dict[str, int] = field(default_factory=dict)
+    #: messages refused by the publisher (CDR that does not decode), per recorded topic
+    refused: dict[str, int] = field(default_factory=dict)
 
     @property
     def late_fraction(self) -> float:
@@ -303,7 +306,10 @@ class Playback:
             if due is None or due > now:
                 self._read_ahead(now + PAUSED_READ_NS if due is None else due - READ_AHEAD_SLACK_NS)
                 return False
-            emit(message.topic, message.data)
+            if emit(message.topic, message.data) is False:
+                stats.refused[message.topic] = stats.refused.get(message.topic, 0) + 1
+                self._next = self._take()
+                continue
             late = clock() - due
             stats.published += 1
             per_topic[message.topic] += 1
@@ -352,10 +358,14 @@ class Playback:
         """One sentence: messages published, topics, loops, late messages and the worst."""
         s = self.stats
         loops = f" ({s.loops} loops)" if s.loops else ""
+        refused = "".join(
+            f"; {n} on {topic} not published (their CDR does not decode)"
+            for topic, n in sorted(s.refused.items())
+        )
         return (
             f"published {s.published} messages on {sum(1 for n in s.per_topic.values() if n)} "
             f"topics{loops}; {s.late} ({100.0 * s.late_fraction:.2f} %) more than "
-            f"{LATE_NS / 1e6:g} ms late, worst {max(s.worst_late_ns, 0) / 1e6:.3f} ms"
+            f"{LATE_NS / 1e6:g} ms late, worst {max(s.worst_late_ns, 0) / 1e6:.3f} ms{refused}"
         )
 
 

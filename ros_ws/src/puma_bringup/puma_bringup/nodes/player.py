@@ -2,11 +2,12 @@
 
 A thin adapter around :mod:`puma_bag.replay` (what to publish, and when). Every selected topic
 is republished **raw** (the recorded CDR bytes), under its recorded type, offering the QoS its
-recorded publishers offered, optionally remapped. A message logged at ``t`` is published at
-``start + (t − t0) / rate`` on the steady clock by a 1 ms timer; messages more than 5 ms late
-are counted and reported. With ``clock`` (default) ``/clock`` carries the log time being played
-(as ``ros2 bag play --clock``) and the recording's own ``/clock`` is not replayed. A topic that
-another node already publishes is warned about once.
+recorded publishers offered, optionally remapped; a message whose bytes do not decode as its
+type (a damaged file) is not published, but warned about and counted. A message logged at
+``t`` is published at ``start + (t − t0) / rate`` on the steady clock by a 1 ms timer; messages
+more than 5 ms late are counted and reported. With ``clock`` (default) ``/clock`` carries the
+log time being played (as ``ros2 bag play --clock``) and the recording's own ``/clock`` is not
+replayed. A topic that another node already publishes is warned about once.
 
 Control at runtime is through ROS parameters (``paused``, ``rate``, ``seek_s``, ``loop``,
 ``progress``; ``ros2 param set /player rate 2.0``), checked in an on-set callback: a bad value
@@ -34,6 +35,7 @@ from rclpy.clock_type import ClockType
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.utilities import try_shutdown
@@ -171,6 +173,9 @@ class PlayerNode(Node):
             t.name: self.create_publisher(classes[t.name], t.output, t.qos.to_rclpy())
             for t in plan.topics
         }
+        self._classes = classes
+        self._types = {t.name: t.type for t in plan.topics}
+        self._refused_topics: set[str] = set()  #: topics with a message that did not decode
         self._outputs = [t.output for t in plan.topics]
         self._clock_pub = publisher(self, topics.CLOCK) if options.clock else None
         if self._clock_pub is not None:
@@ -252,8 +257,22 @@ class PlayerNode(Node):
                 self._progress = bool(p.value)
 
     # -- timers -------------------------------------------------------------------------
-    def _emit(self, topic: str, data: bytes) -> None:
+    def _emit(self, topic: str, data: bytes) -> bool:
+        """Publish ``data`` on ``topic``'s output if it decodes as the topic's type (False, and
+        a warning the first time on each topic, if it does not: garbage is not republished)."""
+        try:
+            deserialize_message(data, self._classes[topic])
+        except Exception as error:  # rclpy raises RMWError (and others) on bad CDR
+            if topic not in self._refused_topics:
+                self._refused_topics.add(topic)
+                self.get_logger().warning(
+                    f"{topic}: a recorded message does not decode as {self._types[topic]} "
+                    f"({type(error).__name__}); such messages are not published (the summary "
+                    "counts them)"
+                )
+            return False
         self._topic_publishers[topic].publish(data)
+        return True
 
     def _on_tick(self) -> None:
         if not self.playback.finished and self.playback.poll(self._emit):
