@@ -7,6 +7,7 @@ default cannot leave them stale.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -14,12 +15,13 @@ from typing import Any
 import pytest
 import rclpy
 import yaml
+from rcl_interfaces.srv import SetParameters
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from puma_dsp.nodes.dsp import DspNode
-from puma_runtime.node import prioritise_wall_time
+from puma_runtime.node import make_executor, prioritise_wall_time
 from puma_sim.nodes.board import BoardNode
 from puma_sim.nodes.plant import PlantNode
 from puma_upper.nodes.upper import UpperNode
@@ -119,3 +121,40 @@ def test_a_number_outside_its_range_refuses_to_start_naming_it(
         factory(context=context, parameter_overrides=[  # type: ignore[call-arg]
             Parameter(name, value=value)])  # type: ignore[no-untyped-call]
     assert str(refused.value) == sentence
+
+
+@pytest.mark.parametrize(("factory", "name", "value", "sentence"), [
+    (DspNode, "gains.kp", math.nan,
+     "parameter gains.kp is not declared by /dsp (it declares gains.kg, gains.td, gains.ti)"),
+    (DspNode, "gains.kg", math.nan,
+     "pid gain kg of joint 1 is nan V/rad; it must be a finite non-negative number"),
+    (DspNode, "gains.kg", "fast", "Wrong parameter type, expected 'Type.DOUBLE' got 'Type.STRING'"),
+    (PlantNode, "payload", 1.0, "parameter payload is not declared by /plant"),
+    (UpperNode, "method", "quintic", "quintic"),
+    (UpperNode, "speed", 2.0, "parameter speed is not declared by /upper"),
+])
+def test_the_parameter_service_refuses_a_bad_or_undeclared_parameter_naming_it(
+    context: Context, factory: type[Node], name: str, value: Any, sentence: str
+) -> None:
+    """What ``ros2 param set`` shows: the reason from the node's set_parameters service."""
+    node = factory(context=context)  # type: ignore[call-arg]
+    client_node = Node("param_client", context=context)
+    executor = make_executor(context)
+    executor.add_node(node)
+    executor.add_node(client_node)
+    try:
+        client = client_node.create_client(
+            SetParameters, f"{node.get_fully_qualified_name()}/set_parameters")
+        assert client.wait_for_service(timeout_sec=10.0)
+        request = SetParameters.Request(parameters=[
+            Parameter(name, value=value).to_parameter_msg()])  # type: ignore[no-untyped-call]
+        future = client.call_async(request)
+        executor.spin_until_future_complete(future, timeout_sec=10.0)
+        assert future.done()
+        (result,) = future.result().results
+    finally:
+        executor.shutdown()
+        client_node.destroy_node()  # type: ignore[no-untyped-call]
+        node.destroy_node()  # type: ignore[no-untyped-call]
+    assert not result.successful
+    assert sentence in result.reason

@@ -23,10 +23,15 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterNotDeclaredException,
+)
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.utilities import ok, try_shutdown
@@ -44,7 +49,43 @@ from puma_runtime.gc_pauses import process_pauses, untimed_collect
 from puma_runtime.realtime import check_priority, realtime_priority
 
 
-class TimedNode(Node):
+class UndeclaredParameterError(ParameterNotDeclaredException):
+    """A parameter the node does not declare, named with those it does of the same group."""
+
+    def __init__(self, node: Node, names: Sequence[str]) -> None:
+        group = {name.rpartition(".")[0] for name in names} - {""}
+        near = sorted(
+            declared for declared in node._parameters
+            if declared.rpartition(".")[0] in group
+        )
+        hint = f" (it declares {', '.join(near)})" if near else ""
+        Exception.__init__(
+            self,
+            f"parameter {', '.join(names)} is not declared by "
+            f"{node.get_fully_qualified_name()}{hint}",
+        )
+
+
+class NamedParameterNode(Node):
+    """A node that names the undeclared parameters it refuses (``ros2 param set`` shows it).
+
+    rclpy Jazzy's ``Node._check_undeclared_parameters`` tests its generator of undeclared names
+    with ``any()``, which consumes it, and then lists what is left: the parameter service
+    answers "Invalid access to undeclared parameter(s): []". This check runs first and raises
+    the same exception type with the names.
+    """
+
+    def _check_undeclared_parameters(self, parameter_list: list[Parameter]) -> None:
+        unknown = [
+            p.name for p in parameter_list
+            if isinstance(p, Parameter) and p.name not in self._parameters
+        ]
+        if unknown and not self._allow_undeclared_parameters:
+            raise UndeclaredParameterError(self, unknown)
+        super()._check_undeclared_parameters(parameter_list)
+
+
+class TimedNode(NamedParameterNode):
     """A node whose every callback (subscriptions by topic, timers and parameter callbacks by
     the callback's name) is timed in :attr:`callback_times`; with its process's garbage
     collections (:attr:`gc_pauses`, :func:`~puma_runtime.gc_pauses.process_pauses`) they
@@ -467,9 +508,11 @@ __all__ = [
     "CONTROLLER_PRIORITY",
     "HARDWARE_PRIORITY",
     "Matched",
+    "NamedParameterNode",
     "StopRequest",
     "Throttle",
     "TimedNode",
+    "UndeclaredParameterError",
     "declare",
     "freeze_startup_objects",
     "make_executor",

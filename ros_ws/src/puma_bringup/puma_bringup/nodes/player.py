@@ -33,7 +33,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.context import Context
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
@@ -52,7 +51,7 @@ from puma_bag.replay import (
     plan_replay,
 )
 from puma_msgs_py import topics
-from puma_runtime.node import declare, make_executor, publisher, steady_ns
+from puma_runtime.node import NamedParameterNode, declare, make_executor, publisher, steady_ns
 
 NAME: Final = "player"
 TICK_S: Final = 0.001
@@ -124,7 +123,7 @@ def options_of(values: dict[str, Any]) -> ReplayOptions:
     )
 
 
-class PlayerNode(Node):
+class PlayerNode(NamedParameterNode):
     """Replays ``path`` (or the given open ``reader``); see the module docstring.
 
     Raises ``ValueError`` (a :class:`ReplayError`, a ``NotMcapError``) for a bad parameter or

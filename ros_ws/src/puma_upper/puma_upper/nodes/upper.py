@@ -40,7 +40,6 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
 from trajectory_msgs.msg import JointTrajectory
@@ -67,6 +66,7 @@ from puma_msgs_py.limits import H_RANGE
 from puma_msgs_py.topics import topic_spec
 from puma_runtime.node import (
     Matched,
+    NamedParameterNode,
     declare,
     once_when,
     publisher,
@@ -178,7 +178,7 @@ class _Current:
     preempted: int | None
 
 
-class UpperNode(Node):
+class UpperNode(NamedParameterNode):
     """The upper level (the thesis's PC); see the module docstring."""
 
     def __init__(self, node_name: str = NAME, **kwargs: Any) -> None:
