@@ -150,8 +150,8 @@ def test_the_parameter_service_refuses_a_bad_or_undeclared_parameter_naming_it(
             Parameter(name, value=value).to_parameter_msg()])  # type: ignore[no-untyped-call]
         future = client.call_async(request)
         executor.spin_until_future_complete(future, timeout_sec=10.0)
-        assert future.done()
-        (result,) = future.result().results
+        assert future.done()  # type: ignore[no-untyped-call]
+        (result,) = future.result().results  # type: ignore[no-untyped-call]
     finally:
         executor.shutdown()
         client_node.destroy_node()  # type: ignore[no-untyped-call]
