@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
@@ -29,6 +30,8 @@ from puma_msgs_py.codecs.messages import (
     trajectory_to_msg,
 )
 from puma_msgs_py.codecs.stamps import (
+    exact_seconds_to_ns,
+    ns_to_exact_seconds,
     ns_to_sec_nanosec,
     ns_to_step,
     seconds_to_ns,
@@ -382,3 +385,16 @@ def test_received_trajectory_without_points_is_rejected(decode: Any) -> None:
     msg.points = [JointTrajectoryPoint(positions=[0.0, 0.0])]
     with pytest.raises(TrajectoryError, match="point 0 has 2 positions for 3 joints"):
         decode(msg)
+
+
+@pytest.mark.parametrize("ns", [0, 1, 5_000_000, -1_000_000_005, 1_798_194_492_739_987_600])
+def test_exact_seconds_text_carries_every_nanosecond_both_ways(ns: int) -> None:
+    text = ns_to_exact_seconds(ns)
+    assert len(text.partition(".")[2]) == 9
+    assert exact_seconds_to_ns(text) == ns
+
+
+@pytest.mark.parametrize("text", ["", "1.0000000001", "1e3", "nan", "1.2.3", "--1", " 1"])
+def test_a_text_that_is_not_decimal_seconds_is_refused_naming_it(text: str) -> None:
+    with pytest.raises(StampError, match=re.escape(repr(text))):
+        exact_seconds_to_ns(text)

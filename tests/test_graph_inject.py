@@ -152,7 +152,14 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     with BagReader(record) as bag:
         last_word = max(m.log_time for m in bag.messages([topics.command_topic(2)])) / 1e9
     assert killed >= 1.0
+    assert summary["move_start_s"] == 0.0  # fault times count from the move's start
     assert 2 * H - 1e-9 <= tripped - last_word <= 4 * H + 1e-9, (last_word, tripped)
+    # The lockstep loop no longer waits for the silent DSP once its watchdog tripped: the
+    # recording goes on to the run's end (6 s), and the arm is braked still long before it.
+    with BagReader(record) as bag:
+        stamps = [m.log_time for m in bag.messages([topics.JOINT_STATES])]
+    assert stamps[-1] == round(plan_run(RunOptions()).last_step * H * 1e9)
+    assert last_motion_s(record) < tripped + 1.0
     assert "joint 2 missed 3 consecutive command periods" in summary["faults"][1]["detail"]
     # The card drops the brake-release line at the trip. The recorder logs that message (not a
     # step topic) at the latest /clock it has heard, and the plant sends /clock on its own topic
@@ -161,6 +168,23 @@ def test_a_killed_dsp_trips_the_watchdog_within_three_periods(tmp_path: Path) ->
     line = brake_line(record)
     assert [released for _, released in line][-2:] == [True, False], line
     assert line[-1][0] >= tripped - 1.0 / topics.CLOCK_HZ - 1e-9, (line, tripped)
+    assert no_orphans()
+
+
+def test_in_wall_time_a_kill_lands_after_the_move_start_and_the_reaction_is_recorded(
+    tmp_path: Path,
+) -> None:
+    record = tmp_path / "kill.mcap"
+    code, summary = puma_run("--clock", "wall", "--inject", "kill:dsp2@1.0", "--record",
+                             str(record), cwd=tmp_path)
+    assert code == 5, summary["outcome"]
+    faults = {f["kind"]: f["time"] for f in summary["faults"]}
+    # Both in s from the move's start (not the one relative, the other Unix time)
+    assert 1.0 <= faults["killed"] < faults["watchdog"] < faults["killed"] + 0.5, faults
+    with BagReader(record) as bag:
+        end_s = max(m.log_time for m in bag.messages([topics.JOINT_STATES])) / 1e9
+    # recorded on for the 3 s after the trip
+    assert end_s - summary["move_start_s"] > faults["watchdog"] + 2.5
     assert no_orphans()
 
 

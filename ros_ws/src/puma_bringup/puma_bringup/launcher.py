@@ -72,6 +72,8 @@ class GraphResult:
     errors: dict[str, str] = field(default_factory=dict)
     faults: list[Fault] = field(default_factory=list)  #: every fault event, in order
     peak_rss_mb: dict[str, float] = field(default_factory=dict)  #: per node process (and children)
+    #: ns on the run's clock at which the first move started (None: none was downloaded)
+    move_start_ns: int | None = None
 
 
 class _NoAliasDumper(yaml.SafeDumper):
@@ -105,7 +107,7 @@ def _wait_finished(
     deadline: float,
     interrupt: StopRequest,
     exited: Callable[[], str],
-    tick: Callable[[], None] = lambda: None,
+    tick: Callable[[], bool] = lambda: False,
 ) -> tuple[Outcome, str]:
     """Spin until the plant finished; the outcome and reason otherwise.
 
@@ -117,7 +119,7 @@ def _wait_finished(
     fault_deadline: float | None = None
     seen = 0
     while not monitor.finished:
-        tick()
+        pending = tick()  # injected faults still to come: look again after every callback
         if interrupt.requested:
             return Outcome.INTERRUPTED, "interrupted"
         serious = len(monitor.serious_faults())
@@ -137,11 +139,11 @@ def _wait_finished(
         gone = exited()
         if gone:
             return Outcome.NODE_EXITED, gone
-        if fault_deadline is None:
+        if fault_deadline is None and not pending:
             # Runs the callbacks in C++ until settled, back every 0.1 s.
             executor.spin_until_future_complete(monitor.settled, timeout_sec=0.1)
-        else:  # settled already: spin_until_future_complete would return at once
-            executor.spin_once(timeout_sec=0.01)
+        else:  # settled already (spin_until_future_complete would return at once), or an
+            executor.spin_once(timeout_sec=0.01)  # injected fault due at the next step
     wait_until = time.monotonic() + _FINAL_REPORTS_S
     while not monitor.dsp_reports_in() and time.monotonic() < wait_until:
         executor.spin_once(timeout_sec=0.05)
@@ -199,7 +201,8 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
             )
         reason = _with_likely_cause(outcome, reason, monitor, names)
         result = GraphResult(
-            outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults)
+            outcome, reason, monitor.loop_figures(sim), dict(monitor.errors), list(monitor.faults),
+            move_start_ns=monitor.move_start_ns,
         )
         _stop_composed(executor, nodes)
         return result
@@ -309,7 +312,8 @@ def _stop(processes: dict[str, ForkedProcess], names: Sequence[str]) -> None:
 
 
 class _ProcessFaults:
-    """Injected process faults (``kill``, ``stall``), applied when the run's clock reaches them.
+    """Injected process faults (``kill``, ``stall``), applied when the run's clock reaches their
+    time after the first move's start (none before the move is downloaded).
 
     Each is one fault event, recorded under the node name ``launcher`` (the process that acts).
     A killed or stalled process is expected to stop answering: it does not end the run as a
@@ -326,28 +330,33 @@ class _ProcessFaults:
         self._resume: list[tuple[float, str]] = []  # (monotonic time, node) to SIGCONT
         self.targets: set[str] = set()  #: nodes killed or stopped on purpose
 
-    def __call__(self) -> None:
+    def __call__(self) -> bool:
+        """Apply the faults that are due; True while some are still to come."""
         now = time.monotonic()
         for when, name in [r for r in self._resume if r[0] <= now]:
             self._resume.remove((when, name))
             self._signal(name, signal.SIGCONT)
-        t = self._monitor.run_time_s
-        while self._pending and self._pending[0].at_s <= t:
+        t = self._monitor.move_time_s  # None before the move is downloaded
+        clock_ns = self._monitor.clock_ns
+        while t is not None and clock_ns is not None and self._pending \
+                and self._pending[0].at_s <= t:
             fault = self._pending.pop(0)
             if fault.node not in self._processes:
                 continue
             self.targets.add(fault.node)
+            after = f"{t:.3f} s after the move's start"
             if fault.action == "kill":
                 self._signal(fault.node, signal.SIGKILL)
-                detail = f"{fault.node} killed (SIGKILL) by --inject at t = {t:.3f} s"
+                detail = f"{fault.node} killed (SIGKILL) by --inject {after}"
                 kind = FaultKind.KILLED
             else:
                 self._signal(fault.node, signal.SIGSTOP)
                 self._resume.append((now + fault.for_s, fault.node))
                 detail = (f"{fault.node} stopped (SIGSTOP) for {fault.for_s:g} s by --inject "
-                          f"at t = {t:.3f} s")
+                          f"{after}")
                 kind = FaultKind.STALLED
-            self._monitor.faults.append(Fault(round(t * 1e9), kind, detail, "launcher"))
+            self._monitor.faults.append(Fault(clock_ns, kind, detail, "launcher"))
+        return bool(self._pending)
 
     def _signal(self, name: str, signum: int) -> None:
         process = self._processes[name]
@@ -378,10 +387,11 @@ def run_processes(
     started_s = time.time()  # the shared-memory segments created since are the run's
     rss: dict[str, float | None] = {}
     faults: list[Fault] = []
+    move_start_ns: int | None = None
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     executor = make_executor(context)
-    monitor = RunMonitor(context=context, follow_clock=bool(process_faults), sim=sim)
+    monitor = RunMonitor(context=context, follow_clock=bool(process_faults))
     executor.add_node(monitor)
     injected = _ProcessFaults(process_faults, processes, monitor)
 
@@ -404,7 +414,7 @@ def run_processes(
             reason = _with_likely_cause(outcome, reason, monitor, names)
             injected.release()
             loop, errors = monitor.loop_figures(sim), dict(monitor.errors)
-            faults = list(monitor.faults)
+            faults, move_start_ns = list(monitor.faults), monitor.move_start_ns
             rss = _peak_rss_by_process(processes)
             _stop_recorder_last(processes)
     finally:
@@ -416,7 +426,7 @@ def run_processes(
         try_shutdown(context=context)
         remove_zombie_segments(since_s=started_s)  # of the processes killed (SIGKILL)
     peaks = {name: mb for name, mb in rss.items() if mb is not None}
-    return GraphResult(outcome, reason, loop, errors, faults, peaks)
+    return GraphResult(outcome, reason, loop, errors, faults, peaks, move_start_ns)
 
 
 def bring_up(

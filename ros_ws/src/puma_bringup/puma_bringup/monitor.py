@@ -18,6 +18,7 @@ from rclpy.task import Future
 from puma_analysis.loop import dsp_report_totals
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg, status_from_msg
+from puma_msgs_py.codecs.stamps import exact_seconds_to_ns
 from puma_msgs_py.faults import Fault, fault_from_status
 from puma_runtime.node import subscription
 
@@ -27,7 +28,7 @@ DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
 class RunMonitor(Node):
     """Latest ``/diagnostics`` status per node name, and how many came after the finish."""
 
-    def __init__(self, *, follow_clock: bool = False, sim: bool = True, **kwargs: Any) -> None:
+    def __init__(self, *, follow_clock: bool = False, **kwargs: Any) -> None:
         super().__init__("operator", **kwargs)  # the run's operator role
         self.latest: dict[str, Status] = {}
         self.errors: dict[str, str] = {}  #: first ERROR message per node
@@ -42,24 +43,33 @@ class RunMonitor(Node):
         #: the upper level's latest state on ``/upper/status`` (latched: a late monitor still
         #: has it), ``""`` before any
         self.upper_state = ""
+        #: ns on the run's clock at which the first move starts (the upper level's ``start``),
+        #: None until it has downloaded one: the origin of injected times and of fault times
+        self.move_start_ns: int | None = None
         subscription(self, topics.STATUS, self._on_status)
-        #: s on the run's clock since its first step (``follow_clock`` only), from the stamps
-        #: of ``/joint_states``, which the plant publishes every step: in simulated time the
-        #: stamp itself (step k is k·h); in wall time the stamp less the first one seen here
-        #: (the launcher may discover the plant a little after it started)
-        self.run_time_s = 0.0
-        self._first_stamp_ns: int | None = 0 if sim else None
+        #: ns on the run's clock of the latest step (``follow_clock`` only): the stamp of
+        #: ``/joint_states``, which the plant publishes every step
+        self.clock_ns: int | None = None
         if follow_clock:
             subscription(self, topics.JOINT_STATES, self._on_state)
 
     def _on_status(self, msg: Any) -> None:
-        self.upper_state = status_from_msg(msg).values.get("state", "")
+        values = status_from_msg(msg).values
+        self.upper_state = values.get("state", "")
+        start = values.get("start", "")
+        if start and self.move_start_ns is None:
+            self.move_start_ns = exact_seconds_to_ns(start)
 
     def _on_state(self, msg: Any) -> None:
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        if self._first_stamp_ns is None:
-            self._first_stamp_ns = stamp
-        self.run_time_s = (stamp - self._first_stamp_ns) / 1e9
+        self.clock_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+    @property
+    def move_time_s(self) -> float | None:
+        """s since the first move's start on the run's clock (negative before it; None until
+        the move is downloaded and a step heard; ``follow_clock`` only)."""
+        if self.clock_ns is None or self.move_start_ns is None:
+            return None
+        return (self.clock_ns - self.move_start_ns) / 1e9
 
     def _on_diagnostics(self, msg: Any) -> None:
         _, statuses = diagnostics_from_msg(msg)

@@ -130,6 +130,8 @@ class JointController:
         )
         self.events: list[Fault] = []  #: faults not yet drained by the node, in order
         self.t_ns = 0  #: time of the last sample (ns), set before the law steps
+        #: start (ns) of the first move downloaded (None before any): injected times count from it
+        self.first_move_start_ns: int | None = None
         self.angle = math.nan  #: joint angle of the last sample (rad)
         self.reference = Reference(math.nan)  #: reference of the last sample
         self.volts = 0.0  #: law output of the last sample (V)
@@ -152,6 +154,8 @@ class JointController:
         """Take a downloaded move; it replaces (preempts) the previous one, or ends a hold."""
         self._table = table
         self._held = None
+        if self.first_move_start_ns is None:
+            self.first_move_start_ns = table.start_ns
 
     def hold(self) -> None:
         """Stop: hold the last sample's angle until the next download (an empty trajectory,

@@ -31,12 +31,15 @@ class NanFrom:
     from_ns : int
         The first time (ns, the controller's clock) at which the output is NaN.
     now_ns : callable
-        Returns the time (ns) of the step being taken.
+        Returns the time (ns) of the step being taken, or None while there is none to count
+        (the output is then the law's).
     """
 
     __slots__ = ("_from_ns", "_law", "_now_ns")
 
-    def __init__(self, law: ControlLaw, from_ns: int, now_ns: Callable[[], int]) -> None:
+    def __init__(
+        self, law: ControlLaw, from_ns: int, now_ns: Callable[[], int | None]
+    ) -> None:
         self._law = law
         self._from_ns = from_ns
         self._now_ns = now_ns
@@ -79,19 +82,25 @@ class NanFrom:
     def step(self, measurement: float, reference: Reference) -> float:
         """The wrapped law's step; its volts (V) before ``from_ns``, NaN from then on."""
         volts = self._law.step(measurement, reference)
-        return math.nan if self._now_ns() >= self._from_ns else volts
+        now = self._now_ns()
+        return math.nan if now is not None and now >= self._from_ns else volts
 
     def __repr__(self) -> str:
         return f"NanFrom({self._law!r}, from_ns={self._from_ns!r})"
 
 
 def inject_nan(controller: JointController, from_ns: int) -> None:
-    """Make ``controller``'s law give NaN from ``from_ns`` (ns, its clock) on.
+    """Make ``controller``'s law give NaN from ``from_ns`` (ns) after the start of the first
+    move it was given (``--inject nan:lawJ@T``: T s after the move's start, in either clock).
 
     Wraps the law the controller holds in :class:`NanFrom`, timed by the controller's sample
     time; a law assigned to the controller later is not wrapped.
     """
-    controller.law = NanFrom(controller.law, from_ns, lambda: controller.t_ns)
+    def since_move_start() -> int | None:
+        start = controller.first_move_start_ns
+        return None if start is None else controller.t_ns - start
+
+    controller.law = NanFrom(controller.law, from_ns, since_move_start)
 
 
 __all__ = ["NanFrom", "inject_nan"]

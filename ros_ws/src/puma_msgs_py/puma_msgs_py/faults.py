@@ -68,9 +68,10 @@ class Fault:
         (``hold`` or ``brake``), but ``brake`` if the fault leaves a joint unable to hold."""
         return "brake" if self.kind in BRAKING_KINDS else abort_action
 
-    def as_dict(self) -> dict[str, Any]:
-        """The JSON form of ``puma run``'s ``"faults"`` list."""
-        return {"time": self.t_ns / 1e9, "node": self.node, "kind": str(self.kind),
+    def as_dict(self, origin_ns: int = 0) -> dict[str, Any]:
+        """The JSON form of ``puma run``'s ``"faults"`` list; ``time`` in s from ``origin_ns``
+        on the run's clock (``puma run``: the first move's start)."""
+        return {"time": (self.t_ns - origin_ns) / 1e9, "node": self.node, "kind": str(self.kind),
                 "detail": self.detail}
 
 

@@ -35,6 +35,24 @@ def seconds_to_ns(seconds: float) -> int:
     return round(seconds * NS_PER_S)
 
 
+def ns_to_exact_seconds(ns: int) -> str:
+    """``ns`` as a decimal text of seconds with all nine digits (``-1.000000005``): what a
+    status value holds when a time must survive the text exactly."""
+    sign = "-" if ns < 0 else ""
+    return f"{sign}{abs(ns) // NS_PER_S}.{abs(ns) % NS_PER_S:09d}"
+
+
+def exact_seconds_to_ns(text: str) -> int:
+    """The ns of :func:`ns_to_exact_seconds`'s text (any decimal seconds, to the ns);
+    :class:`StampError` naming the text if it is not one."""
+    negative = text.startswith("-")
+    whole, _, fraction = text.removeprefix("-").partition(".")
+    if not (whole.isdigit() and (fraction.isdigit() or not fraction)) or len(fraction) > 9:
+        raise StampError(f"time {text!r} is not a decimal number of seconds to the ns")
+    ns = int(whole) * NS_PER_S + int(fraction.ljust(9, "0"))
+    return -ns if negative else ns
+
+
 def check_period_ns(period_ns: int) -> int:
     """Return ``period_ns`` if it is a positive integer; :class:`StampError` otherwise."""
     if isinstance(period_ns, bool) or not isinstance(period_ns, int) or period_ns <= 0:
@@ -107,6 +125,8 @@ __all__ = [
     "NS_PER_S",
     "StampLike",
     "check_period_ns",
+    "exact_seconds_to_ns",
+    "ns_to_exact_seconds",
     "ns_to_sec_nanosec",
     "ns_to_step",
     "seconds_to_ns",

@@ -411,6 +411,12 @@ class Board:
         return self._missed[0], self._missed[1], self._missed[2]
 
     @property
+    def silent(self) -> tuple[bool, bool, bool]:
+        """Per joint: its watchdog limit is reached (0 V until a fresh word comes)."""
+        limit = self._watchdog
+        return tuple(m >= limit for m in self._missed)  # type: ignore[return-value]
+
+    @property
     def stale_commands(self) -> tuple[int, int, int]:
         """Command words ignored as stale (wrong stamp, or after :meth:`actuate`), per joint."""
         return self._stale[0], self._stale[1], self._stale[2]

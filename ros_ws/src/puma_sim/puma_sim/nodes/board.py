@@ -6,7 +6,9 @@ operator's ``/board/brake_release`` request and the watchdog → ``/plant/brake_
 
 * **lockstep**: step k's volts go out once the three replies stamped k are in; once every DSP
   has answered once, a reply missing ``reply_timeout_s`` (wall) counts as a missed period, so a
-  dead DSP stops the arm, not the run. A repeated state is answered with what was sent for it.
+  dead DSP stops the arm, not the run; once its watchdog limit is reached it is no longer
+  waited for (the loop runs on at full speed; a reply in time still counts). A repeated state
+  is answered with what was sent for it.
 * **wall** (the default): a word is fresh for the sample in hand when it arrives; a joint
   that has not written by the next sample misses a period. The brakes are released only once
   every DSP has written (a DSP still loading its move must not leave a joint at 0 V while the
@@ -167,8 +169,12 @@ class BoardNode(TimedNode):
         self._sent = {}
         self._fresh = set()
         self._sensed_at = steady_ns()
-        delivered = self.board.delivered
-        self._expected = {j for j in topics.JOINTS if delivered[j - 1]}
+        delivered, silent = self.board.delivered, self.board.silent
+        # Lockstep waits for the replies of the joints whose sample went out, but not for a
+        # DSP the watchdog has given up on (its joint is at 0 V and braked): the loop runs on
+        # at full speed, so the recording shows the arm come to rest. Its reply still counts
+        # when it comes in time (a restarted DSP takes part again).
+        self._expected = {j for j in topics.JOINTS if delivered[j - 1] and not silent[j - 1]}
         for j, w in zip(topics.JOINTS, words, strict=True):
             if not delivered[j - 1]:
                 continue  # lost on the way (injected)

@@ -9,8 +9,10 @@ runs in real time. ``--offline`` runs the same loop with no ROS.
 Safety and faults: ``--path-tolerance RAD`` aborts a move whose error leaves it (the arm then
 holds, or brakes with ``--abort-action brake``); ``--inject SPEC`` (repeatable) injects a fault
 (``kill:dsp2@2.0``, ``stall:board@1.5+0.1``, ``drop:dac3=0.2``, ``drop:encoder1=0.1``,
-``delay:encoder1=2ms``, ``noise:adc=3lsb``, ``nan:law1@2.5``; see puma_bringup.inject). Every
-fault is listed in the JSON's "faults" with time, node, kind and detail.
+``delay:encoder1=2ms``, ``noise:adc=3lsb``, ``nan:law1@2.5``; see puma_bringup.inject); its
+times are s after the first move's start, in either clock. Every fault is listed in the JSON's
+"faults" with time (s from the move's start, ``"move_start_s"`` on the run's clock), node, kind
+and detail.
 
 Your own move: ``--scenario FILE.yaml`` runs a scenario file (docs/running.md, "Your own
 move"); ``--from Q1 Q2 Q3 --to Q1 Q2 Q3 --duration T [--planner 434|353|5cubic]`` (rad, s) a
@@ -30,7 +32,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from puma_analysis.metrics import JointMetrics
 from puma_bringup.forkserver import ForkServer
@@ -193,11 +195,18 @@ def _record_path(args: argparse.Namespace, scenario: str) -> Path:
     return path
 
 
-RunOutcome = tuple[
-    int, str, dict[str, Any], list[JointMetrics] | None, list[Fault], dict[str, list[int]] | None
-]
-"""A run's exit code, reason, loop figures, per-joint metrics (None: none recorded), faults,
-and the lockstep steps missing from its recording per every-step topic (None: not checked)."""
+class RunOutcome(NamedTuple):
+    """How a run went, for its summary."""
+
+    code: int  #: the exit code
+    reason: str
+    loop: dict[str, Any]  #: loop figures
+    metrics: list[JointMetrics] | None  #: per joint (None: none recorded)
+    faults: list[Fault]
+    #: the lockstep steps missing from its recording per every-step topic (None: not checked)
+    missing: dict[str, list[int]] | None
+    #: ns on the run's clock at which the first move started (None: none was downloaded)
+    move_start_ns: int | None
 
 
 def _warn_if_unprioritised(priority: int) -> None:
@@ -241,15 +250,17 @@ def _run_graph(
         recorded = read_run(path) if path.exists() else None
         metrics = recorded.metrics() if recorded is not None else None
     except RecordingError as error:
-        if result.outcome is not Outcome.OK:  # a run cut short may lack what metrics need
-            return int(result.outcome), result.reason, loop, None, result.faults, None
-        return 1, f"{result.reason}; {error}", loop, None, result.faults, None
+        code = int(result.outcome) if result.outcome is not Outcome.OK else 1
+        reason = result.reason if result.outcome is not Outcome.OK else f"{result.reason}; {error}"
+        # (a run cut short may lack what metrics need: its own outcome stands)
+        return RunOutcome(code, reason, loop, None, result.faults, None, result.move_start_ns)
     # Checked in a finished lockstep run of the whole graph (a run cut short lacks its end).
     whole = sim and args.nodes is None and result.outcome is Outcome.OK
     missing = None
     if recorded is not None and whole:
         missing = recorded.missing_steps(plan.h_ns, plan.last_step)
-    return int(result.outcome), result.reason, loop, metrics, result.faults, missing
+    return RunOutcome(int(result.outcome), result.reason, loop, metrics, result.faults, missing,
+                      result.move_start_ns)
 
 
 def _run_offline(plan: RunPlan) -> RunOutcome:
@@ -259,10 +270,8 @@ def _run_offline(plan: RunPlan) -> RunOutcome:
     loop = {"ticks": 3 * (plan.last_step + 1), "missed": 0, "jitter_p99_ms": None}
     faults = list(record.faults)
     serious = record.serious_faults
-    if not serious:
-        return 0, "finished", loop, record.metrics(), faults, None
-    first = serious[0]
-    return 5, first.summary, loop, record.metrics(), faults, None
+    code, reason = (5, serious[0].summary) if serious else (0, "finished")
+    return RunOutcome(code, reason, loop, record.metrics(), faults, None, plan.start_ns)
 
 
 def _print_table(summary: dict[str, Any]) -> None:
@@ -308,10 +317,8 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace, server: ForkServer | None) -> int:
     plan = plan_run(_options(args))
     path = None if args.offline else _record_path(args, plan.scenario.name)
-    if path is None:
-        code, reason, loop, metrics, faults, missing = _run_offline(plan)
-    else:
-        code, reason, loop, metrics, faults, missing = _run_graph(args, plan, path, server)
+    outcome = _run_offline(plan) if path is None else _run_graph(args, plan, path, server)
+    code, reason, loop, metrics, faults, missing, move_start_ns = outcome
     summary = {
         "scenario": plan.scenario.name, "law": args.law, "clock": args.clock,
         "sensors": args.sensors, "homing": args.homing,
@@ -319,7 +326,9 @@ def _run(args: argparse.Namespace, server: ForkServer | None) -> int:
         "joints": [m.as_dict() for m in metrics or []],
         "loop": loop, "recording": str(path) if path is not None and path.exists() else None,
         "recording_missing_steps": None if missing is None else sum(map(len, missing.values())),
-        "faults": [f.as_dict() for f in faults],
+        # fault times in s from the first move's start (on the run's clock when none started)
+        "move_start_s": None if move_start_ns is None else move_start_ns / 1e9,
+        "faults": [f.as_dict(move_start_ns or 0) for f in faults],
         "outcome": reason, "exit_code": code,
     }
     for topic, steps in (missing or {}).items():

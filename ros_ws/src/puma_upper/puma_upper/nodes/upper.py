@@ -59,7 +59,7 @@ from puma_msgs_py.codecs.messages import (
     trajectory_from_msg,
     trajectory_to_cdr,
 )
-from puma_msgs_py.codecs.stamps import NS_PER_S, stamp_to_ns
+from puma_msgs_py.codecs.stamps import NS_PER_S, ns_to_exact_seconds, stamp_to_ns
 from puma_msgs_py.errors import ContractError
 from puma_msgs_py.faults import fault_from_status
 from puma_msgs_py.limits import H_RANGE
@@ -559,8 +559,8 @@ class UpperNode(NamedParameterNode):
             "outcome": outcome,
             "move": str(current.number) if current else "0",
             "source": current.move.source if current else "",
-            "start": _seconds_exact(current.move.start_ns) if current else "",
-            "end": _seconds_exact(current.move.end_ns) if current else "",
+            "start": ns_to_exact_seconds(current.move.start_ns) if current else "",
+            "end": ns_to_exact_seconds(current.move.end_ns) if current else "",
             "progress": f"{self._progress():.3f}" if current else "",
         }
         status = Status(NAME, level, message, values)
@@ -614,11 +614,6 @@ def is_lower_level(name: str) -> bool:
 
 def _seconds(ns: int) -> str:
     return f"{ns / NS_PER_S:.3f}"
-
-
-def _seconds_exact(ns: int) -> str:
-    sign = "-" if ns < 0 else ""
-    return f"{sign}{abs(ns) // NS_PER_S}.{abs(ns) % NS_PER_S:09d}"
 
 
 def main() -> int:
