@@ -38,6 +38,7 @@ from puma_bringup.graph import NodeSpec, params_document
 from puma_bringup.inject import ProcessFault
 from puma_bringup.monitor import RunMonitor
 from puma_bringup.nodes.recorder import RecorderNode, drain
+from puma_msgs_py.codecs.diagnostics import process_id
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_runtime.node import StopRequest, make_executor, spin_for
 from puma_runtime.shm import remove_zombie_segments
@@ -59,6 +60,7 @@ class Outcome(enum.IntEnum):
     FAULT = 5  #: a fault event at ERROR level (tolerance, watchdog, sensor timeout, law …)
     NODE_EXITED = 3  #: a node process ended before the run finished
     TIMEOUT = 4  #: the run did not finish within the deadline
+    CROSS_TALK = 6  #: a node of another graph is heard under one of this run's names
     INTERRUPTED = 130  #: Ctrl-C / SIGTERM
 
 
@@ -94,7 +96,7 @@ def _with_likely_cause(
     has two nodes of one of ``names``: another graph on the same domain
     (:meth:`RunMonitor.twins`; not a reason to stop by itself: a node that ended moments ago
     can still be listed)."""
-    if outcome in (Outcome.OK, Outcome.INTERRUPTED):
+    if outcome in (Outcome.OK, Outcome.INTERRUPTED, Outcome.CROSS_TALK):  # or said already
         return reason
     twins = monitor.twins(names)
     return f"{reason}; {twins}" if twins else reason
@@ -122,6 +124,8 @@ def _wait_finished(
         pending = tick()  # injected faults still to come: look again after every callback
         if interrupt.requested:
             return Outcome.INTERRUPTED, "interrupted"
+        if monitor.foreign:
+            return Outcome.CROSS_TALK, monitor.cross_talk()
         serious = len(monitor.serious_faults())
         if serious > seen:
             seen = serious
@@ -193,6 +197,7 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
     try:
         nodes.extend(compose(specs, context, executor))
         monitor = RunMonitor(context=context)
+        _expect(monitor, dict.fromkeys(names))
         nodes.append(monitor)
         executor.add_node(monitor)
         with StopRequest() as interrupt:
@@ -288,6 +293,12 @@ def _start_processes(
         for spec in specs
     ]
     return server.fork(requests)
+
+
+def _expect(monitor: RunMonitor, pids: dict[str, int | None]) -> None:
+    """Tell ``monitor`` the process of each node (by name) this run started (None: this one)."""
+    for name, pid in pids.items():
+        monitor.expect(name, process_id(pid))
 
 
 def _stop_recorder_last(processes: dict[str, ForkedProcess]) -> None:
@@ -408,6 +419,7 @@ def run_processes(
     try:
         with StopRequest() as interrupt:
             processes.update(_start_processes(specs, workdir, server))
+            _expect(monitor, {name: p.pid for name, p in processes.items()})
             outcome, reason = _wait_finished(
                 executor, monitor, names, time.monotonic() + timeout_s, interrupt, exited, injected,
             )
@@ -438,7 +450,8 @@ def bring_up(
     ``announce`` gets one sentence when the arm is ready (its ``ready`` status after the
     brakes' release) and one for each ERROR a node reports. The run ends ``INTERRUPTED`` on a
     signal (its normal end: every node is stopped cleanly, the recorder last, which finishes
-    its file) or ``NODE_EXITED`` when a node process ends by itself. ``server``: as
+    its file), ``NODE_EXITED`` when a node process ends by itself, or ``CROSS_TALK`` when a
+    node of another graph is heard under one of its names. ``server``: as
     :func:`run_processes`'s (not composed).
     """
     if not composed:
@@ -458,9 +471,11 @@ def bring_up(
         with StopRequest() as interrupt:
             if composed:
                 nodes = compose(specs, context, executor)
+                _expect(monitor, {spec.name: None for spec in specs})
             else:
                 assert server is not None
                 processes.update(_start_processes(specs, workdir, server))
+                _expect(monitor, {name: p.pid for name, p in processes.items()})
             ready = False
             told: set[str] = set()
             while not interrupt.requested:
@@ -472,6 +487,9 @@ def bring_up(
                     if name not in told:
                         told.add(name)
                         announce(f"{name} reports an error: {message}")
+                if monitor.foreign:
+                    outcome, reason = Outcome.CROSS_TALK, monitor.cross_talk()
+                    break
                 gone = [(n, p.returncode) for n, p in processes.items() if p.poll() is not None]
                 if gone:
                     name, code = gone[0]

@@ -26,7 +26,11 @@ DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
 
 
 class RunMonitor(Node):
-    """Latest ``/diagnostics`` status per node name, and how many came after the finish."""
+    """Latest ``/diagnostics`` status per node name, and how many came after the finish.
+
+    A status under the name of a node this run started but from another process (its
+    ``process`` value) is not this run's: it is kept in :attr:`foreign` and settles the run.
+    """
 
     def __init__(self, *, follow_clock: bool = False, **kwargs: Any) -> None:
         super().__init__("operator", **kwargs)  # the run's operator role
@@ -47,14 +51,48 @@ class RunMonitor(Node):
         #: None until it has downloaded one: the origin of injected times and of fault times
         self.move_start_ns: int | None = None
         subscription(self, topics.STATUS, self._on_status)
+        #: ``host:pid`` of the process of each node this run started (:meth:`expect`)
+        self._processes: dict[str, str] = {}
+        #: node name → the other process heard under it: another graph on the domain
+        self.foreign: dict[str, str] = {}
         #: ns on the run's clock of the latest step (``follow_clock`` only): the stamp of
         #: ``/joint_states``, which the plant publishes every step
         self.clock_ns: int | None = None
         if follow_clock:
             subscription(self, topics.JOINT_STATES, self._on_state)
 
+    def expect(self, name: str, process: str) -> None:
+        """Node ``name`` of this run runs in ``process`` (``host:pid``): a status under that
+        name from another process belongs to another graph (:attr:`foreign`)."""
+        self._processes[name] = process
+
+    def _is_foreign(self, status: Status) -> bool:
+        expected = self._processes.get(status.name)
+        if expected is None or not status.process or status.process == expected:
+            return False
+        if status.name not in self.foreign:
+            self.foreign[status.name] = status.process
+            self._settle()
+        return True
+
+    def cross_talk(self) -> str:
+        """``""``, or the sentence naming a node of another graph heard under this run's name."""
+        if not self.foreign:
+            return ""
+        name, process = next(iter(self.foreign.items()))
+        domain = os.environ.get("ROS_DOMAIN_ID", "0")
+        return (
+            f"another graph runs on ROS_DOMAIN_ID {domain}: {self.get_namespace().rstrip('/')}/"
+            f"{name} is heard from process {process}, not from this run's "
+            f"{self._processes[name]}; give each run its own domain (unset ROS_DOMAIN_ID and "
+            "puma run claims a free one) or a namespace"
+        )
+
     def _on_status(self, msg: Any) -> None:
-        values = status_from_msg(msg).values
+        status = status_from_msg(msg)
+        if self._is_foreign(status):
+            return
+        values = status.values
         self.upper_state = values.get("state", "")
         start = values.get("start", "")
         if start and self.move_start_ns is None:
@@ -74,6 +112,8 @@ class RunMonitor(Node):
     def _on_diagnostics(self, msg: Any) -> None:
         _, statuses = diagnostics_from_msg(msg)
         for status in statuses:
+            if self._is_foreign(status):
+                continue  # none of this run's: not its state, not its fault
             fault = fault_from_status(status)
             if fault is not None:  # an event, not a node's state
                 if not self.finished:

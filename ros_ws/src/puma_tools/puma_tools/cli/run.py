@@ -20,7 +20,7 @@ point-to-point move by the standard scenario's knot rule, qf held 2 s (or to --r
 
 Exit codes: 0 finished; 1 a node reported an error; 2 bad arguments; 3 a node process exited
 early; 4 timed out; 5 a fault (tolerance, watchdog, sensor timeout, non-finite law output …);
-130 interrupted.
+6 another graph heard on the domain; 130 interrupted.
 """
 
 from __future__ import annotations

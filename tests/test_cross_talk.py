@@ -1,0 +1,105 @@
+"""Another graph on the run's domain is detected and named: its nodes' statuses come from
+processes the run did not start (every status carries its publisher's ``host:pid``), and both
+runs stop with exit code 6 saying so. A node that ended is not heard, so a stale discovery
+entry is never taken for one."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import rclpy
+from rclpy.context import Context
+
+from puma_bringup.monitor import RunMonitor
+from puma_msgs_py.codecs.diagnostics import (
+    OK,
+    PROCESS_KEY,
+    Status,
+    diagnostics_to_msg,
+    process_id,
+    status_from_msg,
+    status_to_msg,
+)
+from puma_msgs_py.faults import Fault, FaultKind, fault_status
+
+pytestmark = pytest.mark.ros
+
+PUMA = str(Path(sys.executable).with_name("puma"))
+
+
+def test_every_published_status_names_its_process_and_decoding_takes_it_out_of_the_values(
+) -> None:
+    msg = status_to_msg(Status("plant", OK, "ready", {"state": "running"}))
+    assert (msg.values[-1].key, msg.values[-1].value) == (PROCESS_KEY, process_id())
+    assert process_id() == process_id(os.getpid()) and process_id().endswith(f":{os.getpid()}")
+    status = status_from_msg(msg)
+    assert status.values == {"state": "running"}
+    assert status.process == process_id()
+
+
+@pytest.fixture
+def monitor() -> Iterator[RunMonitor]:
+    context = Context()
+    rclpy.init(context=context)
+    node = RunMonitor(context=context)
+    try:
+        yield node
+    finally:
+        node.destroy_node()  # type: ignore[no-untyped-call]
+        rclpy.shutdown(context=context)
+
+
+def _heard(monitor: RunMonitor, status: Status, process: str) -> None:
+    msg = diagnostics_to_msg(0, [status])
+    msg.status[0].values[-1].value = process  # as that process would have published it
+    monitor._on_diagnostics(msg)
+
+
+def test_a_status_from_a_process_the_run_did_not_start_is_foreign_and_not_the_runs(
+    monitor: RunMonitor, monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setenv("ROS_DOMAIN_ID", "7")
+    monitor.expect("plant", "vm:100")
+    monitor.expect("dsp2", "vm:102")
+    _heard(monitor, Status("plant", OK, "ready", {}), "vm:100")
+    _heard(monitor, Status("dsp3", OK, "ready", {}), "vm:999")  # not started here: no claim
+    assert monitor.foreign == {} and not monitor.settled.done()
+    _heard(monitor, fault_status(Fault(1, FaultKind.WATCHDOG, "tripped", "dsp2")), "vm:555")
+    _heard(monitor, Status("plant", 2, "stalled", {}), "vm:556")
+    assert monitor.foreign == {"dsp2": "vm:555", "plant": "vm:556"}
+    assert monitor.settled.done()
+    assert monitor.faults == [] and monitor.errors == {}  # the other graph's, not this run's
+    assert monitor.latest["plant"].message == "ready"
+    assert monitor.cross_talk() == (
+        "another graph runs on ROS_DOMAIN_ID 7: /dsp2 is heard from process vm:555, not from "
+        "this run's vm:102; give each run its own domain (unset ROS_DOMAIN_ID and puma run "
+        "claims a free one) or a namespace"
+    )
+
+
+def test_two_runs_on_one_exported_domain_both_stop_with_exit_6_naming_the_other(
+    tmp_path: Path,
+) -> None:
+    command = [PUMA, "run", "--run-length", "30", "--timeout", "60"]
+    runs = [
+        subprocess.Popen([*command, "--record", str(tmp_path / f"{k}.mcap")], cwd=tmp_path,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        for k in range(2)
+    ]
+    try:
+        errors = [run.communicate(timeout=90)[1] for run in runs]
+    finally:
+        for run in runs:
+            if run.poll() is None:
+                run.kill()
+                run.wait()
+    domain = os.environ["ROS_DOMAIN_ID"]
+    for run, stderr in zip(runs, errors, strict=True):
+        assert run.returncode == 6, stderr
+        assert f"outcome: another graph runs on ROS_DOMAIN_ID {domain}: /" in stderr
+        assert "Traceback" not in stderr
