@@ -68,11 +68,11 @@ def test_a_status_from_a_process_the_run_did_not_start_is_foreign_and_not_the_ru
     monitor.expect("dsp2", "vm:102")
     _heard(monitor, Status("plant", OK, "ready", {}), "vm:100")
     _heard(monitor, Status("dsp3", OK, "ready", {}), "vm:999")  # not started here: no claim
-    assert monitor.foreign == {} and not monitor.settled.done()
+    assert monitor.foreign == {} and not monitor.settled.done()  # type: ignore[no-untyped-call]
     _heard(monitor, fault_status(Fault(1, FaultKind.WATCHDOG, "tripped", "dsp2")), "vm:555")
     _heard(monitor, Status("plant", 2, "stalled", {}), "vm:556")
     assert monitor.foreign == {"dsp2": "vm:555", "plant": "vm:556"}
-    assert monitor.settled.done()
+    assert monitor.settled.done()  # type: ignore[no-untyped-call]
     assert monitor.faults == [] and monitor.errors == {}  # the other graph's, not this run's
     assert monitor.latest["plant"].message == "ready"
     assert monitor.cross_talk() == (
