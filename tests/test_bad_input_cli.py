@@ -14,6 +14,9 @@ import pytest
 from puma_tools.cli import main
 from puma_upper.trajectory import builtin_scenario_text
 
+#: every refusal well within 10 s (a hang or a long computation before it fails the row)
+pytestmark = pytest.mark.timeout(10)
+
 GARBAGE = b"not an mcap file at all"
 
 

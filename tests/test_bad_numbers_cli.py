@@ -16,6 +16,9 @@ import pytest
 from puma_tools.cli import build_parser, main
 from puma_tools.cli.parser import finite_float, non_negative_float, positive_float, positive_int
 
+#: every refusal well within 10 s (a hang or a long computation before it fails the row)
+pytestmark = pytest.mark.timeout(10)
+
 NUMBER_TYPES = (finite_float, non_negative_float, positive_float, positive_int, int, float)
 BAD = ("nan", "inf", "-inf", "abc", "1e400")
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -111,10 +112,12 @@ def _node_processes(launcher: int) -> list[int]:
             for node in _children(server)]
 
 
-def _start_run(tmp_path: Path) -> tuple[subprocess.Popen[str], list[int]]:
-    """Start a long wall-clock ``puma run``; return it once its seven nodes are running."""
+def _start_run(
+    tmp_path: Path, clock: str = "wall"
+) -> tuple[subprocess.Popen[str], list[int]]:
+    """Start a long ``puma run``; return it once its seven nodes are running."""
     process = subprocess.Popen(
-        [PUMA, "run", "--clock", "wall", "--run-length", "60", "--json"], cwd=tmp_path,
+        [PUMA, "run", "--clock", clock, "--run-length", "60", "--json"], cwd=tmp_path,
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=os.environ.copy(),
     )
     deadline = time.monotonic() + 60.0
@@ -132,13 +135,29 @@ def _alive(pids: list[int]) -> list[int]:
 
 
 @pytest.mark.ros
-def test_ctrl_c_stops_every_node_process_and_exits_130(tmp_path: Path) -> None:
-    process, children = _start_run(tmp_path)
-    process.send_signal(signal.SIGINT)
+@pytest.mark.parametrize(("clock", "signum"), [
+    ("wall", signal.SIGINT), ("wall", signal.SIGTERM), ("sim", signal.SIGINT),
+    ("sim", signal.SIGTERM),
+])
+def test_ctrl_c_or_sigterm_stops_every_node_process_cleanly_and_exits_130(
+    tmp_path: Path, clock: str, signum: signal.Signals
+) -> None:
+    process, children = _start_run(tmp_path, clock)
+    time.sleep(1.0)  # the loop running, the move under way
+    process.send_signal(signum)
     out, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     assert json.loads(out)["outcome"] == "interrupted"
     assert _alive(children) == []
+    # Every node stopped without a traceback (the logs of a run that did not finish are kept).
+    kept = Path(err.split("the nodes' logs are kept in ")[1].split()[0])
+    try:
+        logs = {log.name: log.read_text() for log in kept.glob("*.log")}
+        assert len(logs) == 7
+        assert {name: "Traceback" in text for name, text in logs.items()} == dict.fromkeys(
+            logs, False)
+    finally:
+        shutil.rmtree(kept, ignore_errors=True)
 
 
 @pytest.mark.ros

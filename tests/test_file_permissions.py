@@ -24,10 +24,11 @@ AS_USER = (
     if os.geteuid() == 0 else []
 )
 
-pytestmark = pytest.mark.skipif(
-    os.geteuid() == 0 and shutil.which("setpriv") is None,
-    reason="running as root without setpriv: root reads every file",
-)
+pytestmark = [
+    pytest.mark.skipif(os.geteuid() == 0 and shutil.which("setpriv") is None,
+                       reason="running as root without setpriv: root reads every file"),
+    pytest.mark.timeout(10),  # each refusal well within 10 s, start-up included
+]
 
 
 @pytest.fixture
@@ -42,7 +43,7 @@ def locked(tmp_path: Path) -> Iterator[Path]:
 
 def _puma(*argv: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [*AS_USER, str(PUMA), *argv], capture_output=True, text=True, timeout=60, check=False,
+        [*AS_USER, str(PUMA), *argv], capture_output=True, text=True, timeout=9, check=False,
     )
 
 
