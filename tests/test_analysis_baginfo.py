@@ -18,7 +18,7 @@ from puma_analysis.baginfo import (
     format_time,
     open_recording,
 )
-from puma_bag import BagReader, BagWriter, NotMcapError, offered_qos_yaml
+from puma_bag import BagDirectoryError, BagReader, BagWriter, NotMcapError, offered_qos_yaml
 from puma_bag.writer import Compression
 
 MS = 1_000_000
@@ -127,11 +127,11 @@ def test_times_and_sizes_are_formatted_as_ros2_bag_info_does() -> None:
     ]
 
 
-def test_a_missing_path_and_a_directory_are_refused_naming_them(tmp_path: Path) -> None:
+def test_a_missing_path_and_a_plain_directory_are_refused_naming_them(tmp_path: Path) -> None:
     with pytest.raises(RecordingFileError, match=r"nope\.mcap does not exist$"):
         open_recording(tmp_path / "nope.mcap").__enter__()
-    with pytest.raises(RecordingFileError, match=r"is not a file \(give the \.mcap file itself\)"):
-        open_recording(tmp_path).__enter__()
+    with pytest.raises(BagDirectoryError, match=r"is a directory without metadata\.yaml, not a "):
+        open_recording(tmp_path).__enter__()  # (bag directories: tests/test_bag_directory.py)
 
 
 def test_a_file_cut_inside_its_header_has_nothing_to_read(recording: Path, tmp_path: Path) -> None:

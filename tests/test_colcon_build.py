@@ -61,7 +61,8 @@ NODE_REFUSALS = {
                    "parameter reply_timeout_s: 0.0 is outside its range 0.001..3600"),
     "puma_dsp": (["-p", "joint:=7"], "parameter joint: 7 is outside its range 1..3"),
     "puma_upper": (["-p", "method:=434"], "parameter method: 434 is not of type str"),
-    "puma_recorder": ([], "recorder parameter path is empty; give the output .mcap file"),
+    "puma_recorder": ([], "recorder parameter path is empty; give the output .mcap file or "
+                          "bag directory"),
     "puma_player": (["-p", "rate:=0.0"], "parameter rate: 0.0 is outside its range"),
 }
 

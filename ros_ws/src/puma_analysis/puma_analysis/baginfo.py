@@ -5,9 +5,11 @@ times come from the summary (or, for a file a killed run left behind, from the c
 recovered); each topic's rate is (count − 1) / (last − first log time) over its own messages.
 Chunk compression is read from the chunk records' headers.
 
-:func:`open_recording` is the one way ``puma info`` and ``puma report`` open a file: a missing
-path, a directory, a file that is not MCAP and a file cut short inside its header are refused
-with one sentence (:class:`RecordingFileError`, a ``ValueError``).
+:func:`open_recording` is the one way ``puma info``, ``puma report`` and ``puma identify`` open a
+recording, an MCAP file or a bag directory (:func:`puma_bag.resolve_recording`): a missing path,
+a directory that is not a readable bag directory, a file that is not MCAP and a file cut short
+inside its header are refused with one sentence (a ``ValueError``: :class:`RecordingFileError`,
+:class:`puma_bag.BagDirectoryError` or :class:`puma_bag.NotMcapError`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, Final
 
-from puma_bag import BagReader
+from puma_bag import BagReader, resolve_recording
 from puma_bag.mcapfile import MAGIC, RECORD_HEADER
 
 #: MCAP opcodes (mcap.dev/spec) of the records the compression scan looks at.
@@ -38,17 +40,20 @@ class RecordingFileError(ValueError):
 
 @contextmanager
 def open_recording(path: str | Path) -> Iterator[BagReader]:
-    """Open ``path`` with :class:`BagReader`; refuse what has nothing readable in it.
+    """Open ``path`` (an MCAP file or a bag directory) with :class:`BagReader`; refuse what
+    has nothing readable in it.
 
-    Raises :class:`RecordingFileError` for a missing path, a directory or a file cut short
-    before the end of its MCAP header, and :class:`puma_bag.NotMcapError` (also a
-    ``ValueError``) for a file that does not start with the MCAP magic.
+    Raises :class:`RecordingFileError` for a missing path, one that is not a file or a
+    directory, or a file cut short before the end of its MCAP header;
+    :class:`puma_bag.BagDirectoryError` for a directory that is not a readable bag directory;
+    and :class:`puma_bag.NotMcapError` for a file that does not start with the MCAP magic
+    (all three are ``ValueError``).
     """
-    file = Path(path)
+    file = resolve_recording(path)
     if not file.exists():
         raise RecordingFileError(f"{file} does not exist")
     if not file.is_file():
-        raise RecordingFileError(f"{file} is not a file (give the .mcap file itself)")
+        raise RecordingFileError(f"{file} is not a file (give an .mcap file or a bag directory)")
     with BagReader(file) as bag:
         # A readable header ends past the magic; recovered_bytes stops at the magic otherwise.
         if bag.truncated and bag.recovered_bytes <= len(MAGIC):

@@ -10,11 +10,16 @@ No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` 
 - :mod:`.background`: :class:`BackgroundBagWriter`, the same writer in a child process
   (:mod:`.writer_process`, which the package does not import).
 - :mod:`.reader`: :class:`BagReader`, also for files cut short by a killed recorder.
+- :mod:`.bagdir`: bag directories (``NAME/metadata.yaml`` and ``NAME/NAME_0.mcap``), which the
+  writers write for any path not ending in ``.mcap`` and the reader reads
+  (:func:`resolve_recording`).
 """
 
 from .background import BackgroundBagWriter
+from .bagdir import is_bag_directory, resolve_recording
 from .errors import (
     BagClosedError,
+    BagDirectoryError,
     BagError,
     CorruptBagError,
     DefinitionNotFoundError,
@@ -37,6 +42,7 @@ from .writer import BagWriter, check_output
 __all__ = [
     "BackgroundBagWriter",
     "BagClosedError",
+    "BagDirectoryError",
     "BagError",
     "BagMessage",
     "BagReader",
@@ -58,10 +64,12 @@ __all__ = [
     "check_output",
     "deserialize",
     "header_stamp_ns",
+    "is_bag_directory",
     "message_definition",
     "offered_qos_yaml",
     "parse_offered_qos",
     "qos_profile_dict",
+    "resolve_recording",
     "schema_text",
     "type_hash",
 ]

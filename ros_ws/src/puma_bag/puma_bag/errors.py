@@ -48,6 +48,10 @@ class BagClosedError(BagError, RuntimeError):
     """The writer or reader was used after ``close()``."""
 
 
+class BagDirectoryError(BagError, ValueError):
+    """A directory that is not a readable bag directory (``metadata.yaml`` and its MCAP file)."""
+
+
 class OutputExistsError(BagError, FileExistsError):
     """The output path exists and overwriting was not requested."""
 
@@ -63,6 +67,7 @@ class WriterProcessError(BagError, RuntimeError):
 
 __all__ = [
     "BagClosedError",
+    "BagDirectoryError",
     "BagError",
     "CorruptBagError",
     "DefinitionNotFoundError",

@@ -19,11 +19,11 @@ from bisect import bisect_left
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from operator import itemgetter
-from pathlib import Path
 from typing import IO, Any, NamedTuple
 
 from mcap.records import Channel
 
+from .bagdir import resolve_recording
 from .closing import Closing
 from .errors import BagClosedError, CorruptBagError, NotMcapError
 from .mcapfile import (
@@ -70,7 +70,9 @@ class BagReader(Closing):
     Parameters
     ----------
     source:
-        A path or a readable, seekable binary file object (left open by :meth:`close`).
+        A path (an MCAP file, or a bag directory: the file its ``metadata.yaml`` names, see
+        :func:`.bagdir.resolve_recording`) or a readable, seekable binary file object (left
+        open by :meth:`close`).
     verify_crc:
         Check each chunk's CRC-32 (when the writer stored one).
 
@@ -78,6 +80,8 @@ class BagReader(Closing):
     ------
     NotMcapError
         The input does not start with the MCAP magic bytes.
+    BagDirectoryError
+        A directory that is not a readable bag directory.
 
     Attributes
     ----------
@@ -96,8 +100,9 @@ class BagReader(Closing):
 
     def __init__(self, source: str | os.PathLike[str] | IO[bytes], *, verify_crc: bool = True):
         if isinstance(source, str | os.PathLike):
-            self.name = str(source)
-            self._file: IO[bytes] = Path(source).open("rb")  # noqa: SIM115 - closed by close()
+            file = resolve_recording(source)  # a bag directory: the MCAP file it names
+            self.name = str(file)
+            self._file: IO[bytes] = file.open("rb")
             self._own_file = True
         else:
             self._file = source

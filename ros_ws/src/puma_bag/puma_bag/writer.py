@@ -4,6 +4,8 @@ The layout of ``rosbag2_storage_mcap`` (``mcap_storage.cpp``, branch ``jazzy``):
 ``"ros2"``; one schema per message type (``ros2msg``, rosbag2's concatenated definition,
 :mod:`.schema`); one ``cdr`` channel per topic with metadata ``offered_qos_profiles`` and
 ``topic_type_hash``; a ``"rosbag2"`` metadata record (:mod:`.metadata`) on open and on close;
+a path not ending in ``.mcap`` is a bag directory (:mod:`.bagdir`), whose ``metadata.yaml``
+(the same metadata) is written on close;
 zstd chunks, each closed before ``chunk_duration_ns`` of log time or ``chunk_size`` bytes and
 flushed to the operating system, so a run killed mid-way leaves a file readable up to its last
 chunk.
@@ -22,10 +24,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from pathlib import Path
-from typing import IO, Literal, SupportsIndex, cast
+from typing import IO, Any, Literal, SupportsIndex, cast
 
 from mcap.writer import CompressionType, Writer
 
+from .bagdir import is_bag_directory, make_bag_directory, write_metadata_yaml
 from .closing import Closing
 from .errors import (
     BagClosedError,
@@ -145,8 +148,9 @@ class BagWriter(Closing):
     ----------
     output:
         A path (refused if it exists, unless ``overwrite``) or a writable binary file object
-        (left open by :meth:`close`). rosbag2 names its files ``*.mcap``; readers such as
-        ``rosbags`` rely on the suffix.
+        (left open by :meth:`close`). A path ending in ``.mcap`` is the file; any other path
+        is a bag directory, as ``ros2 bag record -o NAME`` writes one: the directory ``NAME``
+        with ``NAME_0.mcap`` in it, and ``metadata.yaml`` written by :meth:`close`.
     chunk_duration_ns:
         A chunk is closed before it would span this much log time (default 1 s).
     chunk_size:
@@ -187,8 +191,13 @@ class BagWriter(Closing):
                 "must both be positive."
             )
         self._own_stream = isinstance(output, str | os.PathLike)
+        #: The bag directory written (``None``: a single file or a file object).
+        self.directory: Path | None = None
         if isinstance(output, str | os.PathLike):
             path = Path(output)
+            if is_bag_directory(path):
+                self.directory = path
+                path = make_bag_directory(path, overwrite=overwrite)
             try:
                 stream: IO[bytes] = path.open("wb" if overwrite else "xb")
             except FileExistsError:
@@ -220,7 +229,7 @@ class BagWriter(Closing):
             compression=_COMPRESSION[compression],
         )
         self._writer.start(profile="ros2", library=LIBRARY)
-        self._write_metadata_record()  # like rosbag2's open(): no messages yet
+        self._write_metadata_record(self._metadata())  # like rosbag2's open(): no messages yet
         self._stream.flush()
 
     # -- registration -------------------------------------------------------------------------
@@ -339,7 +348,8 @@ class BagWriter(Closing):
         return self._closed
 
     def close(self) -> None:
-        """Finish the file: last chunk, final ``rosbag2`` metadata record, summary, footer.
+        """Finish the file: last chunk, final ``rosbag2`` metadata record, summary, footer;
+        then a bag directory's ``metadata.yaml``, from the same metadata.
 
         Closes the file if the writer opened it; a file object passed in is flushed and left
         open. Calling it again does nothing.
@@ -347,13 +357,16 @@ class BagWriter(Closing):
         if self._closed:
             return
         self.flush()
-        self._write_metadata_record()
+        metadata = self._metadata()
+        self._write_metadata_record(metadata)
         self._writer.finish()  # type: ignore[no-untyped-call]
         self._closed = True
         if self._own_stream:
             self._stream.close()
         else:
             self._stream.flush()
+        if self.directory is not None:
+            write_metadata_yaml(self.directory, metadata)
 
     # -- internals ----------------------------------------------------------------------------
 
@@ -361,7 +374,8 @@ class BagWriter(Closing):
         if self._closed:
             raise BagClosedError(f"BagWriter for {self.path or self._stream!r} is closed.")
 
-    def _write_metadata_record(self) -> None:
+    def _metadata(self) -> dict[str, Any]:
+        """The bag's ``BagMetadata`` map as of now (:func:`.metadata.bag_metadata`)."""
         duration = 0 if self._start is None else self._end - self._start
         file_name = "" if self.path is None else self.path.name
         topics = [
@@ -375,16 +389,17 @@ class BagWriter(Closing):
             )
             for t in self._topics.values()
         ]
-        text = serialize_bag_metadata(
-            bag_metadata(
-                topics=topics,
-                starting_time_ns=self._start,
-                duration_ns=duration,
-                relative_file_path=file_name,
-                ros_distro=self._ros_distro,
-                custom_data=self._custom_data,
-            )
+        return bag_metadata(
+            topics=topics,
+            starting_time_ns=self._start,
+            duration_ns=duration,
+            relative_file_path=file_name,
+            ros_distro=self._ros_distro,
+            custom_data=self._custom_data,
         )
+
+    def _write_metadata_record(self, metadata: dict[str, Any]) -> None:
+        text = serialize_bag_metadata(metadata)
         self._writer.add_metadata(METADATA_RECORD_NAME, {METADATA_RECORD_KEY: text})
 
 

@@ -71,7 +71,7 @@ class _Parameter:
 
 
 PARAMETERS: Final = {
-    "path": _Parameter("", "the recording to play (.mcap)"),
+    "path": _Parameter("", "the recording to play (.mcap file or bag directory)"),
     "rate": _Parameter(1.0, "playback speed, > 0 (1.0 = as recorded; runtime)", False,
                        low=1e-6, high=1e6),
     "loop": _Parameter(False, "start again at the window's start after its end (runtime)", False),
@@ -141,7 +141,8 @@ class PlayerNode(NamedParameterNode):
         }
         options = options_of(values)
         if reader is None and not values["path"]:
-            raise ReplayError("player parameter path is empty; give the .mcap file to play")
+            raise ReplayError(
+                "player parameter path is empty; give the .mcap file or bag directory to play")
         self._own_reader = reader is None
         self.reader = reader if reader is not None else BagReader(values["path"])
         log = self.get_logger()
@@ -420,7 +421,8 @@ def replay(
 
 
 def main() -> int:
-    """Console script ``puma_player``: play ``-p path:=FILE.mcap``; Ctrl-C / SIGTERM exit 0."""
+    """Console script ``puma_player``: play ``-p path:=BAG`` (an .mcap file or a bag
+    directory); Ctrl-C / SIGTERM exit 0."""
     try:
         replay({}, args=sys.argv)
     except (ValueError, OSError) as error:

@@ -63,7 +63,8 @@ class RecorderNode(TimedNode):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
-        path = declare(self, "path", "", "output .mcap file (must not exist)", read_only=True)
+        path = declare(self, "path", "", "output FILE.mcap, or a bag directory for any other "
+                       "path (must not exist)", read_only=True)
         names = declare(self, "topics", list(topics.TOPICS), "topics to record", read_only=True)
         roles = declare(self, "roles", list(topics.GRAPH_ROLES), "roles taking part in the run",
                         read_only=True)
@@ -75,7 +76,8 @@ class RecorderNode(TimedNode):
         # (before the file is opened: a bad value refuses to start and leaves no file)
         prioritise_lockstep(self, self._lockstep)  # puma run gives it one below the loop's
         if not path:
-            raise ValueError("recorder parameter path is empty; give the output .mcap file")
+            raise ValueError(
+                "recorder parameter path is empty; give the output .mcap file or bag directory")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._bag = BackgroundBagWriter(self.path)

@@ -59,8 +59,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="largest distance of a goal's first point from the arm, rad "
                              f"(default {DEFAULT_START_TOLERANCE:g}; 0 = unchecked)")
     add_safety_arguments(parser, ABORT_ACTIONS)
-    parser.add_argument("--record", type=Path, metavar="FILE.mcap",
-                        help="record every topic to this file (default: no recording)")
+    parser.add_argument("--record", type=Path, metavar="BAG",
+                        help="record every topic to FILE.mcap, or to a bag directory for any "
+                             "other path (default: no recording)")
     parser.add_argument("--namespace", default="", metavar="NS",
                         help="the arm's namespace: its topics and services under /NS, its "
                              "clock on /NS/clock (default: the root, /upper/goal …)")

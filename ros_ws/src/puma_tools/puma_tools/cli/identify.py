@@ -1,10 +1,10 @@
-"""``puma identify [FILE.mcap]``: identify each joint's 2nd-order model (thesis §5.1.5, §8.4).
+"""``puma identify [BAG]``: identify each joint's 2nd-order model (thesis §5.1.5, §8.4).
 
 Without a file, the excitation experiment on the plant: each joint in turn gets a PRBS added to
 a soft stabilising PID's volts while the arm holds one configuration (``--motion small``, 10 s)
 or moves through five and back (``--motion large``, 26 s), read through the card's words
-(``--sensors hardware``, the default) or exactly (``ideal``). With a file, the recording's
-counter and DAC words of every step.
+(``--sensors hardware``, the default) or exactly (``ideal``). With a recording (an
+``.mcap`` file or a bag directory), its counter and DAC words of every step.
 
 RLS with the forgetting factor rising from 0.8 towards 0.995 over the test, P0 = 1000, a
 forcing term (``--no-forcing``: the thesis's plain 4-parameter model). Writes the thesis-style
@@ -52,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "identify", help="identify the joints' 2nd-order models (RLS, §8.4)",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("file", type=Path, nargs="?", metavar="FILE.mcap",
+    parser.add_argument("file", type=Path, nargs="?", metavar="BAG",
                         help="a recording to identify from (default: the plant experiment)")
     parser.add_argument("--joints", type=_joints, default=(1, 2, 3), metavar="J[,J…]",
                         help="joints to identify, e.g. 1,3 (default: 1,2,3)")

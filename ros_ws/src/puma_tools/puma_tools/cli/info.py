@@ -1,9 +1,11 @@
-"""``puma info FILE.mcap``: what a recording holds, like ``ros2 bag info`` (no ROS needed).
+"""``puma info BAG``: what a recording holds, like ``ros2 bag info`` (no ROS needed).
 
+BAG is an ``.mcap`` file or a bag directory (``metadata.yaml`` and the MCAP file it names).
 Duration, start and end (log time, UTC; simulated time in lockstep runs), message count per
 topic with its type and rate, chunk compression. A file a killed run left behind is read up to
 its last complete chunk and the output says how much was recovered (exit 0); a file that is not
-MCAP, or is cut short inside its header, is refused with one sentence (exit 2).
+MCAP, or is cut short inside its header, and a directory that is not a readable bag directory
+are refused with one sentence (exit 2).
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "info", help="summarise a recording (duration, topics, counts, rates)",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("file", type=Path, metavar="FILE.mcap", help="the recording")
+    parser.add_argument("file", type=Path, metavar="BAG",
+                        help="the recording: an .mcap file or a bag directory")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=info)
 

@@ -1,4 +1,4 @@
-"""``puma replay FILE.mcap``: republish a recording with its timing, types and QoS.
+"""``puma replay BAG``: republish a recording with its timing, types and QoS.
 
 Like ``ros2 bag play`` (which is not on PyPI): the player node runs in this process, on the
 ``ROS_DOMAIN_ID`` set in the environment (else a free one is claimed), and publishes every
@@ -6,11 +6,13 @@ recorded topic raw at its recorded time / rate, with ``/clock`` from the log tim
 recording's own; ``--no-clock`` replays the recorded ``/clock`` instead). While it plays:
 ``ros2 param set /player paused true`` (``rate 2.0``, ``seek_s 3.0``, ``loop true``).
 
-A truncated recording (a killed run) is replayed as far as it is readable, with a warning.
+BAG is an ``.mcap`` file or a bag directory. A truncated recording (a killed run) is replayed
+as far as it is readable, with a warning.
 Messages published before a subscriber has matched are lost to it: give ``--delay`` for
 late joiners, or ``--start-paused`` and resume when the graph is up.
 
-Exit codes: 0 played to the end; 2 bad arguments or a file that is not MCAP; 130 interrupted.
+Exit codes: 0 played to the end; 2 bad arguments, a file that is not MCAP or a directory that
+is not a readable bag directory; 130 interrupted.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from puma_bag import BagReader
+from puma_bag import BagReader, resolve_recording
 from puma_bag.replay import ReplayOptions, parse_remap, plan_replay
 from puma_tools.cli.parser import CliError, finite_float, positive_float
 
@@ -33,7 +35,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "replay", help="republish a recording (like ros2 bag play)",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("file", type=Path, metavar="FILE.mcap")
+    parser.add_argument("file", type=Path, metavar="BAG",
+                        help="the recording: an .mcap file or a bag directory")
     parser.add_argument("-r", "--rate", type=positive_float, default=1.0,
                         help="playback speed (> 0; default 1 = as recorded)")
     parser.add_argument("-l", "--loop", action="store_true", help="play again from the start")
@@ -77,7 +80,7 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``puma replay``."""
-    path: Path = args.file
+    path = resolve_recording(args.file)  # a bag directory: its MCAP file, or one sentence
     if not path.is_file():
         raise CliError(f"{path} does not exist or is not a file")
     options = ReplayOptions(  # a bad option is refused before DDS starts (exit 2)
@@ -101,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     if not result.finished:
         print(f"interrupted: {result.summary}", file=sys.stderr)
         return INTERRUPTED
-    print(f"{path}: {result.summary}")
+    print(f"{args.file}: {result.summary}")
     return 0
 
 

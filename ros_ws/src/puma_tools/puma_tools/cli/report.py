@@ -1,4 +1,4 @@
-"""``puma report FILE.mcap``: a recorded run's metrics and loop figures (no ROS needed).
+"""``puma report BAG``: a recorded run's metrics and loop figures (no ROS needed).
 
 Per joint, the tracking metrics of ``puma run`` (same definitions, same JSON keys: peak, static,
 RMS and total error), then what the recording tells of the loop: ticks (the DSPs' answers),
@@ -7,9 +7,10 @@ jitter on the recording's clock, the control volts of the DAC words, the DSPs' o
 reports. ``--plot DIR`` writes thesis-style figures (positions against setpoints, errors,
 control volts, loop timing) as PNG files.
 
-A file a killed run left behind is reported as far as it was recovered, with notes saying so
-(exit 0); a file that is not MCAP, is cut short inside its header, or is complete but holds no
-run (no setpoints or no joint states) is refused with one sentence (exit 2).
+BAG is an ``.mcap`` file or a bag directory. A file a killed run left behind is reported as far
+as it was recovered, with notes saying so (exit 0); a file that is not MCAP, is cut short inside
+its header, or is complete but holds no run (no setpoints or no joint states) is refused with
+one sentence (exit 2).
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "report", help="metrics and loop figures of a recorded run",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("file", type=Path, metavar="FILE.mcap", help="the recording")
+    parser.add_argument("file", type=Path, metavar="BAG",
+                        help="the recording: an .mcap file or a bag directory")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", type=Path, metavar="DIR",
                         help="write positions, errors, volts and timing figures (PNG) into DIR")

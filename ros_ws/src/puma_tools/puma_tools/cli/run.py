@@ -98,8 +98,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument("--composed", action="store_true", help="all nodes in this process")
     mode.add_argument("--offline", action="store_true", help="the same loop with no ROS")
-    parser.add_argument("--record", type=Path, metavar="FILE.mcap",
-                        help="recording path (default: runs/<time>-<scenario>-<law>.mcap)")
+    parser.add_argument("--record", type=Path, metavar="BAG",
+                        help="recording path: FILE.mcap, or a bag directory for any other path "
+                             "(DIR/DIR_0.mcap and DIR/metadata.yaml; default: "
+                             "runs/<time>-<scenario>-<law>.mcap)")
     parser.add_argument("--run-length", type=positive_float, metavar="S",
                         help="s of the measured run (default: the scenario's; longer holds qf)")
     parser.add_argument("--timeout", type=positive_float, metavar="S",
@@ -223,6 +225,7 @@ def _run_graph(
     """Run the graph (its node processes forked by ``server``; None: composed); the loop
     figures include each node process's peak RSS (MB)."""
     from puma_analysis.recording import RecordingError, read_run  # noqa: PLC0415
+    from puma_bag import BagDirectoryError  # noqa: PLC0415
     from puma_bringup.graph import describe_graph  # noqa: PLC0415 - imports rclpy
     from puma_bringup.launcher import Outcome, run_composed, run_processes  # noqa: PLC0415
 
@@ -249,7 +252,7 @@ def _run_graph(
     try:
         recorded = read_run(path) if path.exists() else None
         metrics = recorded.metrics() if recorded is not None else None
-    except RecordingError as error:
+    except (RecordingError, BagDirectoryError) as error:  # (a bag directory left unclosed)
         code = int(result.outcome) if result.outcome is not Outcome.OK else 1
         reason = result.reason if result.outcome is not Outcome.OK else f"{result.reason}; {error}"
         # (a run cut short may lack what metrics need: its own outcome stands)
