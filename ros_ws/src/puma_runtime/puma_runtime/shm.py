@@ -27,7 +27,7 @@ _LOCK_FILE = re.compile(r"^fastrtps_[0-9a-z]{16}_el$")
 MIN_AGE_S = 1.0
 
 
-def _locked(path: Path) -> bool:
+def flock_held(path: Path) -> bool:
     """Whether some process holds an exclusive or shared ``flock`` on ``path``."""
     try:
         fd = os.open(path, os.O_RDONLY)
@@ -62,7 +62,7 @@ def zombie_segments(
             created = lock.stat().st_mtime
         except OSError:
             continue
-        if since_s <= created <= latest and not _locked(lock):
+        if since_s <= created <= latest and not flock_held(lock):
             zombies.append(directory / name.removesuffix("_el"))
     return zombies
 
@@ -76,4 +76,4 @@ def remove_zombie_segments(directory: Path = SHM_DIR, *, since_s: float = 0.0) -
     return zombies
 
 
-__all__ = ["MIN_AGE_S", "SHM_DIR", "remove_zombie_segments", "zombie_segments"]
+__all__ = ["MIN_AGE_S", "SHM_DIR", "flock_held", "remove_zombie_segments", "zombie_segments"]

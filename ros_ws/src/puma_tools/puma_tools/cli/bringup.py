@@ -23,14 +23,13 @@ exits 0. Exit codes: 0 stopped; 2 bad arguments; 3 a node process ended by itsel
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from puma_bringup.options import ABORT_ACTIONS, CLOCKS
 from puma_dsp.laws import law_names
+from puma_runtime.rundir import RunDir
 from puma_tools.cli.parser import add_safety_arguments, finite_float, non_negative_float
 from puma_upper.start_check import DEFAULT_START_TOLERANCE
 
@@ -105,7 +104,8 @@ def _bring_up(args: argparse.Namespace, domain: str, server: ForkServer | None) 
         watchdog_periods=args.watchdog_periods,
     )
     specs = describe_arm(options, args.record, args.namespace)
-    workdir = Path(tempfile.mkdtemp(prefix="puma-bringup-"))
+    rundir = RunDir("puma-bringup-")  # and the folders of earlier runs that were killed go
+    workdir = rundir.path
 
     def announce(sentence: str) -> None:
         print(f"puma bringup: {sentence}", file=sys.stderr, flush=True)
@@ -115,8 +115,8 @@ def _bring_up(args: argparse.Namespace, domain: str, server: ForkServer | None) 
     result = bring_up(specs, composed=args.composed, workdir=workdir, announce=announce,
                       server=server)
     if result.outcome is Outcome.INTERRUPTED:
-        shutil.rmtree(workdir, ignore_errors=True)
+        rundir.remove()
         announce("stopped" + (f"; recording: {args.record}" if args.record else ""))
         return 0
-    announce(f"{result.reason}; the nodes' logs are kept in {workdir}")
+    announce(f"{result.reason}; the nodes' logs are kept in {rundir.keep()}")
     return int(result.outcome)

@@ -28,9 +28,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -43,6 +41,7 @@ from puma_msgs_py.faults import Fault
 from puma_msgs_py.topics import CLOCK_HZ
 from puma_runtime import realtime
 from puma_runtime.isolation import isolate
+from puma_runtime.rundir import RunDir
 from puma_tools.cli.parser import (
     CliError,
     add_safety_arguments,
@@ -230,7 +229,8 @@ def _run_graph(
     from puma_bringup.launcher import Outcome, run_composed, run_processes  # noqa: PLC0415
 
     _warn_if_unprioritised(plan.options.lockstep_priority)
-    workdir = Path(tempfile.mkdtemp(prefix="puma-run-"))
+    rundir = RunDir("puma-run-")  # and the folders of earlier runs that were killed go
+    workdir = rundir.path
     if not plan.scenario.origin:  # a --from/--to move: the upper node reads it from a file
         saved = write_scenario(plan.scenario, workdir / "scenario.yaml")
         plan = dataclasses.replace(plan, scenario=saved)
@@ -245,9 +245,9 @@ def _run_graph(
         result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes,
                                server)
     if result.outcome is Outcome.OK or args.composed:
-        shutil.rmtree(workdir, ignore_errors=True)
+        rundir.remove()
     else:
-        print(f"puma run: the nodes' logs are kept in {workdir}", file=sys.stderr)
+        print(f"puma run: the nodes' logs are kept in {rundir.keep()}", file=sys.stderr)
     loop = {**result.loop, "peak_rss_mb": result.peak_rss_mb or None}
     try:
         recorded = read_run(path) if path.exists() else None
