@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -13,6 +14,9 @@ from pathlib import Path
 
 import pytest
 
+from puma_bringup.graph import describe_graph
+from puma_bringup.launcher import Outcome, run_processes
+from puma_bringup.options import RunOptions, plan_run
 from puma_dsp.laws import law_names
 from puma_runtime import realtime
 from puma_runtime.shm import SHM_DIR
@@ -213,3 +217,18 @@ def test_a_run_removes_the_shared_memory_an_earlier_killed_run_left(tmp_path: Pa
     finally:
         segment.unlink(missing_ok=True)
         lock.unlink(missing_ok=True)
+
+
+@pytest.mark.ros
+def test_a_node_that_refuses_its_parameters_ends_the_run_at_once_saying_why(
+    tmp_path: Path,
+) -> None:
+    specs = describe_graph(plan_run(RunOptions()), None)
+    bad = [dataclasses.replace(s, parameters={**s.parameters, "h": 0.5}) if s.name == "dsp2"
+           else s for s in specs]
+    result = run_processes(bad, 60.0, True, tmp_path / "run")
+    assert result.outcome is Outcome.NODE_EXITED  # at once, not a timeout of the others
+    assert result.reason == (
+        "node dsp2 exited with code 2: error: parameter h: 0.5 is outside its range "
+        f"0.0001..0.1 (log: {tmp_path / 'run' / 'dsp2.log'})"
+    )

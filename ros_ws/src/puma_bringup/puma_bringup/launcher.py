@@ -295,6 +295,20 @@ def _start_processes(
     return server.fork(requests)
 
 
+def _exit_reason(name: str, code: int, log: Path) -> str:
+    """Why node ``name`` ended by itself: its code, the last line it wrote (a node that refuses
+    its parameters says why in one line, ``error: parameter h: …``) and where its log is."""
+    try:
+        with log.open("rb") as file:
+            file.seek(max(0, file.seek(0, 2) - 4096))
+            lines = file.read().decode(errors="replace").splitlines()
+    except OSError:
+        lines = []
+    last = next((line.strip() for line in reversed(lines) if line.strip()), "")
+    said = f": {last}" if last and code > 0 else ""  # killed by a signal: it said nothing
+    return f"node {name} exited with code {code}{said} (log: {log})"
+
+
 def _expect(monitor: RunMonitor, pids: dict[str, int | None]) -> None:
     """Tell ``monitor`` the process of each node (by name) this run started (None: this one)."""
     for name, pid in pids.items():
@@ -412,8 +426,7 @@ def run_processes(
                 continue  # killed on purpose: the safety chain's to handle, not a crash
             code = process.poll()
             if code is not None:
-                log = workdir / f"{name}.log"
-                return f"node {name} exited with code {code} (log: {log})"
+                return _exit_reason(name, code, workdir / f"{name}.log")
         return ""
 
     try:
@@ -490,11 +503,11 @@ def bring_up(
                 if monitor.foreign:
                     outcome, reason = Outcome.CROSS_TALK, monitor.cross_talk()
                     break
-                gone = [(n, p.returncode) for n, p in processes.items() if p.poll() is not None]
+                gone = [(n, code) for n, p in processes.items() if (code := p.poll()) is not None]
                 if gone:
                     name, code = gone[0]
                     outcome = Outcome.NODE_EXITED
-                    reason = f"node {name} exited with code {code} (log: {workdir / name}.log)"
+                    reason = _exit_reason(name, code, workdir / f"{name}.log")
                     break
         _stop_composed(executor, nodes)
         _stop_recorder_last(processes)
