@@ -110,3 +110,18 @@ def test_a_dead_writer_process_stops_the_recording_reported_and_the_node_goes_on
         count = len(statuses)
         assert graph.spin(5.0, lambda: len(statuses) > count)  # still reporting, every second
         recorder.close()
+
+
+@pytest.mark.parametrize(("where", "sentence"), [
+    ("{d}/taken.mcap", "recorder parameter path: {d}/taken.mcap exists already, not overwriting."),
+    ("/proc/puma/run.mcap",
+     "recorder parameter path: /proc/puma/run.mcap: cannot write in /proc/puma (No such file or "
+     "directory)"),
+])
+def test_a_path_that_cannot_be_recorded_to_refuses_to_start_naming_it(
+    tmp_path: Path, where: str, sentence: str
+) -> None:
+    (tmp_path / "taken.mcap").write_bytes(b"")
+    with node_set() as graph, pytest.raises(ValueError) as refused:
+        graph.add(RecorderNode, path=where.format(d=tmp_path))
+    assert str(refused.value) == sentence.format(d=tmp_path)

@@ -31,7 +31,7 @@ from rclpy.clock_type import ClockType
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
-from puma_bag import BackgroundBagWriter, WriterProcessError
+from puma_bag import BackgroundBagWriter, BagError, WriterProcessError, check_output
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.wire import stamp_from_cdr
@@ -79,7 +79,10 @@ class RecorderNode(TimedNode):
             raise ValueError(
                 "recorder parameter path is empty; give the output .mcap file or bag directory")
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:  # refused in one line at start (exit 2), not once the writer process fails
+            check_output(self.path)
+        except BagError as error:
+            raise ValueError(f"recorder parameter path: {error}") from None
         self._bag = BackgroundBagWriter(self.path)
         self._failure = ""  # why the recording stopped, once it has
         self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
