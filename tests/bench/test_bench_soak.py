@@ -1,14 +1,14 @@
-"""Soak (``make soak`` only): 10 minutes of repeated moves in wall-clock time, recorded.
+"""Soak (``make soak`` only): 10 minutes of goals in wall-clock time, recorded, with the card's
+default watchdog (3 periods).
 
-Goals: no memory growth beyond 10 %, missed periods within the node graph's bound
+Goals: zero faults, no memory growth beyond 10 %, missed periods within the node graph's bound
 (0.2 % per node), a complete and consistent MCAP. ``puma run --clock wall`` runs as a user
-starts it; this test process plays the operator, sending a new joint goal every
-``MOVE_EVERY_S`` and sampling each node process's resident memory and its peak. Figures are
-printed and kept in the benchmark's extra info (``make soak`` writes them to .bench/soak.json);
-nothing about time is asserted, the memory and the recording are. This shared 2-core host is
-no real-time system: a stall of its scheduler for tens of milliseconds happens a few times a
-minute and would trip the card's 3-period watchdog (rightly) and end the soak, so the soak
-runs with ``--watchdog-periods 40`` (200 ms) and reports the missed periods instead.
+starts it; this test process plays the operator: every ``GOAL_EVERY_S`` it sends a goal of a
+random length (``GOAL_S``) from where the arm is to a random pose (seeded), which preempts the
+move in progress, and it samples each node process's resident memory and its peak. Figures
+(the longest callback per node among them) are printed and kept in the benchmark's extra info
+(``make soak`` writes them to .bench/soak.json); nothing about time is asserted, the faults,
+the memory and the recording are.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import rclpy
 from pytest_benchmark.fixture import BenchmarkFixture
 from rclpy.context import Context
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
 
 from bench_figures import at_most, describe
 from puma_bag import BagReader
@@ -39,8 +40,11 @@ pytestmark = pytest.mark.ros
 
 PUMA = str(Path(sys.executable).with_name("puma"))
 SOAK_S = 600.0
-MOVE_EVERY_S = 6.0
-POSES = ([0.6, -0.8, 0.5], [-0.4, -0.3, 1.0])  # rad: the moves alternate between these
+GOAL_EVERY_S = 5.0
+GOAL_S = (1.0, 60.0)  #: s: each goal's length, uniform
+#: rad: each goal's pose, uniform per joint within these (well inside the joint ranges)
+POSE_BOX = ((-0.8, 0.8), (-1.2, -0.2), (0.2, 1.2))
+SEED = 560
 NODES = ("plant", "board", "dsp1", "dsp2", "dsp3", "upper", "recorder")
 
 
@@ -71,7 +75,7 @@ def memory_mb(field: str) -> dict[str, float]:
 @dataclass
 class Soak:
     """What the operator saw: ``puma run``'s JSON summary, the resident memory of each node
-    process sampled every 30 s (s since start, MB by node), each one's peak (MB), the moves sent."""
+    process sampled every 30 s (s since start, MB by node), each one's peak (MB), the goals sent."""
 
     summary: dict[str, Any]
     samples: list[tuple[float, dict[str, float]]]
@@ -80,11 +84,10 @@ class Soak:
 
 
 def soak(record: Path) -> Soak:
-    """``puma run --clock wall`` for ``SOAK_S``, recorded to ``record``, a move every
-    ``MOVE_EVERY_S``."""
+    """``puma run --clock wall`` for ``SOAK_S``, recorded to ``record``, a goal every
+    ``GOAL_EVERY_S``."""
     run = subprocess.Popen(
         [PUMA, "run", "--clock", "wall", "--run-length", str(SOAK_S), "--json",
-         "--watchdog-periods", "40",
          "--record", str(record), "--timeout", str(SOAK_S + 120.0)],
         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=os.environ.copy(),
     )
@@ -92,6 +95,14 @@ def soak(record: Path) -> Soak:
     rclpy.init(context=context)
     operator = Node("soak_operator", context=context)
     goals = publisher(operator, topics.GOAL)
+    arm: dict[str, list[float]] = {}  # the latest measured joint angles (rad)
+
+    def on_state(msg: JointState) -> None:
+        arm["q"] = list(msg.position)
+
+    operator.create_subscription(JointState, topics.JOINT_STATES, on_state,
+                                 topics.topic_spec(topics.JOINT_STATES).qos.to_rclpy())
+    rng = np.random.default_rng(SEED)
     executor = make_executor(context)
     executor.add_node(operator)
     samples: list[tuple[float, dict[str, float]]] = []
@@ -102,10 +113,12 @@ def soak(record: Path) -> Soak:
         while run.poll() is None and time.monotonic() - started < SOAK_S + 120.0:
             executor.spin_once(timeout_sec=0.5)
             elapsed = time.monotonic() - started
-            if elapsed > MOVE_EVERY_S * (k + 2) and elapsed < SOAK_S - MOVE_EVERY_S:
-                here, there = POSES[k % 2], POSES[(k + 1) % 2]
-                goals.publish(trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, 3.0],
-                                                [here, there]))
+            if ("q" in arm and elapsed > GOAL_EVERY_S * (k + 2)
+                    and elapsed < SOAK_S - GOAL_EVERY_S):
+                there = [float(rng.uniform(low, high)) for low, high in POSE_BOX]
+                length = float(rng.uniform(*GOAL_S))
+                goals.publish(trajectory_to_msg(0, topics.JOINT_NAMES, [0.0, length],
+                                                [arm["q"], there]))
                 k += 1
             if not samples or elapsed - samples[-1][0] > 30.0:
                 samples.append((elapsed, memory_mb("VmRSS")))
@@ -130,11 +143,13 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
     early = next(s for t, s in samples if t > 60.0)  # after start-up and the first moves
     late = samples[-2][1]  # the last sample with every node alive
     growth = {name: late[name] / early[name] - 1.0 for name in early if name in late}
-    describe(benchmark, f"10 min wall clock, recorded, a move every {MOVE_EVERY_S:g} s "
-             f"({k} moves), one process per node",
+    describe(benchmark, f"10 min wall clock, default watchdog, recorded, a goal of "
+             f"{GOAL_S[0]:g}-{GOAL_S[1]:g} s every {GOAL_EVERY_S:g} s ({k} goals), one process "
+             "per node",
              {"rss_growth_pct": at_most(10.0), "missed_pct": at_most(0.2)}, per=None)
     benchmark.extra_info.update({
         **summary["loop"], "moves": k, "peak_rss_mb": done.peaks,
+        "faults": summary["faults"],
         "rss_growth_pct": {name: 100.0 * g for name, g in growth.items()},
     })
     print(f"\nsoak: {k} moves, loop {summary['loop']}, outcome {summary['outcome']}\n"
