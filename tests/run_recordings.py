@@ -6,7 +6,9 @@ DSP controllers, in the graph's order) and, observing each step, writes its loop
 log time = stamp = k·h, as the recorder does on simulated time; the setpoint table and the
 brake line at t = 0, and the DSPs' final ``/diagnostics`` at the end. ``skip`` leaves chosen
 messages out and ``delay_ns`` receives chosen ones later, so tests can make a loop with a known
-number of missed, repeated or late answers.
+number of missed, repeated or late answers. ``epoch_ns`` shifts every stamp and log time (a
+wall-clock run's ROS time is Unix epoch ns); ``upper_status`` writes the upper level's
+``/upper/status`` (the move downloaded at t = 0, done at its end, ``"start"`` its start).
 """
 
 from __future__ import annotations
@@ -25,14 +27,16 @@ from puma_bag import BagWriter
 from puma_bringup.offline import StepTrace, run_offline
 from puma_bringup.options import RunOptions, RunPlan, plan_run
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg
+from puma_msgs_py.codecs.diagnostics import OK, Status, diagnostics_to_msg, status_to_msg
 from puma_msgs_py.codecs.messages import (
     command_to_msg,
     joint_state_to_msg,
     make_time,
     motor_volts_to_msg,
     sensors_to_msg,
+    trajectory_to_cdr,
 )
+from puma_msgs_py.codecs.stamps import ns_to_exact_seconds, seconds_to_ns
 from puma_msgs_py.qos import offered_qos_profiles_yaml
 
 #: (topic, step k): one message of the loop.
@@ -60,6 +64,8 @@ def record_offline(
     delay_ns: Mapping[Key, int] | None = None,
     repeat: Collection[Key] = (),
     chunk_duration_ns: int = 1_000_000_000,
+    epoch_ns: int = 0,
+    upper_status: bool = False,
 ) -> OfflineRecording:
     """Run ``options`` offline and record it to ``path``; see the module docstring.
 
@@ -80,7 +86,7 @@ def record_offline(
         def write(topic: str, k: int, msg: object, t_ns: int) -> None:
             if (topic, k) in skip:
                 return
-            log = t_ns + delays.get((topic, k), 0)
+            log = t_ns + epoch_ns + delays.get((topic, k), 0)
             data = msg if isinstance(msg, bytes) else serialize_message(msg)
             bag.write(topic, data, log, log)
             counts[topic] += 1
@@ -90,20 +96,37 @@ def record_offline(
 
         def step(trace: StepTrace) -> None:
             k, now, state = trace.k, trace.now_ns, trace.state
-            write(topics.CLOCK, k, Clock(clock=make_time(now)), now)
+            stamp = now + epoch_ns
+            write(topics.CLOCK, k, Clock(clock=make_time(stamp)), now)
             write(topics.JOINT_STATES, k, joint_state_to_msg(
-                now, topics.JOINT_NAMES, state[0:3], state[3:6], trace.torque
+                stamp, topics.JOINT_NAMES, state[0:3], state[3:6], trace.torque
             ), now)
             for j, (sensed, command) in enumerate(
                 zip(trace.sensors, trace.commands, strict=True), start=1
             ):
-                write(topics.sensors_topic(j), k, sensors_to_msg(j, sensed), now)
+                read = sensed._replace(stamp_ns=sensed.stamp_ns + epoch_ns)
+                write(topics.sensors_topic(j), k, sensors_to_msg(j, read), now)
                 assert command is not None  # no injected faults: every sample is answered
                 words[k, j - 1] = command.dac_word
-                write(topics.command_topic(j), k, command_to_msg(j, command), now)
-            write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(now, trace.out.volts), now)
+                answer = command._replace(stamp_ns=command.stamp_ns + epoch_ns)
+                write(topics.command_topic(j), k, command_to_msg(j, answer), now)
+            write(topics.MOTOR_VOLTS, k, motor_volts_to_msg(stamp, trace.out.volts), now)
 
-        write(topics.SETPOINTS, 0, plan.setpoints_cdr(), 0)
+        table = plan.table
+        start_ns = plan.start_ns + epoch_ns
+        end_ns = start_ns + seconds_to_ns(float(table.t[-1]))
+
+        def status(k: int, state: str, message: str) -> None:
+            values = {"state": state, "move": "1", "start": ns_to_exact_seconds(start_ns),
+                      "end": ns_to_exact_seconds(end_ns)}
+            msg = status_to_msg(Status("upper", OK, message, values))
+            write(topics.STATUS, k, msg, k * h_ns)
+
+        if upper_status:
+            status(0, "downloaded", "Move 1 downloaded")
+        write(topics.SETPOINTS, 0, trajectory_to_cdr(
+            start_ns, topics.JOINT_NAMES, table.t, table.q, table.qd, table.qdd
+        ), 0)
         write(topics.BOARD_BRAKE_RELEASE, 0, Bool(data=True), 0)
         record = run_offline(plan.options, step)
         end = plan.last_step * h_ns
@@ -114,7 +137,10 @@ def record_offline(
             })
             for j in topics.JOINTS
         ]
-        write(topics.DIAGNOSTICS, plan.last_step, diagnostics_to_msg(end, statuses), end)
+        write(topics.DIAGNOSTICS, plan.last_step, diagnostics_to_msg(end + epoch_ns, statuses),
+              end)
+        if upper_status:
+            status(plan.last_step, "done", "Move 1 done")
     return OfflineRecording(path, plan, record.q, words, record.volts, counts)
 
 

@@ -91,9 +91,12 @@ def test_the_text_shows_the_metrics_table_and_the_loop(standard: OfflineRecordin
     with BagReader(standard.path) as bag:
         lines = format_report(build_report(bag, DAC)).splitlines()
     assert lines[0].endswith("10812 messages on 18 topics over 6.000 s.")
-    assert lines[2].split() == ["joint", "peak", "|e|", "rad", "static", "|e|", "rad", "RMS", "e",
+    # No /upper/status in the offline recording: t = 0 is its first state, stamped 0.
+    assert lines[1] == ("t = 0 s: the first /joint_states stamp (the recording has no move "
+                        "start on /upper/status), 0.000000000 s on the run's clock")
+    assert lines[3].split() == ["joint", "peak", "|e|", "rad", "static", "|e|", "rad", "RMS", "e",
                                 "rad", "e_total", "rad·s"]
-    assert lines[6].startswith("loop: 3603 ticks (1201 1201 1201; 0 while the plant was idle)")
+    assert lines[7].startswith("loop: 3603 ticks (1201 1201 1201; 0 while the plant was idle)")
     assert any(line.startswith("DSPs reported (dsp1, dsp2, dsp3): 3603 ticks") for line in lines)
 
 
@@ -137,21 +140,28 @@ def test_a_complete_file_without_setpoints_is_no_run(tmp_path: Path) -> None:
         build_report(bag, DAC)
 
 
-def test_the_figures_are_four_pngs(standard: OfflineRecording, tmp_path: Path) -> None:
+def test_a_lockstep_run_has_three_figures(standard: OfflineRecording, tmp_path: Path) -> None:
     with BagReader(standard.path) as bag:
         report = build_report(bag, DAC, motor_volts=True)
     np.testing.assert_array_equal(report.loop_recording.volts, standard.volts)
-    paths = write_figures(report, tmp_path / "figs", DAC)
-    assert [p.name for p in paths] == ["positions.png", "errors.png", "volts.png", "timing.png"]
-    for path in paths:
+    figures = write_figures(report, tmp_path / "figs", DAC)
+    assert [p.name for p in figures.paths] == ["positions.png", "errors.png", "volts.png"]
+    assert figures.left_out == (
+        "timing figure left out: a simulated-time run has no wall-clock timing",
+    )
+    for path in figures.paths:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
 
 
-def test_without_the_move_only_the_loop_figures_are_drawn(
+def test_a_recording_cut_in_its_first_chunk_has_no_figure_and_says_why(
     standard: OfflineRecording, tmp_path: Path
 ) -> None:
     cut = _cut(standard.path, 0, tmp_path / "cut.mcap")
     with BagReader(cut) as bag:
         report = build_report(bag, DAC, motor_volts=True)
-    paths = write_figures(report, tmp_path / "figs", DAC)
-    assert [p.name for p in paths] == ["volts.png", "timing.png"]
+    figures = write_figures(report, tmp_path / "figs", DAC)
+    assert figures.paths == ()
+    assert figures.left_out == (
+        "positions and errors figures left out: the recording lost the move",
+        "volts and timing figures left out: the recording has no loop message",
+    )

@@ -60,7 +60,7 @@ def test_report_gives_the_metrics_puma_run_offline_prints(
     assert report["figures"] == [] and report["notes"] == []
 
 
-def test_plot_writes_the_four_figures_and_lists_them(
+def test_plot_writes_the_figures_and_lists_them(
     standard: OfflineRecording, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     code, report, _ = _main_json(
@@ -69,7 +69,10 @@ def test_plot_writes_the_four_figures_and_lists_them(
     assert code == 0
     assert report["figures"] == [
         str(tmp_path / "figs" / name)
-        for name in ("positions.png", "errors.png", "volts.png", "timing.png")
+        for name in ("positions.png", "errors.png", "volts.png")
+    ]
+    assert report["figures_left_out"] == [
+        "timing figure left out: a simulated-time run has no wall-clock timing"
     ]
     assert all(Path(p).read_bytes()[:4] == b"\x89PNG" for p in report["figures"])
 
@@ -146,7 +149,7 @@ def test_info_report_and_read_run_never_import_rclpy(
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stderr.splitlines()[-1])
     assert result == {"codes": [0, 0], "rclpy": []}
-    assert len(list((tmp_path / "figs").glob("*.png"))) == 4
+    assert len(list((tmp_path / "figs").glob("*.png"))) == 3  # no timing in simulated time
 
 
 # -- a composed graph run, recorded by puma run -----------------------------------------------

@@ -275,6 +275,20 @@ def _has_loop(recording: LoopRecording) -> bool:
     return bool(recording.state_log_ns.size or any(c.stamp_ns.size for c in recording.commands))
 
 
+def running_answers(
+    recording: LoopRecording, h_ns: int | None
+) -> list[npt.NDArray[np.bool_]]:
+    """Per joint's :class:`CommandSeries`, which answers were received while the plant was
+    stepping: from the receive time of its first recorded state to that of its last plus
+    ``h_ns`` (plus nothing without h); all of them without a recorded state. The others are
+    idle ticks, left out of every count, the latency and the figures."""
+    logs = recording.state_log_ns
+    if not logs.size:
+        return [np.ones(c.log_ns.size, dtype=np.bool_) for c in recording.commands]
+    first, end = logs.min(), logs.max() + (h_ns or 1)
+    return [(c.log_ns >= first) & (c.log_ns < end) for c in recording.commands]
+
+
 def loop_figures(
     recording: LoopRecording, h_ns: int | None = None, dac: DacSpec | None = None
 ) -> LoopFigures:
@@ -295,12 +309,7 @@ def loop_figures(
     if h is not None and steps.size and not np.any((steps - steps[0]) % h):
         lost = int((steps[-1] - steps[0]) // h) + 1 - int(steps.size)
     logs = recording.state_log_ns
-    masks = []
-    for series in recording.commands:
-        if logs.size:
-            masks.append((series.log_ns >= logs.min()) & (series.log_ns < logs.max() + (h or 1)))
-        else:
-            masks.append(np.ones(series.log_ns.size, dtype=np.bool_))
+    masks = running_answers(recording, h)
     joints = tuple(
         _joint_loop(c, steps, m, h, dac) for c, m in zip(recording.commands, masks, strict=True)
     )
@@ -340,4 +349,5 @@ __all__ = [
     "dsp_report_totals",
     "loop_figures",
     "period_ns",
+    "running_answers",
 ]

@@ -4,7 +4,8 @@ loop, from one pass over the file (no rclpy; messages decoded by :func:`puma_bag
 The metrics are :meth:`puma_analysis.recording.RecordedRun.metrics` of the run built by
 :class:`~puma_analysis.recording.RunCollector`, the very code ``puma run`` prints its figures
 with, so a report and the run that made the recording agree to the last bit. The loop figures
-are :func:`puma_analysis.loop.loop_figures`.
+are :func:`puma_analysis.loop.loop_figures`. Every time it gives is s from the recording's
+:func:`~puma_analysis.timeorigin.time_origin`, the first move's start.
 
 A file a killed run left behind is reported as far as it was recovered: the notes say that it
 is truncated, how much was read, and what that means for the figures (a move cut short has no
@@ -20,6 +21,7 @@ from typing import Any
 from puma_analysis.loop import LoopCollector, LoopFigures, LoopRecording, loop_figures
 from puma_analysis.metrics import JointMetrics
 from puma_analysis.recording import RecordedRun, RecordingError, RunCollector
+from puma_analysis.timeorigin import OriginCollector, TimeOrigin, time_origin
 from puma_bag import BagReader
 from puma_msgs_py import topics
 from puma_msgs_py.codecs import DacSpec
@@ -32,7 +34,8 @@ class RunReport:
     """What ``puma report`` prints: the file's status, the move, the metrics, the loop, notes.
 
     ``run`` is ``None`` (and ``metrics`` empty) when a truncated file lost what the metrics
-    need; ``loop_recording`` holds the decoded loop for the figures.
+    need; ``loop_recording`` holds the decoded loop for the figures; ``origin`` is the instant
+    (on the run's clock) every time of the report and the figures counts from.
     """
 
     path: str
@@ -44,17 +47,19 @@ class RunReport:
     loop: LoopFigures
     loop_recording: LoopRecording
     notes: tuple[str, ...]
+    origin: TimeOrigin
 
     def move_summary(self) -> dict[str, Any] | None:
-        """The measured move: start and end (s), setpoints, h (s), states recorded inside it."""
+        """The measured move: start and end (s from :attr:`origin`), setpoints, h (s), states
+        recorded inside it."""
         if self.run is None:
             return None
         move = self.run.move
         h_ns = int(move.t_ns[1] - move.t_ns[0]) if len(move.t_ns) > 1 else None
         _, measured = self.run.move_samples()
         return {
-            "start_s": move.start_ns / _NS_PER_S,
-            "end_s": (move.start_ns + int(move.t_ns[-1])) / _NS_PER_S,
+            "start_s": self.origin.second(move.start_ns),
+            "end_s": self.origin.second(move.start_ns + int(move.t_ns[-1])),
             "setpoints": len(move.t_ns),
             "h_s": None if h_ns is None else h_ns / _NS_PER_S,
             "recorded_states": len(measured),
@@ -67,6 +72,7 @@ class RunReport:
             "status": self.status,
             "truncated": self.truncated,
             "duration_s": self.duration_s,
+            "time_origin": self.origin.as_dict(),
             "move": self.move_summary(),
             "joints": [m.as_dict() for m in self.metrics],
             "loop": self.loop.as_dict(),
@@ -74,15 +80,15 @@ class RunReport:
         }
 
 
-def _move_notes(run: RecordedRun) -> list[str]:
+def _move_notes(run: RecordedRun, origin: TimeOrigin) -> list[str]:
     move = run.move
     end_ns = move.start_ns + int(move.t_ns[-1])
     last_ns = int(run.stamp_ns[-1])
     if last_ns >= end_ns:
         return []
     return [
-        f"the recording stops at {last_ns / _NS_PER_S:.3f} s, before the move ends at "
-        f"{end_ns / _NS_PER_S:.3f} s: static |e| is the error of the last recovered state, "
+        f"the recording stops at {origin.second(last_ns):.3f} s, before the move ends at "
+        f"{origin.second(end_ns):.3f} s: static |e| is the error of the last recovered state, "
         "not the settled error"
     ]
 
@@ -97,10 +103,13 @@ def build_report(
     :class:`puma_bag.DecodeError` for a message that does not decode.
     """
     run_collector, loop_collector = RunCollector(), LoopCollector(volts=motor_volts)
-    wanted = {*RunCollector.TOPICS, *loop_collector.topics}
+    origin_collector = OriginCollector()
+    wanted = {*RunCollector.TOPICS, *loop_collector.topics, *OriginCollector.TOPICS}
     for message in bag.messages(wanted):
         run_collector.add(message)
         loop_collector.add(message)
+        origin_collector.add(message)
+    origin = time_origin(origin_collector.move_start_ns, run_collector.stamp_ns)
     notes: list[str] = []
     run: RecordedRun | None = None
     metrics: tuple[JointMetrics, ...] = ()
@@ -115,7 +124,7 @@ def build_report(
     if bag.truncated:
         notes.insert(0, "the file is truncated: every figure covers the recovered part only")
     if run is not None and metrics:
-        notes.extend(_move_notes(run))
+        notes.extend(_move_notes(run, origin))
     move = run_collector.move
     h_ns = int(move.t_ns[1] - move.t_ns[0]) if move is not None and len(move.t_ns) > 1 else None
     clock = bag.topics.get(topics.CLOCK)
@@ -132,6 +141,7 @@ def build_report(
         loop=loop_figures(loop_recording, h_ns, dac),
         loop_recording=loop_recording,
         notes=tuple(notes),
+        origin=origin,
     )
 
 
@@ -159,7 +169,8 @@ def _loop_lines(loop: LoopFigures) -> list[str]:
 
 def format_report(report: RunReport) -> str:
     """The text of ``puma report``: status, move, the metrics table of ``puma run``, loop."""
-    lines = [report.status]
+    lines = [report.status, f"t = 0 s: {report.origin.sentence}, "
+             f"{report.origin.as_dict()['clock']} s on the run's clock"]
     move = report.move_summary()
     if move is not None:
         h = "—" if move["h_s"] is None else f"{move['h_s'] * 1e3:g} ms"
