@@ -86,6 +86,7 @@ def test_a_wall_recording_counts_from_the_move_start_on_upper_status(
     lines = format_report(report).splitlines()
     assert lines[1] == "t = 0 s: the move's start, 1798194493.739987600 s on the run's clock"
     assert lines[2].startswith("move: 601 setpoints from 0.000 s to 3.000 s (h = 5 ms)")
+    assert any(line.startswith("timing (wall time): answer latency p99 ") for line in lines)
 
 
 def test_without_upper_status_the_first_state_is_the_origin_and_the_axis_says_so(

@@ -58,6 +58,10 @@ def test_report_gives_the_metrics_puma_run_offline_prints(
     assert report["joints"] == run["joints"]
     assert report["loop"]["ticks"] == run["loop"]["ticks"] == 3 * 1201
     assert report["figures"] == [] and report["notes"] == []
+    code = main(["report", str(standard.path)])
+    text = capsys.readouterr().out.splitlines()
+    assert code == 0
+    assert "timing: none in simulated time (every answer is logged at its step's stamp)" in text
 
 
 def test_plot_writes_the_figures_and_lists_them(

@@ -272,7 +272,7 @@ def test_valid_joint_goal_downloads_the_library_table(graph: Graph) -> None:
         "start": "0.500000000", "end": "6.500000000", "progress": "0.000",
     }
     assert status.message == (
-        "Move 1 (joint goal, 1201 setpoints, h = 0.005 s) downloaded to start at t = 0.500 s"
+        "Move 1 (joint goal, 1201 setpoints, h = 0.005 s) downloaded to start in 0.500 s"
     )
     assert graph.spin_until(lambda: probe.brakes == [True])
 
@@ -527,7 +527,7 @@ def test_clock_moves_the_status_to_running_then_done(graph: Graph) -> None:
     assert running.message == "Move 1 running, 25% done"
     assert upper.get_clock().now().nanoseconds == 1_500_000_000
     assert clock_until(graph, probe, 6.0, "done")  # now = end: the last setpoint's time
-    assert probe.last().message == "Move 1 done at t = 6.000 s"
+    assert probe.last().message == "Move 1 done, 6.000 s after its start"
     assert probe.last().values["progress"] == "1.000"
 
 

@@ -152,7 +152,6 @@ def _ms(value: float | None) -> str:
 def _loop_lines(loop: LoopFigures) -> list[str]:
     per_joint = " ".join(str(j.ticks) for j in loop.joints)
     late = "—" if loop.late_steps is None else str(loop.late_steps)
-    clock = "simulated time" if loop.clock == "sim" else "wall time"
     volts = " / ".join("—" if j.peak_volts is None else f"{j.peak_volts:.2f}" for j in loop.joints)
     saturated = " / ".join(str(j.saturated_words) for j in loop.joints)
     return [
@@ -160,7 +159,9 @@ def _loop_lines(loop: LoopFigures) -> list[str]:
         f"{loop.steps} steps ({'—' if loop.lost_steps is None else loop.lost_steps} lost), "
         f"{loop.missed_steps} missed, "
         f"{loop.repeated_steps} repeated, {late} late",
-        f"timing ({clock}): answer latency p99 {_ms(loop.latency_p99_ms)}, max "
+        "timing: none in simulated time (every answer is logged at its step's stamp)"
+        if loop.clock == "sim" else
+        f"timing (wall time): answer latency p99 {_ms(loop.latency_p99_ms)}, max "
         f"{_ms(loop.latency_max_ms)}; /joint_states interval jitter p99 "
         f"{_ms(loop.interval_jitter_p99_ms)}, max {_ms(loop.interval_jitter_max_ms)}",
         f"control: peak |V| {volts} V, {saturated} words at a rail",

@@ -525,13 +525,16 @@ class UpperNode(NamedParameterNode):
         move, n = current.move, current.number
         if current.state == "downloaded":
             extra = f", preempting move {current.preempted}" if current.preempted else ""
+            # Times in the sentence are relative (the run's clock may be Unix time); the
+            # status values "start" and "end" hold them on the run's clock.
+            lead = max(0, move.start_ns - self._now_ns())
             return (
                 f"Move {n} ({move.source}, {len(move.table)} setpoints, h = "
-                f"{move.table.h:g} s) downloaded to start at t = {_seconds(move.start_ns)} s{extra}"
+                f"{move.table.h:g} s) downloaded to start in {_seconds(lead)} s{extra}"
             )
         if current.state == "running":
             return f"Move {n} running, {self._progress():.0%} done"
-        return f"Move {n} done at t = {_seconds(move.end_ns)} s"
+        return f"Move {n} done, {_seconds(move.end_ns - move.start_ns)} s after its start"
 
     def _publish_move(self, outcome: str = "") -> None:
         current = self._current
