@@ -21,7 +21,7 @@ import enum
 import signal
 import subprocess
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -186,8 +186,11 @@ def compose(specs: Sequence[NodeSpec], context: Context, executor: Any) -> list[
     return nodes
 
 
-def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> GraphResult:
-    """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock)."""
+def run_composed(
+    specs: Sequence[NodeSpec], timeout_s: float, sim: bool, view_port: int | None = None
+) -> GraphResult:
+    """Every node of ``specs`` in this process on one executor (``sim``: lockstep clock);
+    ``view_port``: serve the live view there while the run goes on (:func:`_live_view`)."""
     remove_zombie_segments()  # of earlier runs that were killed
     names = [spec.name for spec in specs]
     context = Context()
@@ -200,7 +203,7 @@ def run_composed(specs: Sequence[NodeSpec], timeout_s: float, sim: bool) -> Grap
         _expect(monitor, dict.fromkeys(names))
         nodes.append(monitor)
         executor.add_node(monitor)
-        with StopRequest() as interrupt:
+        with StopRequest() as interrupt, _live_view(context, executor, view_port):
             outcome, reason = _wait_finished(
                 executor, monitor, names, time.monotonic() + timeout_s, interrupt, lambda: "",
             )
@@ -293,6 +296,24 @@ def _start_processes(
         for spec in specs
     ]
     return server.fork(requests)
+
+
+@contextlib.contextmanager
+def _live_view(context: Context, executor: Any, port: int | None) -> Iterator[None]:
+    """The live view (:class:`~puma_bringup.nodes.view.ViewNode`) on ``port`` in this process
+    for the block's time (None: none); its server stops when the block ends."""
+    if port is None:
+        yield
+        return
+    from puma_bringup.nodes.view import ViewNode  # noqa: PLC0415 - foxglove only for a view
+
+    view = ViewNode(port=port, context=context)
+    executor.add_node(view)
+    try:
+        yield
+    finally:
+        executor.remove_node(view)
+        view.destroy_node()
 
 
 def _exit_reason(name: str, code: int, log: Path) -> str:
@@ -398,6 +419,7 @@ class _ProcessFaults:
 def run_processes(
     specs: Sequence[NodeSpec], timeout_s: float, sim: bool, workdir: Path,
     process_faults: Sequence[ProcessFault] = (), server: ForkServer | None = None,
+    view_port: int | None = None,
 ) -> GraphResult:
     """One process per node of ``specs`` (``sim``: lockstep); logs and params in ``workdir``.
 
@@ -430,7 +452,7 @@ def run_processes(
         return ""
 
     try:
-        with StopRequest() as interrupt:
+        with StopRequest() as interrupt, _live_view(context, executor, view_port):
             processes.update(_start_processes(specs, workdir, server))
             _expect(monitor, {name: p.pid for name, p in processes.items()})
             outcome, reason = _wait_finished(
@@ -457,6 +479,7 @@ def run_processes(
 def bring_up(
     specs: Sequence[NodeSpec], *, composed: bool, workdir: Path,
     announce: Callable[[str], None], server: ForkServer | None = None,
+    view_port: int | None = None,
 ) -> GraphResult:
     """Start the graph of ``specs`` and keep it up until Ctrl-C or SIGTERM (``puma bringup``).
 
@@ -481,7 +504,7 @@ def bring_up(
     started = time.monotonic()
     outcome, reason = Outcome.INTERRUPTED, "interrupted"
     try:
-        with StopRequest() as interrupt:
+        with StopRequest() as interrupt, _live_view(context, executor, view_port):
             if composed:
                 nodes = compose(specs, context, executor)
                 _expect(monitor, {spec.name: None for spec in specs})

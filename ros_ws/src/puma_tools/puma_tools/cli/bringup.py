@@ -30,7 +30,12 @@ from typing import TYPE_CHECKING
 from puma_bringup.options import ABORT_ACTIONS, CLOCKS
 from puma_dsp.laws import law_names
 from puma_runtime.rundir import RunDir
-from puma_tools.cli.parser import add_safety_arguments, finite_float, non_negative_float
+from puma_tools.cli.parser import (
+    add_safety_arguments,
+    add_view_argument,
+    finite_float,
+    non_negative_float,
+)
 from puma_upper.start_check import DEFAULT_START_TOLERANCE
 
 if TYPE_CHECKING:
@@ -58,6 +63,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="largest distance of a goal's first point from the arm, rad "
                              f"(default {DEFAULT_START_TOLERANCE:g}; 0 = unchecked)")
     add_safety_arguments(parser, ABORT_ACTIONS)
+    add_view_argument(parser)
     parser.add_argument("--record", type=Path, metavar="BAG",
                         help="record every topic to FILE.mcap, or to a bag directory for any "
                              "other path (default: no recording)")
@@ -113,7 +119,7 @@ def _bring_up(args: argparse.Namespace, domain: str, server: ForkServer | None) 
     announce(f"starting {', '.join(s.name for s in specs)} ({args.clock} time, ROS_DOMAIN_ID "
              f"{domain}); Ctrl-C stops")
     result = bring_up(specs, composed=args.composed, workdir=workdir, announce=announce,
-                      server=server)
+                      server=server, view_port=args.view)
     if result.outcome is Outcome.INTERRUPTED:
         rundir.remove()
         announce("stopped" + (f"; recording: {args.record}" if args.record else ""))

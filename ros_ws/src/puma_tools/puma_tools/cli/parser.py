@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import socket
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -88,6 +89,39 @@ def add_safety_arguments(parser: argparse.ArgumentParser, abort_actions: tuple[s
                         help="after a serious fault: every joint holds (default) or brakes")
     parser.add_argument("--watchdog-periods", type=positive_int, default=3, metavar="N",
                         help="missed periods before the watchdogs act (default: the card's 3)")
+
+
+#: the Foxglove WebSocket's usual port (Foxglove's *Open connection* suggests it)
+VIEW_PORT = 8765
+
+
+def view_port(text: str) -> int:
+    """``--view PORT``: a TCP port 0..65535 (0: any free one) that this host can listen on
+    now; ``ArgumentTypeError`` naming it otherwise."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"port {port} is outside 0..65535 (0: any free one)")
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError as error:
+            raise argparse.ArgumentTypeError(
+                f"port {port} cannot be listened on ({error.strerror}); give another "
+                "(0: any free one)"
+            ) from None
+    return port
+
+
+def add_view_argument(parser: argparse.ArgumentParser) -> None:
+    """``--view [PORT]``: the live view's Foxglove WebSocket server (``puma run`` and
+    ``puma bringup``)."""
+    parser.add_argument("--view", type=view_port, nargs="?", const=VIEW_PORT, default=None,
+                        metavar="PORT",
+                        help="serve a live view to Foxglove on ws://localhost:PORT "
+                             f"(default port {VIEW_PORT}; docs/live-view.md)")
 
 
 def print_json(document: Any) -> None:

@@ -45,6 +45,7 @@ from puma_runtime.rundir import RunDir
 from puma_tools.cli.parser import (
     CliError,
     add_safety_arguments,
+    add_view_argument,
     finite_float,
     positive_float,
     print_json,
@@ -106,6 +107,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--timeout", type=positive_float, metavar="S",
                         help="wall seconds before the run is abandoned (default: 60 + 10×run)")
     add_safety_arguments(parser, ABORT_ACTIONS)
+    add_view_argument(parser)
     parser.add_argument("--inject", action="append", default=[], metavar="SPEC",
                         help=f"inject a fault ({', '.join(FORMS)}); repeatable")
     parser.add_argument("--seed", type=int, default=0,
@@ -161,6 +163,8 @@ def _options(args: argparse.Namespace) -> RunOptions:
         raise CliError("--sensors ideal is the thesis's simulation: offline only (add --offline)")
     if args.nodes is not None and (args.offline or args.composed):
         raise CliError("--nodes starts some node processes here: not with --offline or --composed")
+    if args.view is not None and args.offline:
+        raise CliError("--view watches the node graph: not with --offline")
     if args.lockstep_priority and (args.offline or args.composed):
         raise CliError(
             "--lockstep-priority sets each loop process's scheduling: not with --offline or "
@@ -240,10 +244,10 @@ def _run_graph(
     sim = plan.options.clock == "sim"
     timeout = args.timeout or 60.0 + 10.0 * plan.last_step * plan.scenario.h
     if args.composed:
-        result = run_composed(specs, timeout, sim)
+        result = run_composed(specs, timeout, sim, args.view)
     else:
         result = run_processes(specs, timeout, sim, workdir, plan.options.injections.processes,
-                               server)
+                               server, args.view)
     if result.outcome is Outcome.OK or args.composed:
         rundir.remove()
     else:
