@@ -20,6 +20,7 @@ from puma_bag import (
     type_hash,
 )
 from puma_bag.schema import (
+    BUNDLED_SHARE,
     default_share_dirs,
     parse_idl_dependencies,
     parse_msg_dependencies,
@@ -170,10 +171,11 @@ def test_first_share_dir_with_the_package_wins(tmp_path: Path) -> None:
 
 
 def test_default_share_dirs_follow_ament_prefix_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    # ... and end with the package's bundled definitions, which any install of the package wins.
     monkeypatch.setenv("AMENT_PREFIX_PATH", "/opt/one:/opt/two")
-    assert default_share_dirs() == [Path("/opt/one/share"), Path("/opt/two/share")]
+    assert default_share_dirs() == [Path("/opt/one/share"), Path("/opt/two/share"), BUNDLED_SHARE]
     monkeypatch.delenv("AMENT_PREFIX_PATH")
-    assert default_share_dirs() == [Path(sys.prefix) / "share"]
+    assert default_share_dirs() == [Path(sys.prefix) / "share", BUNDLED_SHARE]
 
 
 def test_type_hash_is_read_from_the_installed_type_description() -> None:

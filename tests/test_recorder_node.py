@@ -52,7 +52,9 @@ def test_a_step_message_is_logged_at_its_stamp_even_before_its_clock(tmp_path: P
         recorder.close()
     with BagReader(path) as bag:
         logged = {m.topic: m.log_time for m in bag.messages()}
-    assert logged == {topics.CLOCK: 0, topics.JOINT_STATES: H_NS, topics.DIAGNOSTICS: 0}
+    # The transforms derived from the state are written at the state's log time.
+    assert logged == {topics.CLOCK: 0, topics.JOINT_STATES: H_NS, topics.DIAGNOSTICS: 0,
+                      topics.TF_STATIC: H_NS, topics.TF: H_NS}
 
 
 def _recorder_ready(statuses: list[Status]) -> list[str]:

@@ -1,7 +1,8 @@
 """MCAP recording and reading in rosbag2's own layout (Jazzy), as a plain library.
 
 No rclpy import here: :class:`BagWriter` takes CDR bytes and :class:`BagReader` yields them;
-:func:`deserialize` decodes them with rosbags' type store (:mod:`.serialization`).
+:func:`deserialize` decodes them with rosbags' type store (:mod:`.serialization`), which
+:func:`serialize` also encodes with.
 
 - :mod:`.schema`: rosbag2's concatenated ``ros2msg`` definitions and ``RIHS01`` type hashes.
 - :mod:`.qos`: the ``offered_qos_profiles`` YAML of a topic.
@@ -36,7 +37,7 @@ from .errors import (
 from .qos import offered_qos_yaml, parse_offered_qos, qos_profile_dict
 from .reader import BagMessage, BagReader, TopicInfo
 from .schema import MessageDefinition, message_definition, schema_text, type_hash
-from .serialization import DecodeError, deserialize, header_stamp_ns
+from .serialization import DecodeError, deserialize, header_stamp_ns, serialize
 from .writer import BagWriter, check_output
 
 __all__ = [
@@ -71,5 +72,6 @@ __all__ = [
     "qos_profile_dict",
     "resolve_recording",
     "schema_text",
+    "serialize",
     "type_hash",
 ]

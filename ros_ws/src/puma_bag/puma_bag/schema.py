@@ -10,7 +10,9 @@ in the tree, the ``.idl`` files are used (encoding ``ros2idl``).
 
 The files come from ``<prefix>/share/<pkg>/msg/`` for each prefix of ``AMENT_PREFIX_PATH`` (or
 ``sys.prefix``), where the ROS wheels from PyPI install them, beside the ``<Type>.json`` type
-descriptions that carry the ``RIHS01_…`` type hash.
+descriptions that carry the ``RIHS01_…`` type hash; then from :data:`BUNDLED_SHARE`, the
+definitions this package ships of the types no wheel installs (``tf2_msgs/msg/TFMessage``; their
+sources in its ``README.md``). A prefix that holds the package wins over the bundled copy.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from pathlib import Path
 
 from .errors import DefinitionNotFoundError, TypeNameError
 
+#: The bundled ``share`` tree: ``<pkg>/msg/<Type>.msg`` and ``.json`` of types no wheel ships.
+BUNDLED_SHARE = Path(__file__).resolve().parent / "data" / "share"
 #: rosbag2's delimiter line between two definitions (80 ``=`` characters).
 DELIMITER_LINE = "=" * 80
 
@@ -63,11 +67,12 @@ class MessageDefinition:
 
 
 def default_share_dirs() -> list[Path]:
-    """Return ``<prefix>/share`` for each prefix of ``AMENT_PREFIX_PATH`` (else ``sys.prefix``)."""
+    """Return ``<prefix>/share`` for each prefix of ``AMENT_PREFIX_PATH`` (else ``sys.prefix``),
+    then :data:`BUNDLED_SHARE`."""
     prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
     if not prefixes:
         prefixes = [sys.prefix]
-    return [Path(p) / "share" for p in prefixes]
+    return [*(Path(p) / "share" for p in prefixes), BUNDLED_SHARE]
 
 
 def _split_type_name(type_name: str) -> tuple[str, str]:
@@ -223,6 +228,7 @@ def schema_text(type_name: str, share_dirs: Sequence[str | os.PathLike[str]] | N
 
 
 __all__ = [
+    "BUNDLED_SHARE",
     "DELIMITER_LINE",
     "MessageDefinition",
     "default_share_dirs",

@@ -1,10 +1,14 @@
-"""CDR bytes → message objects without rclpy: rosbags' generated deserialisers (ROS 2 Jazzy).
+"""CDR bytes ↔ message objects without rclpy: rosbags' generated (de)serialisers (ROS 2 Jazzy).
 
 The one decoder of recorded messages: ``puma info``, ``puma report``, a run's recording read
 back and identification from a recording all decode :class:`~puma_bag.BagReader`'s bytes here,
 so they need neither rclpy nor a DDS installation. The message objects are rosbags'
 dataclasses, with the ROS messages' field names (``msg.header.stamp.sec``,
 ``msg.points[i].positions`` …) and float64 sequences as numpy arrays.
+
+:func:`serialize` goes the other way for messages the recorder writes itself (``/tf``, whose
+``tf2_msgs`` has no wheel, so rclpy cannot serialise it here): plain little-endian CDR, the
+bytes rclpy writes for the same message.
 
 Bytes past the end of the message are ignored, as rclpy and mcap-ros2-support do: rclpy's
 ``serialize_message`` can hand out a buffer longer than the CDR it holds (8 bytes per trailing
@@ -69,6 +73,17 @@ def deserialize(data: bytes | memoryview, type_name: str) -> Any:
     return message
 
 
+def serialize(message: object, type_name: str) -> bytes:
+    """Little-endian CDR bytes (with the encapsulation header) of ``message``, an object of
+    :func:`typestore`'s class for ``type_name``; :class:`DecodeError` for an unknown type or a
+    message that does not fit it."""
+    _msgdef(type_name)
+    try:
+        return bytes(typestore().serialize_cdr(message, type_name, little_endian=True))
+    except (struct.error, AttributeError, TypeError, ValueError, SerdeError) as exc:
+        raise DecodeError(f"{message!r:.80} is not a {type_name}: {exc}") from exc
+
+
 @cache
 def _begins_with_header(type_name: str) -> bool:
     fields = _msgdef(type_name).fields
@@ -85,4 +100,4 @@ def header_stamp_ns(data: bytes | memoryview, type_name: str) -> int:
     return int(stamp.sec) * _NS_PER_S + int(stamp.nanosec)
 
 
-__all__ = ["HEADER", "DecodeError", "deserialize", "header_stamp_ns", "typestore"]
+__all__ = ["HEADER", "DecodeError", "deserialize", "header_stamp_ns", "serialize", "typestore"]

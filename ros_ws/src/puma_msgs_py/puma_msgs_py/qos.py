@@ -166,6 +166,10 @@ CLOCK_PUBLISHER: Final = QosSpec(reliability="reliable", durability="volatile", 
 CLOCK_SUBSCRIBER: Final = QosSpec(reliability="best_effort", durability="volatile", depth=1)
 #: ``/diagnostics``: rclpy's default profile (diagnostic_updater and the aggregator use it).
 DIAGNOSTICS: Final = QosSpec(reliability="reliable", durability="volatile", depth=10)
+#: ``/tf``: tf2_ros's ``DynamicBroadcasterQoS`` (what robot_state_publisher offers), 100 deep.
+TF: Final = QosSpec(reliability="reliable", durability="volatile", depth=100)
+#: ``/tf_static``: tf2_ros's ``StaticBroadcasterQoS``, latched.
+TF_STATIC: Final = LATCHED
 
 
 def _duration_map(ns: int | None) -> dict[str, int]:
@@ -237,6 +241,8 @@ __all__ = [
     "RELIABILITY_POLICIES",
     "SETPOINTS",
     "STATUS",
+    "TF",
+    "TF_STATIC",
     "QosSpec",
     "offered_qos_profiles",
     "offered_qos_profiles_yaml",

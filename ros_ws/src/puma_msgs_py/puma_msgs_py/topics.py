@@ -47,6 +47,9 @@ GOAL_POSE: Final = "/upper/goal_pose"
 STATUS: Final = "/upper/status"
 DIAGNOSTICS: Final = "/diagnostics"
 ROBOT_DESCRIPTION: Final = "/robot_description"
+TF: Final = "/tf"
+TF_STATIC: Final = "/tf_static"
+HAND_PATH: Final = "/hand_path"
 
 #: Word names, in message order, of the board → DSP sensor message (suffixes after ``joint{j}/``).
 SENSOR_WORDS: Final = ("encoder_count", "pot_adc", "index", "armed", "brake_release")
@@ -226,10 +229,41 @@ def _table() -> dict[str, TopicSpec]:
 #: Every topic of the graph: name → :class:`TopicSpec` (read-only).
 TOPICS: Final[Mapping[str, TopicSpec]] = MappingProxyType(_table())
 
+#: The topics a recording holds that no node publishes on the graph: the recorder derives them
+#: from ``/joint_states``, ``/upper/setpoints`` and the URDF (``puma_bringup.derived``) and
+#: writes them into the file beside what it records, for Foxglove's and RViz's 3D views.
+#: name → :class:`TopicSpec` (read-only; ``msg_class`` needs ``tf2_msgs`` for the first two,
+#: which is not on PyPI).
+DERIVED_TOPICS: Final[Mapping[str, TopicSpec]] = MappingProxyType({spec.name: spec for spec in (
+    TopicSpec(
+        TF, "tf2_msgs/msg/TFMessage", qos.TF, ("recorder",), ("operator",),
+        "robot_state_publisher's transforms from the measured joints of /joint_states: one "
+        "geometry_msgs/TransformStamped per moving URDF joint, header.frame_id = its parent "
+        "link, child_frame_id = its child link (base_link → link1 … link5 → link6), "
+        "translation (m), rotation (unit quaternion); joints 1-3 as measured, the wrist joints "
+        "4-6 at 0; header.stamp = the joint state's stamp, at most tf_hz (20 Hz) of it",
+    ),
+    TopicSpec(
+        TF_STATIC, "tf2_msgs/msg/TFMessage", qos.TF_STATIC, ("recorder",), ("operator",),
+        "the URDF's fixed joints' transforms, once, with the first joint state (empty for the "
+        "arm's URDF, which has no fixed joint), as robot_state_publisher latches them",
+    ),
+    TopicSpec(
+        HAND_PATH, "visualization_msgs/msg/MarkerArray", qos.LATCHED, ("recorder",),
+        ("operator",),
+        "two LINE_STRIP markers in the URDF's root frame (base_link), points = hand positions "
+        "(origin of link6, m) 1 mm apart or more: ns 'planned' = the latest setpoint table "
+        "through the kinematics, ns 'actual' = the hand's trace from the measured joints so "
+        "far; republished every 1/hand_path_hz (5 Hz) of the joint states' stamps",
+    ),
+)})
 
-GLOBAL_NAMES: Final = frozenset({CLOCK})
+
+GLOBAL_NAMES: Final = frozenset({CLOCK, TF, TF_STATIC})
 """Names that stay absolute under a namespace: ``/clock`` (rclpy's time source reads it there;
-remap it, ``-r /clock:=/arm2/clock``, to give an arm in simulated time a clock of its own)."""
+remap it, ``-r /clock:=/arm2/clock``, to give an arm in simulated time a clock of its own), and
+``/tf``, ``/tf_static``, where tf2's broadcasters and listeners (robot_state_publisher, RViz,
+Foxglove) have them."""
 
 
 def endpoint_name(name: str) -> str:
@@ -321,11 +355,13 @@ __all__ = [
     "CLOCK",
     "CLOCK_HZ",
     "COMMAND_WORDS",
+    "DERIVED_TOPICS",
     "DIAGNOSTICS",
     "GLOBAL_NAMES",
     "GOAL",
     "GOAL_POSE",
     "GRAPH_ROLES",
+    "HAND_PATH",
     "HOLD",
     "JOINTS",
     "JOINT_NAMES",
@@ -340,6 +376,8 @@ __all__ = [
     "SETPOINTS",
     "STATUS",
     "STEP_TOPICS",
+    "TF",
+    "TF_STATIC",
     "TOPICS",
     "ServiceSpec",
     "TopicSpec",

@@ -7,6 +7,13 @@ the receive time on the node's clock; in ``lockstep``, a message of a
 the latest recorded ``/clock``, and a repeated step (a reply lost on the best-effort buses) is
 written once (:attr:`RecorderNode.repeats`).
 
+Beside what it records, it writes the channels it derives (:mod:`puma_bringup.derived`): from
+each recorded ``/joint_states`` message, ``/tf_static`` (once), ``/tf`` and ``/hand_path``
+when due, at the state's log time; the planned hand path from each recorded
+``/upper/setpoints`` table. The URDF is the one the plant publishes
+(:func:`~puma_description.urdf.puma560_urdf`), as robot_state_publisher takes it in its
+``robot_description`` parameter. ``derived`` false leaves them out.
+
 The file is written by a child process (:class:`~puma_bag.BackgroundBagWriter`): the callbacks
 only queue. A failed child is reported at ERROR and the node goes on without recording. The
 node reports ``ready`` on ``/diagnostics`` once every loop topic has matched, on its own side,
@@ -32,6 +39,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 
 from puma_bag import BackgroundBagWriter, BagError, WriterProcessError, check_output
+from puma_bringup.derived import HAND_PATH_HZ, TF_HZ, DerivedChannels, channels
+from puma_description.urdf import puma560_urdf
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, OK, Status, diagnostics_to_msg
 from puma_msgs_py.codecs.wire import stamp_from_cdr
@@ -73,6 +82,15 @@ class RecorderNode(TimedNode):
             "log time = stamp of the latest /clock (simulated time); false: the node's clock",
             read_only=True,
         ))
+        derive = bool(declare(
+            self, "derived", True, "also write /tf, /tf_static and /hand_path, derived from "
+            "/joint_states and /upper/setpoints", read_only=True,
+        ))
+        tf_hz = declare(self, "tf_hz", TF_HZ, "/tf rate (Hz of the joint states' stamps)",
+                        read_only=True, low=0.01, high=1000.0)
+        hand_path_hz = declare(self, "hand_path_hz", HAND_PATH_HZ,
+                               "/hand_path rate (Hz of the joint states' stamps)",
+                               read_only=True, low=0.01, high=1000.0)
         # (before the file is opened: a bad value refuses to start and leaves no file)
         prioritise_lockstep(self, self._lockstep)  # puma run gives it one below the loop's
         if not path:
@@ -83,6 +101,10 @@ class RecorderNode(TimedNode):
             check_output(self.path)
         except BagError as error:
             raise ValueError(f"recorder parameter path: {error}") from None
+        #: what the recorder derives, if it records /joint_states (else None)
+        self.derived = (DerivedChannels(puma560_urdf(), tf_hz=tf_hz, hand_path_hz=hand_path_hz)
+                        if derive and topics.JOINT_STATES in names else None)
+        self._derived_count = 0
         self._bag = BackgroundBagWriter(self.path)
         self._failure = ""  # why the recording stopped, once it has
         self.last_message_ns = time.monotonic_ns()  #: steady time of the latest message
@@ -99,6 +121,12 @@ class RecorderNode(TimedNode):
             self._bag.add_topic(
                 self._bag_names[name], spec.type_name, offered_qos_profiles_yaml(spec.qos)
             )
+        if self.derived is not None:
+            for channel in channels():
+                self._bag_names[channel.name] = str(
+                    self.resolve_topic_name(topics.endpoint_name(channel.name)))
+                self._bag.add_topic(self._bag_names[channel.name], channel.type_name,
+                                    channel.qos_yaml, definition=channel.definition)
         if self._lockstep and topics.CLOCK not in names:
             subscription(self, topics.CLOCK, self._on_clock, raw=True, min_depth=QUEUE_DEPTH)
         readers = []
@@ -129,6 +157,7 @@ class RecorderNode(TimedNode):
         waiting = self._ready.waiting()  # latched: free once matched
         message = self._failure or waiting or "ready: every loop publisher matched"
         values = {"ready": str(not waiting), "messages": str(self.message_count),
+                  "derived": str(self._derived_count),
                   "repeats": str(self.repeats), "writer_pid": str(self._bag.pid),
                   **self.timing_values()}
         level = ERROR if self._failure else OK
@@ -188,15 +217,40 @@ class RecorderNode(TimedNode):
         self._write(topic, data, stamp)
 
     def _write(self, topic: str, data: bytes, log_ns: int | None = None) -> None:
-        """Write ``data`` at ``log_ns`` (default: now on the clock in use)."""
+        """Write ``data`` at ``log_ns`` (default: now on the clock in use), then what it
+        derives, at the same time."""
         now = self._now_ns() if log_ns is None else log_ns
         self.last_message_ns = time.monotonic_ns()
         self._to_writer(self._bag.write, self._bag_names[topic], data, now, now)
+        if self.derived is not None and topic in (topics.JOINT_STATES, topics.SETPOINTS):
+            self._derive(topic, data, now)
+
+    def _derive(self, topic: str, data: bytes, log_ns: int) -> None:
+        """Feed a recorded state or table to :attr:`derived`; write what it gives at
+        ``log_ns``. A message it cannot use is logged (throttled) and derives nothing."""
+        assert self.derived is not None
+        try:
+            if topic == topics.SETPOINTS:
+                self.derived.setpoints(data)
+                return
+            derived = self.derived.joint_state(data)
+        except ContractError as error:
+            if self._throttle.ready(f"derive {topic}"):
+                self.get_logger().error(f"{topic} message derives nothing: {error}")
+            return
+        for name, cdr in derived:
+            self._derived_count += 1
+            self._to_writer(self._bag.write, self._bag_names[name], cdr, log_ns, log_ns)
 
     @property
     def message_count(self) -> int:
-        """Messages written so far."""
-        return self._bag.message_count
+        """Messages recorded so far (not counting those derived from them)."""
+        return self._bag.message_count - self._derived_count
+
+    @property
+    def derived_count(self) -> int:
+        """Derived messages written so far (:mod:`puma_bringup.derived`)."""
+        return self._derived_count
 
     def close(self) -> None:
         """Finish the file (summary, statistics, metadata); idempotent."""
