@@ -4,6 +4,7 @@ holds the transforms and hand paths a 3D view draws the arm from (/tf, /tf_stati
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import Counter
 from pathlib import Path
@@ -163,16 +164,17 @@ def test_tf_has_rosidls_type_and_decodes_alike_in_mcap_ros2_and_rosbags(recordin
         for item in read_ros2_messages(str(recording), topics=[topics.TF])
     ]
     with AnyReader([recording]) as reader:
-        tf = [c for c in reader.connections if c.topic == topics.TF]
+        def decoded(topic: str) -> list[tuple[int, Any]]:
+            connections = [c for c in reader.connections if c.topic == topic]
+            return [(log, reader.deserialize(raw, TF_TYPE))
+                    for _, log, raw in reader.messages(connections=connections)]
+
         by_rosbags = [
             (log, [(t.header.frame_id, t.child_frame_id, _stamp(t.header),
-                    _matrix(t.transform).tolist())
-                   for t in reader.deserialize(raw, TF_TYPE).transforms])
-            for _, log, raw in reader.messages(connections=tf)
+                    _matrix(t.transform).tolist()) for t in message.transforms])
+            for log, message in decoded(topics.TF)
         ]
-        static = [c for c in reader.connections if c.topic == topics.TF_STATIC]
-        statics = [reader.deserialize(raw, TF_TYPE) for _, _, raw in
-                   reader.messages(connections=static)]
+        statics = [message for _, message in decoded(topics.TF_STATIC)]
     assert by_mcap == by_rosbags
     assert len(by_mcap) == LOOP_COUNTS[topics.TF]
     # The arm's URDF has no fixed joint: one empty latched message, as robot_state_publisher.
@@ -192,7 +194,7 @@ def test_tf_holds_each_link_from_the_recorded_joints_and_its_hand_is_puma_fk(
         transforms = item.ros_msg.transforms
         # ... one transform per joint, parent link → child link, stamped with the state's stamp
         assert [(t.header.frame_id, t.child_frame_id) for t in transforms] == list(
-            zip(LINKS[:-1], LINKS[1:], strict=True))
+            itertools.pairwise(LINKS))
         assert {_stamp(t.header) for t in transforms} == {stamp}
         pose = np.eye(4)
         for t in transforms:  # base_link → link6

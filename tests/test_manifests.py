@@ -87,6 +87,7 @@ def test_every_imported_module_has_its_rosdep_key_in_the_manifest(package: Path)
 
 def test_the_contracts_message_packages_are_in_its_manifest() -> None:
     types = [*(spec.type_name for spec in topics.TOPICS.values()),
+             *(spec.type_name for spec in topics.DERIVED_TOPICS.values()),
              *(spec.type_name for spec in topics.SERVICES.values())]
     needed = {name.split("/")[0] for name in types}
     assert needed - _declared(SRC / "puma_msgs_py") == set()

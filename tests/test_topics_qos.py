@@ -121,6 +121,26 @@ def test_the_robot_description_is_latched_as_robot_state_publisher_offers_it() -
     assert topics.endpoint_name(spec.name) == "robot_description"
 
 
+def test_the_derived_topics_are_tf2s_and_a_marker_array_none_on_the_graph() -> None:
+    # tf2_ros: DynamicBroadcasterQoS (reliable, volatile, 100) on /tf, StaticBroadcasterQoS
+    # (reliable, transient-local, 1) on /tf_static, both absolute under a namespace.
+    derived = topics.DERIVED_TOPICS
+    assert {name: spec.type_name for name, spec in derived.items()} == {
+        "/tf": "tf2_msgs/msg/TFMessage", "/tf_static": "tf2_msgs/msg/TFMessage",
+        "/hand_path": "visualization_msgs/msg/MarkerArray",
+    }
+    assert not set(derived) & set(TOPICS)
+    tf, static = derived["/tf"].qos, derived["/tf_static"].qos
+    assert (tf.reliability, tf.durability, tf.depth) == ("reliable", "volatile", 100)
+    assert (static.reliability, static.durability, static.depth) == (
+        "reliable", "transient_local", 1)
+    assert [topics.endpoint_name(n) for n in derived] == ["/tf", "/tf_static", "hand_path"]
+    assert all(spec.publishers == ("recorder",) and spec.meaning for spec in derived.values())
+    for spec in derived.values():
+        loaded = yaml.safe_load(offered_qos_profiles_yaml(spec.qos))
+        assert loaded == offered_qos_profiles(spec.qos)
+
+
 def test_each_joint_has_its_own_dsp_on_its_own_topics() -> None:
     for j in topics.JOINTS:
         assert TOPICS[topics.sensors_topic(j)].subscribers == (f"dsp{j}", "recorder")
