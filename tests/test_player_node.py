@@ -282,7 +282,10 @@ def test_a_window_of_a_lockstep_run_replays_at_rate_1_as_recorded(
     plan = player.playback.plan
     assert plan.start_ns - plan.bag_start_ns == 2 * S
     assert player.playback.stats.published > 1500  # 1 s of ≈ 1800 messages/s
-    assert_replayed(lockstep, tmp_path / "again.mcap", plan.names, plan.start_ns, plan.end_ns,
+    # (what the recording derived is replayed too, /hand_path, but not recorded again here)
+    replayed = [name for name in plan.names if name in record]
+    assert topics.HAND_PATH in plan.names
+    assert_replayed(lockstep, tmp_path / "again.mcap", replayed, plan.start_ns, plan.end_ns,
                     rate=1.0)
 
 
