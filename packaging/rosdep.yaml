@@ -10,3 +10,7 @@ python3-rosbags-pip:
   ubuntu:
     pip:
       packages: [rosbags]
+python3-foxglove-sdk-pip:
+  ubuntu:
+    pip:
+      packages: [foxglove-sdk]

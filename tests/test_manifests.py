@@ -34,6 +34,7 @@ MODULE_KEYS = {
     "zstandard": "python3-zstandard",
     "mcap": "python3-mcap-pip",
     "rosbags": "python3-rosbags-pip",
+    "foxglove": "python3-foxglove-sdk-pip",
     "rclpy": "rclpy",
     "rcl_interfaces": "rcl_interfaces",
     "builtin_interfaces": "builtin_interfaces",

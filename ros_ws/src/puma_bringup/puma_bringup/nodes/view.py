@@ -8,9 +8,15 @@ ecosystem's bridge); a user opens Foxglove, *Open connection → Foxglove WebSoc
 Channels: each topic of :data:`VIEW_TOPICS` as its ROS type, the CDR bytes as received, with
 its ``ros2msg`` schema (what a bag's schema holds, :func:`puma_bag.message_definition`); the
 every-step ones at most :data:`VIEW_HZ` times a wall second (a view needs no more, and a
-lockstep run goes many times faster than real time). ``/view/error`` (JSON) carries the
-tracking error e = r − q (rad) of each forwarded ``/joint_states`` against the downloaded move
-(:class:`puma_analysis.tracking.TrackingError`). The server stops when the node is destroyed.
+lockstep run goes many times faster than real time). ``/tf``, ``/tf_static`` and
+``/hand_path`` are derived from the forwarded states and the move as a recording derives them
+(:class:`puma_bringup.derived.DerivedChannels`), so the 3D panel shows the arm from
+``/robot_description`` and ``/tf``. ``/view/tracking`` (JSON) carries, for each forwarded
+``/joint_states``, the move's setpoint r, the measured q and the tracking error e = r − q (rad,
+joints 1-3; :class:`puma_analysis.tracking.TrackingError`); ``/view/volts`` (JSON), for each
+forwarded ``/plant/motor_volts``, the DSPs' latest commands in volts (their DAC words through
+the card's DAC and ×4 amplifier) beside the amplifier's output (V). The server stops when the
+node is destroyed.
 """
 
 from __future__ import annotations
@@ -24,8 +30,17 @@ from rclpy.node import Node
 
 from puma_analysis.tracking import TrackingError
 from puma_bag import message_definition
+from puma_bringup.derived import DerivedChannels, channels
+from puma_description.board import load_board_spec
+from puma_description.urdf import puma560_urdf
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.messages import joint_states_from_cdr, trajectory_arrays
+from puma_msgs_py.codecs.dac_adc import dac_word_to_volts
+from puma_msgs_py.codecs.messages import (
+    command_from_cdr,
+    joint_states_from_cdr,
+    motor_volts_from_cdr,
+    trajectory_arrays,
+)
 from puma_msgs_py.codecs.trajectory_cdr import trajectory_fields_from_cdr
 from puma_msgs_py.errors import ContractError
 from puma_runtime.node import subscription
@@ -43,14 +58,28 @@ VIEW_TOPICS: Final = (
 EVERY_STEP: Final = frozenset(
     {topics.JOINT_STATES, topics.MOTOR_VOLTS, *(topics.command_topic(j) for j in topics.JOINTS)}
 )
-ERROR_TOPIC: Final = "/view/error"
-ERROR_SCHEMA: Final = {
+_COMMAND_JOINTS: Final = {topics.command_topic(j): j for j in topics.JOINTS}
+TRACKING_TOPIC: Final = "/view/tracking"
+_JOINTS: Final = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
+TRACKING_SCHEMA: Final = {
     "type": "object",
-    "title": "TrackingError",
-    "description": "e = r - q (rad) per joint: the move's setpoint less the measured angle",
+    "title": "puma.Tracking",
+    "description": "setpoint r, measured q and error e = r - q (rad) of joints 1-3",
     "properties": {
         "stamp": {"type": "number", "description": "s on the run's clock"},
-        **{name: {"type": "number"} for name in topics.JOINT_NAMES},
+        "reference": _JOINTS, "measured": _JOINTS, "error": _JOINTS,
+    },
+}
+
+
+VOLTS_TOPIC: Final = "/view/volts"
+VOLTS_SCHEMA: Final = {
+    "type": "object",
+    "title": "puma.Volts",
+    "description": "the DSPs' latest commands and the amplifier's output (V), joints 1-3",
+    "properties": {
+        "stamp": {"type": "number", "description": "s on the run's clock"},
+        "command": _JOINTS, "output": _JOINTS,
     },
 }
 
@@ -71,12 +100,22 @@ class ViewNode(Node):
         except RuntimeError as error:  # the port taken since it was checked
             raise ValueError(f"live view on port {port}: {error}") from None
         self._channels = {name: self._channel(name) for name in VIEW_TOPICS}
-        self._error_channel = foxglove.Channel(
-            ERROR_TOPIC, schema=ERROR_SCHEMA, context=self._fox_context
+        self._tracking_channel, self._volts_channel = (
+            foxglove.Channel(self.resolve_topic_name(topic.lstrip("/")), schema=schema,
+                             context=self._fox_context)
+            for topic, schema in ((TRACKING_TOPIC, TRACKING_SCHEMA), (VOLTS_TOPIC, VOLTS_SCHEMA))
         )
+        self._dac = load_board_spec().dac
+        self._command_volts: list[float | None] = [None, None, None]
         self._period_ns = round(1e9 / VIEW_HZ)
         self._sent_ns = dict.fromkeys(EVERY_STEP, 0)
         self._tracking = TrackingError()
+        self._derived = DerivedChannels(puma560_urdf())
+        self._derived_channels = {
+            c.name: self._fox_channel(c.name, c.type_name, c.definition.encoding,
+                                      c.definition.text)
+            for c in channels()
+        }
         for name in VIEW_TOPICS:
             subscription(self, name, functools.partial(self._forward, name), raw=True)
         self.get_logger().info(
@@ -91,10 +130,11 @@ class ViewNode(Node):
     def _channel(self, name: str) -> Any:
         spec = topics.topic_spec(name)
         definition = message_definition(spec.type_name)
-        schema = foxglove.Schema(
-            name=spec.type_name, encoding=definition.encoding,
-            data=definition.text.encode(),
-        )
+        return self._fox_channel(name, spec.type_name, definition.encoding, definition.text)
+
+    def _fox_channel(self, name: str, type_name: str, encoding: str, text: str) -> Any:
+        """A CDR channel of ``type_name`` on ``name`` as resolved in this node's namespace."""
+        schema = foxglove.Schema(name=type_name, encoding=encoding, data=text.encode())
         resolved = self.resolve_topic_name(topics.endpoint_name(name))
         return foxglove.Channel(
             resolved, schema=schema, message_encoding="cdr", context=self._fox_context
@@ -109,21 +149,38 @@ class ViewNode(Node):
         self._channels[name].log(data)
         try:
             if name == topics.JOINT_STATES:
-                self._log_error(data)
+                for topic, derived in self._derived.joint_state(data):
+                    self._derived_channels[topic].log(derived)
+                self._log_tracking(data)
+            elif name == topics.MOTOR_VOLTS:
+                self._log_volts(data)
+            elif name in _COMMAND_JOINTS:
+                joint = _COMMAND_JOINTS[name]
+                word = command_from_cdr(joint, data).dac_word
+                self._command_volts[joint - 1] = dac_word_to_volts(word, self._dac)
             elif name == topics.SETPOINTS:
+                self._derived.setpoints(data)
                 fields = trajectory_fields_from_cdr(data)
                 moving = fields.time_from_start_ns.size > 0
                 self._tracking.set_move(trajectory_arrays(fields) if moving else None)
         except ContractError as error:  # a bad message is the view's to skip, not to raise
             self.get_logger().warning(f"view: {name}: {error}", throttle_duration_sec=5.0)
 
-    def _log_error(self, data: bytes) -> None:
+    def _log_tracking(self, data: bytes) -> None:
         state = joint_states_from_cdr(data)
-        error = self._tracking.at(state.stamp_ns, state.position.tolist())
-        if error is not None:
-            self._error_channel.log(
-                {"stamp": state.stamp_ns / 1e9, **dict(zip(topics.JOINT_NAMES, error, strict=True))}
-            )
+        reference = self._tracking.reference(state.stamp_ns)
+        if reference is not None:
+            q = state.position.tolist()
+            self._tracking_channel.log({
+                "stamp": state.stamp_ns / 1e9, "reference": list(reference), "measured": q,
+                "error": [r - qj for r, qj in zip(reference, q, strict=True)],
+            })
+
+    def _log_volts(self, data: bytes) -> None:
+        stamp_ns, output = motor_volts_from_cdr(data)
+        self._volts_channel.log({
+            "stamp": stamp_ns / 1e9, "command": list(self._command_volts), "output": list(output),
+        })
 
     def destroy_node(self) -> None:
         """Stop the server, then destroy the node."""
@@ -131,4 +188,6 @@ class ViewNode(Node):
         super().destroy_node()
 
 
-__all__ = ["DEFAULT_PORT", "ERROR_TOPIC", "VIEW_HZ", "VIEW_TOPICS", "ViewNode"]
+__all__ = [
+    "DEFAULT_PORT", "TRACKING_TOPIC", "VIEW_HZ", "VIEW_TOPICS", "VOLTS_TOPIC", "ViewNode",
+]
