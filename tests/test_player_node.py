@@ -193,6 +193,7 @@ def rerecord(
     with nodes() as s:
         recorder = s.add(RecorderNode(context=s.context, parameter_overrides=[
             param("path", str(out)), param("topics", list(record)),
+            param("derived", False),  # what was replayed, nothing derived from it
         ]))
         player = s.player(source, start_paused=True, **parameters)
         outputs = [t.output for t in player.playback.plan.topics if t.output in record]
