@@ -9,7 +9,7 @@ from array import array
 
 import pytest
 
-from puma_dsp.downloads import Download, Downloads, ordinary_policy
+from puma_dsp.downloads import DECODING_PRIORITY, Download, Downloads, decoding_policy
 from puma_dsp.setpoints import JointTable, SetpointError
 
 
@@ -77,21 +77,23 @@ def test_a_download_being_decoded_holds_neither_submit_nor_take() -> None:
     assert download.table is not None and download.table.start_ns == 1
 
 
-def test_the_decoding_thread_runs_under_the_ordinary_policy() -> None:
-    policy: list[int] = []
+def test_a_real_time_loops_decoding_thread_runs_just_below_it_and_an_ordinary_ones_stays(
+) -> None:
+    seen: list[tuple[int, int]] = []
 
-    def fifo_then_ordinary() -> None:
+    def decode_under(policy: int, priority: int) -> None:
         try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
+            os.sched_setscheduler(0, policy, os.sched_param(priority))
         except OSError:
-            policy.append(-1)
+            seen.append((-1, -1))
             return
-        ordinary_policy()
-        policy.append(os.sched_getscheduler(0))
+        decoding_policy()
+        seen.append((os.sched_getscheduler(0), os.sched_getparam(0).sched_priority))
 
-    thread = threading.Thread(target=fifo_then_ordinary)
-    thread.start()
-    thread.join()
-    if policy == [-1]:
-        pytest.skip("this host refuses SCHED_FIFO, so there is nothing to lower")
-    assert policy == [os.SCHED_OTHER]
+    for policy, priority in ((os.SCHED_FIFO, 50), (os.SCHED_OTHER, 0)):
+        thread = threading.Thread(target=decode_under, args=(policy, priority))
+        thread.start()
+        thread.join()
+    if seen[0] == (-1, -1):
+        pytest.skip("this host refuses SCHED_FIFO, so there is nothing to place")
+    assert seen == [(os.SCHED_FIFO, DECODING_PRIORITY), (os.SCHED_OTHER, 0)]

@@ -3,8 +3,8 @@
 Plain Python (no rclpy). A download of ``/upper/setpoints`` (a JointTrajectory's CDR bytes, up
 to ten minutes of setpoints: 120 001 points, 12.5 MB) takes tens of milliseconds to decode and
 check, several periods of h = 5 ms. :class:`Downloads` runs the node's ``decode`` on a thread
-of its own, at the ordinary scheduling policy (the loop's threads run under SCHED_FIFO in wall
-time), so the loop's callbacks keep their periods meanwhile; the loop takes the finished
+of its own, below the loop's priority, so the loop's callbacks keep their periods meanwhile
+(:func:`decoding_policy`); the loop takes the finished
 downloads at the start of a sample (:meth:`Downloads.take`), so a new table replaces the old
 one between two samples, whole, never half-applied. ``background=False`` decodes at once, on
 the caller's thread (lockstep: each download then lands at the same sample in every run).
@@ -94,17 +94,31 @@ class Downloads:
     def _run(self) -> None:
         assert self._queue is not None
         while (data := self._queue.get()) is not None:
-            ordinary_policy()
+            decoding_policy()
             self._done.append(self._decoded(data))
 
 
-def ordinary_policy() -> None:
-    """Put the calling thread back under the ordinary policy (SCHED_OTHER), if it is not: a
-    thread the process's real-time threads started, or that a later ``every_thread`` change
-    took along, inherits SCHED_FIFO. Lowering is always allowed; on other systems, nothing."""
+DECODING_PRIORITY = 1
+"""SCHED_FIFO priority of a decoding thread whose loop runs under SCHED_FIFO: the lowest."""
+
+
+def decoding_policy() -> None:
+    """Put the calling (decoding) thread at SCHED_FIFO :data:`DECODING_PRIORITY` if it runs
+    under SCHED_FIFO (a thread the loop's real-time threads started inherits their priority),
+    else leave it as it is.
+
+    Below the loop, which preempts it at once; but above every ordinary process. The decode
+    holds the interpreter's lock between switches, so under SCHED_OTHER it could be
+    descheduled holding it, behind the other processes a download wakes at once (the other
+    DSPs, the recorder, the upper level), while its own loop thread waited for the lock: a
+    7230-point download then stalled the loops for 21-29 ms, past the card's 15-ms watchdog.
+    At the lowest real-time priority it is descheduled only by real-time threads, whose bursts
+    are short, and it gives the lock up within :data:`SWITCH_INTERVAL_S`. On other systems,
+    or where the change is refused, nothing.
+    """
     with contextlib.suppress(AttributeError, OSError):
-        if os.sched_getscheduler(0) != os.SCHED_OTHER:
-            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        if os.sched_getscheduler(0) == os.SCHED_FIFO:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(DECODING_PRIORITY))
 
 
-__all__ = ["SWITCH_INTERVAL_S", "Download", "Downloads", "ordinary_policy"]
+__all__ = ["DECODING_PRIORITY", "SWITCH_INTERVAL_S", "Download", "Downloads", "decoding_policy"]
