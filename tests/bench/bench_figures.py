@@ -34,6 +34,7 @@ FIGURES: Final[dict[str, Figure]] = {
     "rss_growth_pct": Figure("RSS growth after minute 1, the largest", "%"),
     "late_pct": Figure("messages published more than 5 ms late", "%"),
     "finished_runs": Figure("runs that finished with no fault", "runs"),
+    "fault_count": Figure("fault events (the first ends the run)", "faults"),
     "longest_callback_ms": Figure("longest callback of the slowest node", "ms"),
     "worst_late_ms": Figure("the latest message's delay", "ms"),
     "ready_s": Figure("from the command's start to the arm ready (median)", "s"),

@@ -146,7 +146,8 @@ def test_bench_soak_ten_minutes_of_moves(benchmark: BenchmarkFixture, tmp_path: 
     describe(benchmark, f"10 min wall clock, default watchdog, recorded, a goal of "
              f"{GOAL_S[0]:g}-{GOAL_S[1]:g} s every {GOAL_EVERY_S:g} s ({k} goals), one process "
              "per node",
-             {"rss_growth_pct": at_most(10.0), "missed_pct": at_most(0.2)}, per=None)
+             {"rss_growth_pct": at_most(10.0), "missed_pct": at_most(0.2),
+              "fault_count": at_most(0.0)}, per=None)
     benchmark.extra_info.update({
         **summary["loop"], "moves": k, "peak_rss_mb": done.peaks,
         "faults": summary["faults"],

@@ -66,7 +66,9 @@ BOUNDS = (
     "microbenchmarks, which pytest-benchmark repeats many times. Times of whole runs (the node "
     "graph, replay, the campaign) include their start-up — spawning processes, DDS discovery, "
     "planning — which the real-time factors leave out. Wall-clock jitter and missed periods "
-    "are bounded by the host's scheduler stalls, not by the nodes' work. The start-up figures "
+    "are bounded by the host's scheduler stalls, not by the nodes' work: a stall of 10-12 ms "
+    "that holds two DSPs at once, with no download or callback of theirs near it, is what "
+    "trips the card's 15-ms watchdog in the soak (a fault there ends it). The start-up figures "
     "are bounded by CPU on two cores: importing numpy, rclpy and the project (about 0.5 s per "
     "interpreter, paid once by the fork server and once by `puma run` itself), building each "
     "node (0.05-0.15 s), DDS discovery among the processes (about 0.3 s), and at a run's end "
@@ -204,6 +206,13 @@ def rows_of(bench: dict[str, Any]) -> list[Row]:
             largest = max(by_process, key=lambda k: by_process[k])
             add(key, by_process[largest], _spread(list(by_process.values())), runs,
                 f" (`{largest}`; min–max over the {len(by_process)} processes)")
+    faults = info.get("faults")
+    if isinstance(faults, list):
+        first = faults[0] if faults and isinstance(faults[0], dict) else None
+        said = (f" (the first: `{first.get('kind')}` of `{first.get('node')}`, "
+                f"{float(first.get('time', 0.0)):.0f} s after the first move's start)"
+                if first else "")
+        add("fault_count", float(len(faults)), (None, None), runs, said)
     if isinstance(info.get("finished_runs"), int):
         add("finished_runs", float(info["finished_runs"]), (None, None), runs,
             f" (of {runs})")
