@@ -59,29 +59,28 @@ EVERY_STEP: Final = frozenset(
     {topics.JOINT_STATES, topics.MOTOR_VOLTS, *(topics.command_topic(j) for j in topics.JOINTS)}
 )
 _COMMAND_JOINTS: Final = {topics.command_topic(j): j for j in topics.JOINTS}
-TRACKING_TOPIC: Final = "/view/tracking"
 _JOINTS: Final = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
-TRACKING_SCHEMA: Final = {
-    "type": "object",
-    "title": "puma.Tracking",
-    "description": "setpoint r, measured q and error e = r - q (rad) of joints 1-3",
-    "properties": {
-        "stamp": {"type": "number", "description": "s on the run's clock"},
-        "reference": _JOINTS, "measured": _JOINTS, "error": _JOINTS,
-    },
-}
 
 
+def _joint_arrays_schema(title: str, description: str, *fields: str) -> dict[str, Any]:
+    """The JSON schema of a stamped message holding ``fields``, one value per joint each."""
+    return {
+        "type": "object", "title": title, "description": description,
+        "properties": {
+            "stamp": {"type": "number", "description": "s on the run's clock"},
+            **dict.fromkeys(fields, _JOINTS),
+        },
+    }
+
+
+TRACKING_TOPIC: Final = "/view/tracking"
+TRACKING_SCHEMA: Final = _joint_arrays_schema(
+    "puma.Tracking", "setpoint r, measured q and error e = r - q (rad) of joints 1-3",
+    "reference", "measured", "error")
 VOLTS_TOPIC: Final = "/view/volts"
-VOLTS_SCHEMA: Final = {
-    "type": "object",
-    "title": "puma.Volts",
-    "description": "the DSPs' latest commands and the amplifier's output (V), joints 1-3",
-    "properties": {
-        "stamp": {"type": "number", "description": "s on the run's clock"},
-        "command": _JOINTS, "output": _JOINTS,
-    },
-}
+VOLTS_SCHEMA: Final = _joint_arrays_schema(
+    "puma.Volts", "the DSPs' latest commands and the amplifier's output (V), joints 1-3",
+    "command", "output")
 
 
 class ViewNode(Node):
