@@ -234,7 +234,8 @@ def test_an_offline_fault_is_reported_in_the_json_with_exit_code_5(
         "time": 1.0, "node": "dsp2", "kind": "law",
         "detail": summary["faults"][0]["detail"],
     }]
-    assert summary["faults"][0]["detail"].startswith("law pid gave nan V at t = 1.000 s")
+    assert summary["faults"][0]["detail"].startswith(
+        "law pid gave nan V 1.000 s after the move's start")
     assert summary["outcome"].startswith("dsp2: law: law pid gave nan V")
 
 
@@ -242,7 +243,7 @@ def test_injected_and_reported_times_count_from_the_move_start_after_homing(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     # With homing the move starts once the search, the approach and the hold are done: the
-    # injection's 0.5 s and the fault's time count from there, the node's detail from t = 0.
+    # injection's 0.5 s, the fault's time and its sentence count from there.
     start_s = plan_run(RunOptions(homing=True)).start_ns / 1e9
     code = main(["run", "--offline", "--json", "--homing", "--inject", "nan:law2@0.5"])
     summary = json.loads(capsys.readouterr().out)
@@ -251,4 +252,4 @@ def test_injected_and_reported_times_count_from_the_move_start_after_homing(
     assert summary["move_start_s"] == start_s
     assert [(f["time"], f["kind"]) for f in summary["faults"]] == [(0.5, "law")]
     assert summary["faults"][0]["detail"].startswith(
-        f"law pid gave nan V at t = {start_s + 0.5:.3f} s")
+        "law pid gave nan V 0.500 s after the move's start")

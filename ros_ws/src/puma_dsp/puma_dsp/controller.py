@@ -269,7 +269,7 @@ class JointController:
             self._supervisor.finite()
         else:
             self._law_fault(now_ns, (
-                f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s "
+                f"law {self.law.name} gave {volts!r} V {self._when(now_ns)} "
                 f"(angle {angle!r} rad); holding DAC word {self._last_word}"
             ))
         arm = self._homing is not None and self._homing.arm_reset
@@ -283,8 +283,16 @@ class JointController:
         if math.isfinite(volts):
             self._supervisor.finite()
             return volts
-        self._law_fault(now_ns, f"law {self.law.name} gave {volts!r} V at t = {now_ns / 1e9:.3f} s")
+        self._law_fault(now_ns, f"law {self.law.name} gave {volts!r} V {self._when(now_ns)}")
         return 0.0
+
+    def _when(self, now_ns: int) -> str:
+        """When ``now_ns`` is, for a fault's sentence: after the first move's start (the run's
+        clock may be Unix time), or on the controller's clock before any move."""
+        start = self.first_move_start_ns
+        if start is None:
+            return f"at t = {now_ns / 1e9:.3f} s"
+        return f"{(now_ns - start) / 1e9:.3f} s after the move's start"
 
 
 __all__ = ["Approach", "JointController", "preset_count"]

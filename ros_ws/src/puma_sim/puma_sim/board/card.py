@@ -335,7 +335,7 @@ class Board:
         ]
         outputs = "its output is" if len(late) == 1 else "their outputs are"
         return (
-            f"Watchdog tripped at {self._stamp} ns: {' and '.join(late)} "
+            f"Watchdog tripped: {' and '.join(late)} "
             f"(limit {self._watchdog}), so {outputs} 0 V and the brakes are applied."
         )
 
