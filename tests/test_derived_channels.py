@@ -186,6 +186,23 @@ def test_a_table_with_points_of_other_lengths_is_refused() -> None:
         DerivedChannels(puma560_urdf()).setpoints(bad)
 
 
+def _thin_point_by_point(points: np.ndarray, resolution_m: float) -> np.ndarray:
+    """The rule of :func:`thin`, one point at a time."""
+    kept = [0]
+    for i in range(1, len(points)):
+        if np.linalg.norm(points[i] - points[kept[-1]]) >= resolution_m:
+            kept.append(i)
+    if kept[-1] != len(points) - 1 and np.linalg.norm(points[-1] - points[kept[-1]]) > 0.0:
+        kept.append(len(points) - 1)
+    return points[kept]
+
+
+@pytest.mark.parametrize("step_m", [1e-5, 2e-4, 9e-4, 3e-3])  # a sample's move: slow to fast
+def test_thin_keeps_the_points_the_rule_keeps_one_at_a_time(step_m: float) -> None:
+    walk = np.cumsum(np.random.default_rng(7).normal(0.0, step_m, (2000, 3)), axis=0)
+    np.testing.assert_array_equal(thin(walk, 1e-3), _thin_point_by_point(walk, 1e-3))
+
+
 def test_thin_keeps_the_ends_and_points_1_mm_apart() -> None:
     x = np.array([0.0, 0.4, 0.9, 1.0, 1.5, 2.2, 2.3]) * 1e-3
     points = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1)

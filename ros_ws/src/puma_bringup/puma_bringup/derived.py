@@ -93,17 +93,32 @@ def channels() -> list[Channel]:
     ]
 
 
+_THIN_WINDOW = 64
+"""Points searched at once for the next one to keep (a path moves little per 5-ms sample)."""
+
+
 def thin(points: NDArray[np.float64], resolution_m: float) -> NDArray[np.float64]:
     """``points`` (n, 3) without those closer than ``resolution_m`` to the previous one kept;
-    the first and the last are kept (the last unless it equals the one kept before it)."""
-    if len(points) == 0:
+    the first and the last are kept (the last unless it equals the one kept before it).
+
+    Each next point to keep is searched for in windows of :data:`_THIN_WINDOW` points at once
+    (one numpy call each), so a 10-minute table (120 001 points) takes milliseconds, not a
+    Python call per point."""
+    n = len(points)
+    if n == 0:
         return points
     kept = [0]
-    for i in range(1, len(points)):
-        if math.dist(points[i], points[kept[-1]]) >= resolution_m:
-            kept.append(i)
-    if kept[-1] != len(points) - 1 and math.dist(points[-1], points[kept[-1]]) > 0.0:
-        kept.append(len(points) - 1)
+    start = 1
+    while start < n:
+        window = points[start:start + _THIN_WINDOW]
+        far = np.linalg.norm(window - points[kept[-1]], axis=1) >= resolution_m
+        if far.any():
+            kept.append(start + int(np.argmax(far)))
+            start = kept[-1] + 1
+        else:
+            start += len(window)
+    if kept[-1] != n - 1 and math.dist(points[-1], points[kept[-1]]) > 0.0:
+        kept.append(n - 1)
     return points[kept]
 
 
