@@ -191,7 +191,8 @@ def test_adaptive_output_feedback_at_the_true_model_is_the_fixed_law_sample_for_
 ) -> None:
     # as above, with the internal model, the mismatch line and the inverse model (eq. 5.91)
     adaptive = adaptive_output_feedback(joint, horizon)
-    gains = OutputFeedbackGains(alpha=0.95, horizon=horizon, window=10, joint=joint)
+    gains = OutputFeedbackGains(alpha=0.95, horizon=horizon, window=10, compensation=1.0,
+                                joint=joint)
     fixed = OutputFeedbackLaw(gains, H, WIDE)
     setpoints = random_setpoints(joint + 3, 400)
     u_adaptive = Loop(adaptive, padded(joint)).run(setpoints)

@@ -76,8 +76,11 @@ def monoreg(joint: int, alpha: float = 0.7, horizon: int = 10) -> MonoregLaw:
     return MonoregLaw(MonoregGains(alpha=alpha, horizon=horizon, joint=joint), H, WIDE)
 
 
-def output_feedback(joint: int, horizon: int = 4, window: int = 10) -> OutputFeedbackLaw:
-    gains = OutputFeedbackGains(alpha=0.95, horizon=horizon, window=window, joint=joint)
+def output_feedback(
+    joint: int, horizon: int = 4, window: int = 10, compensation: float = 0.0
+) -> OutputFeedbackLaw:
+    gains = OutputFeedbackGains(alpha=0.95, horizon=horizon, window=window,
+                                compensation=compensation, joint=joint)
     return OutputFeedbackLaw(gains, H, WIDE)
 
 
@@ -175,17 +178,18 @@ def test_the_inverse_models_are_the_thesis_printed_ones(
     assert_allclose(design.b[1:], sigma, rtol=1.5e-3)
 
 
+@pytest.mark.parametrize("compensation", [0.0, 1.0])
 @pytest.mark.parametrize("joint", JOINTS)
 @pytest.mark.parametrize("horizon", [1, 2, 3, 4, 7])
 def test_the_law_solves_the_model_equation_at_k_plus_h_on_the_reference_trajectory(
-    joint: int, horizon: int
+    joint: int, horizon: int, compensation: float
 ) -> None:
     # On the exact model the mismatch ε is 0. Then u(k) must satisfy
     # Σ_j b_j·y*(k+H−j) = Σ_j a_j·u*(k+H−j): y* the trajectory α^i·y(k) + (1 − α^i)·Cp after k
     # and the measured angles up to k; u* = u(k) from k on and the past volts before.
     # (A short history: H = 1 inverts the model and is unstable, so rounding grows.)
     alpha, cp = 0.95, 0.03
-    loop = Loop(output_feedback(joint, horizon), plant(joint))
+    loop = Loop(output_feedback(joint, horizon, compensation=compensation), plant(joint))
     loop.run(random_setpoints(joint + 20, n=8))
     u = loop.step(cp)
     k = len(loop.y) - 2  # loop.y[k] is y(k), the angle the law just measured
@@ -235,10 +239,32 @@ def test_the_mismatch_weights_extrapolate_a_straight_line_exactly(
 
 
 @pytest.mark.parametrize("joint", JOINTS)
+def test_without_the_compensation_a_constant_disturbance_leaves_d_over_k(joint: int) -> None:
+    # The preset (§4.4.2.3's law): eq. 4.68 on y_r(k+i) = α^i·y(k) + (1 − α^i)·Cp is
+    # u = K·(Cp − y) whatever the mismatch, so at rest K·(Cp − y) + d = 0: e = −d/K.
+    # −13.7 V ≈ gravity on joint 2 at q = 0; joint 2: 13.7/121.6 = 0.113 rad.
+    law = output_feedback(joint)
+    loop = Loop(law, plant(joint))
+    y = loop.run([0.01] * 3000, disturbance=-13.7)
+    k = law.design.proportional_gain
+    assert math.isclose(0.01 - y[-1], 13.7 / k, rel_tol=1e-6)
+    # and every sample is the proportional law on the measured angle
+    assert_allclose(loop.u, k * (0.01 - np.array(loop.y[2:-1])), rtol=1e-9, atol=1e-12)
+
+
+def test_the_preset_has_no_compensation() -> None:
+    # gains.yaml: compensation 0 on every joint, the law of §4.4.2.3's results
+    for joint in JOINTS:
+        law = make_law("output_feedback", joint)
+        assert isinstance(law, OutputFeedbackLaw)
+        assert law.gains.compensation == 0.0
+
+
+@pytest.mark.parametrize("joint", JOINTS)
 def test_the_compensation_removes_a_constant_input_disturbance(joint: int) -> None:
     # −13.7 V ≈ gravity on joint 2 at q = 0. Without the compensation it would leave
     # 13.7/K ≈ 0.1 rad; with it ε ramps and its slope supplies the missing volts.
-    loop = Loop(output_feedback(joint), plant(joint))
+    loop = Loop(output_feedback(joint, compensation=1.0), plant(joint))
     y = loop.run([0.01] * 600, disturbance=-13.7)
     assert abs(y[-1] - 0.01) < 1e-7
     assert math.isclose(loop.u[-1], 13.7, rel_tol=1e-6)
@@ -334,12 +360,13 @@ def peaks(law: str) -> list[float]:
 def test_on_the_plant_monoreg_is_second_to_pid_and_output_feedback_is_poor() -> None:
     # Thesis §4.4.3, §4.5: PID best, Monoreg "a close second" (0.03, 0.03, 0.05 rad), better
     # than PD; output feedback poor (0.2, 0.3, 0.25). Ours: PID 0.003, 0.011, 0.002;
-    # Monoreg 0.023, 0.032, 0.023; PD 0.09, 0.30, 0.07; output feedback 0.069, 0.098, 0.065.
+    # Monoreg 0.023, 0.032, 0.023; PD 0.09, 0.30, 0.07; output feedback 0.072, 0.21, 0.065.
     pid, pd, mono, of = (peaks(law) for law in ("pid", "pd", "monoreg", "output_feedback"))
     for j in range(3):
         assert pid[j] < mono[j] < min(pd[j], of[j])
     assert all(0.01 < e < 0.05 for e in mono)
-    assert all(0.04 < e < 0.2 for e in of)
+    assert all(0.04 < e < 0.25 for e in of)
+    assert of[1] > 0.1  # transient grade 3, as Table 7.2
 
 
 def test_on_the_plant_monoreg_lags_the_move_by_the_horizon() -> None:
@@ -367,9 +394,19 @@ def test_on_the_plant_monoreg_holds_gravity_with_its_static_gain() -> None:
                         rel_tol=0.02)  # ≈ 7.4 V / 1416 V/rad = 5.2 mrad
 
 
-def test_on_the_plant_output_feedback_leaves_no_static_error() -> None:
-    # the thesis found "poor static accuracy"; its compensation is not specified. Ours fits
-    # the mismatch's slope, which cancels gravity (see the disturbance test above).
+def test_on_the_plant_output_feedback_has_poor_static_accuracy() -> None:
+    # §4.4.3: "poor static accuracy". The preset is proportional control, so joint 2 ends the
+    # setpoint step about V_hold/K off (≈ 0.1 rad, static grade 3).
     record = run_offline(RunOptions(law="output_feedback", sensors="ideal", scenario="setpoint"))
+    error = np.abs(record.plan.table.q[-1] - record.q[-1])
+    assert error[1] > 1e-2
+
+
+def test_on_the_plant_the_compensated_output_feedback_leaves_no_static_error() -> None:
+    # with §4.4.2.1's least-squares line the mismatch's slope cancels gravity (see the
+    # disturbance test above)
+    gains = tuple({"compensation": 1.0} for _ in JOINTS)
+    record = run_offline(RunOptions(law="output_feedback", sensors="ideal", scenario="setpoint",
+                                    gains=gains))
     final = record.q[-1]
     assert_allclose(final, record.plan.table.q[-1], atol=1e-5)

@@ -59,14 +59,20 @@ monoreg:
   alpha: [0.7, 0.7, 0.7]          # per sample
   horizon: [10.0, 10.0, 10.0]     # samples
 
-# output_feedback: §4.4.2.3, "the best tuning parameters": alpha = 0.95, H = 4. window: the
-# least-squares line's length, not given in the thesis. 10 samples (50 ms): the standard move's
-# peak errors change < 1 % from 2 to 40; longer lines overshoot the step more (1 % at 20, 8 % at
-# 40), shorter ones pass more encoder noise into the fitted slope.
+# output_feedback: §4.4.2.3, "the best tuning parameters": alpha = 0.95, H = 4.
+# compensation: 0, eq. 4.68-4.69 as derived (proportional control u = K·(Cp − y), K = 103/122/93
+# V/rad): the law whose results §4.4.2.3 and §4.4.3 report (peak errors 0.2/0.3/0.25 rad, "poor
+# static accuracy", payload totals 7.36 rad on joint 2). 1 is §4.4.2.1's least-squares line
+# through the open-loop internal model's mismatch y − y_m: under gravity that mismatch ramps,
+# its slope integrates and the static error goes to 0, which none of the thesis's figures show.
+# window: the line's length (used with compensation 1 only), not given in the thesis. 10 samples
+# (50 ms): the standard move's peak errors change < 1 % from 2 to 40; longer lines overshoot the
+# step more (1 % at 20, 8 % at 40), shorter ones pass more encoder noise into the fitted slope.
 output_feedback:
   alpha: [0.95, 0.95, 0.95]       # per sample
   horizon: [4.0, 4.0, 4.0]        # samples
   window: [10.0, 10.0, 10.0]      # samples
+  compensation: [0.0, 0.0, 0.0]   # 0 = none (§4.4.2.3's law), 1 = least-squares line
 
 # computed_torque: §6.2.1, the inverse of the arm + motor model (eq. 6.6) fed with the forward
 # differences of the downloaded table (eq. 6.3-6.5). It has no gains: the empty mapping. Its

@@ -24,6 +24,8 @@ from math import isnan, nan
 from operator import mul
 from typing import ClassVar
 
+import numpy as np
+
 from puma_description.linear import DiscreteModel
 from puma_dsp.design.predictive import (
     MonoregDesign,
@@ -34,6 +36,9 @@ from puma_dsp.design.predictive import (
 from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, gain
 from puma_dsp.laws.base import ClampedLaw, Reference, clamp, finite_inputs
 from puma_dsp.laws.model_gains import ModelGains
+
+COMPENSATION = ((0.0, "none"), (1.0, "least-squares line"))
+"""The choices of :attr:`OutputFeedbackGains.compensation`."""
 
 
 class MonoregGains(ModelGains):
@@ -60,7 +65,12 @@ class OutputFeedbackGains(ModelGains):
     """H; the thesis's H = 4 equates u(k) … u(k+3)."""
     window: float = gain("samples", positive=True, whole=2, source="§4.4.2.1")
     """N, the number of past model-mismatch samples the least-squares straight line is fitted
-    to (the thesis does not state it)."""
+    to (the thesis does not state it; unused without the compensation)."""
+    compensation: float = gain("(0 or 1)", choices=COMPENSATION, source="§4.4.2.1")
+    """0: eq. (4.68)-(4.69) as derived, the reference trajectory from the measured y(k) and no
+    mismatch term (the law of the thesis's results, §4.4.2.3: peak errors 0.2/0.3/0.25 rad,
+    "poor static accuracy"); 1: the least-squares straight line through the model mismatch
+    added to the trajectory's points (§4.4.2.1's second compensation technique)."""
 
 
 @functools.lru_cache(maxsize=64)
@@ -154,23 +164,27 @@ class MonoregLaw(ClampedLaw[MonoregGains]):
 
 
 class OutputFeedbackLaw(ClampedLaw[OutputFeedbackGains]):
-    """The inverse-model predictive law of §4.4.2 with least-squares mismatch compensation.
+    """The inverse-model predictive law of §4.4.2, optionally with least-squares mismatch
+    compensation (``compensation`` = 1; the preset is 0, the law of the thesis's results).
 
     Every sample (:class:`~puma_dsp.design.predictive.OutputFeedbackDesign`):
 
     1. the internal model, the joint's ZOH difference equation driven by the applied volts,
        gives y_m(k); the mismatch is ε(k) = y(k) − y_m(k);
-    2. a least-squares straight line through ε(k − N + 1) … ε(k) predicts ε̂(k + i);
+    2. with the compensation, a least-squares straight line through ε(k − N + 1) … ε(k)
+       predicts ε̂(k + i); without it ε̂ = 0;
     3. u(k) solves the model's difference equation at k + H for the targets
        y_r(k + i) − ε̂(k + i) (eq. 4.68, 4.69), with the inputs over the horizon equal to u(k),
        and is clamped.
 
     Without mismatch (ε = 0) and H ≥ 4 this is proportional control,
     u = K·(Cp − y(k)) with K = −α·σ(α)/δ(1) (:attr:`~puma_dsp.design.predictive.
-    OutputFeedbackDesign.proportional_gain`; 103 V/rad for joint 1 with α = 0.95). The line's
-    slope adds the volts that explain the joint's drift from the model: a constant input
-    disturbance d (gravity) makes ε ramp by δ(1)/σ'(1)·d per sample, and the compensation
-    then supplies −d, so the static error goes to 0.
+    OutputFeedbackDesign.proportional_gain`; 103 V/rad for joint 1 with α = 0.95), and so is
+    the law without the compensation on any joint: a constant input disturbance d (gravity)
+    leaves the static error d/K. With the compensation the line's slope adds the volts that
+    explain the joint's drift from the model: d makes ε ramp by δ(1)/σ'(1)·d per sample, the
+    compensation then supplies −d and the static error goes to 0 (the slope acts as an
+    integrator).
 
     Parameters
     ----------
@@ -204,7 +218,8 @@ class OutputFeedbackLaw(ClampedLaw[OutputFeedbackGains]):
         _, self._b1, self._b2, self._b3 = (float(x) for x in design.b)
         self._a1, self._a2, self._a3 = (float(x) for x in design.a)
         self._ty, self._tc, self._gain = design.ty, design.tc, design.gain
-        self._weights = tuple(float(w) for w in design.mismatch)
+        weights = design.mismatch if gains.compensation else np.zeros_like(design.mismatch)
+        self._weights = tuple(float(w) for w in weights)
         self._past_y = tuple(float(p) for p in design.past_y)
         self._past_u = tuple(float(p) for p in design.past_u)
         self._ym = (0.0, 0.0, 0.0)  # y_m(k), y_m(k−1), y_m(k−2) once stepped
@@ -257,6 +272,7 @@ class OutputFeedbackLaw(ClampedLaw[OutputFeedbackGains]):
 
 
 __all__ = [
+    "COMPENSATION",
     "MonoregGains",
     "MonoregLaw",
     "OutputFeedbackGains",
