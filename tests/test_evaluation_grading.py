@@ -21,6 +21,7 @@ from puma_tools.evaluation.grading import (
     static_grade,
     transient_grade,
 )
+from puma_tools.evaluation.campaign import law_result
 from puma_tools.evaluation.thesis import design_grade, thesis_ranks, thesis_rows
 
 ROWS = thesis_rows()
@@ -178,3 +179,45 @@ def test_design_grades_come_from_the_thesis_or_are_marked_assumed() -> None:
     assert "cost function" in design_grade("optimal").reason
     unknown = design_grade("no_such_law")
     assert (unknown.grade, unknown.source) == (2, "assumed")
+
+
+# --- the figures a grade is read from (made-up case results) ----------------------------------
+
+
+def _tracking(peak: float, static: tuple[float, float, float]) -> dict[str, object]:
+    trace = [[0.0, 0.0, 0.0], [peak, peak, peak], list(static)]
+    return {"peak_error_rad": [peak] * 3, "static_error_rad": list(static),
+            "rms_error_rad": [peak] * 3, "total_error_rad_s": [peak] * 3, "faults": [],
+            "law_faults": [], "h": 0.005, "error_trace_rad": trace}
+
+
+def _results(standard_static: tuple[float, float, float],
+             step_static: tuple[float, float, float]) -> dict[str, dict[str, object]]:
+    standard = _tracking(5e-3, standard_static)
+    return {
+        "standard": standard,
+        "setpoint": _tracking(0.5, step_static),
+        "payload": dict(standard),
+        "robustness": {"factor": 10.0, "arms": [], "parameters": {}},
+        "cost": {"step_us": 1.0},
+    }
+
+
+def test_static_is_graded_at_the_end_of_the_standard_move_not_of_the_step() -> None:
+    # §6.2.3 reads computed torque's static errors at the end of its trajectory: a law that
+    # only feeds the trajectory forward ends the move on it (grade 1 here) and never follows
+    # the 0.5 rad step (0.5 rad off: grade 3), which is kept beside it
+    result = law_result("pid", _results((1e-10, 1e-6, 1e-6), (0.5, 0.5, 0.5)))
+    assert result.grades is not None
+    assert result.grades.static == 1
+    assert result.figures["static_error_rad"] == [1e-10, 1e-6, 1e-6]
+    assert result.figures["step_static_error_rad"] == [0.5, 0.5, 0.5]
+
+
+def test_a_static_error_still_converging_is_graded_as_it_stands_at_the_end() -> None:
+    # the standard run's figure is |e| at its last sample (puma_analysis.metrics): a loop
+    # still creeping in (2e-5 rad on joint 2 when the move's hold ends) is graded 2, whatever
+    # it would reach later; a step test that settled better does not help it
+    result = law_result("pid", _results((1e-10, 2e-5, 1e-6), (1e-10, 1e-7, 1e-7)))
+    assert result.grades is not None
+    assert result.grades.static == 2

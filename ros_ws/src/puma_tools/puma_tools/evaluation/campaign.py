@@ -4,7 +4,8 @@
 cases_of`), reads those already computed from the cache, runs the rest (in ``jobs`` worker
 processes, the slowest first, with a progress bar on stderr) and turns them into one
 :class:`~puma_tools.evaluation.results.LawResult` per law. Transient grade ← the ``standard``
-run's peak |e|; static ← the ``setpoint`` run's final |e|; payload ← the error the payload
+run's peak |e|; static ← the ``standard`` run's final |e| (the ``setpoint`` step's is kept
+beside it, :data:`~puma_tools.evaluation.grading.STATIC_TEST`); payload ← the error the payload
 adds, Σ_k |e_payload(k) − e_standard(k)| per joint (rad: the magnitude of the thesis's printed
 "total error" of ch. 7; Σ|e|·h would be 200× smaller); robustness ← the sweep's factor
 (:mod:`~puma_tools.evaluation.robustness`); computation ← the median ``step`` cost; design ←
@@ -34,6 +35,7 @@ from puma_tools.evaluation.cache import CaseCache
 from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of, run_case, worker_init
 from puma_tools.evaluation.disagreements import disagreements
 from puma_tools.evaluation.grading import (
+    STATIC_TEST,
     Grades,
     computation_grade,
     order_of_merit,
@@ -176,9 +178,9 @@ def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
     robustness = tests["robustness"]
     figures: dict[str, Any] = {
         "peak_error_rad": standard["peak_error_rad"],
-        "standard_static_error_rad": standard["static_error_rad"],
         "total_error_rad_s": standard["total_error_rad_s"],
-        "static_error_rad": tests["setpoint"]["static_error_rad"],
+        "static_error_rad": tests[STATIC_TEST]["static_error_rad"],
+        "step_static_error_rad": tests["setpoint"]["static_error_rad"],
         "payload_added_sum_rad": added_sum,
         "robustness_factor": robustness["factor"],
         "step_us": tests["cost"]["step_us"],

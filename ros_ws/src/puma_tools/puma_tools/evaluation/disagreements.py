@@ -64,7 +64,7 @@ def _banded(
     return text + "."
 
 
-def _static(ours: int, theirs: int, errors: Sequence[float], standard: Sequence[float]) -> str:
+def _static(ours: int, theirs: int, errors: Sequence[float], step: Sequence[float]) -> str:
     g1 = band_grade(abs(errors[0]), STATIC_BANDS_JOINT1)
     worst23, joint = _worst(errors[1:])
     g23 = band_grade(worst23, STATIC_BANDS_JOINTS23)
@@ -72,8 +72,8 @@ def _static(ours: int, theirs: int, errors: Sequence[float], standard: Sequence[
             f"(grade {g1}; the thesis's grade needs "
             f"{band_text(STATIC_BANDS_JOINT1, theirs, 'rad')}), joints 2-3 worst joint "
             f"{joint + 1} {worst23:.3g} rad (grade {g23}; needs "
-            f"{band_text(STATIC_BANDS_JOINTS23, theirs, 'rad')}); the standard move ends "
-            f"with {_joints(standard, '.2g')} rad.")
+            f"{band_text(STATIC_BANDS_JOINTS23, theirs, 'rad')}) at the end of the standard "
+            f"move; the 0.5 rad setpoint step ends with {_joints(step, '.2g')} rad.")
 
 
 def _robustness(result: LawResult, ours: int, theirs: int) -> str:
@@ -121,7 +121,7 @@ def disagreements(result: LawResult, evaluated: int) -> list[str]:
                                TRANSIENT_BANDS, "rad", row.peak_rad))
         elif criterion == "static":
             out.append(_static(ours, theirs, fig["static_error_rad"],
-                               fig["standard_static_error_rad"]))
+                               fig["step_static_error_rad"]))
         elif criterion == "payload":
             out.append(_banded("payload", ours, theirs, fig["payload_added_sum_rad"],
                                PAYLOAD_BANDS, "rad", row.payload_totals))

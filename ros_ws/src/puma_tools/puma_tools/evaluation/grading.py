@@ -38,6 +38,11 @@ POINTS: Mapping[str, tuple[int, ...]] = {
 
 TRANSIENT_BANDS = (1e-2, 1e-1)
 """rad: the worst joint's peak |e| ≤ 1e-2 → grade 1, ≤ 1e-1 → 2, more → 3."""
+STATIC_TEST = "standard"
+"""The run whose final |e| is graded as static: the standard move, read at the end of its
+final hold. The thesis reads its static errors at the end of the trajectory (§6.2.3: computed
+torque's 4.9e-5 / 1.5e-4 / 1.2e-5 rad, a law that feeds forward the trajectory and has no
+feedback to follow a step with); the ``setpoint`` step's final |e| is reported beside it."""
 STATIC_BANDS_JOINT1 = (1e-9, 1e-5)
 """rad: joint 1's static |e| (no gravity acts on it) ≤ 1e-9 → 1, ≤ 1e-5 → 2, more → 3."""
 STATIC_BANDS_JOINTS23 = (1e-5, 1e-3)
@@ -176,6 +181,7 @@ __all__ = [
     "ROBUSTNESS_BANDS",
     "STATIC_BANDS_JOINT1",
     "STATIC_BANDS_JOINTS23",
+    "STATIC_TEST",
     "TRANSIENT_BANDS",
     "WEIGHTED",
     "Grades",

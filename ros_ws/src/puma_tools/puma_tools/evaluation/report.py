@@ -77,6 +77,7 @@ def law_json(result: LawResult) -> dict[str, Any]:
         "points": result.points,
         "rank": result.rank,
         "tests": _tests_json(result),
+        "figures": result.figures,
         "design": {"grade": result.design.grade, "reason": result.design.reason,
                    "source": result.design.source},
         "thesis": None if row is None else {
@@ -166,15 +167,15 @@ def _order_table(campaign: Campaign) -> list[str]:
 
 def _figures_table(campaign: Campaign) -> list[str]:
     lines = [
-        "| law | peak \\|e\\| (rad) | static \\|e\\|, setpoint (rad) | payload: added Σ\\|e\\| "
-        "(rad) | thesis's printed totals | robustness factor | step (µs) | mismatch: peak; "
-        "static (rad) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| law | peak \\|e\\| (rad) | static \\|e\\|, end of the move (rad) | static \\|e\\|, "
+        "setpoint step (rad) | payload: added Σ\\|e\\| (rad) | thesis's printed totals | "
+        "robustness factor | step (µs) | mismatch: peak; static (rad) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in campaign.laws:
         f = r.figures
         if not f:
-            lines.append(f"| `{r.law}` | " + " | ".join(["—"] * 7) + " |")
+            lines.append(f"| `{r.law}` | " + " | ".join(["—"] * 8) + " |")
             continue
         factor = f["robustness_factor"]
         mismatch = ("—" if "mismatch_peak_error_rad" not in f else
@@ -184,6 +185,7 @@ def _figures_table(campaign: Campaign) -> list[str]:
         lines.append(
             f"| `{r.law}` | {_joints(f['peak_error_rad'], '.4f')} | "
             f"{_joints(f['static_error_rad'], '.2g')} | "
+            f"{_joints(f['step_static_error_rad'], '.2g')} | "
             f"{_joints(f['payload_added_sum_rad'], '.3g')} | {_joints(printed)} | "
             f"{'— (nothing to vary)' if factor is None else f'{factor:g}'} | "
             f"{f['step_us']:.3g} | {mismatch} |"
@@ -271,7 +273,8 @@ def _rules() -> list[str]:
         "threshold takes the better grade (its 0.35 totals are grade 1).",
         f"- Transient (standard run): peak |e| ≤ {TRANSIENT_BANDS[0]:g} → 1, ≤ "
         f"{TRANSIENT_BANDS[1]:g} → 2, else 3 (rad).",
-        f"- Static (setpoint run, |e| at its end): joint 1 ≤ {STATIC_BANDS_JOINT1[0]:g} / ≤ "
+        f"- Static (standard run, |e| at the end of the move, as the thesis read it; the "
+        f"setpoint step's is shown beside it): joint 1 ≤ {STATIC_BANDS_JOINT1[0]:g} / ≤ "
         f"{STATIC_BANDS_JOINT1[1]:g}, joints 2-3 ≤ {STATIC_BANDS_JOINTS23[0]:g} / ≤ "
         f"{STATIC_BANDS_JOINTS23[1]:g} rad for grades 1 / 2, else 3; the worse group counts.",
         f"- Payload: Σ_k |e_payload(k) − e_standard(k)| per joint (the added error summed "
