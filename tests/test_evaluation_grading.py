@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from puma_tools.evaluation.campaign import law_result
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
@@ -21,7 +22,6 @@ from puma_tools.evaluation.grading import (
     static_grade,
     transient_grade,
 )
-from puma_tools.evaluation.campaign import law_result
 from puma_tools.evaluation.thesis import design_grade, thesis_ranks, thesis_rows
 
 ROWS = thesis_rows()
