@@ -76,3 +76,12 @@ def test_a_graph_case_equals_the_offline_case_with_hardware_words() -> None:
     assert "error" not in graph, graph.get("error")
     assert graph["faults"] == []
     assert graph["peak_error_rad"] == pytest.approx(offline["peak_error_rad"], abs=1e-9)
+
+
+def test_the_graph_tells_computed_torque_of_the_known_payload_as_offline_does() -> None:
+    # payload.yaml's model_payload: the DSP nodes tell the law at the sample the plant node
+    # adds the mass (the first k·h ≥ 3 s), as the offline loop does
+    graph = run_case(Case("computed_torque", "payload", Settings(sensors="hardware", graph=True)))
+    offline = run_case(Case("computed_torque", "payload", Settings(sensors="hardware")))
+    assert "error" not in graph, graph.get("error")
+    assert graph["static_error_rad"] == pytest.approx(offline["static_error_rad"], abs=1e-9)

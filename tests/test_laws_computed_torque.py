@@ -11,10 +11,11 @@ from numpy.testing import assert_allclose
 
 from puma_bringup.offline import RunRecord, run_offline
 from puma_bringup.options import RunOptions
-from puma_description.dynamics import Dynamics, ModelVariant
+from puma_description.dynamics import Dynamics, ModelVariant, Payload
 from puma_description.parameters import load_parameters
 from puma_dsp.laws import ControlLaw, GainError, Reference, Supervised, make_law
 from puma_dsp.laws.adaptive_pd import AdaptivePdFeedback, initial_estimate
+from puma_dsp.laws.base import KnowsPayload
 from puma_dsp.laws.computed_torque import (
     ComputedTorqueApdGains,
     ComputedTorqueApdLaw,
@@ -340,3 +341,71 @@ def test_the_laws_satisfy_the_protocol() -> None:
         law = make_law(name, 1)
         assert isinstance(law, ControlLaw)
         assert law.name == name and law.h == H
+
+
+# --- a known payload (§6.2: "load variation can be accounted for, as long as the load variation
+# is known") --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", LAWS)
+def test_a_known_payload_adds_its_gravity_to_the_holding_voltages(name: str) -> None:
+    # At rest V_j = R_j·G_j(q)/kt_j (eq. 6.6): the told law's extra volts are R/kt times the
+    # payload's gravity in the plant's own model (at q = 0, 2.5 kg at the wrist centre:
+    # ΔG = (0, −11.05, −0.468) N·m ≈ −m·g·(a2 + a3·…, a3), a2 = 0.4318 m).
+    mot = PARAMS.motors
+    plain = Dynamics(PARAMS)
+    loaded = Dynamics(PARAMS, payload=Payload(2.5, PARAMS.payload_position))
+    added = loaded.gravity(np.zeros(3)) - plain.gravity(np.zeros(3))
+    for joint in JOINTS:
+        told, untold = make_law(name, joint), make_law(name, joint)
+        assert isinstance(told, KnowsPayload)
+        told.set_payload(2.5)
+        j = joint - 1
+        rest = at_rest((0.0, 0.0, 0.0))
+        extra = told.step(0.0, rest) - untold.step(0.0, rest)
+        assert math.isclose(extra, mot.resistance[j] * added[j] / mot.torque_constant[j],
+                            rel_tol=1e-6, abs_tol=1e-12)
+
+
+def test_a_payload_is_kept_across_reset_and_removed_with_0_kg() -> None:
+    law, plain = make_law("computed_torque", 2), make_law("computed_torque", 2)
+    assert isinstance(law, KnowsPayload)
+    rest = at_rest((0.0, 0.0, 0.0))
+    law.set_payload(2.5)
+    loaded = law.step(0.0, rest)
+    law.reset()
+    assert law.step(0.0, rest) == loaded
+    law.set_payload(0.0)
+    assert law.step(0.0, rest) == plain.step(0.0, rest)
+
+
+@pytest.mark.parametrize("mass", [-1.0, math.nan, math.inf])
+def test_a_bad_payload_is_refused_naming_it(mass: float) -> None:
+    with pytest.raises(GainError, match=r"^computed_torque: a payload must be a finite mass"):
+        law = make_law("computed_torque", 1)
+        assert isinstance(law, KnowsPayload)
+        law.set_payload(mass)
+
+
+def test_only_the_laws_with_an_arm_model_know_a_payload() -> None:
+    assert isinstance(make_law("computed_torque_apd", 1), KnowsPayload)
+    assert not isinstance(make_law("pid", 1), KnowsPayload)
+
+
+def test_the_payload_scenario_tells_computed_torque_and_payload_unknown_does_not() -> None:
+    # The error the 2.5 kg adds to the standard move, Σ_k |Δe(k)| per joint (the campaign's
+    # payload figure): told of the load, the feedforward supplies its gravity and only the
+    # step's transient through the open loop remains (0.10 / 1.2 / 1.4 rad); kept from it,
+    # joint 2's open loop falls (6.2 / 107 / 45 rad).
+    def added(scenario: str) -> np.ndarray:
+        record = run_offline(RunOptions(law="computed_torque", sensors="ideal",
+                                        scenario=scenario))
+        k0 = record.plan.start_step
+        return np.asarray(record.plan.table.q - record.q[k0:])
+
+    standard = added("standard")
+    told = np.abs(added("payload") - standard).sum(axis=0)
+    untold = np.abs(added("payload-unknown") - standard).sum(axis=0)
+    assert max(told) < 1.75  # payload grade 2 (the thesis's 0.0149 / 0.213 / 0.0189: grade 1)
+    assert max(untold) > 3.5  # grade 4
+    assert np.all(told < untold / 10)

@@ -74,6 +74,10 @@ def test_the_built_in_files_hold_the_scenario_specification_s_numbers() -> None:
     assert [scenario(n).planner for n in ("standard-434", "standard-353")] == ["434", "353"]
     payload = scenario("payload").payload
     assert payload is not None and (payload.mass, payload.time) == (2.5, 3.0)
+    # the payload is told to the laws' internal models; payload-unknown keeps it from them
+    assert scenario("payload").model_payload
+    assert not scenario("payload-unknown").model_payload
+    assert scenario("payload-unknown").payload == payload
     assert scenario("mismatch").model_gravity_scale == 0.5
     step = scenario("setpoint")
     assert (step.planner, step.duration, step.run_length) == ("step", None, 3.0)
@@ -155,6 +159,8 @@ REFUSALS: list[tuple[str, dict[str, Any], str]] = [
     ("payload", {"payload": {"mass": 2.5, "time": 7.0}}, "it must have a mass > 0 kg"),
     ("payload", {"payload": {"mass": 2.5, "time": 3.0, "where": "hand"}},
      "it must be a mapping of exactly mass, time"),
+    ("model_payload", {"model_payload": True}, "it must be false without a payload"),
+    ("model_payload", {"model_payload": "yes"}, "is 'yes'; it must be true or false"),
     ("metrics", {"metrics": ["peak", "speed"]}, "it must be a non-empty list of peak, static"),
     ("metrics", {"metrics": []}, "it must be a non-empty list of"),
     ("summary", {"summary": 3}, "is 3; it must be text"),

@@ -108,6 +108,15 @@ def _nan_at(options: RunOptions, joint: int) -> float:
     return -1.0 if at is None else at
 
 
+def _model_payload(plan: RunPlan) -> dict[str, float]:
+    """The DSP's ``model_payload_kg`` and ``model_payload_time`` (s; −1 = never): the
+    scenario's payload when its law's model is told of it (``model_payload``)."""
+    payload = plan.scenario.payload
+    if payload is None or not plan.scenario.model_payload or plan.payload_ns is None:
+        return {"model_payload_kg": 0.0, "model_payload_time": -1.0}
+    return {"model_payload_kg": payload.mass, "model_payload_time": plan.payload_ns / 1e9}
+
+
 def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
     """The nodes of ``plan``'s run, recorder included when ``record_path`` is given.
 
@@ -164,6 +173,7 @@ def describe_graph(plan: RunPlan, record_path: Path | None) -> list[NodeSpec]:
                 "homing": options.homing, "homing_speed_rev_s": settings.speed_rev_s,
                 "homing_budget_s": settings.budget_s, "homing_approach_s": settings.approach_s,
                 "model_gravity_scale": plan.scenario.model_gravity_scale,
+                **_model_payload(plan),
                 "path_tolerance": options.path_tolerance_rad,
                 "sensor_timeout_periods": options.watchdog_periods,
                 "inject_nan_at": _nan_at(options, joint),

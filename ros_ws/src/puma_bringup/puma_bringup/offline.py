@@ -288,6 +288,10 @@ def run_offline_batch(
     started = time.perf_counter()
     for k in range(samples):
         now_ns = k * plan.h_ns
+        if payload is not None and k == payload_step and plan.scenario.model_payload:
+            for arm in batch:  # a known load: the laws' models take it from this sample on
+                for controller in arm.controllers:
+                    controller.set_payload(payload.mass)
         states[:, k] = plant.state
         torque[:, k] = plant.torques()
         for a, arm in enumerate(batch):

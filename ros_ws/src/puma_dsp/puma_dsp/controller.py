@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from puma_description.board import JointCalibration
 from puma_dsp.homing import Homing, HomingPhase, HomingSettings
 from puma_dsp.laws import ControlLaw, Reference, Supervised
+from puma_dsp.laws.base import KnowsPayload
 from puma_dsp.safety import SafetySettings, Supervisor
 from puma_dsp.setpoints import JointTable
 from puma_msgs_py.codecs.dac_adc import AdcSpec, DacSpec, volts_to_dac_word
@@ -148,6 +149,16 @@ class JointController:
         self._law = law
         self._supervised = law if isinstance(law, Supervised) else None
         self._fallback = ""  # the law's fallback sentence when last looked at ("" = healthy)
+
+    def set_payload(self, mass: float) -> bool:
+        """Tell the law of a known load of ``mass`` kg at the wrist centre (0: removed) if it
+        has an internal model of the arm (:class:`~puma_dsp.laws.base.KnowsPayload`); True if
+        it was told."""
+        law = self._law
+        if isinstance(law, KnowsPayload):
+            law.set_payload(mass)
+            return True
+        return False
 
     # -- setpoints ------------------------------------------------------------------------
     def set_table(self, table: JointTable) -> None:

@@ -121,6 +121,17 @@ class Supervised(Protocol):
         ...
 
 
+@runtime_checkable
+class KnowsPayload(Protocol):
+    """A law with an internal model of the arm that can be told of a known load (computed
+    torque, §6.2). The run tells it when its scenario says the load is known
+    (``model_payload``)."""
+
+    def set_payload(self, mass: float) -> None:
+        """Include a point mass (kg; 0 removes it) at the wrist centre in the model."""
+        ...
+
+
 class FallsBack:
     """Mixin of a law that keeps its last good design when a redesign fails, and says so.
 
@@ -301,6 +312,7 @@ __all__ = [
     "ClampedLaw",
     "ControlLaw",
     "FallsBack",
+    "KnowsPayload",
     "LawInfo",
     "Reference",
     "Supervised",

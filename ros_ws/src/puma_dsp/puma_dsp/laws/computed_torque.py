@@ -11,7 +11,7 @@ computes only its own joint's row, from all three joints' desired states (the
 
 from __future__ import annotations
 
-from math import isnan, nan
+from math import isfinite, isnan, nan
 from typing import ClassVar
 
 from puma_dsp.gains import DEFAULT_H, DEFAULT_U_LIMIT, GainError
@@ -29,6 +29,13 @@ def _model_joint(gains: ModelGains) -> int:
             f"name no joint; build them with joint=1, 2 or 3"
         )
     return gains.joint
+
+
+def _informed(law: ComputedTorqueLaw | ComputedTorqueApdLaw, mass: float) -> None:
+    if not (isfinite(mass) and mass >= 0.0):
+        raise GainError(f"{law.name}: a payload must be a finite mass >= 0 kg, got {mass!r}")
+    gains = law.gains
+    law.feedforward.model = joint_inverse(_model_joint(gains), gains.variant, float(mass))
 
 
 class ComputedTorqueGains(ModelGains):
@@ -77,6 +84,12 @@ class ComputedTorqueLaw(ClampedLaw[ComputedTorqueGains]):
     def reset(self) -> None:
         """Forget the last known desired positions of the other joints."""
         self._ff.reset()
+
+    def set_payload(self, mass: float) -> None:
+        """Tell the internal model of a point mass (kg; 0 removes it) at the wrist centre: a
+        known load (§6.2: "load variation can be accounted for, as long as the load variation
+        is known"). Kept across :meth:`reset`."""
+        _informed(self, mass)
 
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample of eq. 6.6: the clamped voltage (V), or NaN for non-finite inputs."""
@@ -166,6 +179,11 @@ class ComputedTorqueApdLaw(ClampedLaw[ComputedTorqueApdGains]):
         self._fb.reset()
         self._u1 = 0.0
 
+
+    def set_payload(self, mass: float) -> None:
+        """Tell the feedforward's internal model of a point mass (kg; 0 removes it) at the
+        wrist centre, as :meth:`ComputedTorqueLaw.set_payload`."""
+        _informed(self, mass)
     def step(self, measurement: float, reference: Reference) -> float:
         """One sample: the clamped voltage (V), or NaN (state unchanged) for unusable inputs."""
         ff = self._ff

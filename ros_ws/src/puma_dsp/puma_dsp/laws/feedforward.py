@@ -45,6 +45,7 @@ from puma_description.dynamics import (
     NOMINAL,
     DynamicsConstants,
     ModelVariant,
+    Payload,
     coriolis_terms,
     gravity_terms,
     inertia_terms,
@@ -121,12 +122,18 @@ class JointInverse:
         constants R, L, kt, ke·N are always the nominal ones.
     params : PlantParameters or None
         The arm's data; None loads the shipped ``puma560.yaml`` (the plant's own file).
+    payload : Payload or None
+        A point mass on link 3 the model includes (a known load), or None.
     """
 
     __slots__ = ("_dyn", "_emf", "_friction", "_ia", "_j", "_lk", "_rk", "_row")
 
     def __init__(
-        self, joint: int, variant: ModelVariant = NOMINAL, params: PlantParameters | None = None
+        self,
+        joint: int,
+        variant: ModelVariant = NOMINAL,
+        params: PlantParameters | None = None,
+        payload: Payload | None = None,
     ) -> None:
         if isinstance(joint, bool) or not isinstance(joint, int) or joint not in MODEL_JOINTS:
             raise GainError(
@@ -135,7 +142,7 @@ class JointInverse:
         p = params if params is not None else _plant_parameters()
         j = joint - 1
         mot = p.motors
-        self._dyn = DynamicsConstants.build(p, variant)
+        self._dyn = DynamicsConstants.build(p, variant, payload)
         self._j = j
         self._row = _ROW[j]
         self._ia = self._dyn.actuator_inertia[j]
@@ -182,9 +189,16 @@ class JointInverse:
 
 
 @functools.lru_cache(maxsize=32)
-def joint_inverse(joint: int, variant: ModelVariant = NOMINAL) -> JointInverse:
-    """The :class:`JointInverse` of ``joint`` on the shipped parameters (cached; immutable)."""
-    return JointInverse(joint, variant)
+def joint_inverse(
+    joint: int, variant: ModelVariant = NOMINAL, payload_kg: float = 0.0
+) -> JointInverse:
+    """The :class:`JointInverse` of ``joint`` on the shipped parameters (cached; immutable),
+    with ``payload_kg`` (> 0) at the parameter file's payload position (the wrist centre, where
+    the plant puts it)."""
+    if payload_kg == 0.0:
+        return JointInverse(joint, variant)
+    params = _plant_parameters()
+    return JointInverse(joint, variant, params, Payload(payload_kg, params.payload_position))
 
 
 def _finite_rows(ahead: Sequence[Sequence[float]]) -> bool:
@@ -225,6 +239,15 @@ class Feedforward:
     def model(self) -> JointInverse:
         """The internal model."""
         return self._model
+
+    @model.setter
+    def model(self, model: JointInverse) -> None:
+        """Change the internal model (a known load added or removed) of the same joint; the
+        last known desired positions are kept."""
+        if model.joint != self._j + 1:
+            raise GainError(f"the feedforward of joint {self._j + 1} cannot take joint "
+                            f"{model.joint}'s model")
+        self._model = model
 
     @property
     def known(self) -> Vector:

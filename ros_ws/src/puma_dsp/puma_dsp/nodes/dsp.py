@@ -130,6 +130,18 @@ class DspNode(TimedNode):
             "gravity factor of the law's internal model (mismatch: 0.5)", read_only=True,
             low=0.0, high=10.0,
         )))
+        self._model_payload_kg = float(declare(
+            self, "model_payload_kg", 0.0,
+            "a known load (kg at the wrist centre) the law's internal model is told of",
+            read_only=True,
+            low=0.0, high=100.0,
+        ))
+        at = float(declare(
+            self, "model_payload_time", -1.0,
+            "s on the loop's clock from which the law knows model_payload_kg (< 0: never)",
+            read_only=True, low=-1.0, high=1e6,
+        ))
+        self._model_payload_ns = seconds_to_ns(at) if at >= 0.0 else None
         lockstep = bool(declare(
             self, "lockstep", False,
             "answer each stamped sample as it arrives (simulated time); false: a timer every h",
@@ -321,6 +333,9 @@ class DspNode(TimedNode):
             now_ns = self._now_ns()
             if self._starving(now_ns, sample):
                 return
+        if self._model_payload_ns is not None and now_ns >= self._model_payload_ns:
+            self.controller.set_payload(self._model_payload_kg)  # a known load, from now on
+            self._model_payload_ns = None
         started = time.perf_counter_ns()
         command = self.controller.step(now_ns, sample)
         self._sent = command_to_cdr(self.joint, command)

@@ -94,6 +94,9 @@ class Scenario:
     h: sampling step, s.
     voltage_limit: motor voltage limit, ±V.
     payload: the payload added during the run, or None.
+    model_payload: True if the law's internal model is told of the payload when it is added
+        (the thesis's computed torque: "load variation can be accounted for, as long as the
+        load variation is known", §6.2).
     model_gravity_scale: gravity factor of the law's internal model (1.0, or 0.5 in mismatch).
     metrics: names of the metrics reported (``peak``, ``static``, ``rms``, ``total`` …).
     origin: what a node is given to load the same scenario: a built-in's name, the absolute
@@ -112,6 +115,7 @@ class Scenario:
     h: float
     voltage_limit: float
     payload: Payload | None = None
+    model_payload: bool = False
     model_gravity_scale: float = 1.0
     metrics: tuple[str, ...] = ()
     origin: str = ""

@@ -15,6 +15,8 @@ A file is a mapping with these keys (SI units; ``docs/running.md``, "Your own mo
     voltage_limit: 40.0         # optional, V > 0 (default: the plant's)
     model_gravity_scale: 1.0    # optional, >= 0 (default 1): gravity of the law's model
     payload: {mass: 2.5, time: 3.0}  # optional: kg > 0, s in [0, run_length]
+    model_payload: true         # optional (default false; needs payload): the law's model is
+                                # told of the payload when it is added
     metrics: [peak, static, rms, total]  # optional (default: by planner)
 
 :func:`scenario_from_document` checks every key: an unknown, missing, mistyped or
@@ -85,9 +87,16 @@ KEYS: Final[dict[str, _Key]] = {
     "voltage_limit": _Key("V, motor voltage limit (±)", "optional"),
     "model_gravity_scale": _Key("1, gravity factor of the law's internal model", "optional"),
     "payload": _Key("kg added at the wrist centre at time s", "optional"),
+    "model_payload": _Key("true: the law's internal model is told of the payload", "optional"),
     "metrics": _Key("names of the metrics reported", "optional"),
 }
 """Every key of the schema, in the order a written file lists them."""
+
+
+def _boolean(value: object) -> bool:
+    if not isinstance(value, bool):
+        raise _RuleError("be true or false")
+    return value
 
 
 def _number(value: object) -> float:
@@ -244,6 +253,11 @@ def scenario_from_document(
         reader.rule("payload", values["mass"] > 0.0 and 0.0 <= values["time"] <= run_length,
                     f"have a mass > 0 kg and a time in 0 … {run_length:g} s (the run)")
         payload = Payload(values["mass"], values["time"])
+    known = False
+    if "model_payload" in document:
+        known = reader.get("model_payload", _boolean)
+        reader.rule("model_payload", payload is not None or not known,
+                    "be false without a payload")
     gravity = 1.0
     if "model_gravity_scale" in document:
         gravity = reader.get("model_gravity_scale", _number)
@@ -258,7 +272,8 @@ def scenario_from_document(
         run_length=run_length, h=h,
         voltage_limit=(reader.get("voltage_limit", _positive("V"))
                        if "voltage_limit" in document else load_parameters().voltage_limit),
-        payload=payload, model_gravity_scale=gravity, metrics=metrics, origin=origin,
+        payload=payload, model_payload=known, model_gravity_scale=gravity, metrics=metrics,
+        origin=origin,
     )
     try:
         validate_trajectory(scenario.trajectory, joint_ranges=PUMA560_JOINT_RANGES)
@@ -307,6 +322,8 @@ def scenario_document(scenario: Scenario) -> dict[str, Any]:
                     model_gravity_scale=scenario.model_gravity_scale)
     if scenario.payload is not None:
         document["payload"] = {"mass": scenario.payload.mass, "time": scenario.payload.time}
+    if scenario.model_payload:
+        document["model_payload"] = True
     document["metrics"] = list(scenario.metrics)
     return document
 

@@ -47,7 +47,10 @@ from puma_upper.trajectory.scenario_files import (
     scenario_from_document,
 )
 
-SCENARIO_NAMES = ("standard", "standard-434", "standard-353", "payload", "setpoint", "mismatch")
+SCENARIO_NAMES = (
+    "standard", "standard-434", "standard-353", "payload", "payload-unknown", "setpoint",
+    "mismatch",
+)
 """The built-in scenarios, one file each in ``puma_upper/data/scenarios``."""
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 POINT_TO_POINT = "point-to-point"

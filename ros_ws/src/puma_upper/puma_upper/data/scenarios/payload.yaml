@@ -1,6 +1,9 @@
 # As standard, with a point mass (the PUMA 560's rated payload) added at the wrist centre (end
 # of link 3) during the run: thesis ch. 7's varying-load test. Its metric is e_total of the
-# error the payload adds (run with payload minus run without), per joint.
+# error the payload adds (run with payload minus run without), per joint. The laws' internal
+# models are told of the load when it is added (computed torque, §6.2: "load variation can be
+# accounted for, as long as the load variation is known"); payload-unknown.yaml is the same
+# load kept from them.
 name: payload
 summary: "as standard, 2.5 kg at the wrist centre from t = 3 s"
 planner: 5cubic               # trajectory planner: 434 | 353 | 5cubic (thesis §3.2) | step
@@ -20,4 +23,5 @@ model_gravity_scale: 1.0      # 1, gravity factor of the law's internal model
 payload:                      # a point mass at the wrist centre (end of link 3):
   mass: 2.5                   #   kg
   time: 3.0                   #   s after the start of the run
+model_payload: true           # the law's internal model is told of the payload when it is added
 metrics: [added_total]        # e_total of the added error, rad·s
