@@ -89,26 +89,83 @@ def test_the_sweep_scales_gains_holds_counts_and_moves_poles_in_their_time_const
     assert scaled_gains("pd", 2, 3.0) == pytest.approx({"kp": 252.0, "kd": 7.14})
 
 
-def test_the_arm_verdict_and_the_factor() -> None:
-    nominal = ArmFigures(peak=(0.01, 0.02, 0.01), hold_span=(1e-6, 1e-6, 1e-6))
-    assert arm_verdict(nominal, ArmFigures((0.05, 0.1, 0.05), (1e-3,) * 3), []) == ""
-    assert "joint 2: peak" in arm_verdict(nominal, ArmFigures((0.05, 0.3, 0.05), (0.0,) * 3), [])
-    assert "swinging" in arm_verdict(nominal, ArmFigures((0.01,) * 3, (0.0, 0.0, 0.05)), [])
-    assert "non-finite" in arm_verdict(nominal, ArmFigures((math.nan,) * 3, (0.0,) * 3), [])
-    assert arm_verdict(nominal, nominal, ["board: watchdog"]).startswith("fault")
-    # A µrad-level nominal error is not "blown up" at 10× while still under 1e-2 rad.
-    tiny = ArmFigures(peak=(1e-5,) * 3, hold_span=(0.0,) * 3)
-    assert arm_verdict(tiny, ArmFigures((5e-3,) * 3, (0.0,) * 3), []) == ""
+H = 0.005  # s, the standard scenario's step
+T = np.arange(1201) * H  # a 6 s run
+
+
+def joints(*columns: np.ndarray) -> np.ndarray:
+    return np.stack(columns, axis=1)
+
+
+def verdict(error: np.ndarray, faults: tuple[str, ...] = (), lost: tuple[str, ...] = ()) -> str:
+    return arm_verdict(ArmFigures.of(error, H), list(faults), list(lost))
+
+
+def test_a_large_error_that_decays_is_stable() -> None:
+    # §7.1: robustness is the variation permitted "before the closed-loop system becomes
+    # unstable". An arm whose gains are ÷ 10 may track 0.3 rad off and ring at first; as long
+    # as the ringing decays it passes (the old rule failed it at 10× the nominal peak).
+    ringing = 0.3 * np.exp(-T / 0.8) * np.cos(2 * np.pi * 3 * T)
+    assert verdict(joints(ringing, ringing, ringing)) == ""
+
+
+def test_a_slowly_converging_static_error_is_stable() -> None:
+    # an integrator still creeping in at the end of the hold (e-folding 3 s): monotonic, no
+    # oscillation about its trend
+    creeping = 0.05 * np.exp(-T / 3.0)
+    assert verdict(joints(creeping, creeping, creeping)) == ""
+
+
+def test_an_unstable_arm_fails_on_its_growing_oscillation() -> None:
+    # poles outside the unit circle: an oscillation growing by e every 2 s, still 2 mrad at the
+    # end; its span about the trend in the last 0.5 s (≈ 4e-3 rad) exceeds the 0.5 s before
+    growing = 1e-4 * np.exp(T / 2.0) * np.sin(2 * np.pi * 4 * T)
+    still = np.zeros_like(T)
+    reason = verdict(joints(still, growing, still))
+    assert reason.startswith("joint 2: a growing oscillation")
+    # the same oscillation under the 1e-3 rad floor is not counted (sensor-level wobble)
+    assert verdict(joints(still, growing / 100.0, still)) == ""
+
+
+def test_a_sustained_oscillation_that_is_not_growing_passes() -> None:
+    # a constant-amplitude ±2 mrad wobble (a limit cycle off the rails): its spans in the two
+    # windows agree to rounding, under the 5 % growth
+    steady = 2e-3 * np.sin(2 * np.pi * 5 * T)
+    assert verdict(joints(steady, steady, steady)) == ""
+
+
+def test_a_saturating_arm_fails_as_having_lost_control() -> None:
+    # the DSP's saturation warning (0.5 s on the rail) or a hard stop: the loop is not
+    # controlling the joint any more, whatever its error looks like
+    quiet = np.zeros((len(T), 3))
+    rail = "dsp2 saturation at 1.200 s: command on the +40 V rail for 0.5 s"
+    assert verdict(quiet, lost=(rail,)) == f"lost control: {rail}"
+    assert verdict(quiet, faults=("board: watchdog",)).startswith("fault: board: watchdog")
+
+
+def test_a_non_finite_arm_fails() -> None:
+    error = np.zeros((len(T), 3))
+    error[700:, 0] = np.nan
+    assert verdict(error) == "joint 1: non-finite error"
+
+
+def test_the_factor_is_the_largest_passing_before_the_first_failure() -> None:
     passed = {1.5: True, 2.0: True, 3.0: False, 5.0: True}
     assert robustness_factor([1.5, 2.0, 3.0, 5.0], passed) == 2.0
     assert robustness_factor([1.5], {1.5: False}) == 1.0
     assert robustness_factor([], {}) == math.inf
 
 
-def test_arm_figures_take_the_trend_out_of_the_final_hold() -> None:
-    h = 0.005
-    t = np.arange(1201) * h
-    creeping = np.stack([0.05 * np.exp(-t / 3.0)] * 3, axis=1)  # slow, stable, monotonic
-    swinging = creeping + np.stack([0.02 * np.sin(2 * np.pi * 5 * t)] * 3, axis=1)
-    assert max(ArmFigures.of(creeping, h).hold_span) < 1e-3
-    assert min(ArmFigures.of(swinging, h).hold_span) > 0.03
+def test_safeguards_and_facts_of_the_run_are_held_not_swept_as_tuning() -> None:
+    # declared tuning=False: the implicit STR's pole radius (eq. 5.89's acceptance test), the
+    # explicit STR's cancellation radius, the gain schedule's trajectory time (Table 5.2's
+    # percentages are of it)
+    def kinds(law: str) -> dict[str, str]:
+        return {r.name: r.kind for r in parameter_rules(law, 1)}
+
+    assert kinds("str_implicit")["pole_radius"] == "fixed"
+    assert kinds("str_explicit")["cancel_radius"] == "fixed"
+    assert kinds("gain_scheduled") == {"duration": "fixed"}
+    assert kinds("str_implicit")["pole"] == "time_constant"  # the design's pole is tuning
+    pole_radius = next(r for r in parameter_rules("str_implicit", 1) if r.name == "pole_radius")
+    assert pole_radius.scaled(10.0) == pole_radius.scaled(0.1) == pole_radius.preset

@@ -85,6 +85,10 @@ class GainSpec:
         The gain is a count: a whole number ≥ this.
     choices : tuple of (float, str)
         The only values allowed, each with what it selects (``(0.0, "off")``); empty: any.
+    tuning : bool
+        False: not a tuning parameter of the law's design but a safeguard (the pole radius a
+        redesign must respect) or a fact of the run (the trajectory time a schedule is laid
+        over); the robustness sweep holds it at its preset.
     """
 
     name: str
@@ -95,6 +99,7 @@ class GainSpec:
     at_most: float | None = None
     whole: int | None = None
     choices: tuple[tuple[float, str], ...] = ()
+    tuning: bool = True
 
     def check(self, law: str, value: object, where: str = "") -> float:
         """``value`` as a float if it is a finite number ≥ 0 (> 0 if ``positive``), else
@@ -140,13 +145,15 @@ def gain(
     whole: int | None = None,
     choices: Iterable[tuple[float, str]] = (),
     default: float | None = None,
+    tuning: bool = True,
 ) -> Any:
     """Declare one gain of a :class:`Gains` subclass: ``kp: float = gain("V/rad", source=…)``.
 
     The arguments are those of :class:`GainSpec` (the name is the field's); ``default`` makes
     the gain optional. Returns the dataclass field, whose metadata holds the spec.
     """
-    spec = GainSpec("", unit, source, positive, below, at_most, whole, tuple(choices))
+    spec = GainSpec("", unit, source, positive, below, at_most, whole, tuple(choices),
+                    tuning)
     metadata = {_GAIN: spec}
     if default is None:
         return dataclasses.field(metadata=metadata)

@@ -39,7 +39,7 @@ class GainScheduledGains(ModelGains):
 
     LAW: ClassVar[str] = "gain_scheduled"
 
-    duration: float = gain("s", positive=True, source="Table 5.2")
+    duration: float = gain("s", positive=True, source="Table 5.2", tuning=False)
     """The trajectory time T the schedule's shares are fractions of."""
     schedule: tuple[ScheduleRow, ...] = field(default_factory=table_5_2, kw_only=True)
     """Not a gain: the rows (share, α, H); Table 5.2 by default."""

@@ -83,7 +83,7 @@ class ExplicitStrGains(ModelGains):
     observer_pole: float = gain("per sample", below=1.0, source="eq. 5.72-5.78")
     """ao: the observer pole added when the zero is not cancelled (the closed loop is
     Am·(z − ao)); 0 is dead-beat."""
-    cancel_radius: float = gain(at_most=1.0, source="eq. 5.81")
+    cancel_radius: float = gain(at_most=1.0, source="eq. 5.81", tuning=False)
     """The zero b of B is cancelled (the thesis's design) only if |b| is below this; 0 never
     cancels."""
     mu: float = gain(positive=True, at_most=1.0, source="eq. 5.7")
@@ -101,7 +101,7 @@ class ImplicitStrGains(ModelGains):
 
     pole: float = gain("per sample", below=1.0, source="eq. 5.80")
     """The reference model's double pole m (Hm1: 0.7, Hm2: 0.4)."""
-    pole_radius: float = gain(positive=True, at_most=1.0, source="eq. 5.89")
+    pole_radius: float = gain(positive=True, at_most=1.0, source="eq. 5.89", tuning=False)
     """An identified controller is used only if its pole −r1/r0 lies inside this radius
     (1: merely stable); otherwise the last good one is kept."""
     mu: float = gain(positive=True, at_most=1.0, source="eq. 5.7")

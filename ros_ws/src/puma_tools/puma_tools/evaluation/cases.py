@@ -42,6 +42,8 @@ from puma_msgs_py.faults import Fault, FaultKind
 from puma_sim.plant import Plant
 from puma_tools.evaluation.robustness import (
     DEFAULT_FACTORS,
+    HELD_KINDS,
+    UNSTABLE_FAULTS,
     ArmFigures,
     arm_verdict,
     buildable,
@@ -196,12 +198,15 @@ class _Run:
     """One run's error over the measured move (K, 3) rad, its faults and its timing.
 
     ``faults``: the loop's (a non-finite law output held, a board fault, a graph run that did
-    not finish); ``law_faults``: a supervised law's own reports of a degraded condition (its
-    output stayed finite and bounded), which the sweep's verdict leaves to the errors.
+    not finish); ``lost``: the warnings that the loop lost control (a command on its rail for
+    ``saturation_s``, a joint on its hard stop; offline runs); ``law_faults``: a supervised
+    law's own reports of a degraded condition (its output stayed finite and bounded), which the
+    sweep's verdict leaves to the errors.
     """
 
     error: FloatArray
     faults: list[str]
+    lost: list[str]
     law_faults: list[str]
     h: float
     wall_s: float
@@ -213,7 +218,8 @@ def _from_record(record: RunRecord) -> _Run:
     error = np.asarray(record.plan.table.q - record.q[k0:], dtype=np.float64)
     loop_faults = [_sentence(f) for f in record.serious_faults]
     law_faults = [_sentence(f) for f in record.faults if f.kind is FaultKind.ADAPTATION]
-    return _Run(error, loop_faults, law_faults, record.plan.scenario.h,
+    lost = [_sentence(f) for f in record.faults if f.kind in UNSTABLE_FAULTS]
+    return _Run(error, loop_faults, lost, law_faults, record.plan.scenario.h,
                 record.wall_s, record.plant_s)
 
 
@@ -242,7 +248,8 @@ def _graph_run(options: RunOptions) -> _Run:
         error = padded
     else:
         error = reference - measured
-    return _Run(error, faults, [], plan.scenario.h, time.perf_counter() - started, math.nan)
+    return _Run(error, faults, [], [], plan.scenario.h, time.perf_counter() - started,
+                math.nan)
 
 
 def _run(case: Case, scenario: str) -> _Run:
@@ -313,24 +320,20 @@ def _batch(case: Case, arms: list[_Arm]) -> list[_Run | str]:
 def _graph_sweep(case: Case, arms: list[_Arm]) -> list[_Run | str]:
     """One graph run per arm, nominal first, factors ascending; stop at the first failure."""
     results: list[_Run | str] = []
-    nominal: ArmFigures | None = None
-    for arm in arms:
+    for index, arm in enumerate(arms):
         reason = buildable(case.law, arm.gains)
         run: _Run | str = reason or _graph_run(_options(case, "standard", arm.gains))
         results.append(run)
         if isinstance(run, str):
             break
-        figures = ArmFigures.of(run.error, run.h)
-        if nominal is None:
-            nominal = figures
-        elif arm_verdict(nominal, figures, run.faults):
+        if index > 0 and arm_verdict(ArmFigures.of(run.error, run.h), run.faults, run.lost):
             break
     return results + ["not run: a smaller factor failed"] * (len(arms) - len(results))
 
 
 def _robustness(case: Case) -> dict[str, Any]:
     parameters = sweep_parameters(case.law)
-    if all(kind == "held" for kind in parameters.values()):
+    if all(kind in HELD_KINDS for kind in parameters.values()):
         return {"factor": None, "parameters": parameters, "arms": [], "wall_s": 0.0,
                 "plant_s": 0.0, "note": "no tuning parameter to vary"}
     arms = _sweep_arms(case)
@@ -348,7 +351,7 @@ def _robustness(case: Case) -> dict[str, Any]:
             reason, peaks = run, None
         else:
             figures = ArmFigures.of(run.error, run.h)
-            reason = arm_verdict(nominal, figures, run.faults)
+            reason = arm_verdict(figures, run.faults, run.lost)
             peaks = [p if math.isfinite(p) else None for p in figures.peak]
         verdicts.append({"factor": arm.factor, "ok": not reason, "reason": reason,
                          "peak_error_rad": peaks})

@@ -29,13 +29,7 @@ from puma_tools.evaluation.grading import (
     TRANSIENT_BANDS,
 )
 from puma_tools.evaluation.results import LawResult
-from puma_tools.evaluation.robustness import (
-    HOLD_SPAN_FLOOR_RAD,
-    HOLD_SPAN_LIMIT,
-    HOLD_WINDOW_S,
-    PEAK_FLOOR_RAD,
-    PEAK_LIMIT,
-)
+from puma_tools.evaluation.robustness import GROWTH, HOLD_WINDOW_S, OSCILLATION_FLOOR_RAD
 from puma_upper.trajectory import scenario
 
 _SHORT = {"design": "des.", "computation": "comp.", "transient": "trans.", "static": "stat.",
@@ -215,13 +209,16 @@ def _payload_scale(campaign: Campaign) -> str:
 def _robustness_section(campaign: Campaign) -> list[str]:
     lines = [
         "Every tuning parameter of a law is scaled at once by s and by 1/s (structural whole "
-        "numbers held; per-sample poles and forgetting factors p → p^(1/s), i.e. their time "
-        "constant × s; everything else × s). An arm fails on a fault, a non-finite error, a "
-        f"joint's peak |e| over both {PEAK_LIMIT:g}× the nominal and {PEAK_FLOOR_RAD:g} rad, "
-        "or an error still swinging over "
-        f"max({HOLD_SPAN_LIMIT:g}× the nominal, {HOLD_SPAN_FLOOR_RAD:g} rad) peak to peak "
-        f"about its trend in the last {HOLD_WINDOW_S:g} s; a factor at which the law cannot be "
-        "built fails too. The factor is the largest s up to which every arm passed.",
+        "numbers, safeguards and facts of the run held; per-sample poles and forgetting "
+        "factors p → p^(1/s), i.e. their time constant × s; everything else × s). An arm "
+        "fails when its loop is "
+        "unstable (§7.1: \"the amount of variation permitted … before the closed-loop system "
+        "becomes unstable\"): a loop fault, a command on its rail for 0.5 s or a joint on its "
+        "hard stop, a non-finite error, or an oscillation still growing at the end of the "
+        f"hold (its span about the trend in the last {HOLD_WINDOW_S:g} s over "
+        f"{OSCILLATION_FLOOR_RAD:g} rad and {GROWTH:g}× that in the {HOLD_WINDOW_S:g} s before); a "
+        "factor at which the law cannot be built fails too. The factor is the largest s up to "
+        "which every arm passed.",
         "",
         "| law | parameters (rule) | factor | first failure |",
         "|---|---|---|---|",

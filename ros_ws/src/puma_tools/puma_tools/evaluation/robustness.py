@@ -1,19 +1,27 @@
 """The robustness sweep (thesis §7.1: "the amount of variation permitted in the tuning
 parameters or control gains before the closed-loop system becomes unstable").
 
-Every parameter of the law's gains class is scaled at once by a factor s, each joint from its
-preset, by one rule per parameter found by asking the law itself (:func:`parameter_rules`):
-``held`` (a whole number the law refuses a millionth off: horizons, windows), ``time_constant``
-(a preset in (0, 1) the law refuses at 1 + 1e-6: a pole or forgetting factor p, scaled in its
+Every tuning parameter of the law's gains class is scaled at once by a factor s, each joint from
+its preset, by one rule per parameter found by asking the law itself (:func:`parameter_rules`):
+``fixed`` (declared ``tuning=False``: a safeguard such as the pole radius a redesign must
+respect, or a fact of the run such as the trajectory time a schedule is laid over; held; a
+limit on a swept gain, such as MRAC's Kp and Kd bounds, scales with it instead),
+``held`` (a whole
+number the law refuses a millionth off: horizons, windows, switches), ``time_constant`` (a
+preset in (0, 1) the law refuses at 1 + 1e-6: a pole or forgetting factor p, scaled in its
 time constant, p → p^(1/s), so it stays inside (0, 1)) or ``scale`` (p → s·p). A factor at
 which a law cannot be built counts as a failure.
 
-An arm fails (:func:`arm_verdict`, against the nominal arm) on a loop fault, a non-finite angle,
-a peak |e| over :data:`PEAK_LIMIT` × the nominal and :data:`PEAK_FLOOR_RAD`, or a final hold
-still swinging about its straight-line trend (span over :data:`HOLD_SPAN_LIMIT` × the nominal
-and :data:`HOLD_SPAN_FLOOR_RAD` in the last :data:`HOLD_WINDOW_S`). The robustness factor is the
-largest s with every factor up to s passing × s and ÷ s (1 if the smallest fails; inf for a law
-with nothing to vary).
+An arm fails (:func:`arm_verdict`) when its closed loop is unstable, the thesis's criterion:
+a loop fault (a non-finite law output held, a board fault); a command on the amplifier's rail
+for the DSP's ``saturation_s`` (0.5 s) or a joint on its hard stop (the loop has lost
+control); a non-finite angle; or an oscillation still growing at the end of the final hold
+(the error's span about its straight-line trend in the last :data:`HOLD_WINDOW_S` more than
+:data:`GROWTH` × that in the window before it, and over :data:`OSCILLATION_FLOOR_RAD`). A
+larger error that decays, or a static error still converging, is not a failure: those are
+graded by the other criteria.
+The robustness factor is the largest s with every factor up to s passing × s and ÷ s (1 if the
+smallest fails; inf for a law with nothing to vary).
 """
 
 from __future__ import annotations
@@ -27,25 +35,28 @@ import numpy as np
 import numpy.typing as npt
 
 from puma_dsp.laws import LawError, law_info, make_law, preset_gains
+from puma_msgs_py.faults import FaultKind
 
 DEFAULT_FACTORS = (1.5, 2.0, 3.0, 5.0, 10.0)
 """The sweep's factors s (each run × s and ÷ s)."""
 
-PEAK_LIMIT = 10.0
-"""An arm fails if a joint's peak |e| is more than this many times the nominal one's …"""
-PEAK_FLOOR_RAD = 1e-2
-"""… and more than this (rad; the transient grade 1 threshold): a law whose nominal error is a
-few µrad is not unstable at ten times that."""
 HOLD_WINDOW_S = 0.5
-"""s at the end of the run (the final hold) in which the error must have stopped swinging."""
-HOLD_SPAN_LIMIT = 10.0
-"""An arm fails if a joint's error span (max − min) in the final window is more than this many
-times the nominal span …"""
-HOLD_SPAN_FLOOR_RAD = 1e-2
-"""… and more than this (rad): a loop that still swings 10 mrad peak to peak about its trend
-1.5 s into the hold is oscillating."""
+"""s: the last window of the run (the final hold), compared with the window before it."""
+OSCILLATION_FLOOR_RAD = 1e-3
+"""rad: an oscillation growing below this span (peak to peak about the trend) is not counted
+as instability: a tenth of the transient grade-1 edge, far above the sensors' resolution
+(≈ 1e-5 rad)."""
+GROWTH = 1.05
+"""An oscillation is growing if its span in the last window is more than this many times the
+span in the window before (5 %: above rounding and a steady wobble's window-to-window
+difference; an unstable pair of poles e-folding in 2 s gives 1.28)."""
+UNSTABLE_FAULTS = frozenset({FaultKind.SATURATION, FaultKind.LIMIT})
+"""The warnings that mean an arm lost control: a command on its rail for ``saturation_s``, a
+joint on its hard stop."""
 
-KINDS = ("scale", "time_constant", "held")
+KINDS = ("scale", "time_constant", "held", "fixed")
+HELD_KINDS = ("held", "fixed")
+"""The kinds kept at their preset."""
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -64,7 +75,7 @@ class ParameterRule:
             return self.preset * factor
         if self.kind == "time_constant":
             return float(self.preset ** (1.0 / factor))
-        return self.preset
+        return self.preset  # held, fixed
 
 
 def _refused(law: str, joint: int, name: str, value: float) -> bool:
@@ -89,7 +100,9 @@ def parameter_rules(law: str, joint: int) -> tuple[ParameterRule, ...]:
     for spec in law_info(law).gains.SPECS:
         value = presets[spec.name]
         nudge = 1e-6 * max(1.0, abs(value))
-        if not probe:
+        if not spec.tuning:
+            kind = "fixed"
+        elif not probe:
             kind = "scale"
         elif value.is_integer() and all(
             _refused(law, joint, spec.name, value + d) for d in (nudge, -nudge)
@@ -125,44 +138,59 @@ def buildable(law: str, gains: Sequence[dict[str, float]]) -> str:
 
 @dataclass(frozen=True, slots=True)
 class ArmFigures:
-    """What the verdict needs of one arm's error e (K, 3) rad: per joint, the peak |e| and the
-    span (max − min) of e about its straight-line trend in the final window."""
+    """What the verdict needs of one arm's error e (K, 3) rad: per joint, the peak |e| (for the
+    report) and the span (max − min) of e about its straight-line trend in the last window of
+    the final hold and in the window before it."""
 
     peak: tuple[float, ...]
     hold_span: tuple[float, ...]
+    earlier_span: tuple[float, ...]
 
     @classmethod
     def of(cls, error: FloatArray, h: float) -> ArmFigures:
         """From the error of the whole measured move, sampled every ``h`` s."""
-        window = error[-max(3, round(HOLD_WINDOW_S / h)):]
+        n = max(3, round(HOLD_WINDOW_S / h))
         with np.errstate(all="ignore"):
             peak = np.max(np.abs(error), axis=0)
-            if np.all(np.isfinite(window)):
-                t = np.arange(len(window), dtype=np.float64)
-                slope, offset = np.polyfit(t, window, 1)
-                wobble = window - (np.outer(t, slope) + offset)
-                span = np.max(wobble, axis=0) - np.min(wobble, axis=0)
-            else:
-                span = np.full(error.shape[1], np.nan)
-        return cls(tuple(float(p) for p in peak), tuple(float(s) for s in span))
+        last = _wobble_span(error[-n:], error.shape[1])
+        earlier = _wobble_span(error[-2 * n:-n], error.shape[1]) if len(error) >= 2 * n \
+            else np.full(error.shape[1], np.inf)
+        return cls(tuple(float(p) for p in peak), tuple(float(s) for s in last),
+                   tuple(float(s) for s in earlier))
 
 
-def arm_verdict(nominal: ArmFigures, arm: ArmFigures, faults: Sequence[str]) -> str:
-    """"" if the arm passes against the nominal arm, else why not (one sentence)."""
+def _wobble_span(window: FloatArray, joints: int) -> FloatArray:
+    """Per joint, max − min of ``window`` (n, joints) about its least-squares line; NaN if not
+    finite."""
+    if not np.all(np.isfinite(window)):
+        return np.full(joints, np.nan)
+    t = np.arange(len(window), dtype=np.float64)
+    with np.errstate(all="ignore"):
+        slope, offset = np.polyfit(t, window, 1)
+        wobble = window - (np.outer(t, slope) + offset)
+    span: FloatArray = np.max(wobble, axis=0) - np.min(wobble, axis=0)
+    return span
+
+
+def arm_verdict(arm: ArmFigures, faults: Sequence[str], lost: Sequence[str] = ()) -> str:
+    """"" if the arm's closed loop is stable, else why not (one sentence).
+
+    ``faults``: the run's loop faults; ``lost``: its warnings of lost control
+    (:data:`UNSTABLE_FAULTS`).
+    """
     if faults:
         return f"fault: {faults[0]}"
-    for j, (peak, span) in enumerate(zip(arm.peak, arm.hold_span, strict=True)):
+    if lost:
+        return f"lost control: {lost[0]}"
+    for j, (peak, span, earlier) in enumerate(
+        zip(arm.peak, arm.hold_span, arm.earlier_span, strict=True)
+    ):
         if not (math.isfinite(peak) and math.isfinite(span)):
             return f"joint {j + 1}: non-finite error"
-        limit = max(PEAK_LIMIT * nominal.peak[j], PEAK_FLOOR_RAD)
-        if peak > limit:
-            return (f"joint {j + 1}: peak |e| {peak:.3g} rad > {limit:.3g} rad (the larger of "
-                    f"{PEAK_LIMIT:g}× the nominal {nominal.peak[j]:.3g} rad and "
-                    f"{PEAK_FLOOR_RAD:g} rad)")
-        span_limit = max(HOLD_SPAN_LIMIT * nominal.hold_span[j], HOLD_SPAN_FLOOR_RAD)
-        if span > span_limit:
-            return (f"joint {j + 1}: still swinging {span:.3g} rad peak to peak about its "
-                    f"trend in the last {HOLD_WINDOW_S:g} s (limit {span_limit:.3g} rad)")
+        if span > OSCILLATION_FLOOR_RAD and span > GROWTH * earlier:
+            return (f"joint {j + 1}: a growing oscillation, {span:.3g} rad peak to peak about "
+                    f"its trend in the last {HOLD_WINDOW_S:g} s against {earlier:.3g} rad in "
+                    f"the {HOLD_WINDOW_S:g} s before")
     return ""
 
 
@@ -181,12 +209,12 @@ def robustness_factor(factors: Sequence[float], passed: dict[float, bool]) -> fl
 
 __all__ = [
     "DEFAULT_FACTORS",
-    "HOLD_SPAN_FLOOR_RAD",
-    "HOLD_SPAN_LIMIT",
+    "GROWTH",
+    "HELD_KINDS",
     "HOLD_WINDOW_S",
     "KINDS",
-    "PEAK_FLOOR_RAD",
-    "PEAK_LIMIT",
+    "OSCILLATION_FLOOR_RAD",
+    "UNSTABLE_FAULTS",
     "ArmFigures",
     "ParameterRule",
     "arm_verdict",
