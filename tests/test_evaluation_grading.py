@@ -1,12 +1,15 @@
-"""Table 7.1's grading and points against the thesis's own Table 7.2 (pure: no runs)."""
+"""Table 7.1's grading and points against the thesis's own Table 7.2, the figures a grade is
+read from and the disagreements' classes (pure: no runs)."""
 
 from __future__ import annotations
 
 import math
 
 import pytest
+from scipy.stats import spearmanr
 
 from puma_tools.evaluation.campaign import law_result
+from puma_tools.evaluation.disagreements import CAUSES, cause_of, disagreements, parse_causes
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
@@ -22,6 +25,7 @@ from puma_tools.evaluation.grading import (
     static_grade,
     transient_grade,
 )
+from puma_tools.evaluation.report import spearman
 from puma_tools.evaluation.thesis import design_grade, thesis_ranks, thesis_rows
 
 ROWS = thesis_rows()
@@ -221,3 +225,36 @@ def test_a_static_error_still_converging_is_graded_as_it_stands_at_the_end() -> 
     result = law_result("pid", _results((1e-10, 2e-5, 1e-6), (1e-10, 1e-7, 1e-7)))
     assert result.grades is not None
     assert result.grades.static == 2
+
+
+# --- what remains: the disagreements' classes and the agreement figures ------------------------
+
+
+def test_the_causes_file_classes_every_criterion_and_refuses_an_unknown_class() -> None:
+    for criterion in CRITERIA:
+        assert cause_of("pd", criterion).cause in CAUSES
+    # §6.2.3's printed static errors (4.9e-5 rad on joint 1) are grade 3 by Table 7.1's bands,
+    # which Table 7.2's grade 2 contradicts: a thesis error
+    assert cause_of("computed_torque", "static").cause == "d"
+    text = "defaults:\n" + "".join(
+        f"  {c}: {{cause: {'z' if c == 'static' else 'b'}, reason: r}}\n" for c in CRITERIA)
+    with pytest.raises(ValueError, match=r"^defaults.static: cause 'z' is not one of a, b, c, d"):
+        parse_causes(text)
+
+
+def test_a_disagreement_ends_with_its_class() -> None:
+    result = law_result("pid", _results((1e-10, 2e-5, 1e-6), (1e-10, 1e-7, 1e-7)))
+    result.disagreements = disagreements(result, 1)
+    (static,) = [d for d in result.disagreements if d.startswith("static")]
+    assert static.endswith("Cause (c, a physical or model difference the text cannot settle): "
+                           "joint 2's gravity droop depends on the final pose, which the thesis "
+                           "does not state.")
+
+
+@pytest.mark.parametrize(
+    ("x", "y"),
+    [([1.0, 2.0, 3.0, 4.0], [10.0, 30.0, 20.0, 40.0]),
+     ([13.0, 26.0, 26.0, 15.0, 32.0], [13.0, 13.0, 29.0, 15.0, 32.0])],  # ties: mean ranks
+)
+def test_spearman_is_scipys(x: list[float], y: list[float]) -> None:
+    assert math.isclose(spearman(x, y), float(spearmanr(x, y).statistic), rel_tol=1e-12)

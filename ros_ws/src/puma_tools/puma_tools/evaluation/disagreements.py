@@ -1,12 +1,19 @@
 """Every difference between our grades and the thesis's, with its cause as far as the figures
 state it: the criterion, both grades, our figure (and joint), the band the thesis's grade
-needs and how far our figure lies outside it, the thesis's printed figures where it gave any.
+needs and how far our figure lies outside it, the thesis's printed figures where it gave any;
+and its class (:data:`CAUSES`), from ``puma_tools/data/disagreement_causes.yaml``: (a) our
+implementation, (b) grading interpretation, (c) a physical or model difference the text cannot
+settle, (d) a thesis error.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
 
+from puma_msgs_py.yamlfmt import safe_load
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
@@ -18,6 +25,64 @@ from puma_tools.evaluation.grading import (
     band_grade,
 )
 from puma_tools.evaluation.results import LawResult
+
+CAUSES = {
+    "a": "our implementation",
+    "b": "grading interpretation",
+    "c": "a physical or model difference the text cannot settle",
+    "d": "a thesis error",
+}
+"""The classes of a disagreement."""
+
+CAUSES_FILE = "data/disagreement_causes.yaml"
+"""The classification, inside the ``puma_tools`` package."""
+
+
+@dataclass(frozen=True)
+class Cause:
+    """The class of one criterion's disagreement (a key of :data:`CAUSES`) and why."""
+
+    cause: str
+    reason: str
+
+    def sentence(self) -> str:
+        """``Cause (c, a physical …): reason.``"""
+        return f"Cause ({self.cause}, {CAUSES[self.cause]}): {self.reason}."
+
+
+def _cause(entry: dict[str, str], where: str) -> Cause:
+    cause = str(entry["cause"])
+    if cause not in CAUSES:
+        raise ValueError(f"{where}: cause {cause!r} is not one of {', '.join(CAUSES)}")
+    return Cause(cause, " ".join(str(entry["reason"]).split()))
+
+
+def parse_causes(text: str) -> tuple[dict[str, Cause], dict[tuple[str, str], Cause]]:
+    """The default cause per criterion and the per-(law, criterion) ones of a data file."""
+    document = safe_load(text)
+    defaults = {c: _cause(e, f"defaults.{c}") for c, e in document["defaults"].items()}
+    missing = set(CRITERIA) - set(defaults)
+    if missing:
+        raise ValueError(f"the causes file has no default for {', '.join(sorted(missing))}")
+    laws = {
+        (law, criterion): _cause(entry, f"laws.{law}.{criterion}")
+        for law, criteria in (document.get("laws") or {}).items()
+        for criterion, entry in criteria.items()
+    }
+    return defaults, laws
+
+
+@functools.cache
+def _shipped() -> tuple[dict[str, Cause], dict[tuple[str, str], Cause]]:
+    text = resources.files("puma_tools").joinpath(CAUSES_FILE).read_text("utf-8")
+    return parse_causes(text)
+
+
+def cause_of(law: str, criterion: str) -> Cause:
+    """The class of ``law``'s disagreement on ``criterion``: its own entry, else the
+    criterion's default."""
+    defaults, laws = _shipped()
+    return laws.get((law, criterion), defaults[criterion])
 
 
 def band_text(bands: Sequence[float], grade: int, unit: str) -> str:
@@ -112,21 +177,22 @@ def disagreements(result: LawResult, evaluated: int) -> list[str]:
         ours, theirs = getattr(grades, criterion), getattr(row.grades, criterion)
         if ours == theirs:
             continue
+        cause = cause_of(result.law, criterion).sentence()
         if criterion == "design":
-            out.append(f"design: ours {ours} ({result.design.source}), thesis {theirs}.")
+            text = f"design: ours {ours} ({result.design.source}), thesis {theirs}."
         elif criterion == "computation":
-            out.append(_computation(result, ours, theirs))
+            text = _computation(result, ours, theirs)
         elif criterion == "transient":
-            out.append(_banded("transient", ours, theirs, fig["peak_error_rad"],
-                               TRANSIENT_BANDS, "rad", row.peak_rad))
+            text = _banded("transient", ours, theirs, fig["peak_error_rad"], TRANSIENT_BANDS,
+                           "rad", row.peak_rad)
         elif criterion == "static":
-            out.append(_static(ours, theirs, fig["static_error_rad"],
-                               fig["step_static_error_rad"]))
+            text = _static(ours, theirs, fig["static_error_rad"], fig["step_static_error_rad"])
         elif criterion == "payload":
-            out.append(_banded("payload", ours, theirs, fig["payload_added_sum_rad"],
-                               PAYLOAD_BANDS, "rad", row.payload_totals))
+            text = _banded("payload", ours, theirs, fig["payload_added_sum_rad"], PAYLOAD_BANDS,
+                           "rad", row.payload_totals)
         else:
-            out.append(_robustness(result, ours, theirs))
+            text = _robustness(result, ours, theirs)
+        out.append(f"{text} {cause}")
     if result.rank is not None and result.thesis_rank is not None \
             and result.rank != result.thesis_rank:
         out.append(f"rank: ours {result.rank}, thesis {result.thesis_rank} of the {evaluated} "
@@ -134,4 +200,23 @@ def disagreements(result: LawResult, evaluated: int) -> list[str]:
     return out
 
 
-__all__ = ["band_text", "disagreements", "off_band"]
+def causes(result: LawResult) -> dict[str, str]:
+    """``{criterion: class}`` of every criterion on which ``result`` differs from its row."""
+    row, grades = result.thesis, result.grades
+    if row is None or grades is None:
+        return {}
+    return {c: cause_of(result.law, c).cause for c in CRITERIA
+            if getattr(grades, c) != getattr(row.grades, c)}
+
+
+def cause_counts(results: Sequence[LawResult]) -> dict[str, int]:
+    """How many grade disagreements of ``results`` fall in each class of :data:`CAUSES`."""
+    counts = dict.fromkeys(CAUSES, 0)
+    for result in results:
+        for cause in causes(result).values():
+            counts[cause] += 1
+    return counts
+
+
+__all__ = ["CAUSES", "CAUSES_FILE", "Cause", "band_text", "cause_counts", "cause_of", "causes",
+           "disagreements", "off_band", "parse_causes"]

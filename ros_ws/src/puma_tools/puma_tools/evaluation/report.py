@@ -19,6 +19,7 @@ import numpy as np
 
 from puma_analysis.figures import Line, plot_panels
 from puma_tools.evaluation.campaign import Campaign
+from puma_tools.evaluation.disagreements import CAUSES, cause_counts, causes
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
@@ -80,6 +81,7 @@ def law_json(result: LawResult) -> dict[str, Any]:
             "payload_totals": row.payload_totals,
         },
         "disagreements": result.disagreements,
+        "disagreement_causes": causes(result),
         "errors": result.errors,
         "case_s": result.case_s,
         "plant_s": result.plant_s,
@@ -97,7 +99,52 @@ def campaign_json(campaign: Campaign) -> dict[str, Any]:
                              "cached": campaign.cached, "wall_s": campaign.wall_s}),
         "unevaluated": [{"law": row.law, "label": row.label, "points": row.points}
                         for row in campaign.unevaluated_rows],
+        "agreement": agreement(campaign),
     }
+
+
+def agreement(campaign: Campaign) -> dict[str, Any]:
+    """How far the campaign reproduces Table 7.2 over the laws with a row: Spearman's rank
+    correlation of our points with the thesis's (ties take their mean rank), the grades that
+    agree out of 6 per law, and the disagreements by class (:data:`~puma_tools.evaluation.
+    disagreements.CAUSES`)."""
+    rows = [r for r in campaign.laws if r.thesis is not None and r.grades is not None]
+    ours = [float(r.grades.points) for r in rows if r.grades is not None]
+    theirs = [float(r.thesis.points) for r in rows if r.thesis is not None]
+    agreeing = sum(
+        getattr(r.grades, c) == getattr(r.thesis.grades, c)
+        for r in rows if r.grades is not None and r.thesis is not None for c in CRITERIA
+    )
+    return {"laws": len(rows), "spearman_points": _finite(spearman(ours, theirs)),
+            "grades_agreeing": agreeing, "grades": len(CRITERIA) * len(rows),
+            "disagreements_by_cause": cause_counts(rows)}
+
+
+def _mean_ranks(values: list[float]) -> list[float]:
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    ranks = [0.0] * len(values)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and values[order[j + 1]] == values[order[i]]:
+            j += 1
+        for k in range(i, j + 1):
+            ranks[order[k]] = (i + j) / 2.0 + 1.0
+        i = j + 1
+    return ranks
+
+
+def spearman(x: list[float], y: list[float]) -> float:
+    """Spearman's rank correlation of ``x`` and ``y`` (equal values share their mean rank):
+    Pearson's correlation of the ranks; NaN for fewer than 2 pairs or a constant side."""
+    if len(x) != len(y) or len(x) < 2:
+        return math.nan
+    rx, ry = _mean_ranks(x), _mean_ranks(y)
+    mx, my = statistics.fmean(rx), statistics.fmean(ry)
+    sxy = math.fsum((a - mx) * (b - my) for a, b in zip(rx, ry, strict=True))
+    sxx = math.fsum((a - mx) ** 2 for a in rx)
+    syy = math.fsum((b - my) ** 2 for b in ry)
+    return sxy / math.sqrt(sxx * syy) if sxx > 0.0 and syy > 0.0 else math.nan
 
 
 # -- figures -----------------------------------------------------------------------------------
@@ -359,6 +406,19 @@ def write_report(
             lines.append("")
             lines += [f"- {d}" for d in r.disagreements]
             lines.append("")
+    summary = agreement(campaign)
+    counts = summary["disagreements_by_cause"]
+    lines += [
+        f"Against Table 7.2 over the {summary['laws']} laws with a row: Spearman's rank "
+        f"correlation of the points {summary['spearman_points']:.3f}; "
+        f"{summary['grades_agreeing']} of {summary['grades']} grades agree. The "
+        "disagreements by cause:",
+        "",
+        "| cause | grades |",
+        "|---|---|",
+        *[f"| ({key}) {CAUSES[key]} | {counts[key]} |" for key in CAUSES],
+        "",
+    ]
     scale = _payload_scale(campaign)
     if scale:
         lines += [scale, ""]
@@ -392,4 +452,4 @@ def write_report(
     return report
 
 
-__all__ = ["campaign_json", "law_json", "write_figure", "write_report"]
+__all__ = ["agreement", "campaign_json", "law_json", "spearman", "write_figure", "write_report"]
