@@ -1,8 +1,7 @@
-# As payload, with the load kept from the laws' internal models (an unknown load). As standard, with a point mass (the PUMA 560's rated payload) added at the wrist centre (end
-# of link 3) during the run: thesis ch. 7's varying-load test. Its metric is e_total of the
-# error the payload adds (run with payload minus run without), per joint. The laws' internal
-# models are told of the load when it is added (computed torque, §6.2: "load variation can be
-# accounted for, as long as the load variation is known"); here they are not.
+# As payload (the standard move with the PUMA 560's rated payload, 2.5 kg, added at the wrist
+# centre at t = 3 s: thesis ch. 7's varying-load test), with the load kept from the laws'
+# internal models: an unknown load. The thesis's computed torque assumes a known one (§6.2:
+# "load variation can be accounted for, as long as the load variation is known").
 name: payload-unknown
 summary: "as payload, the load not told to the law's model"
 planner: 5cubic               # trajectory planner: 434 | 353 | 5cubic (thesis §3.2) | step
