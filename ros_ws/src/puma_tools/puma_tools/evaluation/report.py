@@ -19,6 +19,7 @@ import numpy as np
 
 from puma_analysis.figures import Line, plot_panels
 from puma_tools.evaluation.campaign import Campaign
+from puma_tools.evaluation.disagreements import CAUSES, cause_counts, causes
 from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
@@ -29,13 +30,7 @@ from puma_tools.evaluation.grading import (
     TRANSIENT_BANDS,
 )
 from puma_tools.evaluation.results import LawResult
-from puma_tools.evaluation.robustness import (
-    HOLD_SPAN_FLOOR_RAD,
-    HOLD_SPAN_LIMIT,
-    HOLD_WINDOW_S,
-    PEAK_FLOOR_RAD,
-    PEAK_LIMIT,
-)
+from puma_tools.evaluation.robustness import GROWTH, HOLD_WINDOW_S, OSCILLATION_FLOOR_RAD
 from puma_upper.trajectory import scenario
 
 _SHORT = {"design": "des.", "computation": "comp.", "transient": "trans.", "static": "stat.",
@@ -77,6 +72,7 @@ def law_json(result: LawResult) -> dict[str, Any]:
         "points": result.points,
         "rank": result.rank,
         "tests": _tests_json(result),
+        "figures": result.figures,
         "design": {"grade": result.design.grade, "reason": result.design.reason,
                    "source": result.design.source},
         "thesis": None if row is None else {
@@ -85,6 +81,7 @@ def law_json(result: LawResult) -> dict[str, Any]:
             "payload_totals": row.payload_totals,
         },
         "disagreements": result.disagreements,
+        "disagreement_causes": causes(result),
         "errors": result.errors,
         "case_s": result.case_s,
         "plant_s": result.plant_s,
@@ -102,7 +99,52 @@ def campaign_json(campaign: Campaign) -> dict[str, Any]:
                              "cached": campaign.cached, "wall_s": campaign.wall_s}),
         "unevaluated": [{"law": row.law, "label": row.label, "points": row.points}
                         for row in campaign.unevaluated_rows],
+        "agreement": agreement(campaign),
     }
+
+
+def agreement(campaign: Campaign) -> dict[str, Any]:
+    """How far the campaign reproduces Table 7.2 over the laws with a row: Spearman's rank
+    correlation of our points with the thesis's (ties take their mean rank), the grades that
+    agree out of 6 per law, and the disagreements by class (:data:`~puma_tools.evaluation.
+    disagreements.CAUSES`)."""
+    rows = [r for r in campaign.laws if r.thesis is not None and r.grades is not None]
+    ours = [float(r.grades.points) for r in rows if r.grades is not None]
+    theirs = [float(r.thesis.points) for r in rows if r.thesis is not None]
+    agreeing = sum(
+        getattr(r.grades, c) == getattr(r.thesis.grades, c)
+        for r in rows if r.grades is not None and r.thesis is not None for c in CRITERIA
+    )
+    return {"laws": len(rows), "spearman_points": _finite(spearman(ours, theirs)),
+            "grades_agreeing": agreeing, "grades": len(CRITERIA) * len(rows),
+            "disagreements_by_cause": cause_counts(rows)}
+
+
+def _mean_ranks(values: list[float]) -> list[float]:
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    ranks = [0.0] * len(values)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and values[order[j + 1]] == values[order[i]]:
+            j += 1
+        for k in range(i, j + 1):
+            ranks[order[k]] = (i + j) / 2.0 + 1.0
+        i = j + 1
+    return ranks
+
+
+def spearman(x: list[float], y: list[float]) -> float:
+    """Spearman's rank correlation of ``x`` and ``y`` (equal values share their mean rank):
+    Pearson's correlation of the ranks; NaN for fewer than 2 pairs or a constant side."""
+    if len(x) != len(y) or len(x) < 2:
+        return math.nan
+    rx, ry = _mean_ranks(x), _mean_ranks(y)
+    mx, my = statistics.fmean(rx), statistics.fmean(ry)
+    sxy = math.fsum((a - mx) * (b - my) for a, b in zip(rx, ry, strict=True))
+    sxx = math.fsum((a - mx) ** 2 for a in rx)
+    syy = math.fsum((b - my) ** 2 for b in ry)
+    return sxy / math.sqrt(sxx * syy) if sxx > 0.0 and syy > 0.0 else math.nan
 
 
 # -- figures -----------------------------------------------------------------------------------
@@ -166,15 +208,15 @@ def _order_table(campaign: Campaign) -> list[str]:
 
 def _figures_table(campaign: Campaign) -> list[str]:
     lines = [
-        "| law | peak \\|e\\| (rad) | static \\|e\\|, setpoint (rad) | payload: added Σ\\|e\\| "
-        "(rad) | thesis's printed totals | robustness factor | step (µs) | mismatch: peak; "
-        "static (rad) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| law | peak \\|e\\| (rad) | static \\|e\\|, end of the move (rad) | static \\|e\\|, "
+        "setpoint step (rad) | payload: added Σ\\|e\\| (rad) | thesis's printed totals | "
+        "robustness factor | step (µs) | mismatch: peak; static (rad) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in campaign.laws:
         f = r.figures
         if not f:
-            lines.append(f"| `{r.law}` | " + " | ".join(["—"] * 7) + " |")
+            lines.append(f"| `{r.law}` | " + " | ".join(["—"] * 8) + " |")
             continue
         factor = f["robustness_factor"]
         mismatch = ("—" if "mismatch_peak_error_rad" not in f else
@@ -184,6 +226,7 @@ def _figures_table(campaign: Campaign) -> list[str]:
         lines.append(
             f"| `{r.law}` | {_joints(f['peak_error_rad'], '.4f')} | "
             f"{_joints(f['static_error_rad'], '.2g')} | "
+            f"{_joints(f['step_static_error_rad'], '.2g')} | "
             f"{_joints(f['payload_added_sum_rad'], '.3g')} | {_joints(printed)} | "
             f"{'— (nothing to vary)' if factor is None else f'{factor:g}'} | "
             f"{f['step_us']:.3g} | {mismatch} |"
@@ -213,13 +256,16 @@ def _payload_scale(campaign: Campaign) -> str:
 def _robustness_section(campaign: Campaign) -> list[str]:
     lines = [
         "Every tuning parameter of a law is scaled at once by s and by 1/s (structural whole "
-        "numbers held; per-sample poles and forgetting factors p → p^(1/s), i.e. their time "
-        "constant × s; everything else × s). An arm fails on a fault, a non-finite error, a "
-        f"joint's peak |e| over both {PEAK_LIMIT:g}× the nominal and {PEAK_FLOOR_RAD:g} rad, "
-        "or an error still swinging over "
-        f"max({HOLD_SPAN_LIMIT:g}× the nominal, {HOLD_SPAN_FLOOR_RAD:g} rad) peak to peak "
-        f"about its trend in the last {HOLD_WINDOW_S:g} s; a factor at which the law cannot be "
-        "built fails too. The factor is the largest s up to which every arm passed.",
+        "numbers, safeguards and facts of the run held; per-sample poles and forgetting "
+        "factors p → p^(1/s), i.e. their time constant × s; everything else × s). An arm "
+        "fails when its loop is "
+        "unstable (§7.1: \"the amount of variation permitted … before the closed-loop system "
+        "becomes unstable\"): a loop fault, a command on its rail for 0.5 s or a joint on its "
+        "hard stop, a non-finite error, or an oscillation still growing at the end of the "
+        f"hold (its span about the trend in the last {HOLD_WINDOW_S:g} s over "
+        f"{OSCILLATION_FLOOR_RAD:g} rad and {GROWTH:g}× that in the {HOLD_WINDOW_S:g} s before); a "
+        "factor at which the law cannot be built fails too. The factor is the largest s up to "
+        "which every arm passed.",
         "",
         "| law | parameters (rule) | factor | first failure |",
         "|---|---|---|---|",
@@ -271,7 +317,8 @@ def _rules() -> list[str]:
         "threshold takes the better grade (its 0.35 totals are grade 1).",
         f"- Transient (standard run): peak |e| ≤ {TRANSIENT_BANDS[0]:g} → 1, ≤ "
         f"{TRANSIENT_BANDS[1]:g} → 2, else 3 (rad).",
-        f"- Static (setpoint run, |e| at its end): joint 1 ≤ {STATIC_BANDS_JOINT1[0]:g} / ≤ "
+        f"- Static (standard run, |e| at the end of the move, as the thesis read it; the "
+        f"setpoint step's is shown beside it): joint 1 ≤ {STATIC_BANDS_JOINT1[0]:g} / ≤ "
         f"{STATIC_BANDS_JOINT1[1]:g}, joints 2-3 ≤ {STATIC_BANDS_JOINTS23[0]:g} / ≤ "
         f"{STATIC_BANDS_JOINTS23[1]:g} rad for grades 1 / 2, else 3; the worse group counts.",
         f"- Payload: Σ_k |e_payload(k) − e_standard(k)| per joint (the added error summed "
@@ -359,6 +406,19 @@ def write_report(
             lines.append("")
             lines += [f"- {d}" for d in r.disagreements]
             lines.append("")
+    summary = agreement(campaign)
+    counts = summary["disagreements_by_cause"]
+    lines += [
+        f"Against Table 7.2 over the {summary['laws']} laws with a row: Spearman's rank "
+        f"correlation of the points {summary['spearman_points']:.3f}; "
+        f"{summary['grades_agreeing']} of {summary['grades']} grades agree. The "
+        "disagreements by cause:",
+        "",
+        "| cause | grades |",
+        "|---|---|",
+        *[f"| ({key}) {CAUSES[key]} | {counts[key]} |" for key in CAUSES],
+        "",
+    ]
     scale = _payload_scale(campaign)
     if scale:
         lines += [scale, ""]
@@ -392,4 +452,4 @@ def write_report(
     return report
 
 
-__all__ = ["campaign_json", "law_json", "write_figure", "write_report"]
+__all__ = ["agreement", "campaign_json", "law_json", "spearman", "write_figure", "write_report"]
