@@ -14,3 +14,11 @@ python3-foxglove-sdk-pip:
   ubuntu:
     pip:
       packages: [foxglove-sdk]
+python3-dask-pip:
+  ubuntu:
+    pip:
+      packages: [dask]
+python3-distributed-pip:
+  ubuntu:
+    pip:
+      packages: [distributed]

@@ -35,6 +35,8 @@ MODULE_KEYS = {
     "mcap": "python3-mcap-pip",
     "rosbags": "python3-rosbags-pip",
     "foxglove": "python3-foxglove-sdk-pip",
+    "dask": "python3-dask-pip",
+    "distributed": "python3-distributed-pip",
     "rclpy": "rclpy",
     "rcl_interfaces": "rcl_interfaces",
     "builtin_interfaces": "builtin_interfaces",

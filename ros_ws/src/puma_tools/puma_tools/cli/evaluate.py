@@ -5,8 +5,10 @@ error), the payload run minus the standard run (total error the payload adds), t
 (laws with an internal model), a robustness sweep of its tuning parameters and its step cost;
 graded by Table 7.1, ranked, and set beside the thesis's Table 7.2 with every disagreement.
 Runs offline (``--graph``: every run through the node graph in simulated time, one at a time by
-default), in ``--jobs`` processes, resumable: cases already computed for the same code and
-inputs are read from ``--cache``. Writes ``report.md`` and ``figures/*.png`` into ``--out``.
+default) on dask.distributed: a local cluster of ``--jobs`` worker processes, or the running
+scheduler ``--scheduler tcp://HOST:PORT`` and its workers. Resumable on any cluster: cases
+already computed for the same code and inputs are read from ``--cache``. Writes ``report.md``
+and ``figures/*.png`` into ``--out``.
 
 Exit codes: 0 every law evaluated; 1 some law's tests failed (listed in the report); 2 bad
 arguments.
@@ -15,14 +17,16 @@ arguments.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 from pathlib import Path
 
 from puma_bringup.options import SENSORS
 from puma_tools.cli.parser import check_output_directory, positive_int, print_json
-from puma_tools.evaluation.campaign import Campaign, run_campaign
+from puma_tools.evaluation.campaign import Campaign, check_laws, run_campaign
 from puma_tools.evaluation.cases import MODELS, Settings
+from puma_tools.evaluation.engine import Engine, EngineError, check_scheduler
 from puma_tools.evaluation.report import campaign_json, write_report
 from puma_tools.evaluation.robustness import DEFAULT_FACTORS
 
@@ -47,6 +51,13 @@ def _factors(text: str) -> tuple[float, ...]:
     return values
 
 
+def _scheduler(text: str) -> str:
+    try:
+        return check_scheduler(text)
+    except EngineError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``evaluate`` to the ``puma`` parser."""
     parser = subparsers.add_parser(
@@ -63,7 +74,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--model", choices=MODELS, default="nominal",
                         help="the plant under the laws (default: nominal)")
     parser.add_argument("--jobs", type=positive_int, metavar="N",
-                        help="worker processes (default: the machine's cores; 1 with --graph)")
+                        help="local worker processes (default: the machine's cores; 1 with "
+                             "--graph)")
+    parser.add_argument("--scheduler", type=_scheduler, metavar="tcp://HOST:PORT",
+                        help="run the cases on this dask scheduler's workers instead "
+                             "(`dask scheduler`, `dask worker tcp://HOST:PORT`)")
     parser.add_argument("--factors", type=_factors, default=DEFAULT_FACTORS, metavar="S,S",
                         help="robustness sweep factors, each > 1 (default: "
                              f"{','.join(f'{f:g}' for f in DEFAULT_FACTORS)})")
@@ -113,12 +128,17 @@ def evaluate(args: argparse.Namespace) -> int:
     out = args.out or DEFAULT_ROOT / f"{settings.sensors}-{settings.mode}-{settings.model}"
     cache = None if args.no_cache else (args.cache or DEFAULT_ROOT / "cache")
     progress = args.progress and sys.stderr is not None
-    campaign = run_campaign(args.laws, settings, jobs, cache, progress)
-    baseline = None
+    check_laws(args.laws)
     base_settings = _baseline_settings(settings) if args.compare else None
-    if base_settings is not None:
-        base_jobs = args.jobs or os.cpu_count() or 1
-        baseline = run_campaign(args.laws, base_settings, base_jobs, cache, progress)
+    base_jobs = args.jobs or os.cpu_count() or 1
+    with contextlib.ExitStack() as stack:
+        engine = stack.enter_context(Engine(jobs, args.scheduler))
+        same = args.scheduler is not None or base_jobs == jobs
+        base = engine if same else stack.enter_context(Engine(base_jobs))
+        campaign = run_campaign(args.laws, settings, jobs, cache, progress, engine)
+        baseline = None
+        if base_settings is not None:
+            baseline = run_campaign(args.laws, base_settings, base_jobs, cache, progress, base)
     report = write_report(campaign, out, baseline, figures=args.figures)
     if args.json:
         document = campaign_json(campaign)

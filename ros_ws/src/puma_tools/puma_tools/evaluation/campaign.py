@@ -1,8 +1,9 @@
 """The evaluation campaign: every law's cases, in parallel and resumable; grades, points, ranks.
 
 :func:`run_campaign` builds the cases of every law (:func:`~puma_tools.evaluation.cases.
-cases_of`), reads those already computed from the cache, runs the rest (in ``jobs`` worker
-processes, the slowest first, with a progress bar on stderr) and turns them into one
+cases_of`), reads those already computed from the cache, runs the rest (on an
+:class:`~puma_tools.evaluation.engine.Engine`: dask workers, local or on a cluster; the slowest
+first, with a progress bar on stderr) and turns them into one
 :class:`~puma_tools.evaluation.results.LawResult` per law. Transient grade ← the ``standard``
 run's peak |e|; static ← the ``setpoint`` run's final |e|; payload ← the error the payload
 adds, Σ_k |e_payload(k) − e_standard(k)| per joint (rad: the magnitude of the thesis's printed
@@ -18,11 +19,9 @@ order over the laws evaluated), and every disagreement with its cause.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import sys
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,8 +30,9 @@ import numpy as np
 
 from puma_dsp.laws import law_info, law_names
 from puma_tools.evaluation.cache import CaseCache
-from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of, run_case, worker_init
+from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of
 from puma_tools.evaluation.disagreements import disagreements
+from puma_tools.evaluation.engine import Engine
 from puma_tools.evaluation.grading import (
     Grades,
     computation_grade,
@@ -104,23 +104,6 @@ Progress = Callable[[int, str], None]
 """Called with (cases done so far, name of the case just done)."""
 
 
-def _execute(
-    todo: list[Case], jobs: int, on_done: Callable[[Case, dict[str, Any]], None]
-) -> None:
-    if jobs == 1 or len(todo) <= 1:
-        for case in todo:
-            on_done(case, run_case(case))
-        return
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context,
-                             initializer=worker_init) as pool:
-        futures: dict[Future[dict[str, Any]], Case] = {
-            pool.submit(run_case, case): case for case in todo
-        }
-        for future in as_completed(futures):
-            on_done(futures[future], future.result())
-
-
 def _progress_bar(total: int, initial: int) -> Any:
     try:
         from tqdm import tqdm  # noqa: PLC0415 - only for a campaign shown on a terminal
@@ -131,9 +114,13 @@ def _progress_bar(total: int, initial: int) -> Any:
 
 
 def run_cases(
-    cases: list[Case], cache: CaseCache, jobs: int = 1, progress: bool = False
+    cases: list[Case], cache: CaseCache, engine: Engine, progress: bool = False
 ) -> tuple[dict[Case, dict[str, Any]], int]:
-    """Every case's result (cached or computed now) and how many were computed."""
+    """Every case's result (cached or computed now on ``engine``) and how many were computed.
+
+    Each result is stored in ``cache`` as it arrives, so an interrupted campaign resumes with
+    the cases it had not finished, on this engine or any other.
+    """
     results: dict[Case, dict[str, Any]] = {}
     todo = []
     for case in cases:
@@ -153,7 +140,7 @@ def run_cases(
             bar.update(1)
 
     try:
-        _execute(todo, jobs, done)
+        engine.run(todo, done)
     finally:
         if bar is not None:
             bar.close()
@@ -232,9 +219,12 @@ def run_campaign(
     jobs: int = 1,
     cache_dir: str | Path | None = None,
     progress: bool = False,
+    engine: Engine | None = None,
 ) -> Campaign:
     """Evaluate ``laws`` (default: all registered) under ``settings`` (default: ideal sensors,
-    offline); ``jobs`` worker processes; results cached in ``cache_dir`` (None: no cache)."""
+    offline); on ``engine`` (default: ``jobs`` local worker processes, see
+    :class:`~puma_tools.evaluation.engine.Engine`); results cached in ``cache_dir`` (None: no
+    cache)."""
     chosen = check_laws(laws)
     jobs = check_jobs(jobs)
     settings = settings if settings is not None else Settings()
@@ -242,7 +232,11 @@ def run_campaign(
         raise CaseError(f"settings must be a Settings, got {settings!r}")
     started = time.perf_counter()
     cases = [case for law in chosen for case in cases_of(law, settings)]
-    results, computed = run_cases(cases, CaseCache(cache_dir), jobs, progress)
+    if engine is None:
+        with Engine(jobs) as own:
+            results, computed = run_cases(cases, CaseCache(cache_dir), own, progress)
+    else:
+        results, computed = run_cases(cases, CaseCache(cache_dir), engine, progress)
     laws_out = []
     for law in chosen:
         mine = {c.test: results[c] for c in cases if c.law == law}
