@@ -10,6 +10,10 @@ scheduler ``--scheduler tcp://HOST:PORT`` and its workers. Resumable on any clus
 already computed for the same code and inputs are read from ``--cache``. Writes ``report.md``
 and ``figures/*.png`` into ``--out``.
 
+``--monte-carlo N`` then runs every law's graded tests on N arms sampled from the plant's
+parameter spreads (``--uncertainty FILE.yaml``, default the shipped file; ``--seed S``) and
+reports each criterion's median, 5 %/95 % points and failure rate beside its nominal grade.
+
 Exit codes: 0 every law evaluated; 1 some law's tests failed (listed in the report); 2 bad
 arguments.
 """
@@ -24,13 +28,24 @@ from pathlib import Path
 
 from puma_bringup.options import SENSORS
 from puma_tools.cli.parser import check_output_directory, positive_int, print_json
+from puma_tools.evaluation.arms import Spread, load_uncertainty
 from puma_tools.evaluation.campaign import Campaign, check_laws, run_campaign
 from puma_tools.evaluation.cases import MODELS, Settings
 from puma_tools.evaluation.engine import Engine, EngineError, check_scheduler
+from puma_tools.evaluation.mc_report import monte_carlo_lines
+from puma_tools.evaluation.montecarlo import CRITERIA as MC_CRITERIA
+from puma_tools.evaluation.montecarlo import (
+    MonteCarlo,
+    MonteCarloError,
+    check_criteria,
+    check_seed,
+    run_monte_carlo,
+)
 from puma_tools.evaluation.report import campaign_json, write_report
 from puma_tools.evaluation.robustness import DEFAULT_FACTORS
 
 DEFAULT_ROOT = Path("runs") / "evaluate"
+DEFAULT_SEED = 0
 
 
 
@@ -55,6 +70,20 @@ def _scheduler(text: str) -> str:
     try:
         return check_scheduler(text)
     except EngineError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _seed(text: str) -> int:
+    try:
+        return check_seed(int(text))
+    except (ValueError, MonteCarloError):
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
+
+
+def _criteria(text: str) -> tuple[str, ...]:
+    try:
+        return check_criteria([c.strip() for c in text.split(",") if c.strip()])
+    except MonteCarloError as error:
         raise argparse.ArgumentTypeError(str(error)) from None
 
 
@@ -95,6 +124,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="write the figures (default: on)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
                         help="progress bar with an ETA on stderr (default: on)")
+    parser.add_argument("--monte-carlo", type=positive_int, metavar="N",
+                        help="also run the laws' graded tests on N arms sampled from the "
+                             "plant's parameter spreads")
+    parser.add_argument("--uncertainty", type=Path, metavar="FILE.yaml",
+                        help="the spreads to sample (default: the shipped uncertainty.yaml)")
+    parser.add_argument("--seed", type=_seed, metavar="S",
+                        help=f"the Monte-Carlo seed, a whole number >= 0 (default: "
+                             f"{DEFAULT_SEED})")
+    parser.add_argument("--criteria", type=_criteria, metavar="A,B",
+                        help="the sampled criteria (default: "
+                             f"{','.join(MC_CRITERIA)})")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON")
     parser.set_defaults(func=evaluate)
 
@@ -119,6 +159,26 @@ def _print_summary(campaign: Campaign, report: Path) -> None:
           f"{campaign.wall_s:.1f} s; report: {report}")
 
 
+def _monte_carlo_options(args: argparse.Namespace, settings: Settings) -> tuple[Spread, ...] | None:
+    """The spreads to sample (None: no Monte-Carlo); its flags refused before any work."""
+    if args.monte_carlo is None:
+        for flag, value in (("--uncertainty", args.uncertainty), ("--seed", args.seed),
+                            ("--criteria", args.criteria)):
+            if value is not None:
+                raise MonteCarloError(f"{flag} needs --monte-carlo N")
+        return None
+    if settings.graph or settings.model != "nominal":
+        raise MonteCarloError("--monte-carlo samples arms around the nominal model, offline: "
+                              "not with --graph or --model")
+    return load_uncertainty(args.uncertainty)
+
+
+def _print_monte_carlo(monte_carlo: MonteCarlo) -> None:
+    print()
+    for line in monte_carlo_lines(monte_carlo):
+        print(line)
+
+
 def evaluate(args: argparse.Namespace) -> int:
     """Handler of ``puma evaluate``."""
     check_output_directory("--out", args.out)
@@ -129,6 +189,7 @@ def evaluate(args: argparse.Namespace) -> int:
     cache = None if args.no_cache else (args.cache or DEFAULT_ROOT / "cache")
     progress = args.progress and sys.stderr is not None
     check_laws(args.laws)
+    spreads = _monte_carlo_options(args, settings)
     base_settings = _baseline_settings(settings) if args.compare else None
     base_jobs = args.jobs or os.cpu_count() or 1
     with contextlib.ExitStack() as stack:
@@ -139,13 +200,25 @@ def evaluate(args: argparse.Namespace) -> int:
         baseline = None
         if base_settings is not None:
             baseline = run_campaign(args.laws, base_settings, base_jobs, cache, progress, base)
-    report = write_report(campaign, out, baseline, figures=args.figures)
+        monte_carlo = None
+        if spreads is not None:
+            monte_carlo = run_monte_carlo(
+                campaign.laws, settings, spreads, args.monte_carlo,
+                DEFAULT_SEED if args.seed is None else args.seed, engine, args.criteria,
+                None if cache is None else str(cache), progress,
+            )
+    report = write_report(campaign, out, baseline, figures=args.figures,
+                          monte_carlo=monte_carlo)
     if args.json:
         document = campaign_json(campaign)
+        if monte_carlo is not None:
+            document["monte_carlo"] = monte_carlo.as_dict()
         document["report"] = str(report)
         print_json(document)
     else:
         _print_summary(campaign, report)
+        if monte_carlo is not None:
+            _print_monte_carlo(monte_carlo)
     return 1 if any(r.errors for r in campaign.laws) else 0
 
 

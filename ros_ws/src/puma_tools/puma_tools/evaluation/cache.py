@@ -28,6 +28,7 @@ _PACKAGES = (
 _MODULES = (
     ("puma_analysis", "metrics.py"),
     ("puma_tools", "evaluation/cases.py"),
+    ("puma_tools", "evaluation/arms.py"),
     ("puma_tools", "evaluation/robustness.py"),
 )
 _SUFFIXES = (".py", ".yaml")

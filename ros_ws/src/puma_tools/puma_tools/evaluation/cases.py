@@ -40,6 +40,7 @@ from puma_description.dynamics import NOMINAL, ModelVariant
 from puma_dsp.laws import law_info, make_law
 from puma_msgs_py.faults import Fault, FaultKind
 from puma_sim.plant import Plant
+from puma_tools.evaluation.arms import SampledArm, SampledPlant
 from puma_tools.evaluation.robustness import (
     DEFAULT_FACTORS,
     ArmFigures,
@@ -79,8 +80,10 @@ def _identified_plant() -> PlantFactory:
     return plant_factory(identified_model())
 
 
-def _plant(settings: Settings) -> PlantFactory:
-    return _identified_plant() if settings.model == IDENTIFIED else Plant
+def _plant(case: Case) -> PlantFactory:
+    if case.arm is not None:
+        return functools.partial(SampledPlant, case.arm)
+    return _identified_plant() if case.settings.model == IDENTIFIED else Plant
 
 TRACE_TESTS = ("standard", "payload")
 """The tests whose result keeps the whole error trace (the payload's added error, figures)."""
@@ -131,20 +134,26 @@ class Settings:
 
 @dataclass(frozen=True)
 class Case:
-    """One test of one law under the campaign's settings."""
+    """One test of one law under the campaign's settings, on the nominal plant or ``arm``."""
 
     law: str
     test: str
     settings: Settings
+    arm: SampledArm | None = None
 
     def __post_init__(self) -> None:
         if self.test not in TESTS:
             raise CaseError(f"unknown test {self.test!r}; valid: {', '.join(TESTS)}")
+        if self.arm is not None and (self.settings.graph or self.settings.model != "nominal"
+                                     or self.test == "cost"):
+            raise CaseError("a sampled arm is an offline plant around the nominal model, "
+                            f"with no cost test; got {self.settings.as_dict()}, {self.test!r}")
 
     @property
     def name(self) -> str:
-        """``law/test``, for progress and messages."""
-        return f"{self.law}/{self.test}"
+        """``law/test`` (``law/test@armI`` on a sampled arm), for progress and messages."""
+        suffix = "" if self.arm is None else f"@{self.arm.name}"
+        return f"{self.law}/{self.test}{suffix}"
 
     def inputs(self) -> dict[str, Any]:
         """Everything the result depends on besides the code (the cache key's inputs)."""
@@ -155,6 +164,8 @@ class Case:
                                   "model": self.settings.model}
         if self.test == "robustness":
             inputs["factors"] = list(self.settings.factors)
+        if self.arm is not None:
+            inputs["arm"] = self.arm.inputs()
         return inputs
 
 
@@ -249,7 +260,7 @@ def _run(case: Case, scenario: str) -> _Run:
     options = _options(case, scenario)
     if case.settings.graph:
         return _graph_run(options)
-    return _from_record(run_offline(options, plant_factory=_plant(case.settings)))
+    return _from_record(run_offline(options, plant_factory=_plant(case)))
 
 
 def _tracking(case: Case) -> dict[str, Any]:
@@ -295,7 +306,7 @@ def _batch(case: Case, arms: list[_Arm]) -> list[_Run | str]:
     options = [_options(case, "standard", arms[i].gains) for i in runnable]
     try:
         with np.errstate(all="ignore"):
-            records = run_offline_batch(options, plant_factory=_plant(case.settings))
+            records = run_offline_batch(options, plant_factory=_plant(case))
         for i, record in zip(runnable, records, strict=True):
             results[i] = _from_record(record)
     except (ArithmeticError, ValueError):  # one arm's law raised: run them apart
@@ -303,7 +314,7 @@ def _batch(case: Case, arms: list[_Arm]) -> list[_Run | str]:
             try:
                 with np.errstate(all="ignore"):
                     results[i] = _from_record(
-                        run_offline(arm_options, plant_factory=_plant(case.settings))
+                        run_offline(arm_options, plant_factory=_plant(case))
                     )
             except (ArithmeticError, ValueError) as error:
                 results[i] = f"raised {type(error).__name__}: {error}"

@@ -28,6 +28,8 @@ from puma_tools.evaluation.grading import (
     STATIC_BANDS_JOINTS23,
     TRANSIENT_BANDS,
 )
+from puma_tools.evaluation.mc_report import monte_carlo_lines, write_monte_carlo_figure
+from puma_tools.evaluation.montecarlo import MonteCarlo
 from puma_tools.evaluation.results import LawResult
 from puma_tools.evaluation.robustness import (
     HOLD_SPAN_FLOOR_RAD,
@@ -324,9 +326,11 @@ def _changes(campaign: Campaign, baseline: Campaign) -> list[str]:
 
 def write_report(
     campaign: Campaign, directory: str | Path, baseline: Campaign | None = None,
-    figures: bool = True,
+    figures: bool = True, monte_carlo: MonteCarlo | None = None,
 ) -> Path:
-    """Write ``report.md`` (and ``figures/*.png``) into ``directory``; return the report."""
+    """Write ``report.md`` (and ``figures/*.png``) into ``directory``; return the report.
+
+    ``monte_carlo``: the same laws on sampled arms, a section and a figure of its own."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     s = campaign.settings
@@ -380,6 +384,12 @@ def write_report(
               "## Time per law", "", *_time_section(campaign), ""]
     if baseline is not None:
         lines += ["## What changes", "", *_changes(campaign, baseline), ""]
+    if monte_carlo is not None:
+        lines += ["## Monte-Carlo: the grades on sampled arms", "",
+                  *monte_carlo_lines(monte_carlo), ""]
+        if figures:
+            box = write_monte_carlo_figure(monte_carlo, out / "figures")
+            lines += [f"![Monte-Carlo](figures/{box.name})", ""]
     if figures:
         lines += ["## Figures: the varying load test (as the thesis's Figs 7.1-7.18)", ""]
         for r in campaign.laws:
