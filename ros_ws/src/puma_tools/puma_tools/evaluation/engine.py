@@ -145,7 +145,7 @@ class Engine:
             for i, case in enumerate(todo)
         }
         try:
-            for future in as_completed(futures):
+            for future in as_completed(futures, loop=client.loop):
                 on_done(futures[future], future.result())
         finally:
             client.cancel(list(futures))

@@ -1,0 +1,207 @@
+"""``puma evaluate`` on dask.distributed: a Monte-Carlo campaign on the local cluster equals the
+same campaign on a scheduler and worker started here as processes, a worker killed mid-campaign
+costs only the cases it held (rerun elsewhere), and the new flags are refused before any work.
+
+The campaign is small: 2 laws × 4 arms, the transient and static criteria (the standard and
+setpoint runs, ~0.1 s each), sweep factor 2 for the nominal grades.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from distributed import Client
+
+from puma_tools.cli import main
+from puma_tools.evaluation.arms import load_uncertainty, sample_arms
+from puma_tools.evaluation.cases import Case, Settings, run_case
+from puma_tools.evaluation.engine import Engine
+
+DASK = str(Path(sys.executable).with_name("dask"))
+WAIT_S = 60.0
+LAWS = ("pd", "pid")
+SEED = 3
+ARMS = 4
+
+
+def _argv(out: Path) -> list[str]:
+    return ["evaluate", "--laws", ",".join(LAWS), "--factors", "2", "--monte-carlo", str(ARMS),
+            "--criteria", "transient,static", "--seed", str(SEED), "--no-cache", "--json",
+            "--no-progress", "--no-figures", "--out", str(out)]
+
+
+def _evaluate(argv: list[str]) -> dict[str, Any]:
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        code = main(argv)
+    assert code == 0
+    document: dict[str, Any] = json.loads(buffer.getvalue())
+    return document
+
+
+def _start(argv: list[str], log: Path) -> subprocess.Popen[bytes]:
+    with log.open("wb") as out:
+        return subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+
+
+def _stop(process: subprocess.Popen[bytes]) -> None:
+    if process.poll() is None:
+        os.killpg(process.pid, signal.SIGKILL)
+    process.wait(timeout=WAIT_S)
+
+
+Cluster = tuple[str, Client, list[subprocess.Popen[bytes]]]
+
+
+@contextlib.contextmanager
+def _cluster(tmp: Path, workers: int) -> Iterator[Cluster]:
+    """A scheduler on a free port and ``workers`` single-thread workers without nannies (a
+    killed worker stays dead); its address, a client on it, the worker processes."""
+    file = tmp / "scheduler.json"
+    processes = [_start([DASK, "scheduler", "--port", "0", "--no-dashboard",
+                         "--scheduler-file", str(file)], tmp / "scheduler.log")]
+    try:
+        for i in range(workers):
+            processes.append(_start([DASK, "worker", "--scheduler-file", str(file), "--nthreads",
+                                     "1", "--no-nanny", "--no-dashboard", "--name", f"w{i}"],
+                                    tmp / f"worker{i}.log"))
+        # The client waits (up to its timeout) for the scheduler to write its file.
+        with Client(scheduler_file=str(file), timeout=WAIT_S) as client:
+            client.wait_for_workers(workers, timeout=WAIT_S)
+            yield client.scheduler.address, client, processes[1:]
+    finally:
+        for process in reversed(processes):
+            _stop(process)
+
+
+@pytest.fixture(scope="module")
+def local(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    return _evaluate([*_argv(tmp_path_factory.mktemp("local")), "--jobs", "2"])
+
+
+def test_a_scheduler_and_a_worker_give_the_local_clusters_results(
+    local: dict[str, Any], tmp_path: Path
+) -> None:
+    with _cluster(tmp_path, 1) as (address, _, _):
+        remote = _evaluate([*_argv(tmp_path / "report"), "--scheduler", address])
+    assert local["monte_carlo"]["campaign"]["computed"] == ARMS * len(LAWS) * 2
+    assert remote["monte_carlo"]["laws"] == local["monte_carlo"]["laws"]
+    assert remote["monte_carlo"]["uncertainty"] == local["monte_carlo"]["uncertainty"]
+    grades = {law["law"]: {k: v for k, v in law["grades"].items() if k != "computation"}
+              for law in local["laws"]}
+    assert {law["law"]: {k: v for k, v in law["grades"].items() if k != "computation"}
+            for law in remote["laws"]} == grades
+
+
+def _cases() -> list[Case]:
+    arms = sample_arms(load_uncertainty(), ARMS, SEED)
+    return [Case(law, test, Settings(factors=(2.0,)), arm)
+            for arm in arms for law in LAWS for test in ("standard", "setpoint")]
+
+
+def _timeless(result: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in result.items() if k not in ("case_s", "wall_s", "plant_s")}
+
+
+def test_a_worker_killed_mid_campaign_costs_only_its_cases_which_are_rerun(
+    tmp_path: Path,
+) -> None:
+    cases = _cases()
+    undisturbed = {case: _timeless(run_case(case)) for case in cases}
+    got: dict[Case, dict[str, Any]] = {}
+    held: list[int] = []
+    with _cluster(tmp_path, 2) as (address, client, workers):
+        def done(case: Case, result: dict[str, Any]) -> None:
+            got[case] = _timeless(result)
+            if not held:  # the first result: kill worker w1 with the cases it holds
+                processing = client.processing()
+                victim = next(a for a, info in client.scheduler_info()["workers"].items()
+                              if info["name"] == "w1")
+                held.append(len(processing[victim]))
+                os.killpg(workers[1].pid, signal.SIGKILL)
+                workers[1].wait(timeout=WAIT_S)
+
+        with Engine(scheduler=address) as engine:
+            engine.run(cases, done)
+    assert held[0] >= 1  # the killed worker held cases when it died
+    assert got == undisturbed  # every case arrived once, as computed undisturbed
+
+
+@pytest.fixture
+def unreachable() -> str:
+    with socket.socket() as probe:  # a port nothing listens on once the probe is closed
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    return f"tcp://127.0.0.1:{port}"
+
+
+_BAD_YAML = "links.mass: {distribution: normal, spread: [0.1\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "file_text", "named"),
+    [
+        (["--monte-carlo", "0"], None, "'0'"),
+        (["--monte-carlo", "-2"], None, "'-2'"),
+        (["--monte-carlo", "many"], None, "'many'"),
+        (["--monte-carlo", "2", "--seed", "-1"], None, "'-1'"),
+        (["--monte-carlo", "2", "--seed", "1.5"], None, "'1.5'"),
+        (["--monte-carlo", "2", "--uncertainty", "{missing}"], None, "cannot read"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"], _BAD_YAML, "not YAML"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"],
+         "links.colour: {distribution: normal, spread: 0.1}\n", "'links.colour'"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"],
+         "links.mass: {distribution: normal, spread: 0.5}\n", "0.5"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"],
+         "links.mass: {distribution: cauchy, spread: 0.1}\n", "'cauchy'"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"], "[]\n", "expected a mapping"),
+        (["--monte-carlo", "2", "--criteria", "beauty"], None, "'beauty'"),
+        (["--seed", "4"], None, "--seed needs --monte-carlo"),
+        (["--uncertainty", "{file}"], "{}\n", "--uncertainty needs --monte-carlo"),
+        (["--monte-carlo", "2", "--model", "heavy"], None, "nominal model"),
+        (["--scheduler", "localhost:8786"], None, "'localhost:8786'"),
+        (["--scheduler", "tcp://localhost:99999"], None, "1-65535"),
+        (["--scheduler", "{unreachable}"], None, "cannot reach the scheduler"),
+    ],
+)
+def test_bad_cluster_and_monte_carlo_options_are_refused_before_any_work(
+    argv: list[str], file_text: str | None, named: str, tmp_path: Path, unreachable: str,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    file = tmp_path / "spreads.yaml"
+    if file_text is not None:
+        file.write_text(file_text, "utf-8")
+    places = {"file": str(file), "missing": str(tmp_path / "none.yaml"),
+              "unreachable": unreachable}
+    argv = [a.format(**places) for a in argv]
+    out = tmp_path / "report"
+    code = main(["evaluate", "--laws", "pd", *argv, "--out", str(out), "--no-cache",
+                 "--no-progress"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and named in err
+    assert err.count("\n") == 1  # one line
+    assert not out.exists()  # refused before any case ran (the report is written last)
+
+
+def test_an_arm_depends_only_on_the_seed_and_its_index() -> None:
+    spreads = load_uncertainty()  # the shipped file
+    four, two = sample_arms(spreads, 4, SEED), sample_arms(spreads, 2, SEED)
+    assert four[:2] == two
+    assert sample_arms(spreads, 4, SEED + 1) != four
+    assert four[0] != four[1]
+    # links.mass normal 5 %, |z| <= 3: every factor within 1 ± 0.15.
+    assert all(0.85 <= f <= 1.15 for arm in four for f in arm.factor("links.mass"))
+    assert four[0].parameters().links.mass != sample_arms([], 1, SEED)[0].parameters().links.mass
