@@ -26,7 +26,7 @@ from distributed import Client
 from puma_tools.cli import main
 from puma_tools.evaluation.arms import load_uncertainty, sample_arms
 from puma_tools.evaluation.cases import Case, Settings, run_case
-from puma_tools.evaluation.engine import Engine
+from puma_tools.evaluation.engine import Engine, run_checked
 
 DASK = str(Path(sys.executable).with_name("dask"))
 WAIT_S = 60.0
@@ -205,3 +205,8 @@ def test_an_arm_depends_only_on_the_seed_and_its_index() -> None:
     # links.mass normal 5 %, |z| <= 3: every factor within 1 ± 0.15.
     assert all(0.85 <= f <= 1.15 for arm in four for f in arm.factor("links.mass"))
     assert four[0].parameters().links.mass != sample_arms([], 1, SEED)[0].parameters().links.mass
+
+
+def test_a_worker_with_other_code_refuses_the_case_naming_it() -> None:
+    result = run_checked(Case("pd", "setpoint", Settings()), "0" * 64)
+    assert "other code" in result["error"] and "000000000000" in result["error"]
