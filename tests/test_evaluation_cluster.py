@@ -14,22 +14,17 @@ import json
 import os
 import signal
 import socket
-import subprocess
-import sys
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-from distributed import Client
+from dask_cluster import WAIT_S, dask_cluster
 
 from puma_tools.cli import main
 from puma_tools.evaluation.arms import load_uncertainty, sample_arms
 from puma_tools.evaluation.cases import Case, Settings, run_case
 from puma_tools.evaluation.engine import Engine, run_checked
 
-DASK = str(Path(sys.executable).with_name("dask"))
-WAIT_S = 60.0
 LAWS = ("pd", "pid")
 SEED = 3
 ARMS = 4
@@ -50,42 +45,6 @@ def _evaluate(argv: list[str]) -> dict[str, Any]:
     return document
 
 
-def _start(argv: list[str], log: Path) -> subprocess.Popen[bytes]:
-    with log.open("wb") as out:
-        return subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-
-
-def _stop(process: subprocess.Popen[bytes]) -> None:
-    if process.poll() is None:
-        os.killpg(process.pid, signal.SIGKILL)
-    process.wait(timeout=WAIT_S)
-
-
-Cluster = tuple[str, Client, list[subprocess.Popen[bytes]]]
-
-
-@contextlib.contextmanager
-def _cluster(tmp: Path, workers: int) -> Iterator[Cluster]:
-    """A scheduler on a free port and ``workers`` single-thread workers without nannies (a
-    killed worker stays dead); its address, a client on it, the worker processes."""
-    file = tmp / "scheduler.json"
-    processes = [_start([DASK, "scheduler", "--port", "0", "--no-dashboard",
-                         "--scheduler-file", str(file)], tmp / "scheduler.log")]
-    try:
-        for i in range(workers):
-            processes.append(_start([DASK, "worker", "--scheduler-file", str(file), "--nthreads",
-                                     "1", "--no-nanny", "--no-dashboard", "--name", f"w{i}"],
-                                    tmp / f"worker{i}.log"))
-        # The client waits (up to its timeout) for the scheduler to write its file.
-        with Client(scheduler_file=str(file), timeout=WAIT_S) as client:
-            client.wait_for_workers(workers, timeout=WAIT_S)
-            yield client.scheduler.address, client, processes[1:]
-    finally:
-        for process in reversed(processes):
-            _stop(process)
-
-
 @pytest.fixture(scope="module")
 def local(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     return _evaluate([*_argv(tmp_path_factory.mktemp("local")), "--jobs", "2"])
@@ -94,7 +53,7 @@ def local(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 def test_a_scheduler_and_a_worker_give_the_local_clusters_results(
     local: dict[str, Any], tmp_path: Path
 ) -> None:
-    with _cluster(tmp_path, 1) as (address, _, _):
+    with dask_cluster(tmp_path, 1) as (address, _, _):
         remote = _evaluate([*_argv(tmp_path / "report"), "--scheduler", address])
     assert local["monte_carlo"]["campaign"]["computed"] == ARMS * len(LAWS) * 2
     assert remote["monte_carlo"]["laws"] == local["monte_carlo"]["laws"]
@@ -122,7 +81,7 @@ def test_a_worker_killed_mid_campaign_costs_only_its_cases_which_are_rerun(
     undisturbed = {case: _timeless(run_case(case)) for case in cases}
     got: dict[Case, dict[str, Any]] = {}
     held: list[int] = []
-    with _cluster(tmp_path, 2) as (address, client, workers):
+    with dask_cluster(tmp_path, 2) as (address, client, workers):
         def done(case: Case, result: dict[str, Any]) -> None:
             got[case] = _timeless(result)
             if not held:  # the first result: kill worker w1 with the cases it holds

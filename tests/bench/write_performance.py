@@ -40,6 +40,7 @@ GROUPS: dict[str, str] = {
     "test_bench_replay.py": "Replay",
     "test_bench_offline.py": "Offline loop",
     "test_bench_evaluate.py": "Evaluation campaign",
+    "test_bench_evaluate_cluster.py": "Evaluation engine (dask)",
     "test_bench_graph.py": "Node graph",
     "test_bench_startup.py": "Start-up: time to the first step",
     "test_bench_host.py": "Host",
