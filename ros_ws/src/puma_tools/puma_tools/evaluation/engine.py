@@ -7,7 +7,9 @@ on the first case to compute, closed with the engine), or on the scheduler at
 ``tcp://HOST:PORT`` and whatever workers have joined it. A worker that dies mid-campaign costs
 only the cases it held: the scheduler gives them to another worker. Every worker checks that
 it runs the client's code (:func:`~puma_tools.evaluation.cache.code_version`) before a case,
-so a result never comes from other code than the one the cache files it under.
+so a result never comes from other code than the one the cache files it under. A case the
+cluster gives up on (its workers died three times running it) is reported as failed, like a
+case that raises.
 """
 
 from __future__ import annotations
@@ -146,7 +148,13 @@ class Engine:
         }
         try:
             for future in as_completed(futures, loop=client.loop):
-                on_done(futures[future], future.result())
+                case = futures[future]
+                try:
+                    result = future.result()
+                except Exception as error:  # the cluster lost it (KilledWorker …): reported
+                    result = {"error": f"{case.name}: {type(error).__name__}: {error}",
+                              "case_s": 0.0}
+                on_done(case, result)
         finally:
             client.cancel(list(futures))
 

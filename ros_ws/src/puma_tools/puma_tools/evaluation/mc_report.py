@@ -42,6 +42,23 @@ def monte_carlo_lines(mc: MonteCarlo) -> list[str]:
                 f"{_value(s.quantile(0.5))} | {_value(s.quantile(0.05))} | "
                 f"{_value(s.quantile(0.95))} | {s.failure_rate:.0%} |"
             )
+    lines += [
+        "",
+        "Points on the arms: each law's Table 7.1 total with its sampled grades (design, "
+        "computation and any criterion not sampled as nominal), and its rank among these laws "
+        "on each arm.",
+        "",
+        "| law | nominal points (rank) | median | 5 % | 95 % | median rank | ranked first |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    order = sorted(mc.points.items(), key=lambda item: (item[1].nominal_rank is None,
+                                                        item[1].nominal_rank or 0, item[0]))
+    for law, p in order:
+        d = p.as_dict()
+        first = "—" if d["first_share"] is None else f"{d['first_share']:.0%}"
+        lines.append(f"| `{law}` | {p.nominal or '—'} ({p.nominal_rank or '—'}) | "
+                     f"{_value(d['median'])} | {_value(d['p5'])} | {_value(d['p95'])} | "
+                     f"{_value(d['median_rank'])} | {first} |")
     return lines
 
 

@@ -7,7 +7,8 @@ is read from (the worst joint's peak |e|, the static |e| of the joint that sets 
 worst joint's payload-added Σ|e|, the sweep's factor): its median, 5 % and 95 % points, and the
 *failure rate*, the share of arms on which the criterion's grade is worse than the nominal grade
 (or its case did not run). Design and computation do not depend on the plant and are not
-sampled.
+sampled. Per arm, every law's Table 7.1 total and its rank among the laws on that arm
+(:class:`LawPoints`): how often the nominal choice of law would still be the choice.
 """
 
 from __future__ import annotations
@@ -26,8 +27,11 @@ from puma_tools.evaluation.campaign import _added_sum, run_cases
 from puma_tools.evaluation.cases import Case, CaseError, Settings
 from puma_tools.evaluation.engine import Engine
 from puma_tools.evaluation.grading import (
+    POINTS,
     STATIC_BANDS_JOINT1,
     STATIC_BANDS_JOINTS23,
+    WEIGHTED,
+    order_of_merit,
     payload_grade,
     robustness_grade,
     static_grade,
@@ -147,6 +151,61 @@ class CriterionSpread:
 
 
 @dataclass
+class LawPoints:
+    """One law's Table 7.1 total on every arm (its sampled grades, the others nominal) and
+    its rank among the campaign's laws on that arm (None: a case of the arm failed)."""
+
+    nominal: int | None
+    nominal_rank: int | None
+    points: list[int | None] = field(default_factory=list)
+    ranks: list[int | None] = field(default_factory=list)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The JSON form, with the median, 5 % and 95 % points and the share ranked first."""
+        finite = [p for p in self.points if p is not None]
+        ranks = [r for r in self.ranks if r is not None]
+
+        def quantile(q: float) -> float | None:
+            return float(np.quantile(finite, q)) if finite else None
+
+        return {"nominal": self.nominal, "nominal_rank": self.nominal_rank,
+                "median": quantile(0.5), "p5": quantile(0.05), "p95": quantile(0.95),
+                "median_rank": float(np.median(ranks)) if ranks else None,
+                "first_share": (sum(1 for r in self.ranks if r == 1) / len(self.ranks)
+                                if self.ranks else None),
+                "points": list(self.points), "ranks": list(self.ranks)}
+
+
+def _arm_points(nominal: Sequence[LawResult], laws: dict[str, dict[str, CriterionSpread]],
+                count: int) -> dict[str, LawPoints]:
+    """Every law's points and rank per arm: the sampled criteria's grades on the arm, the
+    others (design, computation, criteria not sampled) the nominal ones; ranked by points,
+    then the weighted criteria's points, then the smaller transient figure."""
+    out = {r.law: LawPoints(r.points, r.rank) for r in nominal}
+    for i in range(count):
+        keys: dict[str, tuple[float, ...]] = {}
+        for r in nominal:
+            if r.grades is None:
+                continue
+            grades = r.grades.as_dict()
+            spreads = laws[r.law]
+            if any(s.grades[i] is None for s in spreads.values()):
+                continue
+            grades.update({c: int(s.grades[i] or 0) for c, s in spreads.items()})
+            points = {c: POINTS[c][g - 1] for c, g in grades.items()}
+            transient = spreads["transient"].values[i] if "transient" in spreads else None
+            keys[r.law] = (float(sum(points.values())),
+                           float(sum(points[c] for c in WEIGHTED)),
+                           -(transient if transient is not None
+                             else max(r.figures["peak_error_rad"])))
+        ranks = order_of_merit(keys)
+        for law, entry in out.items():
+            entry.points.append(int(keys[law][0]) if law in keys else None)
+            entry.ranks.append(ranks.get(law))
+    return out
+
+
+@dataclass
 class MonteCarlo:
     """A finished Monte-Carlo campaign: its arms and per law per criterion the spread."""
 
@@ -155,6 +214,7 @@ class MonteCarlo:
     arms: list[SampledArm]
     criteria: tuple[str, ...]
     laws: dict[str, dict[str, CriterionSpread]]
+    points: dict[str, LawPoints]
     cases: int
     computed: int
     wall_s: float
@@ -166,6 +226,7 @@ class MonteCarlo:
             "uncertainty": {s.parameter: s.as_dict() for s in self.spreads},
             "laws": {law: {c: spread.as_dict() for c, spread in criteria.items()}
                      for law, criteria in self.laws.items()},
+            "points": {law: points.as_dict() for law, points in self.points.items()},
             "campaign": {"cases": self.cases, "computed": self.computed,
                          "cached": self.cases - self.computed, "wall_s": self.wall_s},
         }
@@ -211,9 +272,10 @@ def run_monte_carlo(
                     spread.values.append(v)
                     spread.grades.append(g)
             laws[r.law][criterion] = spread
-    return MonteCarlo(seed, tuple(spreads), arms, chosen, laws, len(cases), computed,
-                      time.perf_counter() - started)
+    return MonteCarlo(seed, tuple(spreads), arms, chosen, laws, _arm_points(nominal, laws, count),
+                      len(cases), computed, time.perf_counter() - started)
 
 
-__all__ = ["CRITERIA", "CRITERION_TESTS", "CriterionSpread", "MonteCarlo", "MonteCarloError",
+__all__ = ["CRITERIA", "CRITERION_TESTS", "CriterionSpread", "LawPoints", "MonteCarlo",
+           "MonteCarloError",
            "check_count", "check_criteria", "check_seed", "criterion_figure", "run_monte_carlo"]
