@@ -47,7 +47,18 @@ def _evaluate(argv: list[str]) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def local(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    return _evaluate([*_argv(tmp_path_factory.mktemp("local")), "--jobs", "2"])
+    argv = [*_argv(tmp_path_factory.mktemp("local")), "--jobs", "2"]
+    return _evaluate([a for a in argv if a != "--no-figures"])  # this one draws the figures
+
+
+def test_the_report_has_the_spreads_table_and_the_box_figure(local: dict[str, Any]) -> None:
+    report = Path(local["report"])
+    text = report.read_text("utf-8")
+    assert "## Monte-Carlo: the grades on sampled arms" in text
+    assert "| `pid` | transient | worst peak error (rad) |" in text
+    assert (report.parent / "figures" / "monte-carlo.png").stat().st_size > 0
+    points = local["monte_carlo"]["points"]
+    assert set(points) == set(LAWS) and all(len(p["ranks"]) == ARMS for p in points.values())
 
 
 def test_a_scheduler_and_a_worker_give_the_local_clusters_results(

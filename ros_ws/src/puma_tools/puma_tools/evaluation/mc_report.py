@@ -75,9 +75,11 @@ def write_monte_carlo_figure(mc: MonteCarlo, directory: Path) -> Path:
                                          2.6 * len(mc.criteria)))
     for ax, criterion in zip(axes[:, 0], mc.criteria, strict=True):
         data = []
-        for law in laws:
+        for i, law in enumerate(laws, start=1):
             s = mc.laws[law][criterion]
-            data.append([v for v in s.values if v is not None and v != float("inf")] or [0.0])
+            data.append([v for v in s.values if v is not None and v != float("inf")])
+            if not data[-1]:  # no finite figure: no sweep (no tuning parameter), or all failed
+                ax.annotate("—", (i, 0.5), xycoords=("data", "axes fraction"), ha="center")
         ax.boxplot(data, whis=(5, 95), showfliers=True)
         nominal = [mc.laws[law][criterion].nominal_value for law in laws]
         ax.plot([i + 1 for i, v in enumerate(nominal) if v is not None and v != float("inf")],
