@@ -180,3 +180,16 @@ def test_an_arm_depends_only_on_the_seed_and_its_index() -> None:
 def test_a_worker_with_other_code_refuses_the_case_naming_it() -> None:
     result = run_checked(Case("pd", "setpoint", Settings()), "0" * 64)
     assert "other code" in result["error"] and "000000000000" in result["error"]
+
+
+@pytest.mark.ros
+def test_graph_cases_on_the_local_cluster_equal_the_same_cases_run_here() -> None:
+    # A dask task thread is no main thread: a graph case runs in a process of its own there.
+    settings = Settings(sensors="hardware", graph=True, factors=(2.0,))
+    cases = [Case("pd", test, settings) for test in ("standard", "setpoint")]
+    got: dict[Case, dict[str, Any]] = {}
+    with Engine(jobs=2) as engine:
+        engine.run(cases, lambda case, result: got.__setitem__(case, _timeless(result)))
+    for case in cases:
+        assert "error" not in got[case], got[case].get("error")
+        assert got[case] == _timeless(run_case(case))

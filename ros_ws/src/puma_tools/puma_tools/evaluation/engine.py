@@ -14,10 +14,17 @@ case that raises.
 
 from __future__ import annotations
 
+import json
 import logging
+import pickle
 import re
+import subprocess
+import sys
+import tempfile
+import threading
 import uuid
 from collections.abc import Callable
+from pathlib import Path
 from types import TracebackType
 from typing import Any
 
@@ -29,6 +36,9 @@ SCHEDULER_PATTERN = re.compile(r"^tcp://[A-Za-z0-9.\-\[\]:]+:\d{1,5}$")
 
 CONNECT_TIMEOUT_S = 10.0
 """How long to try to reach a scheduler before refusing it."""
+
+GRAPH_CASE_TIMEOUT_S = 3600.0
+"""The longest a graph case's own process may take (its runs time out well before)."""
 
 
 class EngineError(ValueError):
@@ -46,13 +56,40 @@ def check_scheduler(address: object) -> str:
 
 
 def run_checked(case: Case, version: str) -> dict[str, Any]:
-    """A worker's task: :func:`run_case`, refused if this worker runs other code."""
+    """A worker's task: :func:`run_case`, refused if this worker runs other code.
+
+    A graph case needs a main thread (the launcher handles signals), which a dask worker's task
+    thread is not: it runs in a process of its own (``python -m
+    puma_tools.evaluation.engine CASE RESULT``)."""
     mine = code_version()
     if mine != version:
         return {"error": f"{case.name}: this worker runs other code ({mine[:12]}) than the "
                          f"campaign ({version[:12]}): install the same project on every worker",
                 "case_s": 0.0}
+    if case.settings.graph and threading.current_thread() is not threading.main_thread():
+        return _run_in_process(case)
     return run_case(case)
+
+
+def _run_in_process(case: Case) -> dict[str, Any]:
+    with tempfile.TemporaryDirectory(prefix="puma-evaluate-case-") as tmp:
+        given, taken = Path(tmp) / "case.pickle", Path(tmp) / "result.json"
+        given.write_bytes(pickle.dumps(case))
+        try:
+            done = subprocess.run(
+                [sys.executable, "-m", "puma_tools.evaluation.engine", str(given), str(taken)],
+                stdin=subprocess.DEVNULL, capture_output=True, timeout=GRAPH_CASE_TIMEOUT_S,
+                check=False,
+            )
+        except subprocess.TimeoutExpired:
+            return {"error": f"{case.name}: its process took over {GRAPH_CASE_TIMEOUT_S:g} s",
+                    "case_s": GRAPH_CASE_TIMEOUT_S}
+        if done.returncode != 0 or not taken.exists():
+            tail = done.stderr.decode(errors="replace").strip().splitlines()[-1:]
+            return {"error": f"{case.name}: its process exited with {done.returncode}"
+                             + (f": {tail[0]}" if tail else ""), "case_s": 0.0}
+        result: dict[str, Any] = json.loads(taken.read_text("utf-8"))
+        return result
 
 
 def _worker_plugin() -> Any:
@@ -159,4 +196,19 @@ class Engine:
             client.cancel(list(futures))
 
 
-__all__ = ["CONNECT_TIMEOUT_S", "Engine", "EngineError", "check_scheduler", "run_checked"]
+def main(argv: list[str] | None = None) -> int:
+    """``python -m puma_tools.evaluation.engine CASE RESULT``: run the pickled case in this
+    process's main thread (a DDS domain of its own), its result to RESULT as JSON."""
+    given, taken = argv if argv is not None else sys.argv[1:]
+    case = pickle.loads(Path(given).read_bytes())  # written by this module's own worker
+    worker_init()
+    Path(taken).write_text(json.dumps(run_case(case)), "utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+__all__ = ["CONNECT_TIMEOUT_S", "GRAPH_CASE_TIMEOUT_S", "Engine", "EngineError", "check_scheduler",
+           "main", "run_checked"]
