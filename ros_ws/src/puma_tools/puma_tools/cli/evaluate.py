@@ -5,8 +5,14 @@ error), the payload run minus the standard run (total error the payload adds), t
 (laws with an internal model), a robustness sweep of its tuning parameters and its step cost;
 graded by Table 7.1, ranked, and set beside the thesis's Table 7.2 with every disagreement.
 Runs offline (``--graph``: every run through the node graph in simulated time, one at a time by
-default), in ``--jobs`` processes, resumable: cases already computed for the same code and
-inputs are read from ``--cache``. Writes ``report.md`` and ``figures/*.png`` into ``--out``.
+default) on dask.distributed: a local cluster of ``--jobs`` worker processes, or the running
+scheduler ``--scheduler tcp://HOST:PORT`` and its workers. Resumable on any cluster: cases
+already computed for the same code and inputs are read from ``--cache``. Writes ``report.md``
+and ``figures/*.png`` into ``--out``.
+
+``--monte-carlo N`` then runs every law's graded tests on N arms sampled from the plant's
+parameter spreads (``--uncertainty FILE.yaml``, default the shipped file; ``--seed S``) and
+reports each criterion's median, 5 %/95 % points and failure rate beside its nominal grade.
 
 Exit codes: 0 every law evaluated; 1 some law's tests failed (listed in the report); 2 bad
 arguments.
@@ -15,18 +21,31 @@ arguments.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 from pathlib import Path
 
 from puma_bringup.options import SENSORS
 from puma_tools.cli.parser import check_output_directory, positive_int, print_json
-from puma_tools.evaluation.campaign import Campaign, run_campaign
+from puma_tools.evaluation.arms import Spread, load_uncertainty
+from puma_tools.evaluation.campaign import Campaign, check_laws, run_campaign
 from puma_tools.evaluation.cases import MODELS, Settings
+from puma_tools.evaluation.engine import Engine, EngineError, check_scheduler
+from puma_tools.evaluation.mc_report import monte_carlo_lines
+from puma_tools.evaluation.montecarlo import CRITERIA as MC_CRITERIA
+from puma_tools.evaluation.montecarlo import (
+    MonteCarlo,
+    MonteCarloError,
+    check_criteria,
+    check_seed,
+    run_monte_carlo,
+)
 from puma_tools.evaluation.report import campaign_json, write_report
 from puma_tools.evaluation.robustness import DEFAULT_FACTORS
 
 DEFAULT_ROOT = Path("runs") / "evaluate"
+DEFAULT_SEED = 0
 
 
 
@@ -47,6 +66,27 @@ def _factors(text: str) -> tuple[float, ...]:
     return values
 
 
+def _scheduler(text: str) -> str:
+    try:
+        return check_scheduler(text)
+    except EngineError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _seed(text: str) -> int:
+    try:
+        return check_seed(int(text))
+    except (ValueError, MonteCarloError):
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
+
+
+def _criteria(text: str) -> tuple[str, ...]:
+    try:
+        return check_criteria([c.strip() for c in text.split(",") if c.strip()])
+    except MonteCarloError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``evaluate`` to the ``puma`` parser."""
     parser = subparsers.add_parser(
@@ -63,7 +103,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--model", choices=MODELS, default="nominal",
                         help="the plant under the laws (default: nominal)")
     parser.add_argument("--jobs", type=positive_int, metavar="N",
-                        help="worker processes (default: the machine's cores; 1 with --graph)")
+                        help="local worker processes (default: the machine's cores; 1 with "
+                             "--graph)")
+    parser.add_argument("--scheduler", type=_scheduler, metavar="tcp://HOST:PORT",
+                        help="run the cases on this dask scheduler's workers instead "
+                             "(`dask scheduler`, `dask worker tcp://HOST:PORT`)")
     parser.add_argument("--factors", type=_factors, default=DEFAULT_FACTORS, metavar="S,S",
                         help="robustness sweep factors, each > 1 (default: "
                              f"{','.join(f'{f:g}' for f in DEFAULT_FACTORS)})")
@@ -80,6 +124,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="write the figures (default: on)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
                         help="progress bar with an ETA on stderr (default: on)")
+    parser.add_argument("--monte-carlo", type=positive_int, metavar="N",
+                        help="also run the laws' graded tests on N arms sampled from the "
+                             "plant's parameter spreads")
+    parser.add_argument("--uncertainty", type=Path, metavar="FILE.yaml",
+                        help="the spreads to sample (default: the shipped uncertainty.yaml)")
+    parser.add_argument("--seed", type=_seed, metavar="S",
+                        help=f"the Monte-Carlo seed, a whole number >= 0 (default: "
+                             f"{DEFAULT_SEED})")
+    parser.add_argument("--criteria", type=_criteria, metavar="A,B",
+                        help="the sampled criteria (default: "
+                             f"{','.join(MC_CRITERIA)})")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON")
     parser.set_defaults(func=evaluate)
 
@@ -104,6 +159,26 @@ def _print_summary(campaign: Campaign, report: Path) -> None:
           f"{campaign.wall_s:.1f} s; report: {report}")
 
 
+def _monte_carlo_options(args: argparse.Namespace, settings: Settings) -> tuple[Spread, ...] | None:
+    """The spreads to sample (None: no Monte-Carlo); its flags refused before any work."""
+    if args.monte_carlo is None:
+        for flag, value in (("--uncertainty", args.uncertainty), ("--seed", args.seed),
+                            ("--criteria", args.criteria)):
+            if value is not None:
+                raise MonteCarloError(f"{flag} needs --monte-carlo N")
+        return None
+    if settings.graph or settings.model != "nominal":
+        raise MonteCarloError("--monte-carlo samples arms around the nominal model, offline: "
+                              "not with --graph or --model")
+    return load_uncertainty(args.uncertainty)
+
+
+def _print_monte_carlo(monte_carlo: MonteCarlo) -> None:
+    print()
+    for line in monte_carlo_lines(monte_carlo):
+        print(line)
+
+
 def evaluate(args: argparse.Namespace) -> int:
     """Handler of ``puma evaluate``."""
     check_output_directory("--out", args.out)
@@ -113,19 +188,37 @@ def evaluate(args: argparse.Namespace) -> int:
     out = args.out or DEFAULT_ROOT / f"{settings.sensors}-{settings.mode}-{settings.model}"
     cache = None if args.no_cache else (args.cache or DEFAULT_ROOT / "cache")
     progress = args.progress and sys.stderr is not None
-    campaign = run_campaign(args.laws, settings, jobs, cache, progress)
-    baseline = None
+    check_laws(args.laws)
+    spreads = _monte_carlo_options(args, settings)
     base_settings = _baseline_settings(settings) if args.compare else None
-    if base_settings is not None:
-        base_jobs = args.jobs or os.cpu_count() or 1
-        baseline = run_campaign(args.laws, base_settings, base_jobs, cache, progress)
-    report = write_report(campaign, out, baseline, figures=args.figures)
+    base_jobs = args.jobs or os.cpu_count() or 1
+    with contextlib.ExitStack() as stack:
+        engine = stack.enter_context(Engine(jobs, args.scheduler))
+        same = args.scheduler is not None or base_jobs == jobs
+        base = engine if same else stack.enter_context(Engine(base_jobs))
+        campaign = run_campaign(args.laws, settings, jobs, cache, progress, engine)
+        baseline = None
+        if base_settings is not None:
+            baseline = run_campaign(args.laws, base_settings, base_jobs, cache, progress, base)
+        monte_carlo = None
+        if spreads is not None:
+            monte_carlo = run_monte_carlo(
+                campaign.laws, settings, spreads, args.monte_carlo,
+                DEFAULT_SEED if args.seed is None else args.seed, engine, args.criteria,
+                None if cache is None else str(cache), progress,
+            )
+    report = write_report(campaign, out, baseline, figures=args.figures,
+                          monte_carlo=monte_carlo)
     if args.json:
         document = campaign_json(campaign)
+        if monte_carlo is not None:
+            document["monte_carlo"] = monte_carlo.as_dict()
         document["report"] = str(report)
         print_json(document)
     else:
         _print_summary(campaign, report)
+        if monte_carlo is not None:
+            _print_monte_carlo(monte_carlo)
     return 1 if any(r.errors for r in campaign.laws) else 0
 
 
