@@ -1,5 +1,7 @@
-"""The evaluation engine's throughput (``make bench``): Monte-Carlo cases per second on the local
-cluster (2 worker processes) and on a scheduler with two workers started as processes here.
+"""The evaluation engine's throughput (``make bench``): Monte-Carlo cases per second in this
+process alone (``--jobs 1``: the reference of the efficiency), on the local cluster (2 worker
+processes) and on a scheduler with two workers started as processes here. Efficiency with n
+workers = their cases per second / (n × one process's).
 
 The cases: 2 laws (pd, pid) × 8 arms sampled from the shipped spreads × the ``standard`` and
 ``setpoint`` runs, 32 cases, no cache; the time is reported per case (cases per second = its
@@ -38,6 +40,14 @@ def _time(benchmark: BenchmarkFixture, engine: Engine) -> None:
 
     pedantic: Any = benchmark.pedantic  # untyped in pytest-benchmark
     assert pedantic(campaign, rounds=3, iterations=1) == 4 * ARMS
+
+
+def test_bench_engine_one_process(benchmark: BenchmarkFixture) -> None:
+    describe(benchmark, "Monte-Carlo cases in one process (--jobs 1)", per="case",
+             per_count=4 * ARMS)
+    with Engine(jobs=1) as engine:
+        engine.run(_cases(999)[:2], lambda case, result: None)  # the imports untimed
+        _time(benchmark, engine)
 
 
 def test_bench_engine_local_cluster_two_workers(benchmark: BenchmarkFixture) -> None:

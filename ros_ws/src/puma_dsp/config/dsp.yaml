@@ -32,6 +32,10 @@ dsp1:
     lockstep_priority: 0
     # gravity factor of the law's internal model (mismatch: 0.5) (read-only)
     model_gravity_scale: 1.0
+    # a known load (kg at the wrist centre) the law's internal model is told of (read-only)
+    model_payload_kg: 0.0
+    # s on the loop's clock from which the law knows model_payload_kg (< 0: never) (read-only)
+    model_payload_time: -1.0
     # largest |error| in a move (rad), 0 off (read-only)
     path_tolerance: 0.0
     # roles taking part in the run
