@@ -13,7 +13,8 @@ lockstep run goes many times faster than real time). ``/tf``, ``/tf_static`` and
 (:class:`puma_bringup.derived.DerivedChannels`), so the 3D panel shows the arm from
 ``/robot_description`` and ``/tf``. ``/view/tracking`` (JSON) carries, for each forwarded
 ``/joint_states``, the move's setpoint r, the measured q and the tracking error e = r − q (rad,
-joints 1-3; :class:`puma_analysis.tracking.TrackingError`); ``/view/volts`` (JSON), for each
+joints 1-3; r as the DSPs take it, :meth:`puma_dsp.setpoints.JointTable.at`); ``/view/volts``
+(JSON), for each
 forwarded ``/plant/motor_volts``, the DSPs' latest commands in volts (their DAC words through
 the card's DAC and ×4 amplifier) beside the amplifier's output (V). The server stops when the
 node is destroyed.
@@ -22,17 +23,18 @@ node is destroyed.
 from __future__ import annotations
 
 import functools
+import math
 import time
 from typing import Any, Final
 
 import foxglove
 from rclpy.node import Node
 
-from puma_analysis.tracking import TrackingError
 from puma_bag import message_definition
 from puma_bringup.derived import DerivedChannels, channels
 from puma_description.board import load_board_spec
 from puma_description.urdf import puma560_urdf
+from puma_dsp.setpoints import JointTable, SetpointError, joint_table
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.dac_adc import dac_word_to_volts
 from puma_msgs_py.codecs.messages import (
@@ -83,6 +85,19 @@ VOLTS_SCHEMA: Final = _joint_arrays_schema(
     "command", "output")
 
 
+def _joint_tables(data: bytes) -> tuple[JointTable, ...]:
+    """A download's table per joint, as the DSPs take it (none: an empty one, "stop and
+    hold"); the sampling period is the table's own."""
+    fields = trajectory_fields_from_cdr(data)
+    if not fields.time_from_start_ns.size:
+        return ()
+    arrays = trajectory_arrays(fields)
+    t = arrays.t_ns
+    period = int(t[1] - t[0]) if t.size > 1 else 1
+    return tuple(joint_table(arrays, name, period, (-math.inf, math.inf))
+                 for name in topics.JOINT_NAMES)
+
+
 class ViewNode(Node):
     """Forwards the arm's topics to a Foxglove WebSocket server on ``host:port`` (port 0: any
     free one, :attr:`port`)."""
@@ -108,7 +123,7 @@ class ViewNode(Node):
         self._command_volts: list[float | None] = [None, None, None]
         self._period_ns = round(1e9 / VIEW_HZ)
         self._sent_ns = dict.fromkeys(EVERY_STEP, 0)
-        self._tracking = TrackingError()
+        self._move: tuple[JointTable, ...] = ()  # the latest move, per joint (none yet)
         self._derived = DerivedChannels(puma560_urdf())
         self._derived_channels = {
             c.name: self._fox_channel(c.name, c.type_name, c.definition.encoding,
@@ -159,16 +174,14 @@ class ViewNode(Node):
                 self._command_volts[joint - 1] = dac_word_to_volts(word, self._dac)
             elif name == topics.SETPOINTS:
                 self._derived.setpoints(data)
-                fields = trajectory_fields_from_cdr(data)
-                moving = fields.time_from_start_ns.size > 0
-                self._tracking.set_move(trajectory_arrays(fields) if moving else None)
-        except ContractError as error:  # a bad message is the view's to skip, not to raise
+                self._move = _joint_tables(data)
+        except (ContractError, SetpointError) as error:  # the view skips a bad message
             self.get_logger().warning(f"view: {name}: {error}", throttle_duration_sec=5.0)
 
     def _log_tracking(self, data: bytes) -> None:
-        state = joint_states_from_cdr(data)
-        reference = self._tracking.reference(state.stamp_ns)
-        if reference is not None:
+        if self._move:
+            state = joint_states_from_cdr(data)
+            reference = [table.at(state.stamp_ns).q for table in self._move]
             q = state.position.tolist()
             self._tracking_channel.log({
                 "stamp": state.stamp_ns / 1e9, "reference": list(reference), "measured": q,
