@@ -103,3 +103,12 @@ def test_two_runs_on_one_exported_domain_both_stop_with_exit_6_naming_the_other(
         assert run.returncode == 6, stderr
         assert f"outcome: another graph runs on ROS_DOMAIN_ID {domain}: /" in stderr
         assert "Traceback" not in stderr
+
+
+def test_an_upper_status_whose_start_is_not_a_time_gives_no_origin_and_raises_nothing(
+    monitor: RunMonitor,
+) -> None:
+    monitor._on_status(status_to_msg(Status("upper", OK, "downloaded", {"start": "soon"})))
+    assert monitor.move_start_ns is None
+    monitor._on_status(status_to_msg(Status("upper", OK, "downloaded", {"start": "1.5"})))
+    assert monitor.move_start_ns == 1_500_000_000

@@ -7,6 +7,7 @@ node's ERROR for the run's summary.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections import Counter
 from collections.abc import Sequence
@@ -19,6 +20,7 @@ from puma_analysis.loop import dsp_report_totals
 from puma_msgs_py import topics
 from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg, status_from_msg
 from puma_msgs_py.codecs.stamps import exact_seconds_to_ns
+from puma_msgs_py.errors import StampError
 from puma_msgs_py.faults import Fault, fault_from_status
 from puma_runtime.node import subscription
 
@@ -96,7 +98,8 @@ class RunMonitor(Node):
         self.upper_state = values.get("state", "")
         start = values.get("start", "")
         if start and self.move_start_ns is None:
-            self.move_start_ns = exact_seconds_to_ns(start)
+            with contextlib.suppress(StampError):  # not a time: no origin from it
+                self.move_start_ns = exact_seconds_to_ns(start)
 
     def _on_state(self, msg: Any) -> None:
         self.clock_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
