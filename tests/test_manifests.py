@@ -102,3 +102,14 @@ def test_every_pip_key_the_manifests_use_has_a_rule_in_the_shipped_rosdep_file()
     assert used <= set(rules)
     for key in used:
         assert rules[key]["ubuntu"]["pip"]["packages"], key
+
+
+def test_the_image_pip_installs_every_pip_key_at_its_requirements_pin() -> None:
+    rules = yaml.safe_load((ROOT / "packaging" / "rosdep.yaml").read_text("utf-8"))
+    dockerfile = (ROOT / "docker" / "Dockerfile").read_text("utf-8")
+    pins = dict(line.split("==") for line in (ROOT / "requirements.txt").read_text().splitlines()
+                if "==" in line and not line.startswith("#"))
+    for key, rule in rules.items():
+        assert key in dockerfile.split("--skip-keys", 1)[1].split("\n", 1)[0], key
+        for package in rule["ubuntu"]["pip"]["packages"]:
+            assert f"{package}=={pins[package]}" in dockerfile, package
