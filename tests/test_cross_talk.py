@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -20,6 +21,7 @@ from puma_msgs_py.codecs.diagnostics import (
     OK,
     PROCESS_KEY,
     Status,
+    diagnostics_from_msg,
     diagnostics_to_msg,
     process_id,
     status_from_msg,
@@ -82,16 +84,39 @@ def test_a_status_from_a_process_the_run_did_not_start_is_foreign_and_not_the_ru
     )
 
 
+def test_the_first_foreign_status_is_announced_once_under_the_operators_name_for_the_other_run(
+    monitor: RunMonitor, monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    sent: list[object] = []
+    monkeypatch.setattr(monitor._diagnostics, "publish", sent.append)
+    monitor.expect("plant", "vm:100")
+    _heard(monitor, Status("plant", 2, "stalled", {}), "vm:556")
+    _heard(monitor, Status("plant", OK, "ready", {}), "vm:557")
+    assert len(sent) == 1
+    (announced,) = diagnostics_from_msg(sent[0])[1]
+    assert announced.name == "operator" and announced.process == process_id()
+    assert announced.message == monitor.cross_talk()
+
+
+def test_another_runs_operator_announcing_cross_talk_is_foreign_here(monitor: RunMonitor) -> None:
+    _heard(monitor, Status("operator", 1, "another graph runs on …", {}), "vm:556")
+    assert monitor.foreign == {"operator": "vm:556"}
+    _heard(monitor, Status("operator", 1, "its own word", {}), process_id())
+    assert monitor.foreign == {"operator": "vm:556"}
+
+
 def test_two_runs_on_one_exported_domain_both_stop_with_exit_6_naming_the_other(
     tmp_path: Path,
 ) -> None:
     command = [PUMA, "run", "--run-length", "30", "--timeout", "60"]
-    runs = [
-        subprocess.Popen([*command, "--record", str(tmp_path / f"{k}.mcap")], cwd=tmp_path,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        for k in range(2)
-    ]
+    runs: list[subprocess.Popen[str]] = []
     try:
+        for k in range(2):  # the second once the first is up: it hears the first at once
+            runs.append(subprocess.Popen(
+                [*command, "--record", str(tmp_path / f"{k}.mcap")], cwd=tmp_path,
+                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+            ))
+            time.sleep(1.5)
         errors = [run.communicate(timeout=90)[1] for run in runs]
     finally:
         for run in runs:

@@ -18,11 +18,19 @@ from rclpy.task import Future
 
 from puma_analysis.loop import dsp_report_totals
 from puma_msgs_py import topics
-from puma_msgs_py.codecs.diagnostics import ERROR, Status, diagnostics_from_msg, status_from_msg
+from puma_msgs_py.codecs.diagnostics import (
+    ERROR,
+    WARN,
+    Status,
+    diagnostics_from_msg,
+    diagnostics_to_msg,
+    process_id,
+    status_from_msg,
+)
 from puma_msgs_py.codecs.stamps import exact_seconds_to_ns
 from puma_msgs_py.errors import StampError
 from puma_msgs_py.faults import Fault, fault_from_status
-from puma_runtime.node import subscription
+from puma_runtime.node import publisher, subscription
 
 DSP_NAMES = tuple(f"dsp{j}" for j in topics.JOINTS)
 
@@ -32,6 +40,9 @@ class RunMonitor(Node):
 
     A status under the name of a node this run started but from another process (its
     ``process`` value) is not this run's: it is kept in :attr:`foreign` and settles the run.
+    The monitor then says so on ``/diagnostics`` under its own name, so the other graph's
+    monitor hears this run's operator and stops too, even when this run's nodes were not yet
+    discovered there before this run stops them.
     """
 
     def __init__(self, *, follow_clock: bool = False, **kwargs: Any) -> None:
@@ -46,6 +57,7 @@ class RunMonitor(Node):
         self.finished = False
         self.settled = Future()  #: done once the plant has finished or a node reported ERROR
         subscription(self, topics.DIAGNOSTICS, self._on_diagnostics)
+        self._diagnostics = publisher(self, topics.DIAGNOSTICS)
         #: the upper level's latest state on ``/upper/status`` (latched: a late monitor still
         #: has it), ``""`` before any
         self.upper_state = ""
@@ -54,7 +66,7 @@ class RunMonitor(Node):
         self.move_start_ns: int | None = None
         subscription(self, topics.STATUS, self._on_status)
         #: ``host:pid`` of the process of each node this run started (:meth:`expect`)
-        self._processes: dict[str, str] = {}
+        self._processes: dict[str, str] = {self.get_name(): process_id()}
         #: node name → the other process heard under it: another graph on the domain
         self.foreign: dict[str, str] = {}
         #: ns on the run's clock of the latest step (``follow_clock`` only): the stamp of
@@ -73,9 +85,17 @@ class RunMonitor(Node):
         if expected is None or not status.process or status.process == expected:
             return False
         if status.name not in self.foreign:
+            first = not self.foreign
             self.foreign[status.name] = status.process
+            if first:
+                self._announce_cross_talk()
             self._settle()
         return True
+
+    def _announce_cross_talk(self) -> None:
+        status = Status(self.get_name(), WARN, self.cross_talk(), {"state": "stopping"})
+        stamp_ns = self.get_clock().now().nanoseconds
+        self._diagnostics.publish(diagnostics_to_msg(stamp_ns, [status]))
 
     def cross_talk(self) -> str:
         """``""``, or the sentence naming a node of another graph heard under this run's name."""

@@ -203,8 +203,10 @@ def _table() -> dict[str, TopicSpec]:
         ),
         TopicSpec(
             DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS,
-            ("plant", "board", *_DSPS, "upper", "recorder"), ("operator", "upper", "recorder"),
-            "per-node status: overruns, jitter, faults, saturation counts; the recorder's "
+            ("plant", "board", *_DSPS, "upper", "recorder", "operator"),
+            ("operator", "upper", "recorder"),
+            "per-node status: overruns, jitter, faults, saturation counts; the operator's "
+            "cross-talk warning (another graph heard on the domain); the recorder's "
             "ready = every loop topic's publisher matched on its side (the upper level "
             "releases the brakes only then); header.stamp = now",
         ),
