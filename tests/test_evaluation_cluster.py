@@ -1,6 +1,7 @@
 """``puma evaluate`` on dask.distributed: a Monte-Carlo campaign on the local cluster equals the
 same campaign on a scheduler and worker started here as processes, a worker killed mid-campaign
-costs only the cases it held (rerun elsewhere), and the new flags are refused before any work.
+costs only the cases it held (rerun elsewhere), Ctrl-C ends a campaign with its workers and
+keeps what finished, and the new flags are refused before any work.
 
 The campaign is small: 2 laws × 4 arms, the transient and static criteria (the standard and
 setpoint runs, ~0.1 s each), sweep factor 2 for the nominal grades.
@@ -14,6 +15,9 @@ import json
 import os
 import signal
 import socket
+import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +31,7 @@ from puma_tools.evaluation.engine import Engine, run_checked
 
 LAWS = ("pd", "pid")
 SEED = 3
+PUMA = str(Path(sys.executable).with_name("puma"))
 ARMS = 4
 
 
@@ -107,6 +112,47 @@ def test_a_worker_killed_mid_campaign_costs_only_its_cases_which_are_rerun(
             engine.run(cases, done)
     assert held[0] >= 1  # the killed worker held cases when it died
     assert got == undisturbed  # every case arrived once, as computed undisturbed
+
+
+def _entries(cache: Path) -> int:
+    """The cache's complete entries (not the hidden files they are written to first)."""
+    return len(list(cache.glob("[0-9a-f]*.json")))
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_ctrl_c_stops_a_campaign_with_130_keeping_its_cases_and_leaves_no_worker(
+    tmp_path: Path,
+) -> None:
+    cache = tmp_path / "cache"
+    command = [PUMA, "evaluate", "--laws", ",".join(LAWS), "--jobs", "2", "--cache", str(cache),
+               "--out", str(tmp_path / "report"), "--no-progress", "--no-figures"]
+    run = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                           start_new_session=True)  # Ctrl-C reaches the terminal's whole group
+    try:
+        deadline = time.monotonic() + WAIT_S
+        while not _entries(cache) and run.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        cached = _entries(cache)
+        os.killpg(run.pid, signal.SIGINT)
+        stderr = run.communicate(timeout=WAIT_S)[1]
+        deadline = time.monotonic() + WAIT_S
+        while _group_alive(run.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not _group_alive(run.pid)  # the local cluster's workers ended with the command
+    finally:
+        if _group_alive(run.pid):
+            os.killpg(run.pid, signal.SIGKILL)
+        run.wait()
+    assert cached >= 1 and run.returncode == 130, stderr
+    assert stderr.splitlines()[-1] == "interrupted" and "Traceback" not in stderr, stderr
+    assert _entries(cache) >= cached  # what finished stays for the next run
 
 
 @pytest.fixture

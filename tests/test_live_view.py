@@ -45,13 +45,16 @@ async def _connect(port: int, deadline: float) -> Any:
             await asyncio.sleep(0.1)
 
 
-async def _watch(port: int, topics: list[str], frames: int) -> tuple[str, dict[str, Any],
-                                                                     dict[str, list[bytes]], bool]:
-    """The negotiated subprotocol, the advertised channels by topic, the first ``frames``
-    message payloads of each of ``topics``, and whether the server closed at the run's end."""
+async def _watch(port: int, topics: list[str], frames: int) -> tuple[
+    str, dict[str, Any], list[list[str]], dict[str, list[bytes]], bool
+]:
+    """The negotiated subprotocol, the advertised channels by topic, the topics of each
+    advertisement, the first ``frames`` message payloads of each of ``topics``, and whether
+    the server closed at the run's end."""
     deadline = time.monotonic() + 60.0
     ws = await _connect(port, deadline)
     channels: dict[str, Any] = {}
+    advertisements: list[list[str]] = []
     got: dict[str, list[bytes]] = {topic: [] for topic in topics}
     by_subscription: dict[int, str] = {}
     closed = False
@@ -61,6 +64,7 @@ async def _watch(port: int, topics: list[str], frames: int) -> tuple[str, dict[s
             if isinstance(message, str):
                 document = json.loads(message)
                 if document["op"] == "advertise":
+                    advertisements.append([c["topic"] for c in document["channels"]])
                     for channel in document["channels"]:
                         channels[channel["topic"]] = channel
                     taken = set(by_subscription.values())
@@ -89,7 +93,7 @@ async def _watch(port: int, topics: list[str], frames: int) -> tuple[str, dict[s
             closed = True
     finally:
         await ws.close()
-    return ws.subprotocol or "", channels, got, closed
+    return ws.subprotocol or "", channels, advertisements, got, closed
 
 
 def test_a_run_with_view_streams_the_arm_to_a_foxglove_client_and_stops_with_it(
@@ -100,7 +104,7 @@ def test_a_run_with_view_streams_the_arm_to_a_foxglove_client_and_stops_with_it(
                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                            text=True)
     try:
-        subprotocol, channels, got, closed = asyncio.run(
+        subprotocol, channels, advertisements, got, closed = asyncio.run(
             _watch(port, ["/tf", "/joint_states", "/view/tracking", "/view/volts"], frames=5))
         out, err = run.communicate(timeout=90)
     finally:
@@ -109,6 +113,9 @@ def test_a_run_with_view_streams_the_arm_to_a_foxglove_client_and_stops_with_it(
             run.wait()
     assert run.returncode == 0, err
     assert subprotocol == SUBPROTOCOL
+    # all in the first advertisement: none created while the client subscribes (a race the
+    # server loses: "subscribe to unknown channel", and that channel never comes)
+    assert set(advertisements[0]) == set(channels), advertisements
     kinds = {topic: (c["encoding"], c["schemaName"], c["schemaEncoding"])
              for topic, c in channels.items()}
     assert kinds["/tf"] == ("cdr", "tf2_msgs/msg/TFMessage", "ros2msg")

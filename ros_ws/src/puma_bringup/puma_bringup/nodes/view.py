@@ -107,12 +107,6 @@ class ViewNode(Node):
     ) -> None:
         super().__init__(NAME, **kwargs)
         self._fox_context = foxglove.Context()
-        try:
-            self._server = foxglove.start_server(
-                name="PUMA 560", host=host, port=port, context=self._fox_context
-            )
-        except RuntimeError as error:  # the port taken since it was checked
-            raise ValueError(f"live view on port {port}: {error}") from None
         self._channels = {name: self._channel(name) for name in VIEW_TOPICS}
         self._tracking_channel, self._volts_channel = (
             foxglove.Channel(self.resolve_topic_name(topic.lstrip("/")), schema=schema,
@@ -130,6 +124,15 @@ class ViewNode(Node):
                                       c.definition.text)
             for c in channels()
         }
+        # Every channel exists before the server does, so a client gets them all in its first
+        # advertisement: a channel created while a client is connected can be advertised before
+        # the server takes subscriptions to it ("subscribe to unknown channel").
+        try:
+            self._server = foxglove.start_server(
+                name="PUMA 560", host=host, port=port, context=self._fox_context
+            )
+        except RuntimeError as error:  # the port taken since it was checked
+            raise ValueError(f"live view on port {port}: {error}") from None
         for name in VIEW_TOPICS:
             subscription(self, name, functools.partial(self._forward, name), raw=True)
         self.get_logger().info(

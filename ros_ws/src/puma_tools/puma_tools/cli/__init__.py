@@ -6,7 +6,8 @@ imported (each imports the libraries it runs: all of them take ≈ 0.3 s before 
 starts); ``puma --help`` and an unknown subcommand register them all. Bad arguments and bad
 inputs (any ``ValueError`` from the libraries, which name the bad value) print one line on
 stderr and exit with 2; a file the system will not let it read or write (no permission, a
-directory where a file belongs) prints one line and exits with 1.
+directory where a file belongs) prints one line and exits with 1; Ctrl-C (SIGINT) prints
+``interrupted`` and exits with 130.
 """
 
 from __future__ import annotations
@@ -50,6 +51,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CliError, ValueError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C or SIGINT: what was finished is kept (a campaign's cache)
+        print("interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # the reader went away (``puma info … | head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -9,21 +9,24 @@ only the cases it held: the scheduler gives them to another worker. Every worker
 it runs the client's code (:func:`~puma_tools.evaluation.cache.code_version`) before a case,
 so a result never comes from other code than the one the cache files it under. A case the
 cluster gives up on (its workers died three times running it) is reported as failed, like a
-case that raises.
+case that raises. Ctrl-C is the command's: the local cluster's workers ignore SIGINT (a
+terminal sends it to the whole process group), and the engine closes them as it exits.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import pickle
 import re
+import signal
 import subprocess
 import sys
 import tempfile
 import threading
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -106,6 +109,21 @@ def _worker_plugin() -> Any:
     return _Init()
 
 
+@contextlib.contextmanager
+def _children_ignore_sigint() -> Iterator[None]:
+    """SIGINT ignored while the block starts processes, which inherit that (through exec
+    too: Python then installs no handler of its own), so a Ctrl-C meant for the command
+    prints no worker's traceback. In the main thread only (where Python handles signals)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 Done = Callable[[Case, dict[str, Any]], None]
 
 
@@ -142,10 +160,11 @@ class Engine:
         from distributed import Client, LocalCluster  # noqa: PLC0415 - dask on demand
 
         if self.scheduler is None:
-            self._cluster = LocalCluster(
-                n_workers=self.jobs, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR,
-            )
+            with _children_ignore_sigint():
+                self._cluster = LocalCluster(
+                    n_workers=self.jobs, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=logging.ERROR,
+                )
             self._client = Client(self._cluster)
         else:
             try:
