@@ -5,12 +5,20 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from puma_tools.evaluation import cases
 from puma_tools.evaluation.cache import CaseCache, case_key
-from puma_tools.evaluation.campaign import Campaign, CampaignError, check_jobs, run_campaign
+from puma_tools.evaluation.campaign import (
+    Campaign,
+    CampaignError,
+    check_jobs,
+    payload_totals,
+    run_campaign,
+)
 from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of, run_case
+from puma_tools.evaluation.grading import payload_grade
 from puma_tools.evaluation.report import campaign_json, write_report
 
 SHORT = Settings(sensors="ideal", factors=(2.0,))
@@ -41,13 +49,31 @@ def test_pid_earns_more_points_than_pd_and_ranks_first(campaign: Campaign) -> No
     assert pid.grades.static < pd.grades.static
 
 
-def test_the_payload_figure_is_the_error_the_payload_adds(campaign: Campaign) -> None:
+def test_the_payload_is_graded_on_the_payload_runs_error_after_the_load_with_the_added_beside(
+    campaign: Campaign,
+) -> None:
     pd = next(r for r in campaign.laws if r.law == "pd")
-    added = pd.figures["payload_added_sum_rad"]
-    # Identical runs up to t = 3 s, then joint 2 (gravity) sags most under the 2.5 kg mass;
-    # a sample sum, so below the payload run's whole error summed (its e_total / h).
-    assert added[1] > added[0] > 0.0
-    assert added[1] < pd.tests["payload"]["total_error_rad_s"][1] / 0.005
+    totals = pd.figures["payload_totals_rad"]
+    assert pd.figures["payload_total_rad"] == totals["after_load"]
+    assert pd.grades is not None and pd.grades.payload == payload_grade(totals["after_load"])
+    # Identical runs up to t = 3 s, then joint 2 (gravity) sags most under the 2.5 kg mass.
+    assert totals["added"][1] > totals["added"][0] > 0.0
+    # PD's own error after the load (its sag under gravity and the load) is more than the
+    # part the load adds, and less than the payload run's whole error summed (its e_total / h).
+    whole = pd.tests["payload"]["total_error_rad_s"][1] / 0.005
+    assert totals["added"][1] < totals["after_load"][1] < whole
+
+
+def test_the_two_payload_readings_on_made_up_traces() -> None:
+    h = 0.005
+    standard = np.full((1201, 3), 0.01)  # 6 s from the run's start, every h
+    payload = standard.copy()
+    payload[600:] += [0.0, 0.002, 0.0]  # the load at t = 3 s: sample 600 on
+    payload[599] = 7.0  # before the load: in neither reading's sum as a payload run's error
+    totals = payload_totals({"error_trace_rad": standard.tolist(), "h": h},
+                            {"error_trace_rad": payload.tolist(), "h": h})
+    assert totals["after_load"] == pytest.approx([601 * 0.01, 601 * 0.012, 601 * 0.01])
+    assert totals["added"] == pytest.approx([6.99, 601 * 0.002 + 6.99, 6.99])
 
 
 def test_every_disagreement_names_its_criterion(campaign: Campaign) -> None:

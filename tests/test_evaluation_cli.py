@@ -37,10 +37,18 @@ def test_json_has_every_law_with_grades_points_rank_and_tests(
         assert set(entry) >= {"law", "grades", "points", "rank", "tests", "thesis"}
         assert list(entry["grades"]) == list(CRITERIA)
         assert set(entry["tests"]) == {"standard", "setpoint", "payload", "robustness", "cost"}
-        assert len(entry["tests"]["payload"]["added_sum_rad"]) == 3
+        payload = entry["tests"]["payload"]
+        assert len(payload["after_load_sum_rad"]) == len(payload["added_sum_rad"]) == 3
+        assert payload["graded"] == "after_load"
         assert "error_trace_rad" not in entry["tests"]["standard"]
         assert entry["thesis"]["points"] in (15, 31)
     assert laws[0]["rank"] == 1 and laws[0]["points"] > laws[1]["points"]
+    agreement = document["agreement"]
+    assert isinstance(agreement, dict)
+    readings = agreement["payload_readings"]
+    assert set(readings) == {"after_load", "added"}
+    assert all({"spearman", "pairs", "grades_agreeing", "spearman_points"} <= set(v)
+               for v in readings.values())
     assert document["settings"] == {"sensors": "ideal", "mode": "offline", "model": "nominal",
                                     "factors": [2.0]}
     assert Path(str(document["report"])).read_text("utf-8").startswith("# Evaluation")

@@ -22,8 +22,9 @@ defaults:
     reason: "joint 2's gravity droop depends on the final pose, which the thesis does not state"
   payload:
     cause: c
-    reason: "the payload's added error depends on the trajectory and the moment the load is added,
-      neither stated in §7.2"
+    reason: "the payload run's error after the load depends on the trajectory, the pose and the
+      moment the load is added, none stated in §7.2; its printed totals are on median about a third
+      of ours, so its sum ran over another window or scale (the report gives both readings)"
   robustness:
     cause: b
     reason: "the thesis judged robustness without figures (§7.1); ours is a sweep factor of the

@@ -6,11 +6,12 @@ cases_of`), reads those already computed from the cache, runs the rest (on an
 first, with a progress bar on stderr) and turns them into one
 :class:`~puma_tools.evaluation.results.LawResult` per law. Transient grade ← the ``standard``
 run's peak |e|; static ← the ``standard`` run's final |e| (the ``setpoint`` step's is kept
-beside it, :data:`~puma_tools.evaluation.grading.STATIC_TEST`); payload ← the error the payload
-adds, Σ_k |e_payload(k) − e_standard(k)| per joint (rad: the magnitude of the thesis's printed
-"total error" of ch. 7; Σ|e|·h would be 200× smaller); robustness ← the sweep's factor
-(:mod:`~puma_tools.evaluation.robustness`); computation ← the median ``step`` cost; design ←
-the thesis's own (:func:`~puma_tools.evaluation.thesis.design_grade`).
+beside it, :data:`~puma_tools.evaluation.grading.STATIC_TEST`); payload ← the payload run's
+error after the load is added, Σ_{t_k ≥ 3 s} |e_payload(k)| per joint (rad: the magnitude of the
+thesis's printed "total error" of ch. 7; Σ|e|·h would be 200× smaller), with the error the load
+adds, Σ_k |e_payload(k) − e_standard(k)|, beside it (:func:`payload_totals`); robustness ←
+the sweep's factor (:mod:`~puma_tools.evaluation.robustness`); computation ← the median
+``step`` cost; design ← the thesis's own (:func:`~puma_tools.evaluation.thesis.design_grade`).
 
 Points by Table 7.1; our order of merit is by points, then the weighted criteria's points, then
 the smaller worst-joint peak error. Beside each law: the thesis's grades, points and rank (its
@@ -35,6 +36,7 @@ from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of
 from puma_tools.evaluation.disagreements import disagreements
 from puma_tools.evaluation.engine import Engine
 from puma_tools.evaluation.grading import (
+    PAYLOAD_GRADED,
     STATIC_TEST,
     Grades,
     computation_grade,
@@ -52,6 +54,7 @@ from puma_tools.evaluation.thesis import (
     thesis_ranks,
     thesis_rows,
 )
+from puma_upper.trajectory.scenarios import scenario
 
 _COST_ORDER = {"robustness": 0, "payload": 1, "standard": 2, "mismatch": 3, "cost": 4,
                "setpoint": 5}
@@ -151,24 +154,32 @@ def run_cases(
 
 # -- from results to grades ------------------------------------------------------------------
 
-def _added_sum(standard: dict[str, Any], payload: dict[str, Any]) -> tuple[list[float], Any]:
-    """Per joint Σ_k |e_payload(k) − e_standard(k)| (rad), and the added error (K, 3)."""
-    added = np.asarray(payload["error_trace_rad"], dtype=np.float64) - np.asarray(
-        standard["error_trace_rad"], dtype=np.float64
-    )
-    return [float(v) for v in np.sum(np.abs(added), axis=0)], added
+def payload_totals(standard: dict[str, Any], payload: dict[str, Any]) -> dict[str, list[float]]:
+    """Both readings of the payload total (:data:`~puma_tools.evaluation.grading.
+    PAYLOAD_READINGS`), per joint (rad), from the two runs' error traces (K, 3) sampled every
+    ``h`` s from the run's start; the load comes at the ``payload`` scenario's time."""
+    error = np.asarray(payload["error_trace_rad"], dtype=np.float64)
+    added = error - np.asarray(standard["error_trace_rad"], dtype=np.float64)
+    load = scenario("payload").payload
+    assert load is not None  # the scenario's whole point
+    first = math.ceil(load.time / float(payload["h"]) - 1e-9)  # the first sample with the load
+    return {
+        "after_load": [float(v) for v in np.sum(np.abs(error[first:]), axis=0)],
+        "added": [float(v) for v in np.sum(np.abs(added), axis=0)],
+    }
 
 
 def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
-    standard, payload = tests["standard"], tests["payload"]
-    added_sum, _ = _added_sum(standard, payload)
+    standard = tests["standard"]
+    totals = payload_totals(standard, tests["payload"])
     robustness = tests["robustness"]
     figures: dict[str, Any] = {
         "peak_error_rad": standard["peak_error_rad"],
         "total_error_rad_s": standard["total_error_rad_s"],
         "static_error_rad": tests[STATIC_TEST]["static_error_rad"],
         "step_static_error_rad": tests["setpoint"]["static_error_rad"],
-        "payload_added_sum_rad": added_sum,
+        "payload_total_rad": totals[PAYLOAD_GRADED],
+        "payload_totals_rad": totals,
         "robustness_factor": robustness["factor"],
         "step_us": tests["cost"]["step_us"],
     }
@@ -185,7 +196,7 @@ def _grades(design: DesignGrade, figures: dict[str, Any]) -> Grades:
         computation=computation_grade(figures["step_us"]),
         transient=transient_grade(figures["peak_error_rad"]),
         static=static_grade(figures["static_error_rad"]),
-        payload=payload_grade(figures["payload_added_sum_rad"]),
+        payload=payload_grade(figures["payload_total_rad"]),
         robustness=robustness_grade(math.inf if factor is None else factor),
     )
 
@@ -253,4 +264,4 @@ def run_campaign(
 
 
 __all__ = ["Campaign", "CampaignError", "check_jobs", "check_laws", "law_result",
-           "run_campaign", "run_cases"]
+           "payload_totals", "run_campaign", "run_cases"]

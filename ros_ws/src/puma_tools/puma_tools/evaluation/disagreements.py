@@ -188,7 +188,7 @@ def disagreements(result: LawResult, evaluated: int) -> list[str]:
         elif criterion == "static":
             text = _static(ours, theirs, fig["static_error_rad"], fig["step_static_error_rad"])
         elif criterion == "payload":
-            text = _banded("payload", ours, theirs, fig["payload_added_sum_rad"], PAYLOAD_BANDS,
+            text = _banded("payload", ours, theirs, fig["payload_total_rad"], PAYLOAD_BANDS,
                            "rad", row.payload_totals)
         else:
             text = _robustness(result, ours, theirs)

@@ -48,8 +48,19 @@ STATIC_BANDS_JOINT1 = (1e-9, 1e-5)
 STATIC_BANDS_JOINTS23 = (1e-5, 1e-3)
 """rad: joints 2 and 3's static |e| ≤ 1e-5 → 1, ≤ 1e-3 → 2, more → 3."""
 PAYLOAD_BANDS = (0.35, 1.75, 3.5)
-"""rad: the worst joint's error added by the payload, summed over the samples (the thesis's
-"total error"), ≤ 0.35 → 1, ≤ 1.75 → 2, ≤ 3.5 → 3."""
+"""rad: the worst joint's payload total (:data:`PAYLOAD_GRADED`), summed over the samples (the
+thesis's "total error"), ≤ 0.35 → 1, ≤ 1.75 → 2, ≤ 3.5 → 3."""
+
+PAYLOAD_READINGS = ("after_load", "added")
+"""The two readings of §7.2's payload total, per joint, Σ_k over the samples (rad): ``after_load``
+Σ_{t_k ≥ t_load} |e_payload(k)|, the payload run's error from the moment the load is added;
+``added`` Σ_k |e_payload(k) − e_standard(k)|, the error the load adds to the standard run."""
+PAYLOAD_GRADED = "after_load"
+"""The reading graded. §7.2: "The graphs show the error after the payload is increased … The
+total error introduced by varying the payload, is calculated by adding the error at each
+sampling interval": the error plotted is the payload run's own after the increase, and the
+printed totals rank as that reading does (see the report's payload section for both readings'
+rank correlation with them)."""
 
 COMPUTATION_BANDS_US = (5.0, 50.0)
 """µs, ours: the law's median ``step`` cost ≤ 5 → grade 3 (low), ≤ 50 → 2 (medium), more → 1.
@@ -98,7 +109,7 @@ def static_grade(errors: Sequence[float]) -> int:
 
 
 def payload_grade(totals: Sequence[float]) -> int:
-    """Grade of the per-joint error sum added by the payload (rad): the worst joint's."""
+    """Grade of the per-joint payload totals (rad, :data:`PAYLOAD_GRADED`): the worst joint's."""
     return band_grade(_worst(totals), PAYLOAD_BANDS)
 
 
@@ -177,6 +188,8 @@ __all__ = [
     "COMPUTATION_BANDS_US",
     "CRITERIA",
     "PAYLOAD_BANDS",
+    "PAYLOAD_GRADED",
+    "PAYLOAD_READINGS",
     "POINTS",
     "ROBUSTNESS_BANDS",
     "STATIC_BANDS_JOINT1",

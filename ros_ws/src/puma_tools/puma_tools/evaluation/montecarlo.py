@@ -23,10 +23,11 @@ import numpy as np
 
 from puma_tools.evaluation.arms import SampledArm, Spread, sample_arms
 from puma_tools.evaluation.cache import CaseCache
-from puma_tools.evaluation.campaign import _added_sum, run_cases
+from puma_tools.evaluation.campaign import payload_totals, run_cases
 from puma_tools.evaluation.cases import Case, CaseError, Settings
 from puma_tools.evaluation.engine import Engine
 from puma_tools.evaluation.grading import (
+    PAYLOAD_GRADED,
     POINTS,
     STATIC_BANDS_JOINT1,
     STATIC_BANDS_JOINTS23,
@@ -101,8 +102,8 @@ def criterion_figure(criterion: str, tests: dict[str, dict[str, Any]]) -> tuple[
         errors = tests["setpoint"]["static_error_rad"]
         return _static_figure(errors), static_grade(errors)
     if criterion == "payload":
-        sums, _ = _added_sum(tests["standard"], tests["payload"])
-        return max(sums), payload_grade(sums)
+        totals = payload_totals(tests["standard"], tests["payload"])[PAYLOAD_GRADED]
+        return max(totals), payload_grade(totals)
     factor = tests["robustness"]["factor"]
     value = math.inf if factor is None else float(factor)
     return value, robustness_grade(value)

@@ -24,10 +24,14 @@ from puma_tools.evaluation.grading import (
     COMPUTATION_BANDS_US,
     CRITERIA,
     PAYLOAD_BANDS,
+    PAYLOAD_GRADED,
+    PAYLOAD_READINGS,
+    POINTS,
     ROBUSTNESS_BANDS,
     STATIC_BANDS_JOINT1,
     STATIC_BANDS_JOINTS23,
     TRANSIENT_BANDS,
+    payload_grade,
 )
 from puma_tools.evaluation.mc_report import monte_carlo_lines, write_monte_carlo_figure
 from puma_tools.evaluation.montecarlo import MonteCarlo
@@ -55,11 +59,12 @@ def _tests_json(result: LawResult) -> dict[str, dict[str, Any]]:
     out: dict[str, Any] = {}
     for test, data in result.tests.items():
         out[test] = {k: v for k, v in data.items() if k != "error_trace_rad"}
-    if "payload_added_sum_rad" in result.figures:
-        added = result.figures["payload_added_sum_rad"]
-        out["payload"]["added_sum_rad"] = added
+    if "payload_totals_rad" in result.figures:
         h = float(out["payload"]["h"])
-        out["payload"]["added_total_rad_s"] = [v * h for v in added]  # e_total, rad·s
+        for reading, totals in result.figures["payload_totals_rad"].items():
+            out["payload"][f"{reading}_sum_rad"] = totals
+            out["payload"][f"{reading}_total_rad_s"] = [v * h for v in totals]  # e_total, rad·s
+        out["payload"]["graded"] = PAYLOAD_GRADED
     return out
 
 
@@ -108,8 +113,9 @@ def campaign_json(campaign: Campaign) -> dict[str, Any]:
 def agreement(campaign: Campaign) -> dict[str, Any]:
     """How far the campaign reproduces Table 7.2 over the laws with a row: Spearman's rank
     correlation of our points with the thesis's (ties take their mean rank), the grades that
-    agree out of 6 per law, and the disagreements by class (:data:`~puma_tools.evaluation.
-    disagreements.CAUSES`)."""
+    agree out of 6 per law, the disagreements by class (:data:`~puma_tools.evaluation.
+    disagreements.CAUSES`), and how each payload reading ranks with the printed totals
+    (:func:`payload_reading_fit`)."""
     rows = [r for r in campaign.laws if r.thesis is not None and r.grades is not None]
     ours = [float(r.grades.points) for r in rows if r.grades is not None]
     theirs = [float(r.thesis.points) for r in rows if r.thesis is not None]
@@ -119,7 +125,8 @@ def agreement(campaign: Campaign) -> dict[str, Any]:
     )
     return {"laws": len(rows), "spearman_points": _finite(spearman(ours, theirs)),
             "grades_agreeing": agreeing, "grades": len(CRITERIA) * len(rows),
-            "disagreements_by_cause": cause_counts(rows)}
+            "disagreements_by_cause": cause_counts(rows),
+            "payload_readings": _finite(payload_reading_fit(campaign))}
 
 
 def _mean_ranks(values: list[float]) -> list[float]:
@@ -211,14 +218,15 @@ def _order_table(campaign: Campaign) -> list[str]:
 def _figures_table(campaign: Campaign) -> list[str]:
     lines = [
         "| law | peak \\|e\\| (rad) | static \\|e\\|, end of the move (rad) | static \\|e\\|, "
-        "setpoint step (rad) | payload: added Σ\\|e\\| (rad) | thesis's printed totals | "
+        "setpoint step (rad) | payload: Σ\\|e\\| after the load (rad) | payload: added "
+        "Σ\\|e\\| (rad) | thesis's printed totals | "
         "robustness factor | step (µs) | mismatch: peak; static (rad) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in campaign.laws:
         f = r.figures
         if not f:
-            lines.append(f"| `{r.law}` | " + " | ".join(["—"] * 8) + " |")
+            lines.append(f"| `{r.law}` | " + " | ".join(["—"] * 9) + " |")
             continue
         factor = f["robustness_factor"]
         mismatch = ("—" if "mismatch_peak_error_rad" not in f else
@@ -229,30 +237,68 @@ def _figures_table(campaign: Campaign) -> list[str]:
             f"| `{r.law}` | {_joints(f['peak_error_rad'], '.4f')} | "
             f"{_joints(f['static_error_rad'], '.2g')} | "
             f"{_joints(f['step_static_error_rad'], '.2g')} | "
-            f"{_joints(f['payload_added_sum_rad'], '.3g')} | {_joints(printed)} | "
+            f"{_joints(f['payload_totals_rad']['after_load'], '.3g')} | "
+            f"{_joints(f['payload_totals_rad']['added'], '.3g')} | {_joints(printed)} | "
             f"{'— (nothing to vary)' if factor is None else f'{factor:g}'} | "
             f"{f['step_us']:.3g} | {mismatch} |"
         )
     return lines
 
 
+def payload_reading_fit(campaign: Campaign) -> dict[str, dict[str, float]]:
+    """Per payload reading (:data:`~puma_tools.evaluation.grading.PAYLOAD_READINGS`), over the
+    laws with printed totals: Spearman's rank correlation of ours with every printed total (per
+    law and joint), how many pairs, the median ratio printed / ours of the worst joints, how
+    many payload grades equal the thesis's, and the Spearman correlation of the points with
+    Table 7.2's if that reading were graded."""
+    rows = [r for r in campaign.laws if r.thesis is not None and r.grades is not None]
+    fit: dict[str, dict[str, float]] = {}
+    for reading in PAYLOAD_READINGS:
+        ours: list[float] = []
+        printed: list[float] = []
+        ratios: list[float] = []
+        agreeing = 0
+        points: list[float] = []
+        for r in rows:
+            assert r.thesis is not None and r.grades is not None
+            mine = r.figures["payload_totals_rad"][reading]
+            grade = payload_grade(mine)
+            agreeing += grade == r.thesis.grades.payload
+            points.append(float(r.grades.points - r.grades.points_of("payload")
+                                + POINTS["payload"][grade - 1]))
+            if r.thesis.payload_totals:
+                ours += list(mine)
+                printed += list(r.thesis.payload_totals)
+                ratios.append(max(r.thesis.payload_totals) / max(mine)
+                              if max(mine) > 0 else math.inf)
+        if ratios:
+            fit[reading] = {
+                "spearman": spearman(ours, printed), "pairs": len(ours),
+                "median_ratio": statistics.median(ratios), "grades_agreeing": agreeing,
+                "spearman_points": spearman(points, [float(r.thesis.points) for r in rows
+                                                     if r.thesis is not None]),
+            }
+    return fit
+
+
 def _payload_scale(campaign: Campaign) -> str:
-    ratios = []
-    for r in campaign.laws:
-        printed = r.thesis.payload_totals if r.thesis is not None else None
-        if printed and r.figures:
-            ours = max(r.figures["payload_added_sum_rad"])
-            ratios.append(max(printed) / ours if ours > 0 else math.inf)
-    if not ratios:
+    fit = payload_reading_fit(campaign)
+    if not fit:
         return ""
-    return (f"On the laws with printed totals, the thesis's worst-joint payload total is on "
-            f"median {statistics.median(ratios):.3g}× ours (range {min(ratios):.3g}–"
-            f"{max(ratios):.3g}×). The thesis computes its total by \"adding the error at each "
-            f"sampling interval and multiplying the answer by the product of the time interval "
-            f"and the sampling interval\"; its figures have the magnitude of the plain sum "
-            f"Σ_k |e(k)| (rad), which is what we grade on its thresholds. The scenario file's "
-            f"e_total = Σ|e|·h (rad·s) is that sum × h = 0.005 s (in the JSON as "
-            f"payload.added_total_rad_s).")
+    described = {"after_load": "Σ_{t ≥ 3 s} |e| of the payload run (graded)",
+                 "added": "Σ_k |e_payload − e_standard|, the error the load adds"}
+    readings = "; ".join(
+        f"{described[k]}: Spearman {v['spearman']:.2f} over the {v['pairs']:.0f} printed "
+        f"totals, the thesis's worst joint on median {v['median_ratio']:.3g}× ours, "
+        f"{v['grades_agreeing']:.0f} payload grades as the thesis's (graded so, the points' "
+        f"Spearman would be {v['spearman_points']:.3f})"
+        for k, v in fit.items()
+    )
+    return (f"The payload total, two readings of §7.2 (\"the graphs show the error after the "
+            f"payload is increased … calculated by adding the error at each sampling "
+            f"interval\"): {readings}. Both have the magnitude of the plain sum Σ_k |e(k)| "
+            f"(rad), graded on the thesis's thresholds; the scenario file's e_total = Σ|e|·h "
+            f"(rad·s) is that sum × h = 0.005 s (in the JSON as payload.*_total_rad_s).")
 
 
 def _robustness_section(campaign: Campaign) -> list[str]:
@@ -347,7 +393,7 @@ def _changes(campaign: Campaign, baseline: Campaign) -> list[str]:
         "|---|---|---|---|",
     ]
     keys = {"transient": ("peak_error_rad", ".3g"), "static": ("static_error_rad", ".2g"),
-            "payload": ("payload_added_sum_rad", ".3g"),
+            "payload": ("payload_total_rad", ".3g"),
             "robustness": ("robustness_factor", "g"), "computation": ("step_us", ".3g")}
     changed = 0
     for r in campaign.laws:
@@ -462,4 +508,5 @@ def write_report(
     return report
 
 
-__all__ = ["agreement", "campaign_json", "law_json", "spearman", "write_figure", "write_report"]
+__all__ = ["agreement", "campaign_json", "law_json", "payload_reading_fit", "spearman",
+           "write_figure", "write_report"]
