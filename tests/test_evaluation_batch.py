@@ -12,12 +12,15 @@ from puma_bringup.offline import run_offline, run_offline_batch
 from puma_bringup.options import RunOptions, RunOptionsError, plan_run
 from puma_description.dynamics import ModelVariant
 from puma_dsp.laws import GainError
+from puma_tools.evaluation.cases import Case, CaseError, Settings, run_case
 from puma_tools.evaluation.robustness import (
+    PARAMETER_FACTORS,
     ArmFigures,
     arm_verdict,
     parameter_rules,
     robustness_factor,
     scaled_gains,
+    swept_parameters,
 )
 
 PD_SLOW = ({"kp": 24.0, "kd": 0.57}, {"kp": 24.0, "kd": 0.679}, {"kp": 24.0, "kd": 0.48})
@@ -87,6 +90,33 @@ def test_the_sweep_scales_gains_holds_counts_and_moves_poles_in_their_time_const
     assert scaled_gains("monoreg", 1, 2.0) == pytest.approx({"alpha": 0.7**0.5, "horizon": 10.0})
     assert scaled_gains("monoreg", 1, 0.5) == pytest.approx({"alpha": 0.49, "horizon": 10.0})
     assert scaled_gains("pd", 2, 3.0) == pytest.approx({"kp": 252.0, "kd": 7.14})
+
+
+def test_one_parameter_alone_is_scaled_with_the_others_at_their_presets() -> None:
+    assert scaled_gains("pd", 2, 3.0, only="kd") == pytest.approx({"kp": 84.0, "kd": 7.14})
+    assert scaled_gains("monoreg", 1, 2.0, only="alpha") == pytest.approx(
+        {"alpha": 0.7**0.5, "horizon": 10.0})
+    assert swept_parameters("monoreg") == ("alpha",)  # the horizon is held
+
+
+def test_a_per_parameter_sweep_names_the_parameter_that_limits_the_law() -> None:
+    together = run_case(Case("lead", "robustness", Settings(factors=(2.0,))))
+    assert together["per_parameter"] is None
+    assert all(arm["parameter"] is None for arm in together["arms"])
+    case = Case("lead", "robustness", Settings(factors=(2.0,), per_parameter=True))
+    result = run_case(case)
+    assert result["factor"] == together["factor"]  # the graded sweep is the same
+    # ×/÷ 2 and 5 for each of kv and the phase margin; the margin alone cannot be met × 2
+    alone = [a for a in result["arms"] if a["parameter"] is not None]
+    assert sorted({a["parameter"] for a in alone}) == ["kv", "phase_margin_deg"]
+    assert len(alone) == 2 * 2 * len(PARAMETER_FACTORS)
+    assert result["per_parameter"]["phase_margin_deg"] == 1.0
+    assert case.inputs() != Case("lead", "robustness", Settings(factors=(2.0,))).inputs()
+
+
+def test_a_per_parameter_sweep_is_refused_in_the_graph() -> None:
+    with pytest.raises(CaseError, match="--per-parameter sweeps offline only"):
+        Settings(sensors="hardware", graph=True, per_parameter=True)
 
 
 H = 0.005  # s, the standard scenario's step

@@ -50,7 +50,7 @@ def test_json_has_every_law_with_grades_points_rank_and_tests(
     assert all({"spearman", "pairs", "grades_agreeing", "spearman_points"} <= set(v)
                for v in readings.values())
     assert document["settings"] == {"sensors": "ideal", "mode": "offline", "model": "nominal",
-                                    "factors": [2.0]}
+                                    "factors": [2.0], "per_parameter": False}
     assert Path(str(document["report"])).read_text("utf-8").startswith("# Evaluation")
 
 
@@ -64,6 +64,7 @@ def test_json_has_every_law_with_grades_points_rank_and_tests(
         (["--sensors", "exact"], "'exact'"),
         (["--model", "wobbly"], "'wobbly'"),
         (["--graph", "--sensors", "ideal"], "offline only"),
+        (["--graph", "--per-parameter"], "--per-parameter sweeps offline only"),
     ],
 )
 def test_bad_options_are_refused_naming_the_value(

@@ -111,6 +111,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--factors", type=_factors, default=DEFAULT_FACTORS, metavar="S,S",
                         help="robustness sweep factors, each > 1 (default: "
                              f"{','.join(f'{f:g}' for f in DEFAULT_FACTORS)})")
+    parser.add_argument("--per-parameter", action="store_true",
+                        help="also sweep each tuning parameter alone, the others at their "
+                             "presets, × and ÷ 2 and 5 (the grade edges; offline; about 2.5× "
+                             "the campaign's time)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help=f"report directory (default: {DEFAULT_ROOT}/SENSORS-MODE-MODEL)")
     cache = parser.add_mutually_exclusive_group()
@@ -143,7 +147,8 @@ def _baseline_settings(settings: Settings) -> Settings | None:
     if settings.graph:
         return Settings(settings.sensors, False, settings.model, settings.factors)
     if settings.sensors == "hardware":
-        return Settings("ideal", False, settings.model, settings.factors)
+        return Settings("ideal", False, settings.model, settings.factors,
+                        settings.per_parameter)
     return None
 
 
@@ -183,7 +188,7 @@ def evaluate(args: argparse.Namespace) -> int:
     """Handler of ``puma evaluate``."""
     check_output_directory("--out", args.out)
     sensors = args.sensors or ("hardware" if args.graph else "ideal")
-    settings = Settings(sensors, args.graph, args.model, args.factors)
+    settings = Settings(sensors, args.graph, args.model, args.factors, args.per_parameter)
     jobs = args.jobs or (1 if args.graph else os.cpu_count() or 1)
     out = args.out or DEFAULT_ROOT / f"{settings.sensors}-{settings.mode}-{settings.model}"
     cache = None if args.no_cache else (args.cache or DEFAULT_ROOT / "cache")

@@ -44,6 +44,7 @@ from puma_tools.evaluation.arms import SampledArm, SampledPlant
 from puma_tools.evaluation.robustness import (
     DEFAULT_FACTORS,
     HELD_KINDS,
+    PARAMETER_FACTORS,
     UNSTABLE_FAULTS,
     ArmFigures,
     arm_verdict,
@@ -51,6 +52,7 @@ from puma_tools.evaluation.robustness import (
     robustness_factor,
     scaled_gains,
     sweep_parameters,
+    swept_parameters,
 )
 
 FloatArray = npt.NDArray[np.float64]
@@ -99,12 +101,14 @@ class CaseError(ValueError):
 
 @dataclass(frozen=True)
 class Settings:
-    """What every case of one campaign shares: sensors, mode, the plant and the sweep."""
+    """What every case of one campaign shares: sensors, mode, the plant and the sweep
+    (``per_parameter``: also each swept parameter alone, offline only)."""
 
     sensors: str = "ideal"
     graph: bool = False
     model: str = "nominal"
     factors: tuple[float, ...] = DEFAULT_FACTORS
+    per_parameter: bool = False
 
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
@@ -118,6 +122,9 @@ class Settings:
                 "--sensors ideal is the thesis's simulation, offline only; the graph speaks "
                 "hardware words (use --sensors hardware with --graph)"
             )
+        if self.graph and self.per_parameter:
+            raise CaseError("--per-parameter sweeps offline only (a graph sweep is one run per "
+                            "arm, stopping at the first failure)")
         factors = tuple(float(f) for f in self.factors)
         if any(not (math.isfinite(f) and f > 1.0) for f in factors):
             raise CaseError(f"sweep factors must be finite and > 1, got {self.factors!r}")
@@ -131,7 +138,7 @@ class Settings:
     def as_dict(self) -> dict[str, Any]:
         """The JSON form."""
         return {"sensors": self.sensors, "mode": self.mode, "model": self.model,
-                "factors": list(self.factors)}
+                "factors": list(self.factors), "per_parameter": self.per_parameter}
 
 
 @dataclass(frozen=True)
@@ -166,6 +173,8 @@ class Case:
                                   "model": self.settings.model}
         if self.test == "robustness":
             inputs["factors"] = list(self.settings.factors)
+            if self.settings.per_parameter:
+                inputs["per_parameter"] = list(PARAMETER_FACTORS)
         if self.arm is not None:
             inputs["arm"] = self.arm.inputs()
         return inputs
@@ -288,22 +297,31 @@ def _tracking(case: Case) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class _Arm:
-    """One arm of the sweep: its sweep factor s, the factor applied (s or 1/s), the gains."""
+    """One arm of the sweep: its sweep factor s, the factor applied (s or 1/s), the gains, and
+    the one parameter it varies (None: all of them)."""
 
     base: float
     factor: float
     gains: tuple[dict[str, float], ...]
+    parameter: str | None = None
+
+
+def _pairs(factors: tuple[float, ...]) -> list[tuple[float, float]]:
+    return [pair for s in factors for pair in ((s, s), (s, 1.0 / s))]
 
 
 def _sweep_arms(case: Case) -> list[_Arm]:
-    """The nominal arm, then × s and ÷ s for every factor s, ascending."""
-    pairs = [(1.0, 1.0)]
-    for factor in case.settings.factors:
-        pairs += [(factor, factor), (factor, 1.0 / factor)]
-    return [
-        _Arm(base, factor, tuple(scaled_gains(case.law, j, factor) for j in (1, 2, 3)))
-        for base, factor in pairs
-    ]
+    """The nominal arm, then × s and ÷ s for every factor s, ascending; then, if the settings
+    ask, every swept parameter alone at :data:`PARAMETER_FACTORS`."""
+    def arm(base: float, factor: float, only: str | None = None) -> _Arm:
+        gains = tuple(scaled_gains(case.law, j, factor, only) for j in (1, 2, 3))
+        return _Arm(base, factor, gains, only)
+
+    arms = [arm(1.0, 1.0)] + [arm(base, f) for base, f in _pairs(case.settings.factors)]
+    if case.settings.per_parameter:
+        arms += [arm(base, f, name) for name in swept_parameters(case.law)
+                 for base, f in _pairs(PARAMETER_FACTORS)]
+    return arms
 
 
 def _batch(case: Case, arms: list[_Arm]) -> list[_Run | str]:
@@ -356,7 +374,7 @@ def _robustness(case: Case) -> dict[str, Any]:
         raise CaseError(f"the nominal arm of the sweep failed: {nominal_run}")
     nominal = ArmFigures.of(nominal_run.error, nominal_run.h)
     verdicts: list[dict[str, Any]] = []
-    passed: dict[float, bool] = {}
+    passed: dict[str | None, dict[float, bool]] = {}  # parameter (None: all) → factor → ok
     for arm, run in zip(arms[1:], runs[1:], strict=True):
         if isinstance(run, str):
             reason, peaks = run, None
@@ -364,12 +382,15 @@ def _robustness(case: Case) -> dict[str, Any]:
             figures = ArmFigures.of(run.error, run.h)
             reason = arm_verdict(figures, run.faults, run.lost)
             peaks = [p if math.isfinite(p) else None for p in figures.peak]
-        verdicts.append({"factor": arm.factor, "ok": not reason, "reason": reason,
-                         "peak_error_rad": peaks})
-        passed[arm.base] = passed.get(arm.base, True) and not reason
+        verdicts.append({"factor": arm.factor, "parameter": arm.parameter, "ok": not reason,
+                         "reason": reason, "peak_error_rad": peaks})
+        mine = passed.setdefault(arm.parameter, {})
+        mine[arm.base] = mine.get(arm.base, True) and not reason
     plant_s = [r.plant_s for r in runs if not isinstance(r, str)]
     return {
-        "factor": robustness_factor(case.settings.factors, passed),
+        "factor": robustness_factor(case.settings.factors, passed.get(None, {})),
+        "per_parameter": {name: robustness_factor(PARAMETER_FACTORS, ok)
+                          for name, ok in passed.items() if name is not None} or None,
         "parameters": parameters,
         "arms": verdicts,
         "nominal_peak_error_rad": list(nominal.peak),

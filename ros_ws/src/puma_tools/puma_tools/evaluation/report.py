@@ -36,7 +36,12 @@ from puma_tools.evaluation.grading import (
 from puma_tools.evaluation.mc_report import monte_carlo_lines, write_monte_carlo_figure
 from puma_tools.evaluation.montecarlo import MonteCarlo
 from puma_tools.evaluation.results import LawResult
-from puma_tools.evaluation.robustness import GROWTH, HOLD_WINDOW_S, OSCILLATION_FLOOR_RAD
+from puma_tools.evaluation.robustness import (
+    GROWTH,
+    HOLD_WINDOW_S,
+    OSCILLATION_FLOOR_RAD,
+    PARAMETER_FACTORS,
+)
 from puma_upper.trajectory import scenario
 
 _SHORT = {"design": "des.", "computation": "comp.", "transient": "trans.", "static": "stat.",
@@ -302,6 +307,7 @@ def _payload_scale(campaign: Campaign) -> str:
 
 
 def _robustness_section(campaign: Campaign) -> list[str]:
+    edges = " and ".join(f"{f:g}" for f in PARAMETER_FACTORS)
     lines = [
         "Every tuning parameter of a law is scaled at once by s and by 1/s (structural whole "
         "numbers, safeguards and facts of the run held; per-sample poles and forgetting "
@@ -313,23 +319,26 @@ def _robustness_section(campaign: Campaign) -> list[str]:
         f"hold (its span about the trend in the last {HOLD_WINDOW_S:g} s over "
         f"{OSCILLATION_FLOOR_RAD:g} rad and {GROWTH:g}× that in the {HOLD_WINDOW_S:g} s before); a "
         "factor at which the law cannot be built fails too. The factor is the largest s up to "
-        "which every arm passed.",
+        "which every arm passed; it is graded. With `--per-parameter`, each swept parameter "
+        f"alone (the others at their presets) × and ÷ {edges}, the grade edges: the factor "
+        "it alone allows.",
         "",
-        "| law | parameters (rule) | factor | first failure |",
-        "|---|---|---|---|",
+        "| law | parameters (rule) | factor | first failure | each alone |",
+        "|---|---|---|---|---|",
     ]
     for r in campaign.laws:
         test = r.tests.get("robustness", {})
         if "error" in test or not test:
-            lines.append(f"| `{r.law}` | — | — | {test.get('error', '—')} |")
+            lines.append(f"| `{r.law}` | — | — | {test.get('error', '—')} | — |")
             continue
         params = ", ".join(f"{k} ({v})" for k, v in test["parameters"].items()) or "none"
-        failed = [a for a in test["arms"] if not a["ok"]]
+        failed = [a for a in test["arms"] if not a["ok"] and a.get("parameter") is None]
         first = min(failed, key=lambda a: max(a["factor"], 1 / a["factor"])) if failed else None
         why = "—" if first is None else f"× {first['factor']:.3g}: {first['reason']}"
         factor = test["factor"]
+        alone = ", ".join(f"{k} {v:g}" for k, v in (test.get("per_parameter") or {}).items())
         lines.append(f"| `{r.law}` | {params} | {'—' if factor is None else f'{factor:g}'} | "
-                     f"{why.replace('|', '/')} |")
+                     f"{why.replace('|', '/')} | {alone or '—'} |")
     return lines
 
 

@@ -21,7 +21,9 @@ control); a non-finite angle; or an oscillation still growing at the end of the 
 larger error that decays, or a static error still converging, is not a failure: those are
 graded by the other criteria.
 The robustness factor is the largest s with every factor up to s passing × s and ÷ s (1 if the
-smallest fails; inf for a law with nothing to vary).
+smallest fails; inf for a law with nothing to vary). It is graded. Beside it, each swept
+parameter alone, the others at their presets, at the grade edges :data:`PARAMETER_FACTORS`:
+which parameter limits the law.
 """
 
 from __future__ import annotations
@@ -39,6 +41,13 @@ from puma_msgs_py.faults import FaultKind
 
 DEFAULT_FACTORS = (1.5, 2.0, 3.0, 5.0, 10.0)
 """The sweep's factors s (each run × s and ÷ s)."""
+
+PARAMETER_FACTORS = (2.0, 5.0)
+"""The factors s of the one-parameter-at-a-time sweeps (each × s and ÷ s): the robustness
+grade's edges (:data:`~puma_tools.evaluation.grading.ROBUSTNESS_BANDS`), so each parameter's
+factor says the grade it alone would earn."""
+SWEPT_KINDS = ("scale", "time_constant")
+"""The kinds a sweep varies."""
 
 HOLD_WINDOW_S = 0.5
 """s: the last window of the run (the final hold), compared with the window before it."""
@@ -121,9 +130,18 @@ def sweep_parameters(law: str) -> dict[str, str]:
     return {rule.name: rule.kind for rule in parameter_rules(law, 1)}
 
 
-def scaled_gains(law: str, joint: int, factor: float) -> dict[str, float]:
-    """The gains of ``law`` on ``joint`` with every parameter at sweep factor ``factor``."""
-    return {rule.name: rule.scaled(factor) for rule in parameter_rules(law, joint)}
+def swept_parameters(law: str) -> tuple[str, ...]:
+    """The parameters of ``law`` a sweep varies (:data:`SWEPT_KINDS`), in the gains' order."""
+    return tuple(name for name, kind in sweep_parameters(law).items() if kind in SWEPT_KINDS)
+
+
+def scaled_gains(law: str, joint: int, factor: float, only: str | None = None) -> dict[str, float]:
+    """The gains of ``law`` on ``joint`` with every parameter at sweep factor ``factor``, or
+    with parameter ``only`` at it and the others at their presets."""
+    return {
+        rule.name: rule.scaled(factor) if only is None or rule.name == only else rule.preset
+        for rule in parameter_rules(law, joint)
+    }
 
 
 def buildable(law: str, gains: Sequence[dict[str, float]]) -> str:
@@ -214,6 +232,8 @@ __all__ = [
     "HOLD_WINDOW_S",
     "KINDS",
     "OSCILLATION_FLOOR_RAD",
+    "PARAMETER_FACTORS",
+    "SWEPT_KINDS",
     "UNSTABLE_FAULTS",
     "ArmFigures",
     "ParameterRule",
@@ -223,4 +243,5 @@ __all__ = [
     "robustness_factor",
     "scaled_gains",
     "sweep_parameters",
+    "swept_parameters",
 ]
