@@ -11,14 +11,12 @@ from scipy.stats import spearmanr
 from puma_tools.evaluation.campaign import law_result
 from puma_tools.evaluation.disagreements import CAUSES, cause_of, disagreements, parse_causes
 from puma_tools.evaluation.grading import (
-    COMPUTATION_BANDS_US,
     CRITERIA,
     POINTS,
     ROBUSTNESS_BANDS,
     Grades,
     GradingError,
     band_grade,
-    computation_grade,
     order_of_merit,
     payload_grade,
     robustness_grade,
@@ -132,12 +130,7 @@ def test_payload_grade_boundaries(total: float, grade: int) -> None:
     assert payload_grade([total, 0.0, 0.0]) == grade
 
 
-def test_computation_and_robustness_grades_at_their_boundaries() -> None:
-    cheap, medium = COMPUTATION_BANDS_US
-    assert computation_grade(cheap) == 3
-    assert computation_grade(math.nextafter(cheap, 1e9)) == 2
-    assert computation_grade(medium) == 2
-    assert computation_grade(math.nextafter(medium, 1e9)) == 1
+def test_robustness_grades_at_their_boundaries() -> None:
     high, low = ROBUSTNESS_BANDS
     assert robustness_grade(math.inf) == 1  # nothing to vary
     assert robustness_grade(high) == 1

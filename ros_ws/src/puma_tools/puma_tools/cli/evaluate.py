@@ -2,8 +2,9 @@
 
 For every law (or ``--laws a,b``): the standard run (peak error), the setpoint run (static
 error), the payload run minus the standard run (total error the payload adds), the mismatch run
-(laws with an internal model), a robustness sweep of its tuning parameters and its step cost;
-graded by Table 7.1, ranked, and set beside the thesis's Table 7.2 with every disagreement.
+(laws with an internal model), a robustness sweep of its tuning parameters and its step cost
+(reported beside the operation count its computation is graded on); graded by Table 7.1, ranked,
+and set beside the thesis's Table 7.2 with every disagreement.
 Runs offline (``--graph``: every run through the node graph in simulated time, one at a time by
 default) on dask.distributed: a local cluster of ``--jobs`` worker processes, or the running
 scheduler ``--scheduler tcp://HOST:PORT`` and its workers. Resumable on any cluster: cases

@@ -13,7 +13,8 @@ defaults:
     reason: "the design grade is the thesis's own judgement, taken as printed"
   computation:
     cause: b
-    reason: "the thesis judged the arithmetic by eye (§7.1); ours thresholds a measured step cost"
+    reason: "the thesis judged the arithmetic by eye (§7.1); ours grades an operation count
+      (law_operations.yaml) on fixed bands"
   transient:
     cause: c
     reason: "the thesis never states its standard trajectory (ch. 7), so only magnitudes compare"
@@ -59,16 +60,19 @@ laws:
         thesis's 'wide allowable range' (§7.1) has no figure"
   gain_scheduled:
     computation:
-      cause: b
-      reason: "ours measures the step's cost (0.66 µs, under the 5 µs edge); the thesis counted
-        A^H and the schedule evaluated each sample (Table 7.2's reason)"
+      cause: a
+      reason: "each row of Table 5.2 is designed once, when the law is built, so a sample is the
+        13-operation difference equation; the thesis evaluated A^H and the schedule each sample
+        (Table 7.2's reason)"
   mrac:
     computation:
       cause: b
       reason: "the thesis counts two differential equations per sample (§5.3); as difference
-        equations they cost well under our 5 µs edge"
+        equations (the 2-state reference model, the Kp and Kd updates) they are 37 operations,
+        under our 100 edge and among the fixed laws (output feedback 46)"
   adaptive_output_feedback:
     computation:
       cause: b
-      reason: "an RLS update and a redesign per sample in Python cost 21 µs, over our 5 µs edge;
-        the thesis calls it very simple (§7.1)"
+      reason: "the thesis calls it very simple, fixed and adaptive alike (§7.2); its RLS on six
+        parameters (266 operations) and a redesign each sample make 429, over our 100 edge with
+        every other law that estimates"

@@ -9,8 +9,9 @@ run's peak |e|; static ← the ``standard`` run's final |e| (the ``setpoint`` st
 beside it, :data:`~puma_tools.evaluation.grading.STATIC_TEST`); payload ← the error the payload
 adds, Σ_k |e_payload(k) − e_standard(k)| per joint (rad: the magnitude of the thesis's printed
 "total error" of ch. 7; Σ|e|·h would be 200× smaller); robustness ← the sweep's factor
-(:mod:`~puma_tools.evaluation.robustness`); computation ← the median ``step`` cost; design ←
-the thesis's own (:func:`~puma_tools.evaluation.thesis.design_grade`).
+(:mod:`~puma_tools.evaluation.robustness`); computation ← the law's floating-point operations
+per sample (:mod:`~puma_tools.evaluation.operations`; the measured median ``step`` cost, µs, is
+kept beside it); design ← the thesis's own (:func:`~puma_tools.evaluation.thesis.design_grade`).
 
 Points by Table 7.1; our order of merit is by points, then the weighted criteria's points, then
 the smaller worst-joint peak error. Beside each law: the thesis's grades, points and rank (its
@@ -37,13 +38,14 @@ from puma_tools.evaluation.engine import Engine
 from puma_tools.evaluation.grading import (
     STATIC_TEST,
     Grades,
-    computation_grade,
+    computation_grade_from_ops,
     order_of_merit,
     payload_grade,
     robustness_grade,
     static_grade,
     transient_grade,
 )
+from puma_tools.evaluation.operations import operations_of
 from puma_tools.evaluation.results import LawResult
 from puma_tools.evaluation.thesis import (
     DesignGrade,
@@ -159,7 +161,7 @@ def _added_sum(standard: dict[str, Any], payload: dict[str, Any]) -> tuple[list[
     return [float(v) for v in np.sum(np.abs(added), axis=0)], added
 
 
-def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def _figures(law: str, tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
     standard, payload = tests["standard"], tests["payload"]
     added_sum, _ = _added_sum(standard, payload)
     robustness = tests["robustness"]
@@ -170,6 +172,7 @@ def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
         "step_static_error_rad": tests["setpoint"]["static_error_rad"],
         "payload_added_sum_rad": added_sum,
         "robustness_factor": robustness["factor"],
+        "operations": operations_of(law),
         "step_us": tests["cost"]["step_us"],
     }
     if "mismatch" in tests:
@@ -182,7 +185,7 @@ def _grades(design: DesignGrade, figures: dict[str, Any]) -> Grades:
     factor = figures["robustness_factor"]
     return Grades(
         design=design.grade,
-        computation=computation_grade(figures["step_us"]),
+        computation=computation_grade_from_ops(figures["operations"]),
         transient=transient_grade(figures["peak_error_rad"]),
         static=static_grade(figures["static_error_rad"]),
         payload=payload_grade(figures["payload_added_sum_rad"]),
@@ -197,7 +200,7 @@ def law_result(law: str, results: dict[str, dict[str, Any]]) -> LawResult:
                        thesis_rows().get(law))
     result.errors = [r["error"] for r in results.values() if "error" in r]
     if not result.errors:
-        result.figures = _figures(results)
+        result.figures = _figures(law, results)
         result.grades = _grades(result.design, result.figures)
     return result
 

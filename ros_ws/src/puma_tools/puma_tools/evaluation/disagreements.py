@@ -15,7 +15,7 @@ from importlib import resources
 
 from puma_msgs_py.yamlfmt import safe_load
 from puma_tools.evaluation.grading import (
-    COMPUTATION_BANDS_US,
+    COMPUTATION_BANDS_OPS,
     CRITERIA,
     PAYLOAD_BANDS,
     ROBUSTNESS_BANDS,
@@ -159,11 +159,11 @@ def _robustness(result: LawResult, ours: int, theirs: int) -> str:
 
 
 def _computation(result: LawResult, ours: int, theirs: int) -> str:
-    step = result.figures["step_us"]
-    low, high = COMPUTATION_BANDS_US
+    ops, step = result.figures["operations"], result.figures["step_us"]
+    low, high = COMPUTATION_BANDS_OPS
     reason = result.thesis.computation if result.thesis is not None else ""
-    return (f"computation: ours {ours}, thesis {theirs} ({reason}). Ours: median step "
-            f"{step:.3g} µs (grade 3 ≤ {low:g} µs, 2 ≤ {high:g} µs).")
+    return (f"computation: ours {ours}, thesis {theirs} ({reason}). Ours: {ops} operations "
+            f"per sample (grade 3 ≤ {low}, 2 ≤ {high}; median step {step:.3g} µs).")
 
 
 def disagreements(result: LawResult, evaluated: int) -> list[str]:

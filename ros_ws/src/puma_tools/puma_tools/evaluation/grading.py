@@ -3,7 +3,7 @@
 Six criteria, each graded 1 (best) … 3 (payload: … 4), each grade worth Table 7.1's points
 (:data:`POINTS`); the weighted criteria (transient, static, payload) carry the most. The bands
 are :data:`TRANSIENT_BANDS`, :data:`STATIC_BANDS_JOINT1`, :data:`STATIC_BANDS_JOINTS23`,
-:data:`PAYLOAD_BANDS` (the thesis's) and :data:`COMPUTATION_BANDS_US`, :data:`ROBUSTNESS_BANDS`
+:data:`PAYLOAD_BANDS` (the thesis's) and :data:`COMPUTATION_BANDS_OPS`, :data:`ROBUSTNESS_BANDS`
 (ours: the thesis judged those two without figures; design is its own judgement,
 :mod:`puma_tools.evaluation.thesis`).
 
@@ -51,12 +51,20 @@ PAYLOAD_BANDS = (0.35, 1.75, 3.5)
 """rad: the worst joint's error added by the payload, summed over the samples (the thesis's
 "total error"), ≤ 0.35 → 1, ≤ 1.75 → 2, ≤ 3.5 → 3."""
 
-COMPUTATION_BANDS_US = (5.0, 50.0)
-"""µs, ours: the law's median ``step`` cost ≤ 5 → grade 3 (low), ≤ 50 → 2 (medium), more → 1.
+COMPUTATION_BANDS_OPS = (100, 1000)
+"""Floating-point operations per sample of one joint's law (ours; the counts are
+:mod:`puma_tools.evaluation.operations`): ≤ 100 → grade 3 (low), ≤ 1000 → 2 (medium), more → 1
+(high).
 
-Set so that a fixed difference equation is low and a law with a recursive estimator or an
-inverse model per sample medium, as the thesis judged them by their arithmetic (its µPD77230:
-0.45-0.74 ms for computed torque)."""
+Table 7.1 names the grades low, medium and high without figures; §7.2's reasons put a fixed
+difference equation at low (PD, PID, the compensators, optimal, fixed Monoreg and output
+feedback) and a parameter estimator, a per-sample design or the inverse dynamics at medium,
+and grade no law high. Counted, every law without an estimator or inverse model needs 4-46
+operations and every law with one 216-665, so any low edge in that gap grades alike; 100 lies
+in it. The medium edge lies above the thesis's heaviest law, computed torque with adaptive PD
+(665, graded medium): 1000 operations at the µPD77230's 5-6 cycles of 150 ns per floating add
+or multiply (§8.3) take about 0.8 ms, the time §8.1.1 quotes for computed torque on one
+µPD77230 (0.45-0.74 ms); a law heavier than that is high."""
 
 ROBUSTNESS_BANDS = (5.0, 2.0)
 """Ours: the sweep's factor s (every tuning parameter × s and ÷ s still stable and within 10×
@@ -102,9 +110,13 @@ def payload_grade(totals: Sequence[float]) -> int:
     return band_grade(_worst(totals), PAYLOAD_BANDS)
 
 
-def computation_grade(step_us: float) -> int:
-    """Grade of a law's median step cost (µs): :data:`COMPUTATION_BANDS_US`, 3 = low cost."""
-    return 4 - band_grade(step_us, COMPUTATION_BANDS_US)
+def computation_grade_from_ops(ops: int) -> int:
+    """Grade of a law's floating-point operations per sample (> 0):
+    :data:`COMPUTATION_BANDS_OPS`, 3 = low; :class:`GradingError` for a count that is not a
+    positive integer."""
+    if isinstance(ops, bool) or not isinstance(ops, int) or ops < 1:
+        raise GradingError(f"operations per sample must be a positive integer, got {ops!r}")
+    return 4 - band_grade(ops, COMPUTATION_BANDS_OPS)
 
 
 def robustness_grade(factor: float) -> int:
@@ -174,7 +186,7 @@ def order_of_merit(entries: Mapping[str, tuple[float, ...]]) -> dict[str, int]:
 
 
 __all__ = [
-    "COMPUTATION_BANDS_US",
+    "COMPUTATION_BANDS_OPS",
     "CRITERIA",
     "PAYLOAD_BANDS",
     "POINTS",
@@ -187,7 +199,7 @@ __all__ = [
     "Grades",
     "GradingError",
     "band_grade",
-    "computation_grade",
+    "computation_grade_from_ops",
     "order_of_merit",
     "payload_grade",
     "robustness_grade",

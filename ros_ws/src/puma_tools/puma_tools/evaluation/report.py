@@ -21,7 +21,7 @@ from puma_analysis.figures import Line, plot_panels
 from puma_tools.evaluation.campaign import Campaign
 from puma_tools.evaluation.disagreements import CAUSES, cause_counts, causes
 from puma_tools.evaluation.grading import (
-    COMPUTATION_BANDS_US,
+    COMPUTATION_BANDS_OPS,
     CRITERIA,
     PAYLOAD_BANDS,
     ROBUSTNESS_BANDS,
@@ -212,7 +212,7 @@ def _figures_table(campaign: Campaign) -> list[str]:
     lines = [
         "| law | peak \\|e\\| (rad) | static \\|e\\|, end of the move (rad) | static \\|e\\|, "
         "setpoint step (rad) | payload: added Σ\\|e\\| (rad) | thesis's printed totals | "
-        "robustness factor | step (µs) | mismatch: peak; static (rad) |",
+        "robustness factor | operations per sample (step µs) | mismatch: peak; static (rad) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in campaign.laws:
@@ -231,7 +231,7 @@ def _figures_table(campaign: Campaign) -> list[str]:
             f"{_joints(f['step_static_error_rad'], '.2g')} | "
             f"{_joints(f['payload_added_sum_rad'], '.3g')} | {_joints(printed)} | "
             f"{'— (nothing to vary)' if factor is None else f'{factor:g}'} | "
-            f"{f['step_us']:.3g} | {mismatch} |"
+            f"{f['operations']} ({f['step_us']:.3g} µs) | {mismatch} |"
         )
     return lines
 
@@ -311,7 +311,7 @@ def _time_section(campaign: Campaign) -> list[str]:
 
 def _rules() -> list[str]:
     high, low = ROBUSTNESS_BANDS
-    cheap, medium = COMPUTATION_BANDS_US
+    cheap, medium = COMPUTATION_BANDS_OPS
     return [
         "- Points: Table 7.1 (design and computation 1/3/5, transient and static 7/4/1, "
         "payload 7/4/1/0, robustness 5/3/1 for grades 1/2/3/4). The worst joint sets every "
@@ -326,8 +326,10 @@ def _rules() -> list[str]:
         f"- Payload: Σ_k |e_payload(k) − e_standard(k)| per joint (the added error summed "
         f"over the samples) ≤ {PAYLOAD_BANDS[0]:g} / {PAYLOAD_BANDS[1]:g} / "
         f"{PAYLOAD_BANDS[2]:g} rad → 1 / 2 / 3, else 4.",
-        f"- Computation (ours; the thesis judged arithmetic burden): median step ≤ {cheap:g} µs "
-        f"→ 3 (low), ≤ {medium:g} µs → 2, else 1, measured in this Python on this machine.",
+        f"- Computation (ours; the thesis judged the arithmetic per sample without figures): "
+        f"floating-point operations per sample of one joint's law, counted from its step "
+        f"(puma_tools/data/law_operations.yaml), ≤ {cheap} → 3 (low), ≤ {medium} → 2, else 1; "
+        f"the median step time in this Python on this machine is reported beside it.",
         f"- Robustness (ours; the thesis gives no figure): factor ≥ {high:g} → 1, ≥ {low:g} → "
         "2, else 3; a law with no tuning parameter is grade 1.",
         "- Design: the thesis's grade and reason (a judgement, not a measurement).",
@@ -348,7 +350,7 @@ def _changes(campaign: Campaign, baseline: Campaign) -> list[str]:
     ]
     keys = {"transient": ("peak_error_rad", ".3g"), "static": ("static_error_rad", ".2g"),
             "payload": ("payload_added_sum_rad", ".3g"),
-            "robustness": ("robustness_factor", "g"), "computation": ("step_us", ".3g")}
+            "robustness": ("robustness_factor", "g")}
     changed = 0
     for r in campaign.laws:
         other = base.get(r.law)
