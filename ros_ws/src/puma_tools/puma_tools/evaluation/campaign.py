@@ -10,8 +10,10 @@ beside it, :data:`~puma_tools.evaluation.grading.STATIC_TEST`); payload ← the 
 error after the load is added, Σ_{t_k ≥ 3 s} |e_payload(k)| per joint (rad: the magnitude of the
 thesis's printed "total error" of ch. 7; Σ|e|·h would be 200× smaller), with the error the load
 adds, Σ_k |e_payload(k) − e_standard(k)|, beside it (:func:`payload_totals`); robustness ←
-the sweep's factor (:mod:`~puma_tools.evaluation.robustness`); computation ← the median
-``step`` cost; design ← the thesis's own (:func:`~puma_tools.evaluation.thesis.design_grade`).
+the sweep's factor (:mod:`~puma_tools.evaluation.robustness`); computation ← the law's
+floating-point operations per sample (:mod:`~puma_tools.evaluation.operations`; the measured
+median ``step`` cost, µs, is kept beside it); design ← the thesis's own
+(:func:`~puma_tools.evaluation.thesis.design_grade`).
 
 Points by Table 7.1; our order of merit is by points, then the weighted criteria's points, then
 the smaller worst-joint peak error. Beside each law: the thesis's grades, points and rank (its
@@ -39,13 +41,14 @@ from puma_tools.evaluation.grading import (
     PAYLOAD_GRADED,
     STATIC_TEST,
     Grades,
-    computation_grade,
+    computation_grade_from_ops,
     order_of_merit,
     payload_grade,
     robustness_grade,
     static_grade,
     transient_grade,
 )
+from puma_tools.evaluation.operations import operations_of
 from puma_tools.evaluation.results import LawResult
 from puma_tools.evaluation.thesis import (
     DesignGrade,
@@ -169,7 +172,7 @@ def payload_totals(standard: dict[str, Any], payload: dict[str, Any]) -> dict[st
     }
 
 
-def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def _figures(law: str, tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
     standard = tests["standard"]
     totals = payload_totals(standard, tests["payload"])
     robustness = tests["robustness"]
@@ -181,6 +184,7 @@ def _figures(tests: dict[str, dict[str, Any]]) -> dict[str, Any]:
         "payload_total_rad": totals[PAYLOAD_GRADED],
         "payload_totals_rad": totals,
         "robustness_factor": robustness["factor"],
+        "operations": operations_of(law),
         "step_us": tests["cost"]["step_us"],
     }
     if "mismatch" in tests:
@@ -193,7 +197,7 @@ def _grades(design: DesignGrade, figures: dict[str, Any]) -> Grades:
     factor = figures["robustness_factor"]
     return Grades(
         design=design.grade,
-        computation=computation_grade(figures["step_us"]),
+        computation=computation_grade_from_ops(figures["operations"]),
         transient=transient_grade(figures["peak_error_rad"]),
         static=static_grade(figures["static_error_rad"]),
         payload=payload_grade(figures["payload_total_rad"]),
@@ -208,7 +212,7 @@ def law_result(law: str, results: dict[str, dict[str, Any]]) -> LawResult:
                        thesis_rows().get(law))
     result.errors = [r["error"] for r in results.values() if "error" in r]
     if not result.errors:
-        result.figures = _figures(results)
+        result.figures = _figures(law, results)
         result.grades = _grades(result.design, result.figures)
     return result
 
