@@ -64,6 +64,15 @@ def test_the_payload_is_graded_on_the_payload_runs_error_after_the_load_with_the
     assert totals["added"][1] < totals["after_load"][1] < whole
 
 
+def test_a_campaign_of_one_thesis_law_reports_its_correlation_as_undefined(
+    campaign: Campaign, tmp_path: Path,
+) -> None:
+    one = Campaign(campaign.settings, [r for r in campaign.laws if r.law == "pid"],
+                   campaign.unevaluated_rows, 6, 0, 6, 0.0)
+    text = write_report(one, tmp_path / "one", figures=False).read_text("utf-8")
+    assert "correlation of the points undefined (fewer than two laws with a row" in text
+
+
 def test_the_two_payload_readings_on_made_up_traces() -> None:
     h = 0.005
     standard = np.full((1201, 3), 0.01)  # 6 s from the run's start, every h

@@ -286,6 +286,14 @@ def payload_reading_fit(campaign: Campaign) -> dict[str, dict[str, float]]:
     return fit
 
 
+def _correlation(value: float | None, spec: str = ".3f") -> str:
+    """A rank correlation as printed; undefined (None or NaN) for fewer than two pairs or a
+    side whose values are all alike."""
+    if value is None or not math.isfinite(value):
+        return "undefined (fewer than two laws with a row, or all alike)"
+    return format(value, spec)
+
+
 def _payload_scale(campaign: Campaign) -> str:
     fit = payload_reading_fit(campaign)
     if not fit:
@@ -293,10 +301,11 @@ def _payload_scale(campaign: Campaign) -> str:
     described = {"after_load": "Σ_{t ≥ 3 s} |e| of the payload run (graded)",
                  "added": "Σ_k |e_payload − e_standard|, the error the load adds"}
     readings = "; ".join(
-        f"{described[k]}: Spearman {v['spearman']:.2f} over the {v['pairs']:.0f} printed "
+        f"{described[k]}: Spearman {_correlation(v['spearman'], '.2f')} over the "
+        f"{v['pairs']:.0f} printed "
         f"totals, the thesis's worst joint on median {v['median_ratio']:.3g}× ours, "
         f"{v['grades_agreeing']:.0f} payload grades as the thesis's (graded so, the points' "
-        f"Spearman would be {v['spearman_points']:.3f})"
+        f"Spearman would be {_correlation(v['spearman_points'])})"
         for k, v in fit.items()
     )
     return (f"The payload total, two readings of §7.2 (\"the graphs show the error after the "
@@ -471,7 +480,7 @@ def write_report(
     counts = summary["disagreements_by_cause"]
     lines += [
         f"Against Table 7.2 over the {summary['laws']} laws with a row: Spearman's rank "
-        f"correlation of the points {summary['spearman_points']:.3f}; "
+        f"correlation of the points {_correlation(summary['spearman_points'])}; "
         f"{summary['grades_agreeing']} of {summary['grades']} grades agree. The "
         "disagreements by cause:",
         "",
