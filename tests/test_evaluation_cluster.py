@@ -3,8 +3,8 @@ same campaign on a scheduler and worker started here as processes, a worker kill
 costs only the cases it held (rerun elsewhere), Ctrl-C ends a campaign with its workers and
 keeps what finished, and the new flags are refused before any work.
 
-The campaign is small: 2 laws × 4 arms, the transient and static criteria (the standard and
-setpoint runs, ~0.1 s each), sweep factor 2 for the nominal grades.
+The campaign is small: 2 laws × 4 arms, the transient and static criteria (the standard run,
+~0.1 s each), sweep factor 2 for the nominal grades.
 """
 
 from __future__ import annotations
@@ -71,7 +71,8 @@ def test_a_scheduler_and_a_worker_give_the_local_clusters_results(
 ) -> None:
     with dask_cluster(tmp_path, 1) as (address, _, _):
         remote = _evaluate([*_argv(tmp_path / "report"), "--scheduler", address])
-    assert local["monte_carlo"]["campaign"]["computed"] == ARMS * len(LAWS) * 2
+    # transient and static both read the standard run: one case per law and arm
+    assert local["monte_carlo"]["campaign"]["computed"] == ARMS * len(LAWS)
     assert remote["monte_carlo"]["laws"] == local["monte_carlo"]["laws"]
     assert remote["monte_carlo"]["uncertainty"] == local["monte_carlo"]["uncertainty"]
     grades = {law["law"]: {k: v for k, v in law["grades"].items() if k != "computation"}

@@ -13,7 +13,7 @@ from pathlib import Path
 from puma_tools.evaluation.montecarlo import MonteCarlo
 
 UNITS = {"transient": "worst peak error (rad)", "static": "static error (rad, joints 2-3 scale)",
-         "payload": "worst added total error (rad)", "robustness": "sweep factor s"}
+         "payload": "worst total after the load (rad)", "robustness": "sweep factor s"}
 """Each criterion's figure, as the axis and the table name it."""
 
 

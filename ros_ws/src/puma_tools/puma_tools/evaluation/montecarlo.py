@@ -3,10 +3,10 @@
 :func:`run_monte_carlo` samples N arms (:mod:`~puma_tools.evaluation.arms`), runs the tests of
 the chosen criteria (:data:`CRITERION_TESTS`) of every law on each arm, and sums each law's
 criterion up as the distribution of its figure over the arms, the same figure the nominal grade
-is read from (the worst joint's peak |e|, the static |e| of the joint that sets the grade, the
-worst joint's payload-added Σ|e|, the sweep's factor): its median, 5 % and 95 % points, and the
-*failure rate*, the share of arms on which the criterion's grade is worse than the nominal grade
-(or its case did not run). Design and computation do not depend on the plant and are not
+is read from (the worst joint's peak |e|, the static |e| at the end of the move of the joint
+that sets the grade, the worst joint's payload total after the load, the sweep's factor): its
+median, 5 % and 95 % points, and the *failure rate*, the share of arms on which the criterion's
+grade is worse than the nominal grade (or its case did not run). Design and computation do not depend on the plant and are not
 sampled. Per arm, every law's Table 7.1 total and its rank among the laws on that arm
 (:class:`LawPoints`): how often the nominal choice of law would still be the choice.
 """
@@ -31,6 +31,7 @@ from puma_tools.evaluation.grading import (
     POINTS,
     STATIC_BANDS_JOINT1,
     STATIC_BANDS_JOINTS23,
+    STATIC_TEST,
     WEIGHTED,
     order_of_merit,
     payload_grade,
@@ -42,7 +43,7 @@ from puma_tools.evaluation.results import LawResult
 
 CRITERION_TESTS: dict[str, tuple[str, ...]] = {
     "transient": ("standard",),
-    "static": ("setpoint",),
+    "static": (STATIC_TEST,),
     "payload": ("standard", "payload"),
     "robustness": ("robustness",),
 }
@@ -99,7 +100,7 @@ def criterion_figure(criterion: str, tests: dict[str, dict[str, Any]]) -> tuple[
         peaks = tests["standard"]["peak_error_rad"]
         return max(float(p) for p in peaks), transient_grade(peaks)
     if criterion == "static":
-        errors = tests["setpoint"]["static_error_rad"]
+        errors = tests[STATIC_TEST]["static_error_rad"]
         return _static_figure(errors), static_grade(errors)
     if criterion == "payload":
         totals = payload_totals(tests["standard"], tests["payload"])[PAYLOAD_GRADED]
