@@ -6,9 +6,10 @@ criterion up as the distribution of its figure over the arms, the same figure th
 is read from (the worst joint's peak |e|, the static |e| at the end of the move of the joint
 that sets the grade, the worst joint's payload total after the load, the sweep's factor): its
 median, 5 % and 95 % points, and the *failure rate*, the share of arms on which the criterion's
-grade is worse than the nominal grade (or its case did not run). Design and computation do not depend on the plant and are not
-sampled. Per arm, every law's Table 7.1 total and its rank among the laws on that arm
-(:class:`LawPoints`): how often the nominal choice of law would still be the choice.
+grade is worse than the nominal grade (or its case did not run). Design and computation do not
+depend on the plant and are not sampled. Per arm, every law's Table 7.1 total and its rank among
+the laws on that arm (:class:`LawPoints`): how often the nominal choice of law would still be
+the choice.
 """
 
 from __future__ import annotations
