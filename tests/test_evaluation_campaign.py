@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from puma_tools.evaluation.campaign import (
 )
 from puma_tools.evaluation.cases import Case, CaseError, Settings, cases_of, run_case
 from puma_tools.evaluation.grading import payload_grade
+from puma_tools.evaluation.montecarlo import CriterionSpread, _arm_points
 from puma_tools.evaluation.report import campaign_json, write_report
 
 SHORT = Settings(sensors="ideal", factors=(2.0,))
@@ -71,6 +73,25 @@ def test_a_campaign_of_one_thesis_law_reports_its_correlation_as_undefined(
                    campaign.unevaluated_rows, 6, 0, 6, 0.0)
     text = write_report(one, tmp_path / "one", figures=False).read_text("utf-8")
     assert "correlation of the points undefined (fewer than two laws with a row" in text
+
+
+def test_laws_tied_on_an_arm_are_both_first_there_whatever_their_names(
+    campaign: Campaign,
+) -> None:
+    pid = next(r for r in campaign.laws if r.law == "pid")
+    twin = dataclasses.replace(pid, law="another_pid")  # ranks first by name alone
+    assert pid.grades is not None
+
+    def spread() -> CriterionSpread:
+        return CriterionSpread("transient", 0.01, pid.grades.transient if pid.grades else None,
+                               values=[0.01, 0.01], grades=[2, 2])
+
+    pd = next(r for r in campaign.laws if r.law == "pd")
+    points = _arm_points([pid, twin, pd], {r.law: {"transient": spread()}
+                                            for r in (pid, twin, pd)}, 2)
+    assert points["another_pid"].ranks == [1, 1] and points["pid"].ranks == [2, 2]
+    assert points["pid"].as_dict()["first_share"] == 1.0  # tied first on both arms
+    assert points["pd"].as_dict()["first_share"] == 0.0
 
 
 def test_the_two_payload_readings_on_made_up_traces() -> None:

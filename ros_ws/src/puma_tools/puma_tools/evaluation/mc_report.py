@@ -48,7 +48,7 @@ def monte_carlo_lines(mc: MonteCarlo) -> list[str]:
         "computation and any criterion not sampled as nominal), and its rank among these laws "
         "on each arm.",
         "",
-        "| law | nominal points (rank) | median | 5 % | 95 % | median rank | ranked first |",
+        "| law | nominal points (rank) | median | 5 % | 95 % | median rank | first or tied first |",
         "|---|---|---|---|---|---|---|",
     ]
     order = sorted(mc.points.items(), key=lambda item: (item[1].nominal_rank is None,

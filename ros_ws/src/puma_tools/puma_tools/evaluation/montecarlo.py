@@ -155,16 +155,20 @@ class CriterionSpread:
 
 @dataclass
 class LawPoints:
-    """One law's Table 7.1 total on every arm (its sampled grades, the others nominal) and
-    its rank among the campaign's laws on that arm (None: a case of the arm failed)."""
+    """One law's Table 7.1 total on every arm (its sampled grades, the others nominal), its
+    rank among the campaign's laws on that arm (None: a case of the arm failed), and whether it
+    is first there or tied for first (the same points, weighted points and transient figure as
+    the first: the rank then falls to the name)."""
 
     nominal: int | None
     nominal_rank: int | None
     points: list[int | None] = field(default_factory=list)
     ranks: list[int | None] = field(default_factory=list)
+    firsts: list[bool] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
-        """The JSON form, with the median, 5 % and 95 % points and the share ranked first."""
+        """The JSON form, with the median, 5 % and 95 % points and the share of the arms on
+        which it is first or tied for first."""
         finite = [p for p in self.points if p is not None]
         ranks = [r for r in self.ranks if r is not None]
 
@@ -174,8 +178,7 @@ class LawPoints:
         return {"nominal": self.nominal, "nominal_rank": self.nominal_rank,
                 "median": quantile(0.5), "p5": quantile(0.05), "p95": quantile(0.95),
                 "median_rank": float(np.median(ranks)) if ranks else None,
-                "first_share": (sum(1 for r in self.ranks if r == 1) / len(self.ranks)
-                                if self.ranks else None),
+                "first_share": (sum(self.firsts) / len(self.firsts) if self.firsts else None),
                 "points": list(self.points), "ranks": list(self.ranks)}
 
 
@@ -202,9 +205,11 @@ def _arm_points(nominal: Sequence[LawResult], laws: dict[str, dict[str, Criterio
                            -(transient if transient is not None
                              else max(r.figures["peak_error_rad"])))
         ranks = order_of_merit(keys)
+        best = max(keys.values(), default=None)
         for law, entry in out.items():
             entry.points.append(int(keys[law][0]) if law in keys else None)
             entry.ranks.append(ranks.get(law))
+            entry.firsts.append(law in keys and keys[law] == best)
     return out
 
 
