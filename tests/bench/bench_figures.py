@@ -26,6 +26,8 @@ class Figure(NamedTuple):
 FIGURES: Final[dict[str, Figure]] = {
     "time_s": Figure("time per {per}", "s"),
     "msgs_per_s": Figure("messages per second", "msg/s"),
+    "cases_per_s": Figure("cases per second", "cases/s"),
+    "efficiency": Figure("efficiency: cases per second / (workers × one process's)", "1"),
     "real_time_factor": Figure("real-time factor (simulated s per wall s)", "×"),
     "jitter_p99_ms": Figure("DSP period jitter, p99 of the worst DSP", "ms"),
     "jitter_max_ms": Figure("DSP period jitter, max of the worst DSP", "ms"),
@@ -61,11 +63,14 @@ def describe(
     goals: Mapping[str, Goal] | None = None,
     per: str | None = "call",
     per_count: int = 1,
+    workers: int | None = None,
 ) -> None:
     """Declare ``what`` the benchmark measures and its ``goals`` (figure key → goal).
 
     ``per``: what one timed call's time is reported per (``"step"``), with ``per_count`` of them
     in one call; None for a benchmark whose run time is no figure (the soak's fixed length).
+    ``per="case"`` adds cases per second; ``workers``: how many processes computed them (the
+    file's benchmark with 1 is the reference of the others' efficiency).
     """
     unknown = sorted(set(goals or {}) - set(FIGURES))
     if unknown:
@@ -76,5 +81,6 @@ def describe(
         "what": what,
         "per": per,
         "per_count": per_count,
+        "workers": workers,
         "goals": {name: list(goal) for name, goal in (goals or {}).items()},
     })

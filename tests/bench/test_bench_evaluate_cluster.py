@@ -44,7 +44,7 @@ def _time(benchmark: BenchmarkFixture, engine: Engine) -> None:
 
 def test_bench_engine_one_process(benchmark: BenchmarkFixture) -> None:
     describe(benchmark, "Monte-Carlo cases in one process (--jobs 1)", per="case",
-             per_count=4 * ARMS)
+             per_count=4 * ARMS, workers=1)
     with Engine(jobs=1) as engine:
         engine.run(_cases(999)[:2], lambda case, result: None)  # the imports untimed
         _time(benchmark, engine)
@@ -52,7 +52,7 @@ def test_bench_engine_one_process(benchmark: BenchmarkFixture) -> None:
 
 def test_bench_engine_local_cluster_two_workers(benchmark: BenchmarkFixture) -> None:
     describe(benchmark, "Monte-Carlo cases on the local cluster, 2 worker processes",
-             per="case", per_count=4 * ARMS)
+             per="case", per_count=4 * ARMS, workers=2)
     with Engine(jobs=2) as engine:
         engine.run(_cases(999)[:2], lambda case, result: None)  # start the cluster untimed
         _time(benchmark, engine)
@@ -60,7 +60,7 @@ def test_bench_engine_local_cluster_two_workers(benchmark: BenchmarkFixture) -> 
 
 def test_bench_engine_scheduler_two_workers(benchmark: BenchmarkFixture, tmp_path: Path) -> None:
     describe(benchmark, "Monte-Carlo cases on a scheduler + 2 workers (processes, localhost)",
-             per="case", per_count=4 * ARMS)
+             per="case", per_count=4 * ARMS, workers=2)
     with dask_cluster(tmp_path, 2) as (address, _, _), Engine(scheduler=address) as engine:
         engine.run(_cases(999)[:2], lambda case, result: None)  # the workers' imports untimed
         _time(benchmark, engine)

@@ -13,7 +13,7 @@ import pytest
 from pytest_benchmark.fixture import BenchmarkFixture
 
 from bench_figures import at_least, at_most, describe
-from write_performance import PageError, number, render, rows_of, time_unit
+from write_performance import PageError, figures, number, render, rows_of, time_unit
 
 SCRIPT = Path(__file__).with_name("write_performance.py")
 RESULTS, SOAK = Path(".bench/results.json"), Path(".bench/soak.json")
@@ -27,9 +27,9 @@ class _Declared:
 
 
 def _declare(what: str, goals: dict[str, Any] | None = None, per: str | None = "call",
-             per_count: int = 1) -> dict[str, Any]:
+             per_count: int = 1, workers: int | None = None) -> dict[str, Any]:
     fake = _Declared()
-    describe(cast(BenchmarkFixture, fake), what, goals, per, per_count)
+    describe(cast(BenchmarkFixture, fake), what, goals, per, per_count, workers)
     return fake.extra_info
 
 
@@ -131,6 +131,23 @@ def test_each_figure_is_one_row_with_median_spread_rounds_unit_and_goal() -> Non
     # a benchmark that declared nothing: its name as words, no goal
     assert ("| dac word to volts | `test_bench_dac_word_to_volts` | 200 | 100–1,000 | 10000 "
             "| ns | — |") in rows
+
+
+def test_cases_have_their_rate_and_several_workers_their_efficiency_against_one_process(
+) -> None:
+    file = "test_bench_evaluate_cluster.py"
+    one = _bench(file, "test_bench_one", _declare("one process", per="case", per_count=32,
+                                                  workers=1), 1.6, 1.5, 2.0, 3)
+    two = _bench(file, "test_bench_two", _declare("two workers", per="case", per_count=32,
+                                                  workers=2), 1.0, 0.8, 1.0, 3)
+    rows = _rows("\n".join(figures({"benchmarks": [one, two]})))
+    assert "| one process: cases per second | `test_bench_one` | 20 | 16–21.3 | 3 | cases/s" \
+        in "\n".join(rows)
+    efficiency = [r for r in rows if "efficiency" in r]
+    # 32 / 1.0 = 32 cases/s on 2 workers against 20 on one: 32 / (2 × 20) = 0.8
+    assert len(efficiency) == 1 and efficiency[0].startswith(
+        "| two workers: efficiency: cases per second / (workers × one process's) (2 workers) | "
+        "`test_bench_two` | 0.8 |")
 
 
 def test_a_wall_clock_run_has_no_real_time_factor_and_a_zero_peak_is_no_figure() -> None:

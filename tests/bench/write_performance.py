@@ -152,8 +152,18 @@ def _spread(values: Sequence[float]) -> tuple[float | None, float | None]:
     return (min(values), max(values)) if len(values) > 1 else (None, None)
 
 
-def rows_of(bench: dict[str, Any]) -> list[Row]:
-    """The table rows of one benchmark: its time, then whichever recorded figures it has."""
+def cases_per_s(bench: dict[str, Any]) -> float | None:
+    """Cases per second of a ``per="case"`` benchmark (its median), else None."""
+    info: dict[str, Any] = bench.get("extra_info") or {}
+    median = float((bench.get("stats") or {}).get("median") or 0.0)
+    if info.get("per") != "case" or median <= 0.0:
+        return None
+    return int(info.get("per_count") or 1) / median
+
+
+def rows_of(bench: dict[str, Any], reference: float | None = None) -> list[Row]:
+    """The table rows of one benchmark: its time, then whichever recorded figures it has;
+    ``reference``: one process's cases per second, for a benchmark of several workers."""
     info: dict[str, Any] = bench.get("extra_info") or {}
     stats: dict[str, Any] = bench.get("stats") or {}
     name = str(bench.get("name", "?"))
@@ -182,6 +192,17 @@ def rows_of(bench: dict[str, Any]) -> list[Row]:
                                        float(stats["max"]) / per_count])
             if int(stats.get("rounds", 1)) > 1 else (None, None),
             int(stats.get("rounds", 1)), scale=scale, unit=unit)
+    speed = cases_per_s(bench)
+    if speed is not None:
+        rounds = int(stats.get("rounds", 1))
+        count = int(info.get("per_count") or 1)
+        add("cases_per_s", speed, _spread([count / float(stats["max"]),
+                                           count / float(stats["min"])])
+            if rounds > 1 else (None, None), rounds)
+        workers = info.get("workers")
+        if reference and isinstance(workers, int) and workers > 1:
+            add("efficiency", speed / (workers * reference), (None, None), rounds,
+                f" ({workers} workers)")
     if isinstance(info.get("messages"), int | float) and stats.get("median"):
         m = float(info["messages"])
         add("msgs_per_s", m / float(stats["median"]),
@@ -371,8 +392,11 @@ def figures(results: dict[str, Any]) -> list[str]:
     lines: list[str] = []
     for name in sorted(by_file, key=_order):
         title = GROUPS.get(name) or words(Path(name).stem).capitalize()
+        single = [cases_per_s(b) for b in by_file[name]
+                  if (b.get("extra_info") or {}).get("workers") == 1]
+        reference = single[0] if single else None
         lines += ["", f"### {title} (`{name}`)", "",
-                  *table([r for b in by_file[name] for r in rows_of(b)])]
+                  *table([r for b in by_file[name] for r in rows_of(b, reference)])]
     return lines
 
 
