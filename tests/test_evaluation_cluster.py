@@ -184,6 +184,13 @@ _BAD_YAML = "links.mass: {distribution: normal, spread: [0.1\n"
         (["--monte-carlo", "2", "--uncertainty", "{file}"],
          "links.mass: {distribution: cauchy, spread: 0.1}\n", "'cauchy'"),
         (["--monte-carlo", "2", "--uncertainty", "{file}"], "[]\n", "expected a mapping"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"],
+         "motors.emf_constant: {same_as: motors.torque_constant}\n", "drawn earlier"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"],
+         "gravity: {distribution: normal, spread: 0.01}\n"
+         "motors.emf_constant: {same_as: gravity}\n", "their shapes differ"),
+        (["--monte-carlo", "2", "--uncertainty", "{file}"],
+         "motors.emf_constant: {same_as: motors.torque_constant, spread: 0.1}\n", "{same_as}"),
         (["--monte-carlo", "2", "--criteria", "beauty"], None, "'beauty'"),
         (["--seed", "4"], None, "--seed needs --monte-carlo"),
         (["--uncertainty", "{file}"], "{}\n", "--uncertainty needs --monte-carlo"),
@@ -222,6 +229,18 @@ def test_an_arm_depends_only_on_the_seed_and_its_index() -> None:
     # links.mass normal 5 %, |z| <= 3: every factor within 1 ± 0.15.
     assert all(0.85 <= f <= 1.15 for arm in four for f in arm.factor("links.mass"))
     assert four[0].parameters().links.mass != sample_arms([], 1, SEED)[0].parameters().links.mass
+
+
+def test_one_magnet_gives_a_motors_torque_and_back_emf_constants_one_factor() -> None:
+    arm = sample_arms(load_uncertainty(), 1, SEED)[0]  # the shipped file ties them
+    assert arm.factor("motors.emf_constant") == arm.factor("motors.torque_constant")
+    assert len(set(arm.factor("motors.torque_constant"))) == 3  # each joint its own
+    nominal = sample_arms([], 1, SEED)[0].parameters().motors
+    motors = arm.parameters().motors
+    ratios = [(kt / kt0) / (ke / ke0) for kt, kt0, ke, ke0 in zip(
+        motors.torque_constant, nominal.torque_constant, motors.emf_constant,
+        nominal.emf_constant, strict=True)]
+    assert ratios == pytest.approx([1.0, 1.0, 1.0])
 
 
 def test_a_worker_with_other_code_refuses_the_case_naming_it() -> None:

@@ -8,7 +8,11 @@ parameter, named by its path in ``puma560.yaml`` (``links.mass``, ``motors.resis
     links.mass: {distribution: normal, spread: 0.05}           # factor 1 + 0.05·z, |z| ≤ 3
 
 Every element of a vector or matrix parameter (each joint's R, each link's mass) gets its own
-factor. Arm i of a campaign seeded S draws its factors from ``numpy.random.default_rng((S, i))``
+factor. A parameter whose error is another's (one magnet sets a motor's torque and back-EMF
+constants) takes that one's factors, drawn earlier in the file:
+
+    motors.emf_constant: {same_as: motors.torque_constant}
+ Arm i of a campaign seeded S draws its factors from ``numpy.random.default_rng((S, i))``
 in the file's order, so an arm is the same whatever else the campaign holds. The laws keep the
 nominal model; only the plant (:class:`SampledPlant`) is the sampled arm.
 """
@@ -42,17 +46,21 @@ class UncertaintyError(ValueError):
 
 @dataclass(frozen=True)
 class Spread:
-    """One parameter's relative error: ``normal`` (standard deviation) or ``uniform`` (±)."""
+    """One parameter's relative error: ``normal`` (standard deviation) or ``uniform`` (±), or
+    the factors of parameter ``same_as`` (then ``distribution`` and ``spread`` are unused)."""
 
     parameter: str
     distribution: str
     spread: float
+    same_as: str | None = None
 
     def __post_init__(self) -> None:
         if self.parameter != PAYLOAD_MASS and self.parameter not in _numeric_paths():
             raise UncertaintyError(
                 f"unknown parameter {self.parameter!r}; valid: {', '.join(parameter_names())}"
             )
+        if self.same_as is not None:
+            return  # checked against the file's earlier entries (parse_uncertainty)
         if self.distribution not in DISTRIBUTIONS:
             raise UncertaintyError(f"{self.parameter}: unknown distribution "
                                    f"{self.distribution!r}; valid: {', '.join(DISTRIBUTIONS)}")
@@ -71,8 +79,17 @@ class Spread:
             z = rng.uniform(-1.0, 1.0, shape)
         return 1.0 + self.spread * z
 
+    def text(self) -> str:
+        """As a report names it: ``links.mass normal 0.05``, ``motors.emf_constant as
+        motors.torque_constant``."""
+        if self.same_as is not None:
+            return f"{self.parameter} as {self.same_as}"
+        return f"{self.parameter} {self.distribution} {self.spread:g}"
+
     def as_dict(self) -> dict[str, Any]:
         """The JSON form."""
+        if self.same_as is not None:
+            return {"same_as": self.same_as}
         return {"distribution": self.distribution, "spread": self.spread}
 
 
@@ -98,16 +115,33 @@ def parse_uncertainty(document: Any, source: str = "uncertainty") -> tuple[Sprea
     if not isinstance(document, dict) or not document:
         raise UncertaintyError(f"{source}: expected a mapping of parameter: "
                                "{distribution: normal|uniform, spread: number}")
-    spreads = []
+    spreads: list[Spread] = []
     for name, entry in document.items():
-        if not isinstance(entry, dict) or set(entry) != {"distribution", "spread"}:
-            raise UncertaintyError(f"{source}: {name}: expected {{distribution, spread}}, "
-                                   f"got {entry!r}")
         try:
-            spreads.append(Spread(str(name), entry["distribution"], entry["spread"]))
+            spreads.append(_spread(str(name), entry, spreads))
         except UncertaintyError as error:
             raise UncertaintyError(f"{source}: {error}") from None
     return tuple(spreads)
+
+
+def _spread(name: str, entry: Any, earlier: Sequence[Spread]) -> Spread:
+    """One entry of an uncertainty document, ``earlier`` its entries before it."""
+    if isinstance(entry, dict) and set(entry) == {"same_as"}:
+        other = entry["same_as"]
+        drawn = {s.parameter for s in earlier if s.same_as is None}
+        if other not in drawn:
+            raise UncertaintyError(f"{name}: same_as must name a parameter drawn earlier in the "
+                                   f"file ({', '.join(sorted(drawn)) or 'none yet'}), got "
+                                   f"{other!r}")
+        shapes = _numeric_paths()
+        if shapes.get(name, ()) != shapes.get(other, ()):
+            raise UncertaintyError(f"{name}: same_as {other}: their shapes differ "
+                                   f"({shapes.get(name, ())} against {shapes.get(other, ())})")
+        return Spread(name, "", 0.0, same_as=other)
+    if not isinstance(entry, dict) or set(entry) != {"distribution", "spread"}:
+        raise UncertaintyError(f"{name}: expected {{distribution, spread}} or {{same_as}}, "
+                               f"got {entry!r}")
+    return Spread(name, entry["distribution"], entry["spread"])
 
 
 def default_uncertainty_path() -> Path:
@@ -177,12 +211,15 @@ def sample_arm(spreads: Sequence[Spread], seed: int, index: int) -> SampledArm:
     """Arm ``index`` of the campaign seeded ``seed`` (independent of the other arms)."""
     rng = np.random.default_rng((seed, index))
     shapes = _numeric_paths()
-    factors = []
+    factors: dict[str, tuple[float, ...]] = {}
     for spread in spreads:
+        if spread.same_as is not None:
+            factors[spread.parameter] = factors[spread.same_as]
+            continue
         shape = shapes.get(spread.parameter, ())
         drawn = np.asarray(spread.draw(rng, shape), dtype=np.float64).reshape(-1)
-        factors.append((spread.parameter, tuple(float(v) for v in drawn)))
-    return SampledArm(index, seed, tuple(factors))
+        factors[spread.parameter] = tuple(float(v) for v in drawn)
+    return SampledArm(index, seed, tuple(factors.items()))
 
 
 def sample_arms(spreads: Sequence[Spread], count: int, seed: int) -> list[SampledArm]:

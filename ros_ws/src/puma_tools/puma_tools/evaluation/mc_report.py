@@ -23,7 +23,7 @@ def _value(value: float | None) -> str:
 
 def monte_carlo_lines(mc: MonteCarlo) -> list[str]:
     """The report's Monte-Carlo section (without its heading)."""
-    spreads = ", ".join(f"{s.parameter} {s.distribution} {s.spread:g}" for s in mc.spreads)
+    spreads = ", ".join(s.text() for s in mc.spreads)
     lines = [
         f"{len(mc.arms)} arms sampled with seed {mc.seed} (relative spreads: {spreads}); the "
         "laws keep the nominal model. Per criterion: the nominal figure and grade, the median "
