@@ -9,6 +9,7 @@ given a baseline campaign (the same laws with ideal sensors, or offline) — wha
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import statistics
 from collections.abc import Sequence
@@ -26,7 +27,6 @@ from puma_tools.evaluation.grading import (
     PAYLOAD_BANDS,
     PAYLOAD_GRADED,
     PAYLOAD_READINGS,
-    POINTS,
     ROBUSTNESS_BANDS,
     STATIC_BANDS_JOINT1,
     STATIC_BANDS_JOINTS23,
@@ -269,8 +269,7 @@ def payload_reading_fit(campaign: Campaign) -> dict[str, dict[str, float]]:
             mine = r.figures["payload_totals_rad"][reading]
             grade = payload_grade(mine)
             agreeing += grade == r.thesis.grades.payload
-            points.append(float(r.grades.points - r.grades.points_of("payload")
-                                + POINTS["payload"][grade - 1]))
+            points.append(float(dataclasses.replace(r.grades, payload=grade).points))
             if r.thesis.payload_totals:
                 ours += list(mine)
                 printed += list(r.thesis.payload_totals)

@@ -38,16 +38,14 @@ import numpy.typing as npt
 
 from puma_dsp.laws import LawError, law_info, make_law, preset_gains
 from puma_msgs_py.faults import FaultKind
+from puma_tools.evaluation.grading import ROBUSTNESS_BANDS
 
 DEFAULT_FACTORS = (1.5, 2.0, 3.0, 5.0, 10.0)
 """The sweep's factors s (each run × s and ÷ s)."""
 
-PARAMETER_FACTORS = (2.0, 5.0)
+PARAMETER_FACTORS = tuple(sorted(ROBUSTNESS_BANDS))
 """The factors s of the one-parameter-at-a-time sweeps (each × s and ÷ s): the robustness
-grade's edges (:data:`~puma_tools.evaluation.grading.ROBUSTNESS_BANDS`), so each parameter's
-factor says the grade it alone would earn."""
-SWEPT_KINDS = ("scale", "time_constant")
-"""The kinds a sweep varies."""
+grade's edges, so each parameter's factor says the grade it alone would earn."""
 
 HOLD_WINDOW_S = 0.5
 """s: the last window of the run (the final hold), compared with the window before it."""
@@ -131,8 +129,8 @@ def sweep_parameters(law: str) -> dict[str, str]:
 
 
 def swept_parameters(law: str) -> tuple[str, ...]:
-    """The parameters of ``law`` a sweep varies (:data:`SWEPT_KINDS`), in the gains' order."""
-    return tuple(name for name, kind in sweep_parameters(law).items() if kind in SWEPT_KINDS)
+    """The parameters of ``law`` a sweep varies (not :data:`HELD_KINDS`), in the gains' order."""
+    return tuple(name for name, kind in sweep_parameters(law).items() if kind not in HELD_KINDS)
 
 
 def scaled_gains(law: str, joint: int, factor: float, only: str | None = None) -> dict[str, float]:
@@ -233,7 +231,6 @@ __all__ = [
     "KINDS",
     "OSCILLATION_FLOOR_RAD",
     "PARAMETER_FACTORS",
-    "SWEPT_KINDS",
     "UNSTABLE_FAULTS",
     "ArmFigures",
     "ParameterRule",
