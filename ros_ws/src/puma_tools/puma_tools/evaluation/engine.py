@@ -160,10 +160,13 @@ class Engine:
         from distributed import Client, LocalCluster  # noqa: PLC0415 - dask on demand
 
         if self.scheduler is None:
+            # Logs below CRITICAL silenced: a worker's failure reaches the campaign through its
+            # cases' futures (a failed case), and a Ctrl-C's close can leave a worker's last
+            # heartbeat to find the scheduler gone, which distributed logs as an ERROR.
             with _children_ignore_sigint():
                 self._cluster = LocalCluster(
                     n_workers=self.jobs, threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=logging.ERROR,
+                    dashboard_address=None, silence_logs=logging.CRITICAL,
                 )
             self._client = Client(self._cluster)
         else:
